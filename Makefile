@@ -1,0 +1,111 @@
+# zcal: fixed-memory Zhang camera calibration in C99.
+#
+#   make            build/libzcal.a (double) and build/libzcal_f32.a (float)
+#   make test       install what is missing (apt), then every test suite
+#   make demo       install what is missing, calibrate OpenCV's sample images
+#   make deps       install everything (apt), nothing else
+#   make clean
+#
+# Parts live in mk/*.mk (host tools, Cortex-M target, fuzzing, benchmarks);
+# each adds its suites to TEST_SUITES.
+
+.DEFAULT_GOAL := all
+.SUFFIXES:
+.DELETE_ON_ERROR:
+
+BUILD   ?= build
+ifeq ($(origin CC),default)
+CC      := gcc
+endif
+AR      ?= ar
+OPT     ?= -O2 -g
+
+# The library's flags: strict C99, warnings are errors, no implicit
+# double<->float traffic. -ffp-contract=off keeps results identical to the
+# target builds (no fused multiply-add unless written).
+WARN    := -std=c99 -pedantic -Wall -Wextra -Werror -Wdouble-promotion -Wfloat-conversion \
+           -Wshadow -Wvla -Wstrict-prototypes -Wmissing-prototypes -Wundef -Wcast-qual
+LIB_CFLAGS := $(WARN) -ffp-contract=off $(OPT) -Iinclude -Isrc $(EXTRA_CFLAGS)
+
+LIB_SRCS := $(sort $(wildcard src/*.c))
+LIB_HDRS := $(wildcard include/*.h src/*.h)
+OBJ64    := $(patsubst src/%.c,$(BUILD)/obj/f64/%.o,$(LIB_SRCS))
+OBJ32    := $(patsubst src/%.c,$(BUILD)/obj/f32/%.o,$(LIB_SRCS))
+LIB64    := $(BUILD)/libzcal.a
+LIB32    := $(BUILD)/libzcal_f32.a
+
+.PHONY: all lib test test-all test-unit deps clean demo
+all: lib
+lib: $(LIB64) $(LIB32)
+
+$(BUILD)/obj/f64/%.o: src/%.c $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(LIB_CFLAGS) -c $< -o $@
+$(BUILD)/obj/f32/%.o: src/%.c $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(LIB_CFLAGS) -DZCAL_REAL_FLOAT -c $< -o $@
+$(LIB64): $(OBJ64)
+	@rm -f $@
+	$(AR) rcs $@ $^
+$(LIB32): $(OBJ32)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+# ---- unit tests (CMocka), one executable per module and precision ----------
+TEST_SRCS    := $(sort $(wildcard tests/test_*.c))
+TEST_SUPPORT := $(sort $(wildcard tests/support/*.c))
+TEST_NAMES   := $(patsubst tests/%.c,%,$(TEST_SRCS))
+TEST_BINS64  := $(addprefix $(BUILD)/tests/f64/,$(TEST_NAMES))
+TEST_BINS32  := $(addprefix $(BUILD)/tests/f32/,$(TEST_NAMES))
+TEST_CFLAGS  := -std=c99 -Wall -Wextra -Werror -Wdouble-promotion -Wno-float-conversion \
+                -ffp-contract=off $(OPT) -Iinclude -Isrc -Itests -Itests/support -D_POSIX_C_SOURCE=200809L
+TEST_LIBS    := -lcmocka -lm
+
+$(BUILD)/tests/f64/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/support/*.h) $(LIB64)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $< $(TEST_SUPPORT) $(LIB64) $(TEST_LIBS) -o $@
+$(BUILD)/tests/f32/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/support/*.h) $(LIB32)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) -DZCAL_REAL_FLOAT $< $(TEST_SUPPORT) $(LIB32) $(TEST_LIBS) -o $@
+
+# The README's usage example, cut out of README.md and compiled as it stands.
+$(BUILD)/readme/example.c: README.md
+	@mkdir -p $(@D)
+	sed -n '/<!-- example:begin -->/,/<!-- example:end -->/p' README.md | sed '/^<!--/d;/^```/d' > $@
+	@test -s $@ || { echo "README.md has no example block" >&2; exit 1; }
+$(BUILD)/readme/example: $(BUILD)/readme/example.c $(LIB64)
+	$(CC) -std=c99 -pedantic -Wall -Wextra -Werror -Iinclude $< $(LIB64) -lm -o $@
+$(BUILD)/readme/example_f32: $(BUILD)/readme/example.c $(LIB32)
+	$(CC) -std=c99 -pedantic -Wall -Wextra -Werror -DZCAL_REAL_FLOAT -Iinclude $< $(LIB32) -lm -o $@
+
+test-unit: $(TEST_BINS64) $(TEST_BINS32) $(BUILD)/readme/example $(BUILD)/readme/example_f32
+	@scripts/run_tests.sh $(TEST_BINS64) $(TEST_BINS32) $(BUILD)/readme/example $(BUILD)/readme/example_f32
+
+# Library hygiene: both compilers, -O0 and -O2, no allocator, no .data/.bss,
+# no VLA, no recursion (call graph), no double in the float build's solver.
+TEST_SUITES += lib-check
+.PHONY: lib-check
+lib-check:
+	@scripts/check_lib.sh
+
+TEST_SUITES := test-unit $(TEST_SUITES)
+
+-include mk/host.mk
+-include mk/target.mk
+-include mk/fuzz.mk
+-include mk/bench.mk
+-include mk/check.mk
+
+# test: deps first (serially), then every suite (in parallel with -j).
+test: deps-test
+	@$(MAKE) --no-print-directory test-all
+test-all: $(TEST_SUITES)
+	@echo "make test: all suites passed ($(TEST_SUITES))"
+
+deps:
+	@scripts/deps.sh all
+deps-test:
+	@scripts/deps.sh all
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,544 @@
+/**
+ * @file zcal.h
+ * @brief zcal: fixed-memory camera calibration (Zhang's method) in C99.
+ *
+ * Conventions (OpenCV-compatible, see DESIGN.md section 2):
+ *  - pixels: u right, v down, (0,0) is the centre of the top-left pixel;
+ *  - pose: Xc = R X + t, R carried as a Rodrigues vector (rvec, radians);
+ *  - distortion: Brown-Conrady in OpenCV order k1 k2 p1 p2 k3;
+ *  - intrinsics: u = fx xd + skew yd + cx, v = fy yd + cy.
+ *
+ * Every function that can fail returns a zcal_status (ZCAL_OK = 0, errors
+ * negative). Outputs are written only on success. No function allocates,
+ * and none keeps state outside the objects the caller passes in.
+ */
+#ifndef ZCAL_H
+#define ZCAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "zcal_config.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(__GNUC__) || defined(__clang__)
+#define ZCAL_NODISCARD __attribute__((warn_unused_result))
+#else
+#define ZCAL_NODISCARD
+#endif
+
+/* ========================================================================== */
+/* Status codes                                                                */
+/* ========================================================================== */
+
+/** Status of every fallible zcal call. Names are stable; so are the values. */
+typedef enum zcal_status {
+    ZCAL_OK = 0,                      /**< success */
+    ZCAL_ERR_NULL = -1,               /**< a required pointer is NULL */
+    ZCAL_ERR_ARG = -2,                /**< an argument is outside its documented range */
+    ZCAL_ERR_WORKSPACE_TOO_SMALL = -3,/**< workspace shorter than ZCAL_WORKSPACE_BYTES() */
+    ZCAL_ERR_NONFINITE = -4,          /**< an input value is NaN or infinite */
+    ZCAL_ERR_TOO_FEW_POINTS = -5,     /**< fewer than 4 points in a view */
+    ZCAL_ERR_DUPLICATE_POINTS = -6,   /**< two points of a view coincide */
+    ZCAL_ERR_COLLINEAR = -7,          /**< the board points of a view are (nearly) collinear */
+    ZCAL_ERR_EDGE_ON = -8,            /**< the image points are collinear: board seen edge-on */
+    ZCAL_ERR_OUTSIDE_IMAGE = -9,      /**< an image point lies outside the image */
+    ZCAL_ERR_DEGENERATE_VIEW = -10,   /**< the view does not determine a homography */
+    ZCAL_ERR_BEHIND_CAMERA = -11,     /**< a point lies on or behind the camera plane */
+    ZCAL_ERR_TOO_MANY_VIEWS = -12,    /**< the session already holds max_views views */
+    ZCAL_ERR_TOO_FEW_VIEWS = -13,     /**< too few views for the chosen model */
+    ZCAL_ERR_PARALLEL_VIEWS = -14,    /**< board planes (nearly) parallel: intrinsics not determined */
+    ZCAL_ERR_PURE_TRANSLATION = -15,  /**< views differ by a translation only: intrinsics not determined */
+    ZCAL_ERR_NO_CONVERGENCE = -16,    /**< an iteration reached its bound without converging */
+    ZCAL_ERR_SINGULAR = -17,          /**< a linear system was numerically singular */
+    ZCAL_ERR_DISTORTION_NOT_INVERTIBLE = -18, /**< the fitted distortion folds the image */
+    ZCAL_ERR_STATE = -19,             /**< session not initialised, or call out of order */
+    ZCAL_ERR_TOO_MANY_OUTLIERS = -20, /**< robust mode rejected too much to go on */
+    ZCAL_ERR_BLOB_SIZE = -21,         /**< stored calibration: wrong length */
+    ZCAL_ERR_BLOB_MAGIC = -22,        /**< stored calibration: not a zcal blob */
+    ZCAL_ERR_BLOB_VERSION = -23,      /**< stored calibration: unknown format version */
+    ZCAL_ERR_BLOB_CRC = -24,          /**< stored calibration: checksum mismatch */
+    ZCAL_ERR_BLOB_CONTENT = -25       /**< stored calibration: checksum fine, fields invalid */
+} zcal_status;
+
+/** Number of distinct status codes (0 down to the last error). */
+#define ZCAL_STATUS_COUNT 26
+
+/**
+ * @brief Name of a status code ("ZCAL_OK", "ZCAL_ERR_COLLINEAR", ...).
+ * @param[in] st any value
+ * @return a static string; "ZCAL_ERR_UNKNOWN" for values outside the enum.
+ */
+const char *zcal_status_str(zcal_status st);
+
+/** @brief One-line English description of a status code (static string). */
+const char *zcal_status_message(zcal_status st);
+
+/* ========================================================================== */
+/* Camera model                                                                */
+/* ========================================================================== */
+
+/** Distortion model: which of k1 k2 p1 p2 k3 are estimated (the rest stay 0). */
+typedef enum zcal_dist_model {
+    ZCAL_DIST_NONE = 0,       /**< pinhole only */
+    ZCAL_DIST_K1 = 1,         /**< k1 */
+    ZCAL_DIST_K1K2 = 2,       /**< k1 k2 */
+    ZCAL_DIST_K1K2P1P2 = 4,   /**< k1 k2 p1 p2 */
+    ZCAL_DIST_K1K2P1P2K3 = 5  /**< k1 k2 p1 p2 k3 (OpenCV's default) */
+} zcal_dist_model;
+
+/** Pinhole camera with skew and Brown-Conrady distortion. */
+typedef struct zcal_camera {
+    zcal_real fx;      /**< focal length along u, pixels */
+    zcal_real fy;      /**< focal length along v, pixels */
+    zcal_real cx;      /**< principal point u, pixels */
+    zcal_real cy;      /**< principal point v, pixels */
+    zcal_real skew;    /**< Zhang's gamma, pixels (0 unless estimated) */
+    zcal_real dist[5]; /**< k1 k2 p1 p2 k3 (dimensionless) */
+} zcal_camera;
+
+/** Index of each intrinsic parameter in the 10-vector (fx fy cx cy skew k1 k2 p1 p2 k3). */
+enum {
+    ZCAL_P_FX = 0, ZCAL_P_FY, ZCAL_P_CX, ZCAL_P_CY, ZCAL_P_SKEW,
+    ZCAL_P_K1, ZCAL_P_K2, ZCAL_P_P1, ZCAL_P_P2, ZCAL_P_K3,
+    ZCAL_NUM_INTRINSICS /* = 10 */
+};
+
+/** Board pose: Xc = R(rvec) X + tvec. */
+typedef struct zcal_pose {
+    zcal_real rvec[3]; /**< Rodrigues vector, radians */
+    zcal_real tvec[3]; /**< translation, board units */
+} zcal_pose;
+
+/** A 2-D point: board-plane coordinates (board units) or pixels. */
+typedef struct zcal_point2 {
+    zcal_real x;
+    zcal_real y;
+} zcal_point2;
+
+/** Jacobian of one projection: rows u, v. */
+typedef struct zcal_proj_jacobian {
+    zcal_real d_intr[2][ZCAL_NUM_INTRINSICS]; /**< d(u,v)/d(fx fy cx cy skew k1 k2 p1 p2 k3) */
+    zcal_real d_pose[2][6];                   /**< d(u,v)/d(rvec, tvec) */
+    zcal_real d_point[2][3];                  /**< d(u,v)/d(X, Y, Z) */
+} zcal_proj_jacobian;
+
+/**
+ * @brief Project a 3-D point through a pose and camera.
+ * @param[in]  cam   camera (distortion applied as given, all five terms)
+ * @param[in]  pose  board pose
+ * @param[in]  X     point in board coordinates (board units)
+ * @param[out] uv    pixel coordinates
+ * @param[out] jac   analytic Jacobian, or NULL
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE (input or result not
+ *         finite); ZCAL_ERR_BEHIND_CAMERA (Zc not positive).
+ */
+ZCAL_NODISCARD zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose,
+                                               const zcal_real X[3], zcal_real uv[2],
+                                               zcal_proj_jacobian *jac);
+
+/**
+ * @brief Apply the lens model to normalised coordinates: (x, y) -> pixels.
+ * @param[in]  cam camera
+ * @param[in]  xy  undistorted normalised coordinates (Xc/Zc, Yc/Zc)
+ * @param[out] uv  pixels
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE.
+ */
+ZCAL_NODISCARD zcal_status zcal_camera_distort(const zcal_camera *cam, const zcal_real xy[2],
+                                               zcal_real uv[2]);
+
+/**
+ * @brief Invert the lens model: pixels -> undistorted normalised coordinates.
+ *
+ * Newton's method on the 2x2 distortion map, started at the distorted
+ * coordinates, at most ZCAL_UNDISTORT_MAX_ITER iterations.
+ * @param[in]  cam camera (fx, fy must be non-zero)
+ * @param[in]  uv  pixels
+ * @param[out] xy  normalised coordinates (x, y) with distortion removed
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE; ZCAL_ERR_ARG (fx or
+ *         fy zero); ZCAL_ERR_SINGULAR (the map folds at this point);
+ *         ZCAL_ERR_NO_CONVERGENCE.
+ */
+ZCAL_NODISCARD zcal_status zcal_camera_undistort(const zcal_camera *cam, const zcal_real uv[2],
+                                                 zcal_real xy[2]);
+
+/* ========================================================================== */
+/* Rotations                                                                   */
+/* ========================================================================== */
+
+/**
+ * @brief Rodrigues vector -> rotation matrix.
+ * @param[in]  rvec    rotation vector, radians (any length)
+ * @param[out] R       3x3 row-major rotation
+ * @param[out] dR      27 values, dR[9*0..]: dR[i*3 + k] = d R[i] / d rvec[k]
+ *                     (R flattened row-major, 9x3), or NULL
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE.
+ */
+ZCAL_NODISCARD zcal_status zcal_rodrigues_to_matrix(const zcal_real rvec[3], zcal_real R[9],
+                                                    zcal_real dR[27]);
+
+/**
+ * @brief Rotation matrix -> Rodrigues vector (angle in [0, pi]).
+ * @param[in]  R     3x3 row-major rotation (checked: |R^T R - I| small, det > 0)
+ * @param[out] rvec  rotation vector, radians
+ * @param[out] drdR  27 values: drdR[k*9 + i] = d rvec[k] / d R[i], or NULL
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE; ZCAL_ERR_ARG (not a
+ *         rotation); ZCAL_ERR_SINGULAR (Jacobian asked for at an angle
+ *         within 1e-3 rad of pi, where it is unbounded).
+ */
+ZCAL_NODISCARD zcal_status zcal_rodrigues_from_matrix(const zcal_real R[9], zcal_real rvec[3],
+                                                      zcal_real drdR[27]);
+
+/* ========================================================================== */
+/* Homography                                                                  */
+/* ========================================================================== */
+
+/** Diagnostics of one homography estimate. */
+typedef struct zcal_homography_info {
+    uint32_t svd_sweeps;     /**< Jacobi sweeps of the DLT SVD */
+    uint32_t ml_iterations;  /**< LM iterations of the maximum-likelihood refinement */
+    zcal_real rcond;         /**< sigma_8 / sigma_1 of the normalised DLT (0..1, larger is better) */
+    zcal_real rms;           /**< image RMS of the final H, pixels */
+} zcal_homography_info;
+
+/**
+ * @brief Homography board -> image by normalised DLT and ML refinement.
+ *
+ * Points are centred and scaled (Hartley) on both sides, the 2n x 9 DLT
+ * system is folded row by row into a 9x9 triangular factor by Givens
+ * rotations (memory does not grow with n), its null vector comes from a
+ * one-sided Jacobi SVD, and Levenberg-Marquardt then minimises the image
+ * error. H maps (X, Y, 1) to (u, v, 1) up to scale and is scaled so that
+ * H[8] = 1 (the board origin projects to a finite pixel).
+ *
+ * @param[in]  board  n board points (board units)
+ * @param[in]  image  n pixel points
+ * @param[in]  n      number of points, 4..ZCAL_MAX_POINTS_PER_VIEW
+ * @param[out] H      3x3 row-major
+ * @param[out] info   diagnostics, or NULL
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_ARG (n too large);
+ *         ZCAL_ERR_TOO_FEW_POINTS; ZCAL_ERR_NONFINITE;
+ *         ZCAL_ERR_DUPLICATE_POINTS; ZCAL_ERR_COLLINEAR (board points);
+ *         ZCAL_ERR_EDGE_ON (image points collinear);
+ *         ZCAL_ERR_DEGENERATE_VIEW (H not determined, or maps a board point
+ *         to infinity); ZCAL_ERR_NO_CONVERGENCE.
+ */
+ZCAL_NODISCARD zcal_status zcal_homography_estimate(const zcal_point2 *board,
+                                                    const zcal_point2 *image, uint32_t n,
+                                                    zcal_real H[9], zcal_homography_info *info);
+
+/* ========================================================================== */
+/* Zhang's closed form, extrinsics, linear radial distortion                   */
+/* ========================================================================== */
+
+/** Option flags (zcal_options.flags and the closed-form calls). */
+#define ZCAL_FLAG_SKEW 0x01u                /**< estimate skew (Zhang's gamma) */
+#define ZCAL_FLAG_FIX_ASPECT 0x02u          /**< keep fx/fy at the guess's ratio (1 without a guess) */
+#define ZCAL_FLAG_FIX_PRINCIPAL_POINT 0x04u /**< keep cx, cy (guess, or the image centre) */
+#define ZCAL_FLAG_USE_GUESS 0x08u           /**< start from zcal_options.guess, skip the closed form */
+#define ZCAL_FLAG_ROBUST 0x10u              /**< reject outlier points and views, then re-solve */
+#define ZCAL_FLAG_NO_DIST_CHECK 0x20u       /**< skip the distortion-invertibility check */
+
+/** How the intrinsics were initialised. */
+typedef enum zcal_init_kind {
+    ZCAL_INIT_NONE = 0,      /**< not initialised */
+    ZCAL_INIT_ZHANG = 1,     /**< Zhang's closed form */
+    ZCAL_INIT_FALLBACK = 2,  /**< principal point at the image centre (or fixed), focal from the same constraints */
+    ZCAL_INIT_GUESS = 3      /**< caller's guess */
+} zcal_init_kind;
+
+/** @brief Name of an init kind ("zhang", "fallback", "guess", "none"). */
+const char *zcal_init_str(zcal_init_kind k);
+
+/**
+ * @brief Intrinsics from homographies by Zhang's closed form.
+ *
+ * Two rows of V b = 0 per view, plus the zero-skew row unless
+ * ZCAL_FLAG_SKEW, plus exact constraints for a fixed aspect ratio or
+ * principal point; b is the null vector of the stacked system. When B is
+ * not positive definite or the views do not determine b, falls back to the
+ * principal point at the image centre and focal lengths from the same
+ * constraints (*kind = ZCAL_INIT_FALLBACK). Distortion is set to zero.
+ *
+ * @param[in]  H       n homographies, 9 reals each, row-major
+ * @param[in]  n       number of views, >= 1
+ * @param[in]  width   image width, pixels (normalisation; centre for fallback)
+ * @param[in]  height  image height, pixels
+ * @param[in]  flags   ZCAL_FLAG_SKEW | ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT
+ * @param[in]  guess   aspect ratio fx/fy and principal point when fixed, or NULL
+ * @param[out] cam     intrinsics (distortion zero)
+ * @param[out] kind    which initialisation was used, or NULL
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_ARG; ZCAL_ERR_NONFINITE;
+ *         ZCAL_ERR_TOO_FEW_VIEWS; ZCAL_ERR_PARALLEL_VIEWS (not even the
+ *         fallback is determined); ZCAL_ERR_NO_CONVERGENCE (SVD).
+ */
+ZCAL_NODISCARD zcal_status zcal_zhang_intrinsics(const zcal_real (*H)[9], uint32_t n,
+                                                 uint32_t width, uint32_t height, uint32_t flags,
+                                                 const zcal_camera *guess, zcal_camera *cam,
+                                                 zcal_init_kind *kind);
+
+/**
+ * @brief Board pose from a homography and intrinsics (distortion ignored).
+ *
+ * r1 = l A^-1 h1, r2 = l A^-1 h2, r3 = r1 x r2, t = l A^-1 h3, with l chosen
+ * so that the board lies in front (t_z > 0); [r1 r2 r3] is then projected on
+ * the nearest rotation (SVD).
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE; ZCAL_ERR_ARG (fx, fy
+ *         not positive); ZCAL_ERR_DEGENERATE_VIEW; ZCAL_ERR_NO_CONVERGENCE.
+ */
+ZCAL_NODISCARD zcal_status zcal_zhang_extrinsics(const zcal_camera *cam, const zcal_real H[9],
+                                                 zcal_pose *pose);
+
+/** Accumulator of the linear least squares for k1, k2 (2x2 normal equations). */
+typedef struct zcal_radial_acc {
+    zcal_real ata[3]; /**< normal matrix [a00 a01 a11] */
+    zcal_real atb[2]; /**< right-hand side */
+    zcal_real cost;   /**< sum of squared distorted-minus-ideal pixel differences */
+    uint32_t n;       /**< points added */
+} zcal_radial_acc;
+
+/** @brief Clear a radial accumulator. @return ZCAL_OK; ZCAL_ERR_NULL. */
+ZCAL_NODISCARD zcal_status zcal_radial_init(zcal_radial_acc *acc);
+
+/**
+ * @brief Add one view's points to the k1, k2 least squares (lecture's D k = d).
+ * @param[in,out] acc    accumulator
+ * @param[in]     cam    intrinsics (distortion ignored)
+ * @param[in]     pose   board pose of the view
+ * @param[in]     board  n board points (Z = 0)
+ * @param[in]     image  n observed pixels
+ * @param[in]     n      number of points
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE; ZCAL_ERR_BEHIND_CAMERA.
+ */
+ZCAL_NODISCARD zcal_status zcal_radial_add(zcal_radial_acc *acc, const zcal_camera *cam,
+                                           const zcal_pose *pose, const zcal_point2 *board,
+                                           const zcal_point2 *image, uint32_t n);
+
+/**
+ * @brief Solve for k1, k2 (or k1 alone when nk = 1).
+ * @param[out] k  k[0] = k1, k[1] = k2 (k[1] written only when nk = 2)
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_ARG (nk not 1 or 2);
+ *         ZCAL_ERR_SINGULAR (too few or degenerate points).
+ */
+ZCAL_NODISCARD zcal_status zcal_radial_solve(const zcal_radial_acc *acc, uint32_t nk,
+                                             zcal_real k[2]);
+
+/* ========================================================================== */
+/* Calibration session                                                         */
+/* ========================================================================== */
+
+/** Reals of the session-wide part of the workspace (LM matrices, scratch). */
+#define ZCAL_WS_GLOBAL_REALS 240u
+/** Reals of each view record besides its points (pose, RMS, LM blocks). */
+#define ZCAL_WS_VIEW_REALS 73u
+/** Bytes of each view record's fixed header (counts and flags). */
+#define ZCAL_WS_VIEW_HEADER 16u
+/** Slack for aligning a byte buffer to the alignment of zcal_real. */
+#define ZCAL_WS_ALIGN 8u
+
+#define ZCAL_WS_ROUND8(b) ((((size_t)(b)) + 7u) / 8u * 8u)
+/** Bytes of one view record holding p points, k reals per point (4 explicit, 2 grid). */
+#define ZCAL_WS_VIEW_BYTES(p, k)                                                                \
+    ZCAL_WS_ROUND8(ZCAL_WS_VIEW_HEADER +                                                      \
+                   sizeof(zcal_real) * (ZCAL_WS_VIEW_REALS + (size_t)(k) * (size_t)(p)) +      \
+                   ((size_t)(p) + 7u) / 8u)
+
+/**
+ * Workspace bytes for a session of up to v views of up to p points each,
+ * board points given per view:
+ *   8 + sizeof(zcal_real) * 240 + v * round8(16 + sizeof(zcal_real) * (73 + 4 p) + ceil(p / 8)).
+ * A constant expression: `static uint8_t ws[ZCAL_WORKSPACE_BYTES(20, 54)];`
+ */
+#define ZCAL_WORKSPACE_BYTES(v, p)                                                             \
+    (ZCAL_WS_ALIGN + sizeof(zcal_real) * ZCAL_WS_GLOBAL_REALS +                                \
+     (size_t)(v) * ZCAL_WS_VIEW_BYTES((p), 4u))
+
+/** Same for a grid session (board points from a zcal_grid, not stored): 2 p instead of 4 p. */
+#define ZCAL_WORKSPACE_BYTES_GRID(v, p)                                                        \
+    (ZCAL_WS_ALIGN + sizeof(zcal_real) * ZCAL_WS_GLOBAL_REALS +                                \
+     (size_t)(v) * ZCAL_WS_VIEW_BYTES((p), 2u))
+
+/**
+ * @brief Run-time twin of ZCAL_WORKSPACE_BYTES with overflow checking.
+ * @param[in] max_views  views, 1..ZCAL_MAX_VIEWS
+ * @param[in] max_points points per view, 4..ZCAL_MAX_POINTS_PER_VIEW
+ * @param[in] grid       non-zero for a grid session
+ * @return bytes, or 0 when an argument is out of range or the size overflows size_t.
+ */
+size_t zcal_workspace_bytes(uint32_t max_views, uint32_t max_points, int grid);
+
+/** Chessboard grid: point k is at ((k % cols) * pitch, (k / cols) * pitch, 0). */
+typedef struct zcal_grid {
+    uint32_t cols;   /**< inner corners per row */
+    uint32_t rows;   /**< inner corners per column */
+    zcal_real pitch; /**< square size, board units */
+} zcal_grid;
+
+/** Session configuration. */
+typedef struct zcal_calib_config {
+    uint32_t max_views;    /**< capacity, 1..ZCAL_MAX_VIEWS */
+    uint32_t max_points;   /**< points per view at most, 4..ZCAL_MAX_POINTS_PER_VIEW */
+    uint32_t image_width;  /**< pixels, > 0 */
+    uint32_t image_height; /**< pixels, > 0 */
+    const zcal_grid *grid; /**< NULL: board points given with each view; else grid session */
+} zcal_calib_config;
+
+/** Why the refinement stopped. */
+typedef enum zcal_stop_reason {
+    ZCAL_STOP_NONE = 0,       /**< not run */
+    ZCAL_STOP_SMALL_COST = 1, /**< residuals at rounding level (noise-free data) */
+    ZCAL_STOP_GTOL = 2,       /**< gradient orthogonal to the residual within gtol */
+    ZCAL_STOP_FTOL = 3,       /**< relative cost reduction below ftol */
+    ZCAL_STOP_XTOL = 4,       /**< relative step below xtol */
+    ZCAL_STOP_NO_PROGRESS = 5,/**< no step lowers the cost any more (rounding floor) */
+    ZCAL_STOP_MAX_ITER = 6    /**< iteration limit reached (the call returns ZCAL_ERR_NO_CONVERGENCE) */
+} zcal_stop_reason;
+
+/** @brief Name of a stop reason ("small_cost", "gtol", ...). */
+const char *zcal_stop_str(zcal_stop_reason r);
+
+/** Solve options. Start from zcal_options_default(). */
+typedef struct zcal_options {
+    zcal_dist_model dist;     /**< distortion terms to estimate */
+    uint32_t flags;           /**< ZCAL_FLAG_* */
+    zcal_camera guess;        /**< with USE_GUESS: start; with FIX_*: fixed values */
+    uint32_t max_iterations;  /**< LM iteration bound, 1..ZCAL_LM_HARD_MAX_ITER */
+    zcal_real ftol;           /**< relative cost reduction stop, >= 0 */
+    zcal_real xtol;           /**< relative step stop, >= 0 */
+    zcal_real gtol;           /**< gradient stop (cosine), >= 0 */
+    zcal_real robust_k;       /**< robust: reject |e| > robust_k * sigma (sigma from the median) */
+    uint32_t robust_rounds;   /**< robust: re-solve at most this many times */
+} zcal_options;
+
+/** @brief Fill defaults: k1k2p1p2k3, no flags, 100 iterations, precision-specific tolerances. */
+void zcal_options_default(zcal_options *opt);
+
+/** Result of a solve (per-view results through zcal_calib_view()). */
+typedef struct zcal_result {
+    zcal_camera camera;       /**< estimate */
+    zcal_camera std;          /**< standard deviation of each parameter (0 where fixed) */
+    zcal_real rms;            /**< sqrt(sum |e|^2 / N) over points used, pixels */
+    zcal_real sigma;          /**< sqrt(sum |e|^2 / (2N - p)), pixels */
+    uint32_t points_used;     /**< N */
+    uint32_t outliers;        /**< points rejected by robust mode (inside used views) */
+    uint32_t views_used;      /**< views in the solution */
+    uint32_t views_rejected;  /**< views rejected by robust mode */
+    uint32_t params;          /**< p: free intrinsics + 6 per view */
+    uint32_t iterations;      /**< LM iterations (last round) */
+    zcal_stop_reason stop;    /**< why LM stopped */
+    zcal_init_kind init;      /**< how the intrinsics were initialised */
+    zcal_real init_rms;       /**< RMS after the closed-form initialisation, pixels */
+} zcal_result;
+
+/** Per-view flags (zcal_view_result.flags). */
+#define ZCAL_VIEW_REJECTED 0x01u /**< excluded by robust mode */
+
+/** Result for one view. */
+typedef struct zcal_view_result {
+    zcal_pose pose;      /**< board pose */
+    zcal_real rms;       /**< RMS over the view's used points, pixels */
+    uint32_t points;     /**< points added */
+    uint32_t outliers;   /**< points rejected */
+    uint32_t flags;      /**< ZCAL_VIEW_* */
+} zcal_view_result;
+
+/** Calibration session. A complete type so it can be placed statically; the fields are private. */
+typedef struct zcal_calib {
+    struct {
+        uint32_t magic;
+        uint32_t max_views, max_points, n_views;
+        uint32_t width, height;
+        uint32_t grid_cols, grid_rows;
+        zcal_real grid_pitch;
+        uint32_t stage;          /* 0 views only, 1 initialised, 2 refined */
+        uint32_t reals_per_point;
+        size_t view_stride;
+        unsigned char *global;
+        unsigned char *views;
+        zcal_camera camera;      /* current estimate */
+        zcal_init_kind init;
+        zcal_real init_rms;
+    } priv;
+} zcal_calib;
+
+/**
+ * @brief Start a session in caller memory.
+ * @param[out] s     session
+ * @param[in]  cfg   configuration
+ * @param[in]  ws    workspace, any alignment, contents irrelevant
+ * @param[in]  bytes size of ws, >= zcal_workspace_bytes(cfg->max_views, cfg->max_points, grid)
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_ARG; ZCAL_ERR_NONFINITE (pitch);
+ *         ZCAL_ERR_WORKSPACE_TOO_SMALL.
+ */
+ZCAL_NODISCARD zcal_status zcal_calib_init(zcal_calib *s, const zcal_calib_config *cfg, void *ws,
+                                           size_t bytes);
+
+/**
+ * @brief Add one view, checked on its own.
+ *
+ * The view is validated (count, finiteness, inside the image, duplicates,
+ * collinearity, edge-on, homography) and stored only if usable; a refused
+ * view leaves the session as it was.
+ * @param[in,out] s     session
+ * @param[in]     board n board points (Z = 0, board units); NULL in a grid
+ *                      session (then n must be cols * rows, row-major)
+ * @param[in]     image n pixel points
+ * @param[in]     n     number of points, 4..max_points
+ * @param[out]    info  homography diagnostics, or NULL
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG;
+ *         ZCAL_ERR_TOO_MANY_VIEWS; ZCAL_ERR_OUTSIDE_IMAGE; any status of
+ *         zcal_homography_estimate().
+ */
+ZCAL_NODISCARD zcal_status zcal_calib_add_view(zcal_calib *s, const zcal_point2 *board,
+                                               const zcal_point2 *image, uint32_t n,
+                                               zcal_homography_info *info);
+
+/** @brief Views currently held. */
+uint32_t zcal_calib_view_count(const zcal_calib *s);
+
+/**
+ * @brief Initialise intrinsics, poses and k1, k2 (closed form), without LM.
+ * @param[out] res  camera, init kind, init_rms, views_used, points_used (others zero)
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG;
+ *         ZCAL_ERR_NONFINITE (guess); ZCAL_ERR_TOO_FEW_VIEWS;
+ *         ZCAL_ERR_PARALLEL_VIEWS; ZCAL_ERR_DEGENERATE_VIEW;
+ *         ZCAL_ERR_NO_CONVERGENCE.
+ */
+ZCAL_NODISCARD zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_options *opt,
+                                                 zcal_result *res);
+
+/**
+ * @brief Levenberg-Marquardt over intrinsics, distortion and all poses.
+ *
+ * Starts from the state of zcal_calib_initialize() (or a previous refine).
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG;
+ *         ZCAL_ERR_TOO_FEW_VIEWS; ZCAL_ERR_NO_CONVERGENCE;
+ *         ZCAL_ERR_SINGULAR; ZCAL_ERR_PARALLEL_VIEWS;
+ *         ZCAL_ERR_PURE_TRANSLATION; ZCAL_ERR_BEHIND_CAMERA;
+ *         ZCAL_ERR_DISTORTION_NOT_INVERTIBLE; ZCAL_ERR_TOO_MANY_OUTLIERS.
+ */
+ZCAL_NODISCARD zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt,
+                                             zcal_result *res);
+
+/**
+ * @brief The whole pipeline: zcal_calib_initialize() then zcal_calib_refine().
+ * @return any status of the two.
+ */
+ZCAL_NODISCARD zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt,
+                                            zcal_result *res);
+
+/**
+ * @brief Result for view i after a solve (or initialize).
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG (i out of range).
+ */
+ZCAL_NODISCARD zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i,
+                                           zcal_view_result *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* ZCAL_H */

@@ -1,0 +1,103 @@
+/**
+ * @file zcal_config.h
+ * @brief Compile-time configuration of zcal. Every knob is #ifndef-defaulted.
+ *
+ * Override a knob on the compiler command line (-DZCAL_SVD_MAX_SWEEPS=40) or
+ * put your overrides in a header of your own and build with
+ * -DZCAL_USER_CONFIG='"my_zcal_config.h"'; that header is included first.
+ */
+#ifndef ZCAL_CONFIG_H
+#define ZCAL_CONFIG_H
+
+#ifdef ZCAL_USER_CONFIG
+#include ZCAL_USER_CONFIG
+#endif
+
+#include <float.h>
+
+/* ---- Precision ------------------------------------------------------------
+ * ZCAL_REAL_FLOAT: zcal_real is float (single-precision FPUs such as the
+ * Cortex-M4F). Default: double. The whole library is written against
+ * zcal_real; no expression promotes to double in the float build. */
+#ifdef ZCAL_REAL_FLOAT
+typedef float zcal_real;
+#define ZCAL_REAL_EPS FLT_EPSILON /**< machine epsilon of zcal_real */
+#define ZCAL_REAL_MAX FLT_MAX     /**< largest finite zcal_real */
+#define ZCAL_REAL_MIN FLT_MIN     /**< smallest normal zcal_real */
+#else
+typedef double zcal_real;
+#define ZCAL_REAL_EPS DBL_EPSILON
+#define ZCAL_REAL_MAX DBL_MAX
+#define ZCAL_REAL_MIN DBL_MIN
+#endif
+
+/* ---- Iteration bounds (every loop in zcal has one) ------------------------ */
+
+/** One-sided Jacobi SVD: maximum sweeps before ZCAL_ERR_NO_CONVERGENCE. */
+#ifndef ZCAL_SVD_MAX_SWEEPS
+#define ZCAL_SVD_MAX_SWEEPS 40
+#endif
+
+/** Maximum-likelihood homography refinement: maximum LM iterations. */
+#ifndef ZCAL_HOMOGRAPHY_MAX_ITER
+#define ZCAL_HOMOGRAPHY_MAX_ITER 50
+#endif
+
+/** Undistortion of one point: maximum Newton iterations. */
+#ifndef ZCAL_UNDISTORT_MAX_ITER
+#define ZCAL_UNDISTORT_MAX_ITER 30
+#endif
+
+/** Default and hard upper bound of LM iterations of the full refinement. */
+#ifndef ZCAL_LM_DEFAULT_MAX_ITER
+#define ZCAL_LM_DEFAULT_MAX_ITER 100
+#endif
+#ifndef ZCAL_LM_HARD_MAX_ITER
+#define ZCAL_LM_HARD_MAX_ITER 1000
+#endif
+
+/** LM: how many rejected steps in a row before it stops (no progress). */
+#ifndef ZCAL_LM_MAX_REJECTS
+#define ZCAL_LM_MAX_REJECTS 40
+#endif
+
+/** Largest number of points per view (index fits the workspace layout). */
+#ifndef ZCAL_MAX_POINTS_PER_VIEW
+#define ZCAL_MAX_POINTS_PER_VIEW 65535u
+#endif
+
+/** Largest number of views a session accepts. */
+#ifndef ZCAL_MAX_VIEWS
+#define ZCAL_MAX_VIEWS 65535u
+#endif
+
+/* ---- Assertions -------------------------------------------------------------
+ * ZCAL_ASSERT(x) guards internal invariants only (never caller mistakes:
+ * those return a status). Default: the C library's assert(). Define
+ * ZCAL_ASSERT(x) yourself (e.g. to a fault handler) or to ((void)0). */
+#ifndef ZCAL_ASSERT
+#include <assert.h>
+#define ZCAL_ASSERT(x) assert(x)
+#endif
+
+/* ---- Nonsense combinations -------------------------------------------------- */
+#if ZCAL_SVD_MAX_SWEEPS < 1
+#error "ZCAL_SVD_MAX_SWEEPS must be at least 1"
+#endif
+#if ZCAL_HOMOGRAPHY_MAX_ITER < 1
+#error "ZCAL_HOMOGRAPHY_MAX_ITER must be at least 1"
+#endif
+#if ZCAL_LM_DEFAULT_MAX_ITER < 1 || ZCAL_LM_DEFAULT_MAX_ITER > ZCAL_LM_HARD_MAX_ITER
+#error "ZCAL_LM_DEFAULT_MAX_ITER must be in 1..ZCAL_LM_HARD_MAX_ITER"
+#endif
+#if ZCAL_MAX_POINTS_PER_VIEW < 4 || ZCAL_MAX_POINTS_PER_VIEW > 65535
+#error "ZCAL_MAX_POINTS_PER_VIEW must be in 4..65535"
+#endif
+#if ZCAL_MAX_VIEWS < 1 || ZCAL_MAX_VIEWS > 65535
+#error "ZCAL_MAX_VIEWS must be in 1..65535"
+#endif
+#if defined(ZCAL_REAL_FLOAT) && defined(ZCAL_REAL_DOUBLE)
+#error "define at most one of ZCAL_REAL_FLOAT and ZCAL_REAL_DOUBLE"
+#endif
+
+#endif /* ZCAL_CONFIG_H */
