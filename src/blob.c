@@ -1,0 +1,586 @@
+/**
+ * @file blob.c
+ * @brief Stored calibration: serialise, check and parse (layout in zcal_blob.h).
+ *
+ * Every multi-byte field is assembled with shifts, so the bytes do not depend
+ * on the host's endianness or alignment. Reals travel as IEEE-754 bit
+ * patterns; the conversions between binary32 and binary64 are done on the
+ * bits with integers, so they are exact where exactness is possible, round
+ * to nearest-even otherwise whatever the FPU's rounding mode, and the float
+ * build needs no double-precision arithmetic (no soft-float calls on a
+ * single-precision FPU).
+ */
+#include "zcal_blob.h"
+
+#include <float.h>
+#include <string.h>
+
+/* The bit-pattern conversions below assume IEEE-754 binary32 and binary64. */
+#if FLT_RADIX != 2 || FLT_MANT_DIG != 24 || FLT_MAX_EXP != 128
+#error "zcal blob: float is not IEEE-754 binary32"
+#endif
+#if DBL_MANT_DIG != 53 || DBL_MAX_EXP != 1024
+#error "zcal blob: double is not IEEE-754 binary64"
+#endif
+
+#define B32_EXP_MASK 0xFFu
+#define B32_FRAC_MASK 0x007FFFFFu
+#define B64_EXP_MASK 0x7FFu
+#define B64_FRAC_MASK 0x000FFFFFFFFFFFFFull
+#define B64_IMPLICIT 0x0010000000000000ull
+
+/* Offsets of the fixed part (see the table in zcal_blob.h). */
+#define OFF_MAGIC 0u
+#define OFF_VERSION 4u
+#define OFF_REAL 6u
+#define OFF_SIZE 8u
+#define OFF_WIDTH 12u
+#define OFF_HEIGHT 16u
+#define OFF_DIST 20u
+#define OFF_FLAGS 24u
+#define OFF_INIT 28u
+#define OFF_STOP 32u
+#define OFF_ITER 36u
+#define OFF_POINTS 40u
+#define OFF_OUTLIERS 44u
+#define OFF_VIEWS 48u
+#define OFF_VIEWS_REJ 52u
+#define OFF_TAG 56u
+/* Smallest length whose header (magic, version, format, size) and CRC fit. */
+#define BLOB_MIN_BYTES 16u
+
+/* ---- CRC-32 ------------------------------------------------------------------
+ * Reflected CRC-32 (zlib), four bits at a time: crc_nibble[i] is what four
+ * bitwise steps c = (c >> 1) ^ (0xEDB88320 if c & 1) make of c = i, so one
+ * table step consumes the low nibble of the register. 64 bytes of read-only
+ * data instead of the 1 KiB byte table; the test checks the table against
+ * the bitwise definition and the standard check value. */
+static const uint32_t crc_nibble[16] = {
+    0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u,
+    0x4DB26158u, 0x5005713Cu, 0xEDB88320u, 0xF00F9344u, 0xD6D6A3E8u, 0xCB61B38Cu,
+    0x9B64C2B0u, 0x86D3D2D4u, 0xA00AE278u, 0xBDBDF21Cu};
+
+uint32_t zcal_crc32(uint32_t crc, const void *data, size_t n)
+{
+    const unsigned char *p = (const unsigned char *)data;
+    uint32_t c;
+    size_t i;
+
+    if (p == NULL) {
+        return crc;
+    }
+    c = crc ^ 0xFFFFFFFFu;
+    for (i = 0u; i < n; i++) {
+        c ^= (uint32_t)p[i];
+        c = (c >> 4) ^ crc_nibble[c & 0x0Fu];
+        c = (c >> 4) ^ crc_nibble[c & 0x0Fu];
+    }
+    return c ^ 0xFFFFFFFFu;
+}
+
+/* ---- Little-endian fields ----------------------------------------------------- */
+
+static void put_u16(unsigned char *b, size_t off, uint32_t v)
+{
+    b[off] = (unsigned char)(v & 0xFFu);
+    b[off + 1u] = (unsigned char)((v >> 8) & 0xFFu);
+}
+
+static void put_u32(unsigned char *b, size_t off, uint32_t v)
+{
+    size_t i;
+    for (i = 0u; i < 4u; i++) {
+        b[off + i] = (unsigned char)((v >> (8u * i)) & 0xFFu);
+    }
+}
+
+static void put_u64(unsigned char *b, size_t off, uint64_t v)
+{
+    size_t i;
+    for (i = 0u; i < 8u; i++) {
+        b[off + i] = (unsigned char)((v >> (8u * i)) & 0xFFu);
+    }
+}
+
+static uint32_t get_u16(const unsigned char *b, size_t off)
+{
+    return (uint32_t)b[off] | ((uint32_t)b[off + 1u] << 8);
+}
+
+static uint32_t get_u32(const unsigned char *b, size_t off)
+{
+    uint32_t v = 0u;
+    size_t i;
+    for (i = 0u; i < 4u; i++) {
+        v |= (uint32_t)b[off + i] << (8u * i);
+    }
+    return v;
+}
+
+static uint64_t get_u64(const unsigned char *b, size_t off)
+{
+    uint64_t v = 0u;
+    size_t i;
+    for (i = 0u; i < 8u; i++) {
+        v |= (uint64_t)b[off + i] << (8u * i);
+    }
+    return v;
+}
+
+/* ---- binary32 <-> binary64 on bit patterns ----------------------------------------- */
+
+/* Widen exactly. NaN stays NaN (payload shifted), infinities stay infinite. */
+static uint64_t b32_to_b64(uint32_t f)
+{
+    uint64_t sign = (uint64_t)(f >> 31) << 63;
+    uint32_t e = (f >> 23) & B32_EXP_MASK;
+    uint64_t frac = (uint64_t)(f & B32_FRAC_MASK);
+    uint64_t out;
+
+    if (e == B32_EXP_MASK) {
+        out = sign | ((uint64_t)B64_EXP_MASK << 52) | (frac << 29);
+    } else if (e != 0u) {
+        out = sign | ((uint64_t)(e + 896u) << 52) | (frac << 29); /* 896 = 1023 - 127 */
+    } else if (frac == 0u) {
+        out = sign;
+    } else {
+        /* Subnormal frac * 2^-149: normalise. The leading one is at bit p,
+         * 0 <= p <= 22, so the value is 2^(p - 149) * 1.xxx; at most 22 steps. */
+        uint32_t p = 22u;
+        while ((frac & ((uint64_t)1u << p)) == 0u) {
+            p--;
+        }
+        out = sign | ((uint64_t)(p + 874u) << 52) /* 874 = 1023 - 149 */
+              | ((frac << (52u - p)) & B64_FRAC_MASK);
+    }
+    return out;
+}
+
+/* Narrow with round to nearest, ties to even. Returns 0 (and leaves *out)
+ * when d is NaN or infinite or when the rounded value overflows binary32. */
+static int b64_to_b32(uint64_t d, uint32_t *out)
+{
+    uint32_t sign = (uint32_t)(d >> 63) << 31;
+    uint32_t e = (uint32_t)(d >> 52) & B64_EXP_MASK;
+    uint64_t m = (d & B64_FRAC_MASK) | B64_IMPLICIT; /* 53-bit significand */
+    uint32_t shift;
+    uint32_t base;
+    uint64_t q;
+    uint64_t r;
+    uint64_t half;
+    uint32_t bits;
+
+    if (e == B64_EXP_MASK) {
+        return 0;
+    }
+    /* value = m * 2^(e - 1075), in [2^(e-1023), 2^(e-1022)). Below 2^-150,
+     * half the smallest binary32 subnormal, it rounds to a signed zero; this
+     * covers zero and every binary64 subnormal (e = 0). */
+    if (e < 873u) {
+        *out = sign;
+        return 1;
+    }
+    if (e > 1150u) { /* >= 2^128: beyond every binary32 */
+        return 0;
+    }
+    if (e >= 897u) { /* normal binary32: e - 1023 >= -126 */
+        shift = 29u;
+        base = (e - 897u) << 23; /* (biased binary32 exponent - 1) << 23 */
+    } else {
+        /* Subnormal binary32: value = q * 2^-149 with q = m * 2^(e - 1075 + 149),
+         * i.e. m shifted right by 926 - e: 30 .. 53 for e = 896 .. 873 (at 53,
+         * q = 0 and the rounding alone decides between 0 and 2^-149). */
+        shift = 926u - e;
+        base = 0u;
+    }
+    q = m >> shift;
+    r = m & (((uint64_t)1u << shift) - 1u);
+    half = (uint64_t)1u << (shift - 1u);
+    if ((r > half) || ((r == half) && ((q & 1u) != 0u))) {
+        q++;
+    }
+    /* q includes the implicit bit: a carry out of the fraction moves into
+     * the exponent, and a subnormal that rounds up to 2^23 becomes the
+     * smallest normal, both by plain addition. */
+    bits = base + (uint32_t)q;
+    if (((bits >> 23) & B32_EXP_MASK) == B32_EXP_MASK) {
+        return 0;
+    }
+    *out = sign | bits;
+    return 1;
+}
+
+/* ---- zcal_real <-> stored bits ------------------------------------------------------- */
+
+static int real_is_finite(zcal_real x)
+{
+    /* NaN fails the first test, +-Inf the second; no <math.h> classification
+     * macros needed, and no arithmetic that could trap. */
+    return (x == x) && (x <= ZCAL_REAL_MAX) && (x >= -ZCAL_REAL_MAX);
+}
+
+#ifdef ZCAL_REAL_FLOAT
+typedef char zcal_blob_float_is_32_bits[(sizeof(float) == 4u) ? 1 : -1];
+
+static uint32_t real_bits32(zcal_real x)
+{
+    uint32_t u;
+    (void)memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+/* Encode x in the requested format; 0 when it does not fit. */
+static int real_encode(zcal_real x, uint32_t fmt, uint64_t *bits)
+{
+    uint32_t u = real_bits32(x);
+    if (fmt == ZCAL_BLOB_REAL_F32) {
+        *bits = (uint64_t)u;
+    } else {
+        *bits = b32_to_b64(u);
+    }
+    return 1;
+}
+
+static int real_decode(uint64_t bits, uint32_t fmt, zcal_real *x)
+{
+    uint32_t u;
+    if (fmt == ZCAL_BLOB_REAL_F32) {
+        u = (uint32_t)bits;
+    } else if (b64_to_b32(bits, &u) == 0) {
+        return 0;
+    } else {
+        /* converted */
+    }
+    (void)memcpy(x, &u, sizeof u);
+    return 1;
+}
+#else
+typedef char zcal_blob_double_is_64_bits[(sizeof(double) == 8u) ? 1 : -1];
+
+static uint64_t real_bits64(zcal_real x)
+{
+    uint64_t u;
+    (void)memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+static int real_encode(zcal_real x, uint32_t fmt, uint64_t *bits)
+{
+    uint64_t u = real_bits64(x);
+    uint32_t f;
+    if (fmt == ZCAL_BLOB_REAL_F64) {
+        *bits = u;
+        return 1;
+    }
+    if (b64_to_b32(u, &f) == 0) {
+        return 0;
+    }
+    *bits = (uint64_t)f;
+    return 1;
+}
+
+static int real_decode(uint64_t bits, uint32_t fmt, zcal_real *x)
+{
+    uint64_t u = bits;
+    if (fmt == ZCAL_BLOB_REAL_F32) {
+        u = b32_to_b64((uint32_t)bits);
+    }
+    (void)memcpy(x, &u, sizeof u);
+    return 1;
+}
+#endif
+
+/* ---- Record <-> reals in storage order ----------------------------------------------- */
+
+static void camera_to_reals(const zcal_camera *c, zcal_real *r)
+{
+    size_t k;
+    r[ZCAL_P_FX] = c->fx;
+    r[ZCAL_P_FY] = c->fy;
+    r[ZCAL_P_CX] = c->cx;
+    r[ZCAL_P_CY] = c->cy;
+    r[ZCAL_P_SKEW] = c->skew;
+    for (k = 0u; k < 5u; k++) {
+        r[ZCAL_P_K1 + k] = c->dist[k];
+    }
+}
+
+static void camera_from_reals(const zcal_real *r, zcal_camera *c)
+{
+    size_t k;
+    c->fx = r[ZCAL_P_FX];
+    c->fy = r[ZCAL_P_FY];
+    c->cx = r[ZCAL_P_CX];
+    c->cy = r[ZCAL_P_CY];
+    c->skew = r[ZCAL_P_SKEW];
+    for (k = 0u; k < 5u; k++) {
+        c->dist[k] = r[ZCAL_P_K1 + k];
+    }
+}
+
+static void calib_to_reals(const zcal_blob_calib *c, zcal_real r[ZCAL_BLOB_NUM_REALS])
+{
+    camera_to_reals(&c->camera, &r[0]);
+    camera_to_reals(&c->std, &r[ZCAL_NUM_INTRINSICS]);
+    r[2u * ZCAL_NUM_INTRINSICS] = c->rms;
+    r[(2u * ZCAL_NUM_INTRINSICS) + 1u] = c->sigma;
+}
+
+/* ---- Content rules (shared by writer and reader) --------------------------------------- */
+
+/* Number of distortion terms a model estimates; -1 for an unknown model. */
+static int dist_terms(uint32_t model)
+{
+    int n;
+    switch (model) {
+    case (uint32_t)ZCAL_DIST_NONE: n = 0; break;
+    case (uint32_t)ZCAL_DIST_K1: n = 1; break;
+    case (uint32_t)ZCAL_DIST_K1K2: n = 2; break;
+    case (uint32_t)ZCAL_DIST_K1K2P1P2: n = 4; break;
+    case (uint32_t)ZCAL_DIST_K1K2P1P2K3: n = 5; break;
+    default: n = -1; break;
+    }
+    return n;
+}
+
+static int reals_all_finite(const zcal_real r[ZCAL_BLOB_NUM_REALS])
+{
+    size_t i;
+    for (i = 0u; i < ZCAL_BLOB_NUM_REALS; i++) {
+        if (real_is_finite(r[i]) == 0) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* 1 when the integer fields and the (finite) reals obey the rules in zcal_blob.h. */
+static int content_ok(const zcal_blob_calib *c)
+{
+    const zcal_real zero = (zcal_real)0;
+    int nd = dist_terms((uint32_t)c->dist);
+    size_t k;
+
+    if ((c->image_width == 0u) || (c->image_height == 0u) || (nd < 0)) {
+        return 0;
+    }
+    if ((c->flags & ~ZCAL_BLOB_FLAGS_MASK) != 0u) {
+        return 0;
+    }
+    if (((uint32_t)c->init < (uint32_t)ZCAL_INIT_ZHANG) ||
+        ((uint32_t)c->init > (uint32_t)ZCAL_INIT_GUESS)) {
+        return 0;
+    }
+    if ((uint32_t)c->stop > (uint32_t)ZCAL_STOP_MAX_ITER) {
+        return 0;
+    }
+    if (c->iterations > (uint32_t)ZCAL_LM_HARD_MAX_ITER) {
+        return 0;
+    }
+    if (!(c->camera.fx > zero) || !(c->camera.fy > zero)) {
+        return 0;
+    }
+    for (k = (size_t)nd; k < 5u; k++) {
+        if ((c->camera.dist[k] != zero) || (c->std.dist[k] != zero)) {
+            return 0;
+        }
+    }
+    if (!(c->std.fx >= zero) || !(c->std.fy >= zero) || !(c->std.cx >= zero) ||
+        !(c->std.cy >= zero) || !(c->std.skew >= zero)) {
+        return 0;
+    }
+    for (k = 0u; k < 5u; k++) {
+        if (!(c->std.dist[k] >= zero)) {
+            return 0;
+        }
+    }
+    return ((c->rms >= zero) && (c->sigma >= zero)) ? 1 : 0;
+}
+
+/* ---- Public entry points ---------------------------------------------------------------- */
+
+size_t zcal_blob_size(uint32_t real_format)
+{
+    size_t n = 0u;
+    if ((real_format == ZCAL_BLOB_REAL_F32) || (real_format == ZCAL_BLOB_REAL_F64)) {
+        n = ZCAL_BLOB_BYTES(real_format);
+    }
+    return n;
+}
+
+zcal_status zcal_blob_from_result(const zcal_result *res, const zcal_options *opt, uint32_t width,
+                                  uint32_t height, zcal_blob_calib *out)
+{
+    zcal_blob_calib c;
+    size_t k;
+
+    if ((res == NULL) || (opt == NULL) || (out == NULL)) {
+        return ZCAL_ERR_NULL;
+    }
+    c.camera = res->camera;
+    c.std = res->std;
+    c.rms = res->rms;
+    c.sigma = res->sigma;
+    c.image_width = width;
+    c.image_height = height;
+    c.dist = opt->dist;
+    c.flags = opt->flags;
+    c.init = res->init;
+    c.stop = res->stop;
+    c.iterations = res->iterations;
+    c.points_used = res->points_used;
+    c.outliers = res->outliers;
+    c.views_used = res->views_used;
+    c.views_rejected = res->views_rejected;
+    for (k = 0u; k < ZCAL_BLOB_TAGS; k++) {
+        c.tag[k] = 0u;
+    }
+    *out = c;
+    return ZCAL_OK;
+}
+
+zcal_status zcal_blob_write(const zcal_blob_calib *c, uint32_t real_format, void *buf, size_t cap,
+                            size_t *written)
+{
+    /* Assembled here and copied out in one go: nothing reaches buf on failure. */
+    unsigned char b[ZCAL_BLOB_MAX_BYTES];
+    zcal_real r[ZCAL_BLOB_NUM_REALS];
+    zcal_blob_calib check;
+    size_t size = zcal_blob_size(real_format);
+    size_t off;
+    size_t i;
+    uint64_t bits;
+
+    if ((c == NULL) || (buf == NULL)) {
+        return ZCAL_ERR_NULL;
+    }
+    if (size == 0u) {
+        return ZCAL_ERR_ARG;
+    }
+    calib_to_reals(c, r);
+    if (reals_all_finite(r) == 0) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    if (content_ok(c) == 0) {
+        return ZCAL_ERR_ARG;
+    }
+    if (cap < size) {
+        return ZCAL_ERR_BLOB_SIZE;
+    }
+
+    put_u32(b, OFF_MAGIC, ZCAL_BLOB_MAGIC);
+    put_u16(b, OFF_VERSION, ZCAL_BLOB_VERSION);
+    put_u16(b, OFF_REAL, real_format);
+    put_u32(b, OFF_SIZE, (uint32_t)size);
+    put_u32(b, OFF_WIDTH, c->image_width);
+    put_u32(b, OFF_HEIGHT, c->image_height);
+    put_u32(b, OFF_DIST, (uint32_t)c->dist);
+    put_u32(b, OFF_FLAGS, c->flags);
+    put_u32(b, OFF_INIT, (uint32_t)c->init);
+    put_u32(b, OFF_STOP, (uint32_t)c->stop);
+    put_u32(b, OFF_ITER, c->iterations);
+    put_u32(b, OFF_POINTS, c->points_used);
+    put_u32(b, OFF_OUTLIERS, c->outliers);
+    put_u32(b, OFF_VIEWS, c->views_used);
+    put_u32(b, OFF_VIEWS_REJ, c->views_rejected);
+    for (i = 0u; i < ZCAL_BLOB_TAGS; i++) {
+        put_u32(b, OFF_TAG + (4u * i), c->tag[i]);
+    }
+    off = ZCAL_BLOB_HEADER_BYTES;
+    for (i = 0u; i < ZCAL_BLOB_NUM_REALS; i++) {
+        if (real_encode(r[i], real_format, &bits) == 0) {
+            return ZCAL_ERR_ARG; /* overflows binary32 */
+        }
+        if (real_format == ZCAL_BLOB_REAL_F32) {
+            put_u32(b, off, (uint32_t)bits);
+        } else {
+            put_u64(b, off, bits);
+        }
+        off += (size_t)real_format;
+    }
+    put_u32(b, off, zcal_crc32(0u, b, off));
+
+    /* Read it back: a value that passed the rules in this precision may not
+     * in the stored one (fx = 1e-300 becomes 0 in binary32). The writer
+     * never produces a blob the reader refuses. */
+    if (zcal_blob_read(b, size, &check) != ZCAL_OK) {
+        return ZCAL_ERR_ARG;
+    }
+    (void)memcpy(buf, b, size);
+    if (written != NULL) {
+        *written = size;
+    }
+    return ZCAL_OK;
+}
+
+zcal_status zcal_blob_read(const void *blob, size_t len, zcal_blob_calib *out)
+{
+    const unsigned char *b = (const unsigned char *)blob;
+    zcal_blob_calib c;
+    zcal_real r[ZCAL_BLOB_NUM_REALS];
+    uint32_t fmt;
+    size_t off;
+    size_t i;
+    uint64_t bits;
+
+    if ((b == NULL) || (out == NULL)) {
+        return ZCAL_ERR_NULL;
+    }
+    if (len < 4u) {
+        return ZCAL_ERR_BLOB_SIZE;
+    }
+    if (get_u32(b, OFF_MAGIC) != ZCAL_BLOB_MAGIC) {
+        return ZCAL_ERR_BLOB_MAGIC;
+    }
+    if (len < BLOB_MIN_BYTES) {
+        return ZCAL_ERR_BLOB_SIZE;
+    }
+    if (get_u16(b, OFF_VERSION) != ZCAL_BLOB_VERSION) {
+        return ZCAL_ERR_BLOB_VERSION;
+    }
+    if ((size_t)get_u32(b, OFF_SIZE) != len) {
+        return ZCAL_ERR_BLOB_SIZE;
+    }
+    if (zcal_crc32(0u, b, len - 4u) != get_u32(b, len - 4u)) {
+        return ZCAL_ERR_BLOB_CRC;
+    }
+    fmt = get_u16(b, OFF_REAL);
+    if ((zcal_blob_size(fmt) == 0u) || (zcal_blob_size(fmt) != len)) {
+        return ZCAL_ERR_BLOB_CONTENT;
+    }
+
+    c.image_width = get_u32(b, OFF_WIDTH);
+    c.image_height = get_u32(b, OFF_HEIGHT);
+    /* Enums are range-checked by content_ok() on the u32 before anything
+     * relies on them; converting an out-of-range u32 to the enum type is
+     * implementation-defined at worst, not undefined. */
+    c.dist = (zcal_dist_model)get_u32(b, OFF_DIST);
+    c.flags = get_u32(b, OFF_FLAGS);
+    c.init = (zcal_init_kind)get_u32(b, OFF_INIT);
+    c.stop = (zcal_stop_reason)get_u32(b, OFF_STOP);
+    c.iterations = get_u32(b, OFF_ITER);
+    c.points_used = get_u32(b, OFF_POINTS);
+    c.outliers = get_u32(b, OFF_OUTLIERS);
+    c.views_used = get_u32(b, OFF_VIEWS);
+    c.views_rejected = get_u32(b, OFF_VIEWS_REJ);
+    for (i = 0u; i < ZCAL_BLOB_TAGS; i++) {
+        c.tag[i] = get_u32(b, OFF_TAG + (4u * i));
+    }
+    off = ZCAL_BLOB_HEADER_BYTES;
+    for (i = 0u; i < ZCAL_BLOB_NUM_REALS; i++) {
+        bits = (fmt == ZCAL_BLOB_REAL_F32) ? (uint64_t)get_u32(b, off) : get_u64(b, off);
+        if (real_decode(bits, fmt, &r[i]) == 0) {
+            return ZCAL_ERR_BLOB_CONTENT; /* beyond binary32 */
+        }
+        off += (size_t)fmt;
+    }
+    camera_from_reals(&r[0], &c.camera);
+    camera_from_reals(&r[ZCAL_NUM_INTRINSICS], &c.std);
+    c.rms = r[2u * ZCAL_NUM_INTRINSICS];
+    c.sigma = r[(2u * ZCAL_NUM_INTRINSICS) + 1u];
+    if ((reals_all_finite(r) == 0) || (content_ok(&c) == 0)) {
+        return ZCAL_ERR_BLOB_CONTENT;
+    }
+    *out = c;
+    return ZCAL_OK;
+}
