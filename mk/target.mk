@@ -1,0 +1,188 @@
+# Cortex-M targets: the library cross-built, its unit tests and an
+# end-to-end calibration run under QEMU, and the footprint figures.
+# Included by the top-level Makefile (after LIB_SRCS, WARN, LIB64 are set).
+#
+#   make target          library for each target (-Os), hygiene checks, size report
+#   make target-test     + unit tests and the end-to-end run on each board, figures
+#   make callgraph-check recursion check of the host library at -O0
+#
+# Targets (name: CPU, precision, QEMU board):
+#   m4f: Cortex-M4F, float, hard FPU (fpv4-sp-d16)    mps2-an386
+#   m7:  Cortex-M7, double, hard FPU (fpv5-d16)        mps2-an500
+#   m0p: Cortex-M0+ (ARMv6-M), float, soft float       microbit (a Cortex-M0, 16 KiB RAM)
+#
+# Start-up, linker scripts, the CMocka-compatible runner, the QEMU runner
+# and the tools live in tests/target/ (see tests/target/README.md).
+
+ARM_CC    ?= arm-none-eabi-gcc
+ARM_SIZE  ?= arm-none-eabi-size
+ARM_NM    ?= arm-none-eabi-nm
+QEMU_ARM  ?= qemu-system-arm
+HOST_CC   ?= $(CC)
+TGT       := $(BUILD)/target
+TT        := tests/target
+# Seconds before a QEMU run counts as a hang.
+TGT_TIMEOUT ?= 300
+# Real corner data for the end-to-end run (made by mk/host.mk from OpenCV's
+# sample images). Override to try other data: make target-test E2E_CORNERS=...
+E2E_CORNERS ?= $(BUILD)/data/left.corners
+
+TARGETS := m4f m7 m0p
+
+m4f_CPU   := -mthumb -mcpu=cortex-m4 -mfloat-abi=hard -mfpu=fpv4-sp-d16
+m4f_PREC  := -DZCAL_REAL_FLOAT
+m4f_BOARD := mps2-an386
+m4f_LD    := $(TT)/mps2.ld
+m4f_TDEFS :=
+m4f_DESC  := Cortex-M4F, float, FPv4-SP (mps2-an386)
+
+m7_CPU    := -mthumb -mcpu=cortex-m7 -mfloat-abi=hard -mfpu=fpv5-d16
+m7_PREC   :=
+m7_BOARD  := mps2-an500
+m7_LD     := $(TT)/mps2.ld
+m7_TDEFS  :=
+m7_DESC   := Cortex-M7, double, FPv5-D16 (mps2-an500)
+
+m0p_CPU   := -mthumb -mcpu=cortex-m0plus -mfloat-abi=soft
+m0p_PREC  := -DZCAL_REAL_FLOAT
+m0p_BOARD := microbit
+m0p_LD    := $(TT)/microbit.ld
+m0p_TDEFS := -DZCAL_TEST_SMALL
+m0p_DESC  := Cortex-M0+ (ARMv6-M), float, soft float (microbit)
+
+# Unit tests that cannot run on a board, with the reason, one per line in
+# tests/target/exclude-<board>.txt ("test_name reason..."); the run prints
+# each exclusion.
+tgt_excluded = $(shell sed -n 's/^\(test_[a-z0-9_]*\)[ \t].*/\1/p' $(TT)/exclude-$(1).txt 2>/dev/null)
+
+# The library exactly as firmware would build it: -Os, strict warnings as
+# errors, -ffp-contract=off (same rounding as the host), one section per
+# function so the firmware's --gc-sections keeps only what it calls.
+# -fstack-usage and -fcallgraph-info give each object's frames and calls.
+TGT_LIB_CFLAGS = $(WARN) -ffp-contract=off -Os -g -ffunction-sections -fdata-sections \
+                 -fstack-usage -fcallgraph-info=su -Iinclude -Isrc
+TGT_TEST_CFLAGS = -std=c99 -Wall -Wextra -Werror -Wdouble-promotion -Wno-float-conversion \
+                  -ffp-contract=off -Os -g -ffunction-sections -fdata-sections \
+                  -Iinclude -Isrc -Itests -Itests/support -I$(TT)/cmocka -I$(TT) \
+                  -D_POSIX_C_SOURCE=200809L
+TGT_LDFLAGS = -nostartfiles --specs=nano.specs --specs=rdimon.specs -u _printf_float \
+              -L$(TT) -Wl,--gc-sections
+TGT_RT_SRCS := $(TT)/startup.S $(TT)/rt.c $(TT)/cmocka/cmocka.c
+TGT_RT_HDRS := $(TT)/rt.h $(TT)/cmocka/cmocka.h
+# Public entry points: every function declared in the public headers.
+TGT_PUBLIC = $(shell grep -h -E '^[A-Za-z].*[ *]zcal_[a-z0-9_]+[(]' include/*.h | \
+                     sed 's/^.*[ *]\(zcal_[a-z0-9_]*\)[(].*$$/\1/' | sort -u)
+
+TGT_TEST_NAMES := $(patsubst tests/%.c,%,$(sort $(wildcard tests/test_*.c)))
+TGT_SUPPORT    := $(sort $(wildcard tests/support/*.c))
+
+.PHONY: target target-test target-report callgraph-check
+TEST_SUITES += target-test callgraph-check
+
+# ---- per-target rules ------------------------------------------------------
+define TGT_RULES
+$(1)_OBJS   := $$(patsubst src/%.c,$(TGT)/$(1)/lib/%.o,$(LIB_SRCS))
+$(1)_LIB    := $(TGT)/$(1)/libzcal.a
+$(1)_RT     := $(TGT)/$(1)/rt/startup.o $(TGT)/$(1)/rt/rt.o
+$(1)_CMOCKA := $(TGT)/$(1)/rt/cmocka.o
+$(1)_TESTS  := $$(addprefix $(TGT)/$(1)/tests/,$$(addsuffix .elf,$$(filter-out $$(call tgt_excluded,$$($(1)_BOARD)),$(TGT_TEST_NAMES))))
+
+$(TGT)/$(1)/lib/%.o: src/%.c $(LIB_HDRS) mk/target.mk
+	@mkdir -p $$(@D)
+	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) $(TGT_LIB_CFLAGS) -c $$< -o $$@
+$$($(1)_LIB): $$($(1)_OBJS)
+	@rm -f $$@
+	arm-none-eabi-ar rcs $$@ $$^
+
+$(TGT)/$(1)/rt/startup.o: $(TT)/startup.S
+	@mkdir -p $$(@D)
+	$(ARM_CC) $$($(1)_CPU) -c $$< -o $$@
+$(TGT)/$(1)/rt/%.o: $(TT)/%.c $(TGT_RT_HDRS)
+	@mkdir -p $$(@D)
+	$(ARM_CC) $$($(1)_CPU) -std=c99 -Wall -Wextra -Werror -Os -g -I$(TT) -c $$< -o $$@
+$(TGT)/$(1)/rt/cmocka.o: $(TT)/cmocka/cmocka.c $(TT)/cmocka/cmocka.h
+	@mkdir -p $$(@D)
+	$(ARM_CC) $$($(1)_CPU) -std=c99 -Wall -Wextra -Werror -Os -g -I$(TT)/cmocka -c $$< -o $$@
+
+# Library hygiene on the target objects, and the size report.
+$(TGT)/$(1)/lib-check.txt: $$($(1)_OBJS) $(TT)/tools/libcheck.sh
+	$(TT)/tools/libcheck.sh $(1) "$$($(1)_PREC)" $$($(1)_OBJS) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	@mv $$@.tmp $$@
+	@cat $$@
+# Worst-case stack of every public entry point from the call graph (-Os).
+$(TGT)/$(1)/stack-graph.txt: $$($(1)_OBJS) $(TT)/tools/stackgraph.awk include/zcal.h
+	awk -f $(TT)/tools/stackgraph.awk -v entries="$$(TGT_PUBLIC)" $$(patsubst %.o,%.ci,$$($(1)_OBJS)) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	@mv $$@.tmp $$@
+
+$(TGT)/$(1)/tests/%.o: tests/%.c $(wildcard tests/support/*.h) $(LIB_HDRS) $(TGT_RT_HDRS)
+	@mkdir -p $$(@D)
+	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) $$($(1)_TDEFS) $(TGT_TEST_CFLAGS) -c $$< -o $$@
+$(TGT)/$(1)/tests/support/%.o: tests/support/%.c $(wildcard tests/support/*.h) $(LIB_HDRS) $(TGT_RT_HDRS)
+	@mkdir -p $$(@D)
+	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) $$($(1)_TDEFS) $(TGT_TEST_CFLAGS) -c $$< -o $$@
+$(TGT)/$(1)/tests/%.elf: $(TGT)/$(1)/tests/%.o $$(patsubst tests/support/%.c,$(TGT)/$(1)/tests/support/%.o,$(TGT_SUPPORT)) $$($(1)_RT) $$($(1)_CMOCKA) $$($(1)_LIB) $$($(1)_LD) $(TT)/sections.ld
+	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$($(1)_CMOCKA) $$< $$(patsubst tests/support/%.c,$(TGT)/$(1)/tests/support/%.o,$(TGT_SUPPORT)) $$($(1)_LIB) -lm -o $$@
+
+# End-to-end calibration on the corner data, checked against the host
+# double reference inside the guest.
+$(TGT)/$(1)/e2e.elf: $(TT)/e2e/e2e_target.c $(TGT)/e2e/e2e_data.h $(TGT)/e2e/e2e_ref.h $$($(1)_RT) $$($(1)_LIB) $$($(1)_LD) $(TT)/sections.ld $(LIB_HDRS) $(TT)/rt.h
+	@mkdir -p $$(@D)
+	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) -std=c99 -Wall -Wextra -Werror -Wdouble-promotion -ffp-contract=off -Os -g \
+	  -Iinclude -I$(TT) -I$(TGT)/e2e -DZT_BOARD='"$$($(1)_BOARD)"' -c $$< -o $$(@:.elf=.o)
+	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$(@:.elf=.o) $$($(1)_LIB) -lm -o $$@
+
+.PHONY: target-$(1) target-test-$(1) target-unit-$(1) target-e2e-$(1)
+target-$(1): $(TGT)/$(1)/lib-check.txt $(TGT)/$(1)/stack-graph.txt
+
+target-unit-$(1): target-$(1) $$($(1)_TESTS)
+	@$(TT)/tools/run_all.sh $(1) $$($(1)_BOARD) $(TGT_TIMEOUT) $$($(1)_TESTS)
+
+target-e2e-$(1): target-$(1) $(TGT)/$(1)/e2e.elf $(TGT)/icount.so
+	@$(TT)/run.sh $$($(1)_BOARD) $(TGT)/$(1)/e2e.elf $(TGT)/$(1)/e2e.log $(TGT_TIMEOUT) \
+	  -plugin $(TGT)/icount.so,out=$(TGT)/$(1)/e2e.icount,mark=$$$$($(ARM_NM) $(TGT)/$(1)/e2e.elf | awk '$$$$3 == "zt_mark" {print $$$$1}')
+
+target-test-$(1): target-unit-$(1) target-e2e-$(1)
+endef
+$(foreach t,$(TARGETS),$(eval $(call TGT_RULES,$(t))))
+
+target: $(addprefix target-,$(TARGETS))
+
+# The QEMU plugin that counts executed instructions (host shared object).
+$(TGT)/icount.so: $(TT)/tools/icount.c
+	@mkdir -p $(@D)
+	$(HOST_CC) -std=c99 -Wall -Wextra -Werror -O2 -shared -fPIC $< -o $@
+
+# ---- end-to-end data and host reference ------------------------------------
+$(TGT)/e2e/e2e_data.h: $(E2E_CORNERS) $(TT)/tools/corners2c.awk
+	@mkdir -p $(@D)
+	awk -f $(TT)/tools/corners2c.awk $(E2E_CORNERS) > $@.tmp
+	@mv $@.tmp $@
+$(TGT)/e2e/e2e_ref: $(TT)/e2e/e2e_ref.c $(TGT)/e2e/e2e_data.h $(LIB64) $(LIB_HDRS)
+	$(HOST_CC) -std=c99 -Wall -Wextra -Werror -ffp-contract=off -O2 -Iinclude -I$(TGT)/e2e $< $(LIB64) -lm -o $@
+$(TGT)/e2e/e2e_ref.h: $(TGT)/e2e/e2e_ref
+	$< > $@.tmp
+	@mv $@.tmp $@
+
+# ---- all of it, then the figures --------------------------------------------
+target-test: $(addprefix target-test-,$(TARGETS))
+	@$(TT)/tools/report.sh $(TGT) $(TARGETS) > $(TGT)/report.md
+	@echo "target-test: all targets passed; figures in $(TGT)/report.md"
+
+target-report:
+	@$(TT)/tools/report.sh $(TGT) $(TARGETS)
+
+# ---- recursion check of the host build at -O0 ------------------------------
+# -O0 keeps every call a call (-Os turns tail recursion into loops), so a
+# cycle in this graph is recursion in the source.
+CG_DIR := $(BUILD)/check/callgraph-O0
+CG_CI64 := $(patsubst src/%.c,$(CG_DIR)/f64/%.ci,$(LIB_SRCS))
+CG_CI32 := $(patsubst src/%.c,$(CG_DIR)/f32/%.ci,$(LIB_SRCS))
+$(CG_DIR)/f64/%.ci: src/%.c $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(WARN) -ffp-contract=off -O0 -fcallgraph-info=su -Iinclude -Isrc -c $< -o $(@:.ci=.o)
+$(CG_DIR)/f32/%.ci: src/%.c $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(WARN) -ffp-contract=off -O0 -DZCAL_REAL_FLOAT -fcallgraph-info=su -Iinclude -Isrc -c $< -o $(@:.ci=.o)
+callgraph-check: $(CG_CI64) $(CG_CI32)
+	@awk -f $(TT)/tools/stackgraph.awk $(CG_CI64) && awk -f $(TT)/tools/stackgraph.awk $(CG_CI32) && \
+	  echo "callgraph-check: host library at -O0, double and float: no recursion, no indirect call, no dynamic frame ($(words $(LIB_SRCS)) files)"

@@ -1,0 +1,58 @@
+/*
+ * The end-to-end calibration shared by the host reference (e2e_ref.c) and
+ * the target run (e2e_target.c): one session over the corner data of
+ * e2e_data.h (generated from the corner file), default options
+ * (k1 k2 p1 p2 k3), zcal_calib_solve. Both sides run this same code on the
+ * same decimal literals.
+ *
+ * With E2E_USE_GRID (and a corner file whose views share a row-major
+ * grid), the session takes its board points from a zcal_grid instead of
+ * storing them: half the workspace, for the 16 KiB board.
+ */
+#ifndef E2E_CALIB_H
+#define E2E_CALIB_H
+
+#include <stdint.h>
+#include <string.h>
+
+#include "e2e_data.h"
+#include "zcal.h"
+
+#if defined(E2E_USE_GRID) && !defined(E2E_GRID_COLS)
+#error "E2E_USE_GRID: the corner file's views do not share a row-major grid"
+#endif
+
+#ifdef E2E_USE_GRID
+#define E2E_WS_BYTES ZCAL_WORKSPACE_BYTES_GRID(E2E_VIEWS, E2E_MAX_POINTS)
+static const zcal_grid e2e_grid = {E2E_GRID_COLS, E2E_GRID_ROWS, E2E_R(E2E_GRID_PITCH)};
+#define E2E_GRID_PTR (&e2e_grid)
+#define E2E_BOARD(v) ((const zcal_point2 *)NULL)
+#else
+#define E2E_WS_BYTES ZCAL_WORKSPACE_BYTES(E2E_VIEWS, E2E_MAX_POINTS)
+#define E2E_GRID_PTR ((const zcal_grid *)NULL)
+#define E2E_BOARD(v) (&e2e_board[e2e_view_start[v]])
+#endif
+
+static unsigned char e2e_ws[E2E_WS_BYTES];
+
+/** Start the session. */
+static zcal_status e2e_init(zcal_calib *s)
+{
+    zcal_calib_config cfg;
+    memset(&cfg, 0, sizeof cfg);
+    cfg.max_views = E2E_VIEWS;
+    cfg.max_points = E2E_MAX_POINTS;
+    cfg.image_width = E2E_WIDTH;
+    cfg.image_height = E2E_HEIGHT;
+    cfg.grid = E2E_GRID_PTR;
+    return zcal_calib_init(s, &cfg, e2e_ws, sizeof e2e_ws);
+}
+
+/** Add view v; the status says whether the session kept it. */
+static zcal_status e2e_add(zcal_calib *s, uint32_t v)
+{
+    return zcal_calib_add_view(s, E2E_BOARD(v), &e2e_image[e2e_view_start[v]],
+                               e2e_view_start[v + 1] - e2e_view_start[v], NULL);
+}
+
+#endif

@@ -1,0 +1,81 @@
+#!/usr/bin/awk -f
+# Worst-case stack of entry points from the disassembly of a linked ELF,
+# so that the C library, libm and libgcc routines the library calls (which
+# have no -fstack-usage data) are counted too. POSIX awk.
+#
+#   arm-none-eabi-objdump -d --no-show-raw-insn ELF |
+#     awk -f elfstack.awk -v entries="f g" [-v stop="__assert_func abort"]
+#
+# A function's frame is the sum of its push / stmdb sp! / vpush / sub sp,#N
+# instructions (an over-estimate when pushes sit on separate paths); its
+# callees are the targets of bl / blx <label> and of branches to the start
+# of another function (tail calls, counted as if nested: again an
+# over-estimate). Functions in `stop` (the assertion-failure exit) count 0
+# and are listed. Prints "entry NAME BYTES PATH" per entry point; fails on
+# recursion, indirect calls (blx reg) and a stack pointer moved by a
+# register (dynamic frame) anywhere reachable from an entry point.
+function nregs(list,   n, i, t, a, b, cnt, w) {
+    gsub(/[{}]/, "", list); n = split(list, t, ","); cnt = 0
+    for (i = 1; i <= n; i++) {
+        gsub(/[ \t]/, "", t[i])
+        w = (t[i] ~ /^d/ ? 8 : 4)
+        if (t[i] ~ /-/) {
+            split(t[i], a, "-"); b = a[2]; sub(/^[a-z]+/, "", a[1]); sub(/^[a-z]+/, "", b)
+            cnt += (b - a[1] + 1) * w
+        } else if (t[i] != "") cnt += w
+    }
+    return cnt
+}
+/^[0-9a-f]+ <[^>]+>:$/ {
+    cur = $2; sub(/^</, "", cur); sub(/>:$/, "", cur)
+    if (!(cur in isfn)) { isfn[cur] = 1; frame[cur] = 0; order[++nf] = cur }
+    next
+}
+cur != "" && /^ *[0-9a-f]+:\t/ {
+    n = split($0, f, "\t"); op = f[2]; args = (n >= 3 ? f[3] : "")
+    sub(/[ \t]*[;@].*$/, "", args)
+    if (op ~ /^push(\.w)?$/ || (op ~ /^stmdb(\.w)?$/ && args ~ /^sp!/) || op ~ /^vpush/ || (op ~ /^vstmdb/ && args ~ /^sp!/)) {
+        l = args; sub(/^[^{]*/, "", l); frame[cur] += nregs(l)
+    } else if (op ~ /^sub(s|w|\.w)?$/ && args ~ /^sp, /) {
+        if (match(args, /#[0-9]+/)) frame[cur] += substr(args, RSTART + 1, RLENGTH - 1) + 0
+        else dyn[cur] = 1
+    } else if (op ~ /^blx?(\.[nw])?$/ || op ~ /^b(eq|ne|cs|cc|hs|lo|mi|pl|vs|vc|hi|ls|ge|lt|gt|le)?(\.[nw])?$/) {
+        if (match(args, /<[^>]+>/)) {
+            t = substr(args, RSTART + 1, RLENGTH - 2)
+            if (t !~ /\+0x/ && t != cur) {
+                if (!((cur, t) in hasedge)) { hasedge[cur, t] = 1; succ[cur, ++ns[cur]] = t }
+            }
+        } else if (op ~ /^blx/) ind[cur] = 1
+    }
+    next
+}
+function visit(n,   i, m, w, best, bestm, k, cyc) {
+    if (n in stopset) { stopped[n] = 1; return 0 }
+    if (color[n] == 2) return worst[n]
+    if (color[n] == 1) {
+        cyc = n; for (k = depth; k >= 1 && path[k] != n; k--) cyc = path[k] " -> " cyc
+        print "elfstack: RECURSION: " n " -> " cyc; bad = 1; return 0
+    }
+    color[n] = 1; path[++depth] = n
+    if (dyn[n]) { print "elfstack: DYNAMIC FRAME in " n; bad = 1 }
+    if (ind[n]) { print "elfstack: INDIRECT CALL in " n; bad = 1 }
+    best = 0; bestm = ""
+    for (i = 1; i <= ns[n]; i++) { m = succ[n, i]; w = visit(m); if (bestm == "" || w > best) { best = w; bestm = m } }
+    depth--; color[n] = 2
+    worst[n] = frame[n] + best; via[n] = bestm
+    return worst[n]
+}
+END {
+    ns_ = split(stop, sl, " "); for (i = 1; i <= ns_; i++) stopset[sl[i]] = 1
+    ne = split(entries, ent, " ")
+    for (e = 1; e <= ne; e++) {
+        n = ent[e]
+        if (!(n in isfn)) { print "elfstack: entry point not in the image: " n; bad = 1; continue }
+        w = visit(n); p = ""; m = n; steps = 0
+        while (m != "" && steps++ < 1000) { p = p (p == "" ? "" : " > ") m "(" frame[m] ")"; m = via[m] }
+        printf "entry %s %d %s\n", n, w, p
+    }
+    s = ""; for (t in stopped) s = s " " t
+    if (s != "") print "elfstack: not followed (failure exits):" s
+    exit bad
+}
