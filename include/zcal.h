@@ -331,7 +331,7 @@ ZCAL_NODISCARD zcal_status zcal_radial_solve(const zcal_radial_acc *acc, uint32_
 /* ========================================================================== */
 
 /** Reals of the session-wide part of the workspace (LM matrices, scratch). */
-#define ZCAL_WS_GLOBAL_REALS 240u
+#define ZCAL_WS_GLOBAL_REALS 242u
 /** Reals of each view record besides its points (pose, RMS, LM blocks). */
 #define ZCAL_WS_VIEW_REALS 73u
 /** Bytes of each view record's fixed header (counts and flags). */
@@ -349,7 +349,7 @@ ZCAL_NODISCARD zcal_status zcal_radial_solve(const zcal_radial_acc *acc, uint32_
 /**
  * Workspace bytes for a session of up to v views of up to p points each,
  * board points given per view:
- *   8 + sizeof(zcal_real) * 240 + v * round8(16 + sizeof(zcal_real) * (73 + 4 p) + ceil(p / 8)).
+ *   8 + sizeof(zcal_real) * 242 + v * round8(16 + sizeof(zcal_real) * (73 + 4 p) + ceil(p / 8)).
  * A constant expression: `static uint8_t ws[ZCAL_WORKSPACE_BYTES(20, 54)];`
  */
 #define ZCAL_WORKSPACE_BYTES(v, p)                                                             \

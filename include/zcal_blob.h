@@ -74,7 +74,7 @@ extern "C" {
 /** Bytes before the first real. */
 #define ZCAL_BLOB_HEADER_BYTES 72u
 /** Blob size for real format r (4 or 8), a constant expression. */
-#define ZCAL_BLOB_BYTES(r) (ZCAL_BLOB_HEADER_BYTES + ZCAL_BLOB_NUM_REALS * (size_t)(r) + 4u)
+#define ZCAL_BLOB_BYTES(r) ((ZCAL_BLOB_HEADER_BYTES + (ZCAL_BLOB_NUM_REALS * (size_t)(r))) + 4u)
 /** Largest blob (binary64): 252 bytes. `static uint8_t flash_copy[ZCAL_BLOB_MAX_BYTES];` */
 #define ZCAL_BLOB_MAX_BYTES ZCAL_BLOB_BYTES(ZCAL_BLOB_REAL_F64)
 /** Flags a blob may carry: ZCAL_FLAG_SKEW .. ZCAL_FLAG_NO_DIST_CHECK. */

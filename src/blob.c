@@ -55,13 +55,13 @@
  * table step consumes the low nibble of the register. 64 bytes of read-only
  * data instead of the 1 KiB byte table; the test checks the table against
  * the bitwise definition and the standard check value. */
-static const uint32_t crc_nibble[16] = {
-    0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u,
-    0x4DB26158u, 0x5005713Cu, 0xEDB88320u, 0xF00F9344u, 0xD6D6A3E8u, 0xCB61B38Cu,
-    0x9B64C2B0u, 0x86D3D2D4u, 0xA00AE278u, 0xBDBDF21Cu};
 
 uint32_t zcal_crc32(uint32_t crc, const void *data, size_t n)
 {
+    static const uint32_t crc_nibble[16] = {
+        0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u,
+        0x4DB26158u, 0x5005713Cu, 0xEDB88320u, 0xF00F9344u, 0xD6D6A3E8u, 0xCB61B38Cu,
+        0x9B64C2B0u, 0x86D3D2D4u, 0xA00AE278u, 0xBDBDF21Cu};
     const unsigned char *p = (const unsigned char *)data;
     uint32_t c;
     size_t i;
@@ -88,7 +88,7 @@ static void put_u16(unsigned char *b, size_t off, uint32_t v)
 
 static void put_u32(unsigned char *b, size_t off, uint32_t v)
 {
-    size_t i;
+    uint32_t i;
     for (i = 0u; i < 4u; i++) {
         b[off + i] = (unsigned char)((v >> (8u * i)) & 0xFFu);
     }
@@ -96,23 +96,27 @@ static void put_u32(unsigned char *b, size_t off, uint32_t v)
 
 static void put_u64(unsigned char *b, size_t off, uint64_t v)
 {
-    size_t i;
+    uint32_t i;
     for (i = 0u; i < 8u; i++) {
-        b[off + i] = (unsigned char)((v >> (8u * i)) & 0xFFu);
+        uint32_t sh = 8u * i;
+        b[off + i] = (unsigned char)((v >> sh) & 0xFFu);
     }
 }
 
 static uint32_t get_u16(const unsigned char *b, size_t off)
 {
-    return (uint32_t)b[off] | ((uint32_t)b[off + 1u] << 8);
+    uint32_t lo = b[off];
+    uint32_t hi = b[off + 1u];
+    return lo | (hi << 8);
 }
 
 static uint32_t get_u32(const unsigned char *b, size_t off)
 {
     uint32_t v = 0u;
-    size_t i;
+    uint32_t i;
     for (i = 0u; i < 4u; i++) {
-        v |= (uint32_t)b[off + i] << (8u * i);
+        uint32_t byte = b[off + i];
+        v |= byte << (8u * i);
     }
     return v;
 }
@@ -120,9 +124,11 @@ static uint32_t get_u32(const unsigned char *b, size_t off)
 static uint64_t get_u64(const unsigned char *b, size_t off)
 {
     uint64_t v = 0u;
-    size_t i;
+    uint32_t i;
     for (i = 0u; i < 8u; i++) {
-        v |= (uint64_t)b[off + i] << (8u * i);
+        uint64_t byte = b[off + i];
+        uint32_t sh = 8u * i;
+        v |= byte << sh;
     }
     return v;
 }
@@ -134,24 +140,27 @@ static uint64_t b32_to_b64(uint32_t f)
 {
     uint64_t sign = (uint64_t)(f >> 31) << 63;
     uint32_t e = (f >> 23) & B32_EXP_MASK;
-    uint64_t frac = (uint64_t)(f & B32_FRAC_MASK);
+    uint64_t frac = (uint64_t)f & B32_FRAC_MASK;
     uint64_t out;
 
     if (e == B32_EXP_MASK) {
         out = sign | ((uint64_t)B64_EXP_MASK << 52) | (frac << 29);
     } else if (e != 0u) {
-        out = sign | ((uint64_t)(e + 896u) << 52) | (frac << 29); /* 896 = 1023 - 127 */
+        out = sign | (((uint64_t)e + 896u) << 52) | (frac << 29); /* 896 = 1023 - 127 */
     } else if (frac == 0u) {
         out = sign;
     } else {
         /* Subnormal frac * 2^-149: normalise. The leading one is at bit p,
          * 0 <= p <= 22, so the value is 2^(p - 149) * 1.xxx; at most 22 steps. */
+        const uint64_t one = 1u;
         uint32_t p = 22u;
-        while ((frac & ((uint64_t)1u << p)) == 0u) {
+        while ((frac & (one << p)) == 0u) {
             p--;
         }
-        out = sign | ((uint64_t)(p + 874u) << 52) /* 874 = 1023 - 149 */
-              | ((frac << (52u - p)) & B64_FRAC_MASK);
+        uint32_t sh = 52u - p;
+        uint64_t normalised = frac << sh;
+        out = sign | (((uint64_t)p + 874u) << 52) /* 874 = 1023 - 149 */
+              | (normalised & B64_FRAC_MASK);
     }
     return out;
 }
@@ -163,7 +172,9 @@ static int b64_to_b32(uint64_t d, uint32_t *out)
     uint32_t sign = (uint32_t)(d >> 63) << 31;
     uint32_t e = (uint32_t)(d >> 52) & B64_EXP_MASK;
     uint64_t m = (d & B64_FRAC_MASK) | B64_IMPLICIT; /* 53-bit significand */
+    const uint64_t one = 1u;
     uint32_t shift;
+    uint32_t shift_m1;
     uint32_t base;
     uint64_t q;
     uint64_t r;
@@ -194,8 +205,9 @@ static int b64_to_b32(uint64_t d, uint32_t *out)
         base = 0u;
     }
     q = m >> shift;
-    r = m & (((uint64_t)1u << shift) - 1u);
-    half = (uint64_t)1u << (shift - 1u);
+    r = m & ((one << shift) - 1u);
+    shift_m1 = shift - 1u;
+    half = one << shift_m1;
     if ((r > half) || ((r == half) && ((q & 1u) != 0u))) {
         q++;
     }
@@ -220,7 +232,6 @@ static int real_is_finite(zcal_real x)
 }
 
 #ifdef ZCAL_REAL_FLOAT
-typedef char zcal_blob_float_is_32_bits[(sizeof(float) == 4u) ? 1 : -1];
 
 static uint32_t real_bits32(zcal_real x)
 {
@@ -255,7 +266,6 @@ static int real_decode(uint64_t bits, uint32_t fmt, zcal_real *x)
     return 1;
 }
 #else
-typedef char zcal_blob_double_is_64_bits[(sizeof(double) == 8u) ? 1 : -1];
 
 static uint64_t real_bits64(zcal_real x)
 {
@@ -521,7 +531,6 @@ zcal_status zcal_blob_read(const void *blob, size_t len, zcal_blob_calib *out)
     uint32_t fmt;
     size_t off;
     size_t i;
-    uint64_t bits;
 
     if ((b == NULL) || (out == NULL)) {
         return ZCAL_ERR_NULL;
@@ -568,7 +577,7 @@ zcal_status zcal_blob_read(const void *blob, size_t len, zcal_blob_calib *out)
     }
     off = ZCAL_BLOB_HEADER_BYTES;
     for (i = 0u; i < ZCAL_BLOB_NUM_REALS; i++) {
-        bits = (fmt == ZCAL_BLOB_REAL_F32) ? (uint64_t)get_u32(b, off) : get_u64(b, off);
+        uint64_t bits = (fmt == ZCAL_BLOB_REAL_F32) ? (uint64_t)get_u32(b, off) : get_u64(b, off);
         if (real_decode(bits, fmt, &r[i]) == 0) {
             return ZCAL_ERR_BLOB_CONTENT; /* beyond binary32 */
         }

@@ -1,0 +1,248 @@
+/* camera.c - projection through the pinhole + Brown-Conrady model, its
+ * analytic Jacobians, and undistortion.
+ *
+ * Model (DESIGN.md section 2), with x = Xc/Zc, y = Yc/Zc, r2 = x^2 + y^2:
+ *   L  = 1 + k1 r2 + k2 r2^2 + k3 r2^3
+ *   xd = x L + 2 p1 x y + p2 (r2 + 2 x^2)
+ *   yd = y L + p1 (r2 + 2 y^2) + 2 p2 x y
+ *   u  = fx xd + s yd + cx,   v = fy yd + cy.
+ * Jacobian of the lens map, with L' = dL/dr2 = k1 + 2 k2 r2 + 3 k3 r2^2:
+ *   dxd/dx = L + 2 x^2 L' + 2 p1 y + 6 p2 x     dxd/dy = 2 x y L' + 2 p1 x + 2 p2 y
+ *   dyd/dx = 2 x y L' + 2 p1 x + 2 p2 y         dyd/dy = L + 2 y^2 L' + 6 p1 y + 2 p2 x
+ * and of the distorted point with respect to the coefficients:
+ *   dxd/d(k1 k2 p1 p2 k3) = (x r2, x r2^2, 2 x y, r2 + 2 x^2, x r2^3)
+ *   dyd/d(k1 k2 p1 p2 k3) = (y r2, y r2^2, r2 + 2 y^2, 2 x y, y r2^3).
+ */
+#include "camera.h"
+
+#include "linalg.h"
+
+void zcal_distort_normalized(const zcal_real dist[5], zcal_real x, zcal_real y, zcal_real xd[2],
+                             zcal_real D[4])
+{
+    const zcal_real k1 = dist[0], k2 = dist[1], p1 = dist[2], p2 = dist[3], k3 = dist[4];
+    const zcal_real r2 = x * x + y * y;
+    const zcal_real L = ZR(1) + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const zcal_real xy = x * y;
+    xd[0] = x * L + ZR(2) * p1 * xy + p2 * (r2 + ZR(2) * x * x);
+    xd[1] = y * L + p1 * (r2 + ZR(2) * y * y) + ZR(2) * p2 * xy;
+    if (D != 0) {
+        const zcal_real Lp = k1 + r2 * (ZR(2) * k2 + ZR(3) * k3 * r2);
+        const zcal_real off = ZR(2) * xy * Lp + ZR(2) * p1 * x + ZR(2) * p2 * y;
+        D[0] = L + ZR(2) * x * x * Lp + ZR(2) * p1 * y + ZR(6) * p2 * x;
+        D[1] = off;
+        D[2] = off;
+        D[3] = L + ZR(2) * y * y * Lp + ZR(6) * p1 * y + ZR(2) * p2 * x;
+    }
+}
+
+/* From camera coordinates Xc: pixels, d(u,v)/d(intrinsics), d(u,v)/dXc. */
+static zcal_status project_cam(const zcal_camera *cam, const zcal_real Xc[3], zcal_real uv[2],
+                               zcal_real Ji[2][ZCAL_NUM_INTRINSICS], zcal_real dX[2][3])
+{
+    zcal_real iz, x, y, d[2], D[4];
+    if (!(Xc[2] > ZR(0))) {
+        return zfinite(Xc[2]) ? ZCAL_ERR_BEHIND_CAMERA : ZCAL_ERR_NONFINITE;
+    }
+    iz = ZR(1) / Xc[2];
+    x = Xc[0] * iz;
+    y = Xc[1] * iz;
+    zcal_distort_normalized(cam->dist, x, y, d, (Ji != 0 || dX != 0) ? D : 0);
+    uv[0] = cam->fx * d[0] + cam->skew * d[1] + cam->cx;
+    uv[1] = cam->fy * d[1] + cam->cy;
+    if (!zfinite(uv[0]) || !zfinite(uv[1])) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    if (Ji != 0) {
+        const zcal_real r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2, xy2 = ZR(2) * x * y;
+        const zcal_real dxk[5] = {x * r2, x * r4, xy2, r2 + ZR(2) * x * x, x * r6};
+        const zcal_real dyk[5] = {y * r2, y * r4, r2 + ZR(2) * y * y, xy2, y * r6};
+        unsigned k;
+        Ji[0][ZCAL_P_FX] = d[0];
+        Ji[0][ZCAL_P_FY] = ZR(0);
+        Ji[0][ZCAL_P_CX] = ZR(1);
+        Ji[0][ZCAL_P_CY] = ZR(0);
+        Ji[0][ZCAL_P_SKEW] = d[1];
+        Ji[1][ZCAL_P_FX] = ZR(0);
+        Ji[1][ZCAL_P_FY] = d[1];
+        Ji[1][ZCAL_P_CX] = ZR(0);
+        Ji[1][ZCAL_P_CY] = ZR(1);
+        Ji[1][ZCAL_P_SKEW] = ZR(0);
+        for (k = 0; k < 5; ++k) {
+            Ji[0][ZCAL_P_K1 + k] = cam->fx * dxk[k] + cam->skew * dyk[k];
+            Ji[1][ZCAL_P_K1 + k] = cam->fy * dyk[k];
+        }
+    }
+    if (dX != 0) {
+        /* d(u,v)/d(x,y) = [[fx, s], [0, fy]] D, then d(x,y)/dXc = iz [[1, 0, -x], [0, 1, -y]]. */
+        const zcal_real a00 = cam->fx * D[0] + cam->skew * D[2];
+        const zcal_real a01 = cam->fx * D[1] + cam->skew * D[3];
+        const zcal_real a10 = cam->fy * D[2];
+        const zcal_real a11 = cam->fy * D[3];
+        dX[0][0] = a00 * iz;
+        dX[0][1] = a01 * iz;
+        dX[0][2] = -(a00 * x + a01 * y) * iz;
+        dX[1][0] = a10 * iz;
+        dX[1][1] = a11 * iz;
+        dX[1][2] = -(a10 * x + a11 * y) * iz;
+    }
+    return ZCAL_OK;
+}
+
+static int camera_finite(const zcal_camera *cam)
+{
+    return zfinite(cam->fx) && zfinite(cam->fy) && zfinite(cam->cx) && zfinite(cam->cy) &&
+           zfinite(cam->skew) && zcal_all_finite(cam->dist, 5);
+}
+
+/* Pose Jacobian from d(u,v)/dXc and dXc/drvec_k = dR/drvec_k X, dXc/dt = I. */
+static void pose_jacobian(zcal_real dX[2][3], const zcal_real dR[27], const zcal_real X[3],
+                          zcal_real Jp[2][6])
+{
+    unsigned r, k, i;
+    for (k = 0; k < 3; ++k) {
+        zcal_real dXc[3];
+        for (i = 0; i < 3; ++i) {
+            dXc[i] = dR[(i * 3 + 0) * 3 + k] * X[0] + dR[(i * 3 + 1) * 3 + k] * X[1] +
+                     dR[(i * 3 + 2) * 3 + k] * X[2];
+        }
+        for (r = 0; r < 2; ++r) {
+            Jp[r][k] = dX[r][0] * dXc[0] + dX[r][1] * dXc[1] + dX[r][2] * dXc[2];
+            Jp[r][3 + k] = dX[r][k];
+        }
+    }
+}
+
+zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, const zcal_real X[3],
+                                zcal_real uv[2], zcal_proj_jacobian *jac)
+{
+    zcal_real R[9], dR[27], Xc[3], out[2], dX[2][3];
+    zcal_status st;
+    unsigned i, r;
+    if (cam == 0 || pose == 0 || X == 0 || uv == 0) {
+        return ZCAL_ERR_NULL;
+    }
+    if (!camera_finite(cam) || !zcal_all_finite(pose->tvec, 3) || !zcal_all_finite(X, 3)) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    st = zcal_rodrigues_to_matrix(pose->rvec, R, jac != 0 ? dR : 0);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    zcal_mat3_vec(R, X, Xc);
+    for (i = 0; i < 3; ++i) {
+        Xc[i] += pose->tvec[i];
+    }
+    if (jac == 0) {
+        return project_cam(cam, Xc, uv, 0, 0);
+    }
+    st = project_cam(cam, Xc, out, jac->d_intr, dX);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    pose_jacobian(dX, dR, X, jac->d_pose);
+    for (r = 0; r < 2; ++r) { /* dXc/dX = R */
+        for (i = 0; i < 3; ++i) {
+            jac->d_point[r][i] = dX[r][0] * R[0 * 3 + i] + dX[r][1] * R[1 * 3 + i] + dX[r][2] * R[2 * 3 + i];
+        }
+    }
+    uv[0] = out[0];
+    uv[1] = out[1];
+    return ZCAL_OK;
+}
+
+zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g, int with_jacobian)
+{
+    unsigned i;
+    if (!zcal_all_finite(pose->tvec, 3)) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    for (i = 0; i < 3; ++i) {
+        g->t[i] = pose->tvec[i];
+    }
+    return zcal_rodrigues_to_matrix(pose->rvec, g->R, with_jacobian ? g->dR : 0);
+}
+
+zcal_status zcal_project_board(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,
+                               zcal_real Y, zcal_real uv[2], zcal_real Ji[2][ZCAL_NUM_INTRINSICS],
+                               zcal_real Jp[2][6])
+{
+    zcal_real Xc[3], dX[2][3];
+    zcal_status st;
+    unsigned i;
+    for (i = 0; i < 3; ++i) {
+        Xc[i] = g->R[i * 3 + 0] * X + g->R[i * 3 + 1] * Y + g->t[i];
+    }
+    if (Ji == 0) {
+        return project_cam(cam, Xc, uv, 0, 0);
+    }
+    st = project_cam(cam, Xc, uv, Ji, dX);
+    if (st == ZCAL_OK) {
+        const zcal_real P[3] = {X, Y, ZR(0)};
+        pose_jacobian(dX, g->dR, P, Jp);
+    }
+    return st;
+}
+
+zcal_status zcal_camera_distort(const zcal_camera *cam, const zcal_real xy[2], zcal_real uv[2])
+{
+    zcal_real d[2], u, v;
+    if (cam == 0 || xy == 0 || uv == 0) {
+        return ZCAL_ERR_NULL;
+    }
+    if (!camera_finite(cam) || !zcal_all_finite(xy, 2)) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    zcal_distort_normalized(cam->dist, xy[0], xy[1], d, 0);
+    u = cam->fx * d[0] + cam->skew * d[1] + cam->cx;
+    v = cam->fy * d[1] + cam->cy;
+    if (!zfinite(u) || !zfinite(v)) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    uv[0] = u;
+    uv[1] = v;
+    return ZCAL_OK;
+}
+
+/* Newton on f(x, y) = distort(x, y) - (xd, yd), started at (xd, yd). */
+zcal_status zcal_camera_undistort(const zcal_camera *cam, const zcal_real uv[2], zcal_real xy[2])
+{
+    zcal_real td[2], x, y;
+    unsigned it;
+    if (cam == 0 || uv == 0 || xy == 0) {
+        return ZCAL_ERR_NULL;
+    }
+    if (!camera_finite(cam) || !zcal_all_finite(uv, 2)) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    if (!(zfabs(cam->fx) > ZR(0)) || !(zfabs(cam->fy) > ZR(0))) {
+        return ZCAL_ERR_ARG;
+    }
+    td[1] = (uv[1] - cam->cy) / cam->fy;
+    td[0] = (uv[0] - cam->cx - cam->skew * td[1]) / cam->fx;
+    x = td[0];
+    y = td[1];
+    for (it = 0; it < (unsigned)ZCAL_UNDISTORT_MAX_ITER; ++it) {
+        zcal_real d[2], D[4], det, ex, ey, dx, dy;
+        zcal_distort_normalized(cam->dist, x, y, d, D);
+        ex = d[0] - td[0];
+        ey = d[1] - td[1];
+        det = D[0] * D[3] - D[1] * D[2];
+        if (!(zfabs(det) > ZCAL_REAL_EPS * (zfabs(D[0] * D[3]) + zfabs(D[1] * D[2])))) {
+            return zfinite(det) ? ZCAL_ERR_SINGULAR : ZCAL_ERR_NO_CONVERGENCE;
+        }
+        dx = (D[3] * ex - D[1] * ey) / det;
+        dy = (D[0] * ey - D[2] * ex) / det;
+        x -= dx;
+        y -= dy;
+        if (!zfinite(x) || !zfinite(y)) {
+            return ZCAL_ERR_NO_CONVERGENCE;
+        }
+        if (zfabs(dx) + zfabs(dy) <= ZCAL_TOL_STEP * (ZR(1) + zfabs(x) + zfabs(y))) {
+            xy[0] = x;
+            xy[1] = y;
+            return ZCAL_OK;
+        }
+    }
+    return ZCAL_ERR_NO_CONVERGENCE;
+}

@@ -1,0 +1,28 @@
+/* camera.h - private: fast projection of board points for the solvers. */
+#ifndef ZCAL_CAMERA_H
+#define ZCAL_CAMERA_H
+
+#include "zcal_math.h"
+
+/* A pose prepared for projecting many points: R, dR/drvec, t. */
+typedef struct zcal_view_geom {
+    zcal_real R[9];
+    zcal_real dR[27]; /* dR[i*3+k] = dR_i / drvec_k; filled when asked */
+    zcal_real t[3];
+} zcal_view_geom;
+
+zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g, int with_jacobian);
+
+/* Project the board point (X, Y, 0): uv, and when Ji is not NULL the
+ * Jacobians d(u,v)/d(intrinsics) (2 x 10) and d(u,v)/d(rvec, tvec) (2 x 6).
+ * ZCAL_ERR_BEHIND_CAMERA when Zc <= 0, ZCAL_ERR_NONFINITE on overflow. */
+zcal_status zcal_project_board(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,
+                               zcal_real Y, zcal_real uv[2], zcal_real Ji[2][ZCAL_NUM_INTRINSICS],
+                               zcal_real Jp[2][6]);
+
+/* Lens map on normalised coordinates: (x, y) -> (xd, yd), and its 2x2
+ * Jacobian D (row-major) when D is not NULL. */
+void zcal_distort_normalized(const zcal_real dist[5], zcal_real x, zcal_real y, zcal_real xd[2],
+                             zcal_real D[4]);
+
+#endif /* ZCAL_CAMERA_H */

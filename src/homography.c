@@ -1,0 +1,435 @@
+/* homography.c - plane-to-image homography: normalised DLT + ML refinement.
+ *
+ * 1. Hartley normalisation: each point set is centred and scaled so its mean
+ *    distance from the centroid is sqrt(2). Without it the DLT's columns
+ *    differ by the square of the pixel range (1e7 for a 4000-px image) and
+ *    float32 loses the null vector entirely.
+ * 2. DLT: each correspondence gives two rows of A h = 0,
+ *       [X Y 1 0 0 0 -uX -uY -u] and [0 0 0 X Y 1 -vX -vY -v];
+ *    the rows are folded one at a time into a 9x9 triangular factor by Givens
+ *    rotations (memory independent of n, condition number not squared), and
+ *    h is the right singular vector of that factor for its smallest singular
+ *    value (one-sided Jacobi SVD, bounded sweeps).
+ * 3. Maximum likelihood: Levenberg-Marquardt on the 9 entries minimising the
+ *    image-side error (the lecture's ML estimate), still in normalised
+ *    coordinates (a uniform scale of the image error leaves the minimiser
+ *    unchanged). The residual is invariant to h -> s h, so J h = 0 and J^T J
+ *    is singular along h; adding rho h h^T / |h|^2 (rho = mean diagonal)
+ *    removes that one direction without changing the step orthogonal to h.
+ */
+#include "homography_priv.h"
+
+#include "linalg.h"
+
+typedef struct {
+    zcal_real mx, my, s; /* normalised = s (p - m) */
+} norm2;
+
+static zcal_status make_norm(const zcal_board_src *b, uint32_t n, norm2 *t)
+{
+    zcal_real sx = ZR(0), sy = ZR(0), sd = ZR(0);
+    uint32_t i;
+    for (i = 0; i < n; ++i) {
+        zcal_point2 p;
+        zcal_board_get(b, i, &p);
+        sx += p.x;
+        sy += p.y;
+    }
+    t->mx = sx / (zcal_real)n;
+    t->my = sy / (zcal_real)n;
+    for (i = 0; i < n; ++i) {
+        zcal_point2 p;
+        zcal_real dx, dy;
+        zcal_board_get(b, i, &p);
+        dx = p.x - t->mx;
+        dy = p.y - t->my;
+        sd += zsqrt(dx * dx + dy * dy);
+    }
+    sd /= (zcal_real)n;
+    if (!zfinite(sd) || !zfinite(t->mx) || !zfinite(t->my)) {
+        return ZCAL_ERR_NONFINITE; /* finite inputs whose sums overflow */
+    }
+    if (!(sd > ZR(0)) || !(sd > ZCAL_TOL_DUP * (zfabs(t->mx) + zfabs(t->my)))) {
+        return ZCAL_ERR_DUPLICATE_POINTS; /* all points coincide */
+    }
+    t->s = ZR(1.4142135623730951) / sd;
+    return ZCAL_OK;
+}
+
+static void apply_norm(const norm2 *t, const zcal_point2 *p, zcal_real *x, zcal_real *y)
+{
+    *x = t->s * (p->x - t->mx);
+    *y = t->s * (p->y - t->my);
+}
+
+static void board_norm(const norm2 *t, const zcal_board_src *b, uint32_t i, zcal_real *x,
+                       zcal_real *y)
+{
+    zcal_point2 p;
+    zcal_board_get(b, i, &p);
+    apply_norm(t, &p, x, y);
+}
+
+/* Smallest over largest eigenvalue of the 2x2 scatter of normalised points. */
+static zcal_real spread_ratio(const zcal_board_src *p, uint32_t n, const norm2 *t)
+{
+    zcal_real sxx = ZR(0), syy = ZR(0), sxy = ZR(0), tr, det, disc, l1, l2;
+    uint32_t i;
+    for (i = 0; i < n; ++i) {
+        zcal_real x, y;
+        board_norm(t, p, i, &x, &y);
+        sxx += x * x;
+        syy += y * y;
+        sxy += x * y;
+    }
+    tr = sxx + syy;
+    det = sxx * syy - sxy * sxy;
+    disc = zsqrt(zmax(ZR(0), ZR(0.25) * (sxx - syy) * (sxx - syy) + sxy * sxy));
+    l1 = ZR(0.5) * tr + disc;
+    l2 = (l1 > ZR(0)) ? det / l1 : ZR(0); /* det = l1 l2, no cancellation */
+    return (l1 > ZR(0)) ? l2 / l1 : ZR(0);
+}
+
+/* Any two points closer than ZCAL_TOL_DUP (normalised units)? O(n^2), bounded by n. */
+static int has_duplicates(const zcal_board_src *p, uint32_t n, const norm2 *t)
+{
+    uint32_t i, j;
+    for (i = 0; i < n; ++i) {
+        zcal_real xi, yi;
+        board_norm(t, p, i, &xi, &yi);
+        for (j = i + 1; j < n; ++j) {
+            zcal_real xj, yj;
+            board_norm(t, p, j, &xj, &yj);
+            if (zfabs(xi - xj) + zfabs(yi - yj) < ZCAL_TOL_DUP) {
+                return 1;
+            }
+        }
+    }
+    return 0;
+}
+
+zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal_point2 *image,
+                                         uint32_t n)
+{
+    norm2 tb, ti;
+    zcal_board_src isrc;
+    zcal_status st;
+    uint32_t i;
+    if (board == 0 || image == 0) {
+        return ZCAL_ERR_NULL;
+    }
+    isrc.pts = image;
+    isrc.cols = 0;
+    isrc.pitch = ZR(0);
+    if (n > ZCAL_MAX_POINTS_PER_VIEW) {
+        return ZCAL_ERR_ARG;
+    }
+    if (n < 4) {
+        return ZCAL_ERR_TOO_FEW_POINTS;
+    }
+    for (i = 0; i < n; ++i) {
+        zcal_point2 p;
+        zcal_board_get(board, i, &p);
+        if (!zfinite(p.x) || !zfinite(p.y) || !zfinite(image[i].x) || !zfinite(image[i].y)) {
+            return ZCAL_ERR_NONFINITE;
+        }
+    }
+    st = make_norm(board, n, &tb);
+    if (st == ZCAL_OK) {
+        st = make_norm(&isrc, n, &ti);
+    }
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    if (has_duplicates(board, n, &tb) || has_duplicates(&isrc, n, &ti)) {
+        return ZCAL_ERR_DUPLICATE_POINTS;
+    }
+    if (!(spread_ratio(board, n, &tb) > ZCAL_TOL_COLLINEAR)) {
+        return ZCAL_ERR_COLLINEAR;
+    }
+    if (!(spread_ratio(&isrc, n, &ti) > ZCAL_TOL_COLLINEAR)) {
+        return ZCAL_ERR_EDGE_ON;
+    }
+    return ZCAL_OK;
+}
+
+/* Cost sum |e|^2 of h (normalised coordinates); -1 if some point maps to
+ * w <= 0 (the point crosses the vanishing line: not a valid board view). */
+static zcal_real ml_cost(const zcal_real h[9], const zcal_board_src *board, const zcal_point2 *image,
+                         uint32_t n, const norm2 *tb, const norm2 *ti)
+{
+    zcal_real cost = ZR(0);
+    uint32_t i;
+    for (i = 0; i < n; ++i) {
+        zcal_real X, Y, u, v, w, eu, ev;
+        board_norm(tb, board, i, &X, &Y);
+        apply_norm(ti, &image[i], &u, &v);
+        w = h[6] * X + h[7] * Y + h[8];
+        if (!(w > ZR(0))) {
+            return ZR(-1);
+        }
+        eu = u - (h[0] * X + h[1] * Y + h[2]) / w;
+        ev = v - (h[3] * X + h[4] * Y + h[5]) / w;
+        cost += eu * eu + ev * ev;
+    }
+    return zfinite(cost) ? cost : ZR(-1);
+}
+
+/* Normal equations of the ML problem at h: A (9x9, full), g = J^T r; returns cost. */
+static zcal_real ml_normal(const zcal_real h[9], const zcal_board_src *board, const zcal_point2 *image,
+                           uint32_t n, const norm2 *tb, const norm2 *ti, zcal_real *A, zcal_real *g)
+{
+    zcal_real cost = ZR(0);
+    uint32_t i;
+    unsigned j, k;
+    for (j = 0; j < 81; ++j) {
+        A[j] = ZR(0);
+    }
+    for (j = 0; j < 9; ++j) {
+        g[j] = ZR(0);
+    }
+    for (i = 0; i < n; ++i) {
+        zcal_real X, Y, u, v, w, iw, uh, vh, eu, ev, ju[9], jv[9];
+        board_norm(tb, board, i, &X, &Y);
+        apply_norm(ti, &image[i], &u, &v);
+        w = h[6] * X + h[7] * Y + h[8];
+        iw = ZR(1) / w;
+        uh = (h[0] * X + h[1] * Y + h[2]) * iw;
+        vh = (h[3] * X + h[4] * Y + h[5]) * iw;
+        eu = u - uh;
+        ev = v - vh;
+        cost += eu * eu + ev * ev;
+        ju[0] = X * iw;
+        ju[1] = Y * iw;
+        ju[2] = iw;
+        ju[3] = ju[4] = ju[5] = ZR(0);
+        ju[6] = -uh * X * iw;
+        ju[7] = -uh * Y * iw;
+        ju[8] = -uh * iw;
+        jv[0] = jv[1] = jv[2] = ZR(0);
+        jv[3] = X * iw;
+        jv[4] = Y * iw;
+        jv[5] = iw;
+        jv[6] = -vh * X * iw;
+        jv[7] = -vh * Y * iw;
+        jv[8] = -vh * iw;
+        for (j = 0; j < 9; ++j) {
+            g[j] += ju[j] * eu + jv[j] * ev;
+            for (k = 0; k <= j; ++k) {
+                A[j * 9 + k] += ju[j] * ju[k] + jv[j] * jv[k];
+            }
+        }
+    }
+    return cost;
+}
+
+static void normalize9(zcal_real h[9])
+{
+    zcal_real s = ZR(0);
+    unsigned j;
+    for (j = 0; j < 9; ++j) {
+        s += h[j] * h[j];
+    }
+    s = ZR(1) / zsqrt(s);
+    for (j = 0; j < 9; ++j) {
+        h[j] *= s;
+    }
+}
+
+/* Levenberg-Marquardt on h. M and F are 81-real scratch buffers. */
+static zcal_status ml_refine(zcal_real h[9], const zcal_board_src *board, const zcal_point2 *image,
+                             uint32_t n, const norm2 *tb, const norm2 *ti, zcal_real *M,
+                             zcal_real *F, uint32_t *iters)
+{
+    const zcal_real small_cost = (zcal_real)n * zsq(ZR(8) * ZCAL_REAL_EPS);
+    zcal_real lambda = ZR(1e-3), g[9], d[9], ht[9], cost;
+    unsigned it, j, k;
+    cost = ml_cost(h, board, image, n, tb, ti);
+    if (cost < ZR(0)) {
+        return ZCAL_ERR_DEGENERATE_VIEW;
+    }
+    for (it = 0; it < (unsigned)ZCAL_HOMOGRAPHY_MAX_ITER; ++it) {
+        zcal_real rho = ZR(0), hn = ZR(0);
+        unsigned rejects = 0;
+        *iters = it;
+        if (cost <= small_cost) {
+            return ZCAL_OK;
+        }
+        (void)ml_normal(h, board, image, n, tb, ti, M, g);
+        for (j = 0; j < 9; ++j) {
+            rho += M[j * 9 + j];
+            hn += h[j] * h[j];
+        }
+        rho /= ZR(9) * hn;
+        for (j = 0; j < 9; ++j) { /* gauge: + rho h h^T */
+            for (k = 0; k <= j; ++k) {
+                M[j * 9 + k] += rho * h[j] * h[k];
+            }
+        }
+        for (;;) {
+            zcal_real ct, step = ZR(0);
+            for (j = 0; j < 9; ++j) {
+                for (k = 0; k <= j; ++k) {
+                    F[j * 9 + k] = M[j * 9 + k];
+                }
+                F[j * 9 + j] += lambda * M[j * 9 + j];
+                ht[j] = g[j];
+            }
+            if (zcal_spd_solve_scaled(F, 9, 9, ht, d) != ZCAL_OK) {
+                return ZCAL_ERR_DEGENERATE_VIEW;
+            }
+            for (j = 0; j < 9; ++j) {
+                step += ht[j] * ht[j];
+                ht[j] += h[j];
+            }
+            ct = ml_cost(ht, board, image, n, tb, ti);
+            if (ct >= ZR(0) && ct < cost) {
+                const zcal_real rel = (cost - ct) / cost;
+                for (j = 0; j < 9; ++j) {
+                    h[j] = ht[j];
+                }
+                normalize9(h);
+                cost = ct;
+                lambda = zmax(lambda * ZR(0.1), ZR(1e-9));
+                if (step <= zsq(ZCAL_TOL_STEP) * hn || rel <= ZCAL_TOL_STEP) {
+                    *iters = it + 1;
+                    return ZCAL_OK;
+                }
+                break;
+            }
+            /* Rejected: at the rounding floor the step is tiny; that is convergence. */
+            if (step <= zsq(ZCAL_TOL_STEP) * hn || ++rejects > 12u) {
+                *iters = it + 1;
+                return ZCAL_OK;
+            }
+            lambda *= ZR(10);
+        }
+    }
+    *iters = it;
+    return cost <= small_cost ? ZCAL_OK : ZCAL_ERR_NO_CONVERGENCE;
+}
+
+zcal_status zcal_homography_estimate(const zcal_point2 *board, const zcal_point2 *image, uint32_t n,
+                                     zcal_real H[9], zcal_homography_info *info)
+{
+    zcal_board_src b;
+    if (board == 0) {
+        return ZCAL_ERR_NULL;
+    }
+    b.pts = board;
+    b.cols = 0;
+    b.pitch = ZR(0);
+    return zcal_homography_estimate_src(&b, image, n, H, info);
+}
+
+zcal_status zcal_homography_estimate_src(const zcal_board_src *board, const zcal_point2 *image,
+                                         uint32_t n, zcal_real H[9], zcal_homography_info *info)
+{
+    norm2 tb, ti;
+    zcal_real M[81], F[81], sv[9], h[9], Hn[9], T[9], tmp[9], out[9], nrm;
+    zcal_status st;
+    unsigned sweeps = 0, j;
+    uint32_t i, iters = 0;
+
+    if (H == 0) {
+        return ZCAL_ERR_NULL;
+    }
+    st = zcal_homography_check_points(board, image, n);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    {
+        zcal_board_src isrc;
+        isrc.pts = image;
+        isrc.cols = 0;
+        isrc.pitch = ZR(0);
+        (void)make_norm(board, n, &tb); /* cannot fail: checked above */
+        (void)make_norm(&isrc, n, &ti);
+    }
+
+    zcal_qr_reset(M, 9);
+    for (i = 0; i < n; ++i) {
+        zcal_real X, Y, u, v;
+        board_norm(&tb, board, i, &X, &Y);
+        apply_norm(&ti, &image[i], &u, &v);
+        {
+            const zcal_real r1[9] = {X, Y, ZR(1), ZR(0), ZR(0), ZR(0), -u * X, -u * Y, -u};
+            const zcal_real r2[9] = {ZR(0), ZR(0), ZR(0), X, Y, ZR(1), -v * X, -v * Y, -v};
+            zcal_qr_add_row(M, 9, r1);
+            zcal_qr_add_row(M, 9, r2);
+        }
+    }
+    st = zcal_svd_jacobi(M, 9, 9, F, sv, &sweeps);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    if (!(sv[7] > ZCAL_TOL_RANK * sv[0])) {
+        return ZCAL_ERR_DEGENERATE_VIEW; /* null space of dimension >= 2 */
+    }
+    for (j = 0; j < 9; ++j) {
+        h[j] = F[j * 9 + 8];
+    }
+    /* Sign: w = h7 X + h8 Y + h9 must be positive at every point. */
+    {
+        zcal_real X, Y;
+        board_norm(&tb, board, 0, &X, &Y);
+        if (h[6] * X + h[7] * Y + h[8] < ZR(0)) {
+            for (j = 0; j < 9; ++j) {
+                h[j] = -h[j];
+            }
+        }
+    }
+    st = ml_refine(h, board, image, n, &tb, &ti, M, F, &iters);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+
+    /* Denormalise: H = Ti^-1 Hn Tb. */
+    for (j = 0; j < 9; ++j) {
+        Hn[j] = h[j];
+    }
+    T[0] = tb.s; T[1] = ZR(0); T[2] = -tb.s * tb.mx;
+    T[3] = ZR(0); T[4] = tb.s; T[5] = -tb.s * tb.my;
+    T[6] = ZR(0); T[7] = ZR(0); T[8] = ZR(1);
+    zcal_mat3_mul(Hn, T, tmp);
+    T[0] = ZR(1) / ti.s; T[1] = ZR(0); T[2] = ti.mx;
+    T[3] = ZR(0); T[4] = ZR(1) / ti.s; T[5] = ti.my;
+    zcal_mat3_mul(T, tmp, out);
+    nrm = ZR(0);
+    for (j = 0; j < 9; ++j) {
+        nrm += out[j] * out[j];
+    }
+    nrm = zsqrt(nrm);
+    /* Scale: H[8] = 1 when the board origin maps to a finite pixel, else unit norm. */
+    {
+        const zcal_real sc = (out[8] > zsqrt(ZCAL_REAL_EPS) * nrm) ? out[8] : nrm;
+        for (j = 0; j < 9; ++j) {
+            out[j] /= sc;
+        }
+    }
+    if (!zcal_all_finite(out, 9)) {
+        return ZCAL_ERR_DEGENERATE_VIEW;
+    }
+    if (info != 0) {
+        zcal_real ss = ZR(0);
+        for (i = 0; i < n; ++i) {
+            zcal_point2 p;
+            zcal_real X, Y, w, eu, ev;
+            zcal_board_get(board, i, &p);
+            X = p.x;
+            Y = p.y;
+            w = out[6] * X + out[7] * Y + out[8];
+            eu = image[i].x - (out[0] * X + out[1] * Y + out[2]) / w;
+            ev = image[i].y - (out[3] * X + out[4] * Y + out[5]) / w;
+            ss += eu * eu + ev * ev;
+        }
+        info->svd_sweeps = sweeps;
+        info->ml_iterations = iters;
+        info->rcond = sv[7] / sv[0];
+        info->rms = zsqrt(ss / (zcal_real)n);
+    }
+    for (j = 0; j < 9; ++j) {
+        H[j] = out[j];
+    }
+    return ZCAL_OK;
+}

@@ -1,0 +1,35 @@
+/* homography_priv.h - private: board point sources and the checks shared by
+ * the homography and the session. */
+#ifndef ZCAL_HOMOGRAPHY_PRIV_H
+#define ZCAL_HOMOGRAPHY_PRIV_H
+
+#include "zcal_math.h"
+
+/* Board points either from an array (pts != NULL) or from a grid:
+ * point i = ((i % cols) * pitch, (i / cols) * pitch). */
+typedef struct zcal_board_src {
+    const zcal_point2 *pts;
+    uint32_t cols;
+    zcal_real pitch;
+} zcal_board_src;
+
+static inline void zcal_board_get(const zcal_board_src *b, uint32_t i, zcal_point2 *p)
+{
+    if (b->pts != 0) {
+        *p = b->pts[i];
+    } else {
+        p->x = (zcal_real)(i % b->cols) * b->pitch;
+        p->y = (zcal_real)(i / b->cols) * b->pitch;
+    }
+}
+
+/* Count, finiteness, duplicates, collinearity (board) and edge-on (image),
+ * in that order; the statuses of zcal_homography_estimate(). */
+zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal_point2 *image,
+                                         uint32_t n);
+
+/* zcal_homography_estimate() over a board source. */
+zcal_status zcal_homography_estimate_src(const zcal_board_src *board, const zcal_point2 *image,
+                                         uint32_t n, zcal_real H[9], zcal_homography_info *info);
+
+#endif /* ZCAL_HOMOGRAPHY_PRIV_H */

@@ -1,0 +1,68 @@
+/* linalg.h - private: small dense kernels (streaming Givens QR, one-sided
+ * Jacobi SVD, Cholesky, 3x3 helpers). Matrices are row-major; sizes are
+ * small (at most ZCAL_LA_MAX) and every iteration is bounded. */
+#ifndef ZCAL_LINALG_H
+#define ZCAL_LINALG_H
+
+#include "zcal_math.h"
+
+/* Largest order of the streaming QR and of the Jacobi SVD. */
+#define ZCAL_LA_MAX 12u
+
+/* Clear an n x n triangular factor (full n*n storage). */
+void zcal_qr_reset(zcal_real *R, unsigned n);
+
+/* Fold one row (n values) of a tall least-squares system into the upper
+ * triangular factor R by Givens rotations: afterwards R^T R gains
+ * row row^T, so R stays the triangular factor of everything added, without
+ * ever storing the tall matrix (and without squaring its condition number,
+ * which matters in float). */
+void zcal_qr_add_row(zcal_real *R, unsigned n, const zcal_real *row);
+
+/* One-sided (Hestenes) Jacobi SVD of the m x n matrix A (m >= n, n <= ZCAL_LA_MAX).
+ * On return the columns of A hold U*diag(sv), V (n x n) the right singular
+ * vectors, sv the singular values in decreasing order (columns permuted to
+ * match). At most ZCAL_SVD_MAX_SWEEPS sweeps; *sweeps (may be NULL) gets
+ * the count. Returns ZCAL_ERR_NO_CONVERGENCE if a sweep still rotated at
+ * the bound, ZCAL_ERR_NONFINITE if A holds a non-finite value. */
+zcal_status zcal_svd_jacobi(zcal_real *A, unsigned m, unsigned n, zcal_real *V, zcal_real *sv,
+                            unsigned *sweeps);
+
+/* Cholesky A = L L^T in place (lower triangle of the n x n block of A with
+ * leading dimension ld). A pivot below ZCAL_TOL_PD times the largest
+ * diagonal (or not positive) gives ZCAL_ERR_SINGULAR. */
+zcal_status zcal_cholesky(zcal_real *A, unsigned n, unsigned ld);
+
+/* Solve L L^T x = b in place (b overwritten by x). */
+void zcal_cholesky_solve(const zcal_real *L, unsigned n, unsigned ld, zcal_real *b);
+
+/* Solve the symmetric positive definite system A x = b with Jacobi scaling
+ * (D A D) y = D b, x = D y, D = diag(A)^-1/2: the scaled system has a unit
+ * diagonal, so the pivot test is relative and parameters of different units
+ * (pixels, radians, board units) are treated alike. A is overwritten by the
+ * factor of D A D, b by x, d (n values) by D. */
+zcal_status zcal_spd_solve_scaled(zcal_real *A, unsigned n, unsigned ld, zcal_real *b,
+                                  zcal_real *d);
+
+/* The two halves of zcal_spd_solve_scaled(), for several right-hand sides
+ * with one factorisation: factor D A D in place (d gets D), then solve for
+ * one b at a time. */
+zcal_status zcal_spd_factor_scaled(zcal_real *A, unsigned n, unsigned ld, zcal_real *d);
+void zcal_spd_solve_factored(const zcal_real *L, unsigned n, unsigned ld, const zcal_real *d,
+                             zcal_real *b);
+
+/* 3x3 helpers. */
+void zcal_mat3_mul(const zcal_real A[9], const zcal_real B[9], zcal_real C[9]);
+void zcal_mat3_vec(const zcal_real A[9], const zcal_real x[3], zcal_real y[3]);
+void zcal_cross3(const zcal_real a[3], const zcal_real b[3], zcal_real c[3]);
+zcal_real zcal_dot3(const zcal_real a[3], const zcal_real b[3]);
+zcal_real zcal_det3(const zcal_real A[9]);
+
+/* Nearest rotation (Frobenius) to Q: R = U V^T from the SVD Q = U S V^T,
+ * with det R = +1. ZCAL_ERR_DEGENERATE_VIEW when Q has rank < 2. */
+zcal_status zcal_nearest_rotation(const zcal_real Q[9], zcal_real R[9]);
+
+/* 1 if all n values are finite. */
+int zcal_all_finite(const zcal_real *x, unsigned n);
+
+#endif /* ZCAL_LINALG_H */

@@ -1,0 +1,169 @@
+/* session.h - private: the workspace layout of a calibration session.
+ *
+ * Workspace (caller memory, aligned here to 8 bytes):
+ *   [global block: zcal_ws_global]          ZCAL_WS_GLOBAL_REALS reals
+ *   [view record 0] ... [view record max_views-1], each view_stride bytes:
+ *     view_hdr                              16 bytes (ZCAL_WS_VIEW_HEADER)
+ *     reals[ZCAL_WS_VIEW_REALS]:
+ *       [0..5]   pose (rvec, tvec)
+ *       [6]      sum of squared residuals of the last pass (over `used` points)
+ *       [7..72]  LM blocks F (6 x 10) and e (6); before the first LM pass the
+ *                homography H (9) lives at [7..15] (VIEW_H_VALID says so)
+ *     image points  max_points zcal_point2
+ *     board points  max_points zcal_point2 (sessions without a grid only)
+ *     outlier mask  ceil(max_points / 8) bytes
+ *   rounded up to 8 bytes.
+ * Nothing is read before it is written, so results do not depend on what the
+ * workspace held before (tested with random and NaN fills).
+ */
+#ifndef ZCAL_SESSION_H
+#define ZCAL_SESSION_H
+
+#include "camera.h"
+#include "homography_priv.h"
+
+#define ZCAL_SESSION_MAGIC 0x7A63616Cu /* "zcal" */
+
+#define VIEW_R_POSE 0u
+#define VIEW_R_SSE 6u
+#define VIEW_R_LM 7u
+#define VIEW_R_F VIEW_R_LM            /* 6 x 10, row-major */
+#define VIEW_R_E (VIEW_R_LM + 60u)    /* 6 */
+#define VIEW_R_H VIEW_R_LM            /* 9, overlays F until the first LM pass */
+
+/* view_hdr.flags (internal bits besides the public ZCAL_VIEW_REJECTED). */
+#define VIEW_H_VALID 0x100u
+
+/* Largest number of free intrinsics. */
+#define ZCAL_P_MAX ZCAL_NUM_INTRINSICS
+
+typedef struct view_hdr {
+    uint32_t n;        /* points */
+    uint32_t flags;    /* ZCAL_VIEW_REJECTED, VIEW_H_VALID */
+    uint32_t outliers; /* points masked out */
+    uint32_t used;     /* points used in the last pass */
+} view_hdr;
+
+typedef struct zcal_ws_global {
+    zcal_real M[ZCAL_P_MAX * ZCAL_P_MAX]; /* U - sum W V*^-1 W^T (Schur complement), ld 10 */
+    zcal_real Udiag[ZCAL_P_MAX];          /* diag(U) for Marquardt damping */
+    zcal_real ga[ZCAL_P_MAX];             /* J_a^T r */
+    zcal_real rhs[ZCAL_P_MAX];            /* J_a^T r - sum W V*^-1 J_b^T r */
+    zcal_real tg[ZCAL_P_MAX];             /* sum F^T g_b (predicted reduction) */
+    zcal_real V[36];                      /* per-view J_b^T J_b (scratch) */
+    zcal_real W[ZCAL_P_MAX * 6];          /* per-view J_a^T J_b (scratch) */
+    zcal_real gb[6];                      /* per-view J_b^T r (scratch) */
+} zcal_ws_global;
+
+/* Which intrinsics are free, and how the 10-vector follows from them. */
+typedef struct param_map {
+    unsigned p;               /* free intrinsics */
+    unsigned idx[ZCAL_P_MAX]; /* their index in fx fy cx cy skew k1 k2 p1 p2 k3 */
+    int fix_aspect;           /* fx = aspect * fy, fy free */
+    zcal_real aspect;
+} param_map;
+
+static inline view_hdr *zcal_view_hdr(const zcal_calib *s, uint32_t i)
+{
+    return (view_hdr *)(void *)(s->priv.views + (size_t)i * s->priv.view_stride);
+}
+
+static inline zcal_real *zcal_view_reals(const zcal_calib *s, uint32_t i)
+{
+    return (zcal_real *)(void *)(s->priv.views + (size_t)i * s->priv.view_stride +
+                                 ZCAL_WS_VIEW_HEADER);
+}
+
+static inline zcal_point2 *zcal_view_image(const zcal_calib *s, uint32_t i)
+{
+    return (zcal_point2 *)(void *)(zcal_view_reals(s, i) + ZCAL_WS_VIEW_REALS);
+}
+
+static inline zcal_point2 *zcal_view_board(const zcal_calib *s, uint32_t i)
+{
+    return zcal_view_image(s, i) + s->priv.max_points;
+}
+
+static inline unsigned char *zcal_view_mask(const zcal_calib *s, uint32_t i)
+{
+    return (unsigned char *)(zcal_view_image(s, i) +
+                             (size_t)s->priv.max_points * (s->priv.reals_per_point / 2u));
+}
+
+static inline int zcal_is_outlier(const unsigned char *mask, uint32_t j)
+{
+    return (mask[j >> 3] >> (j & 7u)) & 1u;
+}
+
+static inline zcal_ws_global *zcal_global(const zcal_calib *s)
+{
+    return (zcal_ws_global *)(void *)s->priv.global;
+}
+
+/* Board source of view i. */
+static inline void zcal_view_board_src(const zcal_calib *s, uint32_t i, zcal_board_src *b)
+{
+    if (s->priv.grid_cols != 0u) {
+        b->pts = 0;
+        b->cols = s->priv.grid_cols;
+        b->pitch = s->priv.grid_pitch;
+    } else {
+        b->pts = zcal_view_board(s, i);
+        b->cols = 0;
+        b->pitch = ZR(0);
+    }
+}
+
+static inline void zcal_pose_load(const zcal_real *r, zcal_pose *p)
+{
+    unsigned k;
+    for (k = 0; k < 3; ++k) {
+        p->rvec[k] = r[VIEW_R_POSE + k];
+        p->tvec[k] = r[VIEW_R_POSE + 3u + k];
+    }
+}
+
+static inline void zcal_pose_store(zcal_real *r, const zcal_pose *p)
+{
+    unsigned k;
+    for (k = 0; k < 3; ++k) {
+        r[VIEW_R_POSE + k] = p->rvec[k];
+        r[VIEW_R_POSE + 3u + k] = p->tvec[k];
+    }
+}
+
+/* Camera <-> the 10-vector fx fy cx cy skew k1 k2 p1 p2 k3. */
+void zcal_cam_to_vec(const zcal_camera *c, zcal_real x[ZCAL_NUM_INTRINSICS]);
+void zcal_vec_to_cam(const zcal_real x[ZCAL_NUM_INTRINSICS], zcal_camera *c);
+
+/* Free parameters for the options. */
+void zcal_param_map_make(const zcal_options *opt, const zcal_camera *cam, param_map *pm);
+
+/* Statistics of one LM run, filled by zcal_lm_run. */
+typedef struct lm_report {
+    uint32_t iterations;
+    zcal_stop_reason stop;
+    zcal_real cost;  /* final sum of squared residuals */
+    uint32_t npts;   /* points used */
+    zcal_camera std; /* standard deviations */
+    zcal_real sigma;
+    zcal_real vif;   /* largest variance inflation factor of fx fy cx cy skew */
+} lm_report;
+
+/* Levenberg-Marquardt over intrinsics and every pose (refine.c). On success
+ * *cam, the poses and the per-view RMS in the workspace are updated. */
+zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map *pm,
+                        zcal_camera *cam, lm_report *rep);
+
+/* Residual pass at the current state: sum of squares per view (into the
+ * view's SSE slot) and in total; points behind the camera fail. */
+zcal_status zcal_residual_pass(const zcal_calib *s, const zcal_camera *cam, zcal_real *cost,
+                               uint32_t *npts);
+
+/* One round of outlier rejection at the current state (robust.c): marks
+ * points beyond opt->robust_k robust sigmas, rejects views that lost most
+ * of their points; *changed counts points and views whose state changed. */
+zcal_status zcal_robust_round(zcal_calib *s, const zcal_options *opt, const zcal_camera *cam,
+                              uint32_t *changed);
+
+#endif /* ZCAL_SESSION_H */

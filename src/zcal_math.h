@@ -1,0 +1,57 @@
+/* zcal_math.h - private: precision-generic math and the library's tolerances.
+ *
+ * Every expression in the library is written against zcal_real and these
+ * macros, so the float build never promotes to double (checked by
+ * -Wdouble-promotion and, on Cortex-M, by the absence of __aeabi_d*). */
+#ifndef ZCAL_MATH_H
+#define ZCAL_MATH_H
+
+#include <math.h>
+
+#include "zcal.h"
+
+/* A literal of zcal_real type: ZR(0.5). */
+#define ZR(x) ((zcal_real)(x))
+
+#ifdef ZCAL_REAL_FLOAT
+#define zsqrt sqrtf
+#define zfabs fabsf
+#define zsin sinf
+#define zcos cosf
+#define zatan2 atan2f
+#define zacos acosf
+/* Precision-specific tolerances, side by side with their double twins. */
+#define ZCAL_TOL_RANK ZR(2e-4)       /* relative singular value below which a system is rank-deficient */
+#define ZCAL_TOL_DUP ZR(1e-5)        /* normalised distance below which two points coincide */
+#define ZCAL_TOL_COLLINEAR ZR(1e-4)  /* min/max eigenvalue of the point spread: collinear */
+#define ZCAL_TOL_SMALL_ANGLE ZR(0.5)  /* below this angle (rad), Rodrigues uses its Taylor series */
+#define ZCAL_TOL_ORTHO ZR(1e-3)      /* |R^T R - I| accepted as a rotation */
+#define ZCAL_TOL_STEP ZR(2e-6)       /* relative step at which Newton/LM iterations have converged */
+#define ZCAL_TOL_PD ZR(1e-6)         /* Cholesky pivot relative to the largest diagonal */
+#define ZCAL_TOL_DEGENERATE ZR(1e-5) /* reciprocal condition of the intrinsics block: not determined */
+#else
+#define zsqrt sqrt
+#define zfabs fabs
+#define zsin sin
+#define zcos cos
+#define zatan2 atan2
+#define zacos acos
+#define ZCAL_TOL_RANK ZR(1e-9)
+#define ZCAL_TOL_DUP ZR(1e-9)
+#define ZCAL_TOL_COLLINEAR ZR(1e-8)
+#define ZCAL_TOL_SMALL_ANGLE ZR(0.1)
+#define ZCAL_TOL_ORTHO ZR(1e-6)
+#define ZCAL_TOL_STEP ZR(1e-12)
+#define ZCAL_TOL_PD ZR(1e-13)
+#define ZCAL_TOL_DEGENERATE ZR(1e-10)
+#endif
+
+/* Non-finite test that survives any optimisation level (no -ffast-math is
+ * ever used; see the Makefile). */
+#define zfinite(x) (isfinite(x) != 0)
+
+static inline zcal_real zmax(zcal_real a, zcal_real b) { return a > b ? a : b; }
+static inline zcal_real zmin(zcal_real a, zcal_real b) { return a < b ? a : b; }
+static inline zcal_real zsq(zcal_real a) { return a * a; }
+
+#endif /* ZCAL_MATH_H */
