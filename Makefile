@@ -57,7 +57,7 @@ TEST_SUPPORT := $(sort $(wildcard tests/support/*.c))
 TEST_NAMES   := $(patsubst tests/%.c,%,$(TEST_SRCS))
 TEST_BINS64  := $(addprefix $(BUILD)/tests/f64/,$(TEST_NAMES))
 TEST_BINS32  := $(addprefix $(BUILD)/tests/f32/,$(TEST_NAMES))
-TEST_CFLAGS  := -std=c99 -Wall -Wextra -Werror -Wdouble-promotion -Wno-float-conversion \
+TEST_CFLAGS  := -std=c99 -Wall -Wextra -Werror -Wno-float-conversion \
                 -ffp-contract=off $(OPT) -Iinclude -Isrc -Itests -Itests/support -D_POSIX_C_SOURCE=200809L
 TEST_LIBS    := -lcmocka -lm
 

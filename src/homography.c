@@ -241,7 +241,7 @@ static zcal_status ml_refine(zcal_real h[9], const zcal_board_src *board, const 
                              uint32_t n, const norm2 *tb, const norm2 *ti, zcal_real *M,
                              zcal_real *F, uint32_t *iters)
 {
-    const zcal_real small_cost = (zcal_real)n * zsq(ZR(8) * ZCAL_REAL_EPS);
+    const zcal_real small_cost = (zcal_real)n * zsq(ZR(0.25) * ZCAL_REAL_EPS);
     zcal_real lambda = ZR(1e-3), g[9], d[9], ht[9], cost;
     unsigned it, j, k;
     cost = ml_cost(h, board, image, n, tb, ti);

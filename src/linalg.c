@@ -95,6 +95,7 @@ zcal_status zcal_svd_jacobi(zcal_real *A, unsigned m, unsigned n, zcal_real *V, 
                             unsigned *sweeps)
 {
     const zcal_real tol = ZCAL_REAL_EPS * (zcal_real)m;
+    zcal_real fro2 = ZR(0), tiny;
     unsigned i, j, k, sweep;
     int rotated = 1;
 
@@ -102,6 +103,12 @@ zcal_status zcal_svd_jacobi(zcal_real *A, unsigned m, unsigned n, zcal_real *V, 
     if (!zcal_all_finite(A, m * n)) {
         return ZCAL_ERR_NONFINITE;
     }
+    for (i = 0; i < m * n; ++i) {
+        fro2 += A[i] * A[i];
+    }
+    /* A column this small is zero to working precision: rotating it against
+     * another only stirs rounding noise and would never settle. */
+    tiny = zsq(ZCAL_REAL_EPS) * fro2;
     for (i = 0; i < n * n; ++i) {
         V[i] = ZR(0);
     }
@@ -120,7 +127,8 @@ zcal_status zcal_svd_jacobi(zcal_real *A, unsigned m, unsigned n, zcal_real *V, 
                     beta += b * b;
                     gamma += a * b;
                 }
-                if (!(zfabs(gamma) > tol * zsqrt(alpha) * zsqrt(beta))) {
+                if (!(zfabs(gamma) > tol * zsqrt(alpha) * zsqrt(beta)) || !(alpha > tiny) ||
+                    !(beta > tiny)) {
                     continue;
                 }
                 rotated = 1;
