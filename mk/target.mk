@@ -34,21 +34,27 @@ m4f_PREC  := -DZCAL_REAL_FLOAT
 m4f_BOARD := mps2-an386
 m4f_LD    := $(TT)/mps2.ld
 m4f_TDEFS :=
-m4f_DESC  := Cortex-M4F, float, FPv4-SP (mps2-an386)
+m4f_DESC  := Cortex-M4F, float, FPv4-SP hard float (mps2-an386)
+m4f_E2E   :=
 
 m7_CPU    := -mthumb -mcpu=cortex-m7 -mfloat-abi=hard -mfpu=fpv5-d16
 m7_PREC   :=
 m7_BOARD  := mps2-an500
 m7_LD     := $(TT)/mps2.ld
 m7_TDEFS  :=
-m7_DESC   := Cortex-M7, double, FPv5-D16 (mps2-an500)
+m7_DESC   := Cortex-M7, double, FPv5-D16 hard float (mps2-an500)
+m7_E2E    :=
 
 m0p_CPU   := -mthumb -mcpu=cortex-m0plus -mfloat-abi=soft
 m0p_PREC  := -DZCAL_REAL_FLOAT
 m0p_BOARD := microbit
 m0p_LD    := $(TT)/microbit.ld
 m0p_TDEFS := -DZCAL_TEST_SMALL
-m0p_DESC  := Cortex-M0+ (ARMv6-M), float, soft float (microbit)
+m0p_DESC  := Cortex-M0+ (ARMv6-M), float, soft float (microbit, 16 KiB RAM)
+# 16 KiB of RAM: the end-to-end run uses a grid session (board points not
+# stored, half the workspace) and a smaller stack.
+m0p_E2E   := -DE2E_USE_GRID
+m0p_E2E_LDFLAGS := -Wl,--defsym=zt_stack_size_override=3584
 
 # Unit tests that cannot run on a board, with the reason, one per line in
 # tests/target/exclude-<board>.txt ("test_name reason..."); the run prints
@@ -65,19 +71,31 @@ TGT_TEST_CFLAGS = -std=c99 -Wall -Wextra -Werror -Wdouble-promotion -Wno-float-c
                   -ffp-contract=off -Os -g -ffunction-sections -fdata-sections \
                   -Iinclude -Isrc -Itests -Itests/support -I$(TT)/cmocka -I$(TT) \
                   -D_POSIX_C_SOURCE=200809L
-TGT_LDFLAGS = -nostartfiles --specs=nano.specs --specs=rdimon.specs -u _printf_float \
-              -L$(TT) -Wl,--gc-sections
+# newlib-nano with semihosting; the unit tests print with %g/%e, so they get
+# nano's float printf (-u _printf_float); the end-to-end program formats
+# its reals itself (nano's float printf mallocs, and the 16 KiB board has
+# no room for it).
+TGT_LDFLAGS = -nostartfiles --specs=nano.specs --specs=rdimon.specs -L$(TT) -Wl,--gc-sections
+TGT_TEST_LDFLAGS = $(TGT_LDFLAGS) -u _printf_float
 TGT_RT_SRCS := $(TT)/startup.S $(TT)/rt.c $(TT)/cmocka/cmocka.c
 TGT_RT_HDRS := $(TT)/rt.h $(TT)/cmocka/cmocka.h
 # Public entry points: every function declared in the public headers.
-TGT_PUBLIC = $(shell grep -h -E '^[A-Za-z].*[ *]zcal_[a-z0-9_]+[(]' include/*.h | \
-                     sed 's/^.*[ *]\(zcal_[a-z0-9_]*\)[(].*$$/\1/' | sort -u)
+# ($(tgt_lp) is a literal "(": make would count a bare one as a paren.)
+tgt_lp := (
+TGT_PUBLIC = $(shell grep -h -E '^[A-Za-z].*[ *]zcal_[a-z0-9_]+[$(tgt_lp)]' include/*.h | \
+                     sed 's/^.*[ *]\(zcal_[a-z0-9_]*\)[$(tgt_lp)].*$$/\1/' | sort -u)
 
 TGT_TEST_NAMES := $(patsubst tests/%.c,%,$(sort $(wildcard tests/test_*.c)))
 TGT_SUPPORT    := $(sort $(wildcard tests/support/*.c))
 
-.PHONY: target target-test target-report callgraph-check
+.PHONY: target target-test target-report callgraph-check target-deps
 TEST_SUITES += target-test callgraph-check
+
+# Cross toolchain and QEMU (and the host tools that make the corner file),
+# installed through apt when missing; a no-op otherwise. Order-only
+# prerequisite of everything that runs them.
+target-deps:
+	@scripts/deps.sh host target
 
 # ---- per-target rules ------------------------------------------------------
 define TGT_RULES
@@ -87,20 +105,20 @@ $(1)_RT     := $(TGT)/$(1)/rt/startup.o $(TGT)/$(1)/rt/rt.o
 $(1)_CMOCKA := $(TGT)/$(1)/rt/cmocka.o
 $(1)_TESTS  := $$(addprefix $(TGT)/$(1)/tests/,$$(addsuffix .elf,$$(filter-out $$(call tgt_excluded,$$($(1)_BOARD)),$(TGT_TEST_NAMES))))
 
-$(TGT)/$(1)/lib/%.o: src/%.c $(LIB_HDRS) mk/target.mk
+$(TGT)/$(1)/lib/%.o: src/%.c $(LIB_HDRS) mk/target.mk | target-deps
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) $(TGT_LIB_CFLAGS) -c $$< -o $$@
 $$($(1)_LIB): $$($(1)_OBJS)
 	@rm -f $$@
 	arm-none-eabi-ar rcs $$@ $$^
 
-$(TGT)/$(1)/rt/startup.o: $(TT)/startup.S
+$(TGT)/$(1)/rt/startup.o: $(TT)/startup.S | target-deps
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) -c $$< -o $$@
-$(TGT)/$(1)/rt/%.o: $(TT)/%.c $(TGT_RT_HDRS)
+$(TGT)/$(1)/rt/%.o: $(TT)/%.c $(TGT_RT_HDRS) | target-deps
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) -std=c99 -Wall -Wextra -Werror -Os -g -I$(TT) -c $$< -o $$@
-$(TGT)/$(1)/rt/cmocka.o: $(TT)/cmocka/cmocka.c $(TT)/cmocka/cmocka.h
+$(TGT)/$(1)/rt/cmocka.o: $(TT)/cmocka/cmocka.c $(TT)/cmocka/cmocka.h | target-deps
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) -std=c99 -Wall -Wextra -Werror -Os -g -I$(TT)/cmocka -c $$< -o $$@
 
@@ -114,30 +132,39 @@ $(TGT)/$(1)/stack-graph.txt: $$($(1)_OBJS) $(TT)/tools/stackgraph.awk include/zc
 	awk -f $(TT)/tools/stackgraph.awk -v entries="$$(TGT_PUBLIC)" $$(patsubst %.o,%.ci,$$($(1)_OBJS)) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
 	@mv $$@.tmp $$@
 
-$(TGT)/$(1)/tests/%.o: tests/%.c $(wildcard tests/support/*.h) $(LIB_HDRS) $(TGT_RT_HDRS)
+$(TGT)/$(1)/tests/%.o: tests/%.c $(wildcard tests/support/*.h) $(LIB_HDRS) $(TGT_RT_HDRS) | target-deps
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) $$($(1)_TDEFS) $(TGT_TEST_CFLAGS) -c $$< -o $$@
-$(TGT)/$(1)/tests/support/%.o: tests/support/%.c $(wildcard tests/support/*.h) $(LIB_HDRS) $(TGT_RT_HDRS)
+$(TGT)/$(1)/tests/support/%.o: tests/support/%.c $(wildcard tests/support/*.h) $(LIB_HDRS) $(TGT_RT_HDRS) | target-deps
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) $$($(1)_TDEFS) $(TGT_TEST_CFLAGS) -c $$< -o $$@
 $(TGT)/$(1)/tests/%.elf: $(TGT)/$(1)/tests/%.o $$(patsubst tests/support/%.c,$(TGT)/$(1)/tests/support/%.o,$(TGT_SUPPORT)) $$($(1)_RT) $$($(1)_CMOCKA) $$($(1)_LIB) $$($(1)_LD) $(TT)/sections.ld
-	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$($(1)_CMOCKA) $$< $$(patsubst tests/support/%.c,$(TGT)/$(1)/tests/support/%.o,$(TGT_SUPPORT)) $$($(1)_LIB) -lm -o $$@
+	$(ARM_CC) $$($(1)_CPU) $(TGT_TEST_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$($(1)_CMOCKA) $$< $$(patsubst tests/support/%.c,$(TGT)/$(1)/tests/support/%.o,$(TGT_SUPPORT)) $$($(1)_LIB) -lm -o $$@
 
 # End-to-end calibration on the corner data, checked against the host
 # double reference inside the guest.
 $(TGT)/$(1)/e2e.elf: $(TT)/e2e/e2e_target.c $(TGT)/e2e/e2e_data.h $(TGT)/e2e/e2e_ref.h $$($(1)_RT) $$($(1)_LIB) $$($(1)_LD) $(TT)/sections.ld $(LIB_HDRS) $(TT)/rt.h
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) -std=c99 -Wall -Wextra -Werror -Wdouble-promotion -ffp-contract=off -Os -g \
-	  -Iinclude -I$(TT) -I$(TGT)/e2e -DZT_BOARD='"$$($(1)_BOARD)"' -c $$< -o $$(@:.elf=.o)
-	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$(@:.elf=.o) $$($(1)_LIB) -lm -o $$@
+	  -Iinclude -I$(TT) -I$(TGT)/e2e -DZT_BOARD='"$$($(1)_BOARD)"' $$($(1)_E2E) -c $$< -o $$(@:.elf=.o)
+	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) $$($(1)_E2E_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$(@:.elf=.o) $$($(1)_LIB) -lm -o $$@
+# Worst-case stack from the disassembly of the linked program: covers the
+# libc, libm and libgcc routines the library calls. The assertion-failure
+# exit (__assert_func, which prints and aborts) is not followed.
+$(TGT)/$(1)/stack-elf.txt: $(TGT)/$(1)/e2e.elf $(TT)/tools/elfstack.awk
+	arm-none-eabi-objdump -d --no-show-raw-insn $$< | awk -f $(TT)/tools/elfstack.awk -v entries="$$(TGT_PUBLIC)" -v stop="__assert_func" > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	@mv $$@.tmp $$@
+$(TGT)/$(1)/desc.txt: mk/target.mk
+	@mkdir -p $$(@D)
+	@printf 'desc %s\nprec %s\n' "$$($(1)_DESC)" "$$(if $$($(1)_PREC),float,double)" > $$@
 
 .PHONY: target-$(1) target-test-$(1) target-unit-$(1) target-e2e-$(1)
-target-$(1): $(TGT)/$(1)/lib-check.txt $(TGT)/$(1)/stack-graph.txt
+target-$(1): $(TGT)/$(1)/lib-check.txt $(TGT)/$(1)/stack-graph.txt $(TGT)/$(1)/desc.txt
 
 target-unit-$(1): target-$(1) $$($(1)_TESTS)
-	@$(TT)/tools/run_all.sh $(1) $$($(1)_BOARD) $(TGT_TIMEOUT) $$($(1)_TESTS)
+	@$(TT)/tools/run_all.sh $(1) $$($(1)_BOARD) $(TGT_TIMEOUT) $(TGT)/$(1)/unit-summary.txt $$($(1)_TESTS)
 
-target-e2e-$(1): target-$(1) $(TGT)/$(1)/e2e.elf $(TGT)/icount.so
+target-e2e-$(1): target-$(1) $(TGT)/$(1)/e2e.elf $(TGT)/$(1)/stack-elf.txt $(TGT)/icount.so
 	@$(TT)/run.sh $$($(1)_BOARD) $(TGT)/$(1)/e2e.elf $(TGT)/$(1)/e2e.log $(TGT_TIMEOUT) \
 	  -plugin $(TGT)/icount.so,out=$(TGT)/$(1)/e2e.icount,mark=$$$$($(ARM_NM) $(TGT)/$(1)/e2e.elf | awk '$$$$3 == "zt_mark" {print $$$$1}')
 
@@ -153,6 +180,7 @@ $(TGT)/icount.so: $(TT)/tools/icount.c
 	$(HOST_CC) -std=c99 -Wall -Wextra -Werror -O2 -shared -fPIC $< -o $@
 
 # ---- end-to-end data and host reference ------------------------------------
+$(E2E_CORNERS): | target-deps
 $(TGT)/e2e/e2e_data.h: $(E2E_CORNERS) $(TT)/tools/corners2c.awk
 	@mkdir -p $(@D)
 	awk -f $(TT)/tools/corners2c.awk $(E2E_CORNERS) > $@.tmp

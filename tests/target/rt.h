@@ -15,7 +15,7 @@
 
 /** Paint the stack from its limit up to the caller's SP. */
 void zt_stack_paint(void);
-/** Lowest stack address written since the last paint (the stack top if none). */
+/** Lowest stack address written since the last paint (the caller's SP if none). */
 uintptr_t zt_stack_low(void);
 /** Current stack pointer. */
 uintptr_t zt_stack_sp(void);

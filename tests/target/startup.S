@@ -95,8 +95,8 @@ zt_stack_sp:
         .size   zt_stack_sp, . - zt_stack_sp
 
 /* uintptr_t zt_stack_low(void): first word from __stack_limit upwards that
-   no longer holds the paint (the lowest address used), or __stack_top if
-   the paint is intact below the caller's SP. Leaf, no frame. */
+   no longer holds the paint (the lowest address used), or the caller's SP
+   if the paint is intact up to it. Leaf, no frame. */
         .global zt_stack_low
         .type   zt_stack_low, %function
         .thumb_func
@@ -111,7 +111,8 @@ zt_stack_low:
         bne     3f
         adds    r0, r0, #4
         b       1b
-2:      ldr     r0, =__stack_top
+
+2:      mov     r0, r1
 3:      bx      lr
         .size   zt_stack_low, . - zt_stack_low
 

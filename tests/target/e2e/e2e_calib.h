@@ -33,26 +33,30 @@ static const zcal_grid e2e_grid = {E2E_GRID_COLS, E2E_GRID_ROWS, E2E_R(E2E_GRID_
 #define E2E_BOARD(v) (&e2e_board[e2e_view_start[v]])
 #endif
 
-static unsigned char e2e_ws[E2E_WS_BYTES];
+/* The workspace (the library takes any alignment; the union lets the
+   target program borrow it as aligned scratch between sessions). */
+static union {
+    unsigned char bytes[E2E_WS_BYTES];
+    double align;
+} e2e_ws;
 
-/** Start the session. */
-static zcal_status e2e_init(zcal_calib *s)
+/** The session's configuration. */
+static void e2e_config(zcal_calib_config *cfg)
 {
-    zcal_calib_config cfg;
-    memset(&cfg, 0, sizeof cfg);
-    cfg.max_views = E2E_VIEWS;
-    cfg.max_points = E2E_MAX_POINTS;
-    cfg.image_width = E2E_WIDTH;
-    cfg.image_height = E2E_HEIGHT;
-    cfg.grid = E2E_GRID_PTR;
-    return zcal_calib_init(s, &cfg, e2e_ws, sizeof e2e_ws);
+    memset(cfg, 0, sizeof *cfg);
+    cfg->max_views = E2E_VIEWS;
+    cfg->max_points = E2E_MAX_POINTS;
+    cfg->image_width = E2E_WIDTH;
+    cfg->image_height = E2E_HEIGHT;
+    cfg->grid = E2E_GRID_PTR;
 }
 
+/* The library calls themselves, as expressions (no wrapper function, so
+   that a stack measurement around them sees the library's frames only). */
+#define E2E_INIT(s, cfg) zcal_calib_init((s), (cfg), e2e_ws.bytes, sizeof e2e_ws.bytes)
 /** Add view v; the status says whether the session kept it. */
-static zcal_status e2e_add(zcal_calib *s, uint32_t v)
-{
-    return zcal_calib_add_view(s, E2E_BOARD(v), &e2e_image[e2e_view_start[v]],
-                               e2e_view_start[v + 1] - e2e_view_start[v], NULL);
-}
+#define E2E_ADD(s, v)                                                                        \
+    zcal_calib_add_view((s), E2E_BOARD(v), &e2e_image[e2e_view_start[v]],                     \
+                        e2e_view_start[(v) + 1u] - e2e_view_start[v], NULL)
 
 #endif

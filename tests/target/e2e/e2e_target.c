@@ -6,10 +6,11 @@
  *  - pass A, the calibration as firmware runs it (zcal_calib_init, every
  *    zcal_calib_add_view, zcal_calib_solve) between zt_mark() calls, so the
  *    QEMU plugin counts its instructions; its result is what is checked;
- *  - pass B, the same with zcal_calib_initialize and zcal_calib_refine
- *    apart (instructions of the LM alone), each call's stack measured;
- *  - every other public entry point called once on the same data, its
- *    stack measured (painted before the call, scanned after).
+ *  - every other public entry point called on the same data, its stack
+ *    measured (painted before the call, scanned after);
+ *  - pass B, the session again with zcal_calib_initialize and
+ *    zcal_calib_refine apart (instructions of the LM alone), each call's
+ *    stack measured; its result must equal pass A's bit for bit.
  *
  * Lines "zt-fig KEY VALUE" carry the figures to tests/target/tools/report.sh.
  * Exit status: 0 when the result is within the tolerances, 1 otherwise
@@ -30,8 +31,59 @@
 #define ZT_BOARD "?"
 #endif
 
+/* ---- printing reals without printf's %g ----------------------------------
+   newlib-nano's float printf allocates (its dtoa uses malloc) and is
+   large; the 16 KiB board has room for neither. Ten significant digits,
+   for the log only: every comparison is made on the values themselves. */
+typedef struct {
+    char s[24];
+} real_str;
+
+static real_str fmt(double v)
+{
+    real_str r;
+    char *p = r.s;
+    double a = fabs(v), m;
+    int e = 0;
+    unsigned long hi, lo;
+    if (v != v) {
+        strcpy(r.s, "nan");
+        return r;
+    }
+    if (v < 0) {
+        *p++ = '-';
+    }
+    if (a > 1e300) {
+        strcpy(p, "inf");
+        return r;
+    }
+    if (a == 0.0) {
+        strcpy(p, "0");
+        return r;
+    }
+    e = (int)floor(log10(a));
+    m = a / pow(10.0, (double)e);
+    if (m >= 10.0) {
+        m /= 10.0;
+        ++e;
+    } else if (m < 1.0) {
+        m *= 10.0;
+        --e;
+    }
+    /* 1 + 9 digits, rounded; carry into the exponent when it rounds to 10 */
+    m = floor(m * 1e9 + 0.5);
+    if (m >= 1e10) {
+        m /= 10.0;
+        ++e;
+    }
+    hi = (unsigned long)(m / 1e9);
+    lo = (unsigned long)(m - (double)hi * 1e9);
+    sprintf(p, "%lu.%09lue%+d", hi, lo, e);
+    return r;
+}
+
 /* ---- stack of one call ---------------------------------------------------- */
-enum { MAX_ENTRIES = 40 };
+enum { MAX_ENTRIES = 36 };
 static const char *stack_name[MAX_ENTRIES];
 static unsigned long stack_max[MAX_ENTRIES];
 static int n_entries;
@@ -88,8 +140,8 @@ static void compare(const char *what, double got, double ref, double diff, doubl
                     const char *unit)
 {
     int ok = diff <= tol;
-    printf("e2e: %-5s target %.10g  host %.10g  diff %.3g %s (tolerance %.3g) %s\n", what, got,
-           ref, diff, unit, tol, ok ? "ok" : "FAIL");
+    printf("e2e: %-5s target %s  host %s  diff %s %s (tolerance %s) %s\n", what, fmt(got).s,
+           fmt(ref).s, fmt(diff).s, unit, fmt(tol).s, ok ? "ok" : "FAIL");
     if (!ok) {
         ++failures;
     }
@@ -123,9 +175,9 @@ static void check_result(const zcal_result *res)
     for (i = 0; i < 5; ++i) {
         /* Reported, not judged: the distortion terms are not in the
            acceptance tolerances of a float build. */
-        printf("e2e: %-5s target %.10g  host %.10g  diff %.3g (not judged)\n", dist_name[i],
-               (double)res->camera.dist[i], ref_dist[i],
-               fabs((double)res->camera.dist[i] - ref_dist[i]));
+        printf("e2e: %-5s target %s  host %s  diff %s (not judged)\n", dist_name[i],
+               fmt((double)res->camera.dist[i]).s, fmt(ref_dist[i]).s,
+               fmt(fabs((double)res->camera.dist[i] - ref_dist[i])).s);
     }
 #else
     compare("cx", res->camera.cx, E2E_REF_CX, rel(res->camera.cx, E2E_REF_CX), tol_pp, "rel");
@@ -149,26 +201,28 @@ static void check_result(const zcal_result *res)
 }
 
 /* ---- pass A: the calibration as firmware runs it ------------------------- */
-static zcal_calib sa;
+static zcal_calib ses; /* pass A's session, then pass B's (same workspace) */
 static zcal_result res_a;
 
 static void pass_a(void)
 {
     static const int ref_view_status[E2E_VIEWS] = E2E_REF_VIEW_STATUS;
     zcal_status st_init, st_solve, st_view[E2E_VIEWS];
+    zcal_calib_config cfg;
     zcal_options opt;
     uint32_t v;
     uintptr_t sp = zt_stack_sp();
 
     zcal_options_default(&opt);
+    e2e_config(&cfg);
     zt_stack_paint();
     zt_mark(0);
-    st_init = e2e_init(&sa);
+    st_init = E2E_INIT(&ses, &cfg);
     for (v = 0; v < E2E_VIEWS; ++v) {
-        st_view[v] = e2e_add(&sa, v);
+        st_view[v] = E2E_ADD(&ses, v);
     }
     zt_mark(1);
-    st_solve = zcal_calib_solve(&sa, &opt, &res_a);
+    st_solve = zcal_calib_solve(&ses, &opt, &res_a);
     zt_mark(2);
     stack_record("calibration_total", sp, zt_stack_low());
 
@@ -183,70 +237,113 @@ static void pass_a(void)
     check_status("zcal_calib_solve", st_solve);
 }
 
-/* ---- pass B: initialize and refine apart, stack of each call ------------- */
-static zcal_calib sb;
+/* ---- pass B: initialize and refine apart, stack of each call -------------
+   A new session over the same workspace. */
 static zcal_result res_b;
 
 static void pass_b(void)
 {
     zcal_options opt;
+    zcal_calib_config cfg;
     zcal_result res_init;
     zcal_status st = ZCAL_OK;
     uint32_t v;
     uintptr_t sp;
 
     STACK_OF("zcal_options_default", zcal_options_default(&opt));
-    STACK_OF("zcal_calib_init", st = e2e_init(&sb));
+    e2e_config(&cfg);
+    STACK_OF("zcal_calib_init", st = E2E_INIT(&ses, &cfg));
     check_status("zcal_calib_init (B)", st);
     for (v = 0; v < E2E_VIEWS; ++v) {
-        STACK_OF("zcal_calib_add_view", st = e2e_add(&sb, v));
+        STACK_OF("zcal_calib_add_view", st = E2E_ADD(&ses, v));
         (void)st; /* compared in pass A */
     }
     /* The marks sit inside the painted window, around the call alone. */
     sp = zt_stack_sp();
     zt_stack_paint();
     zt_mark(3);
-    st = zcal_calib_initialize(&sb, &opt, &res_init);
+    st = zcal_calib_initialize(&ses, &opt, &res_init);
     zt_mark(4);
     stack_record("zcal_calib_initialize", sp, zt_stack_low());
     check_status("zcal_calib_initialize", st);
     zt_stack_paint();
     zt_mark(5);
-    st = zcal_calib_refine(&sb, &opt, &res_b);
+    st = zcal_calib_refine(&ses, &opt, &res_b);
     zt_mark(6);
     stack_record("zcal_calib_refine", sp, zt_stack_low());
     check_status("zcal_calib_refine", st);
     if (memcmp(&res_b.camera, &res_a.camera, sizeof res_a.camera) != 0 ||
         memcmp(&res_b.rms, &res_a.rms, sizeof res_a.rms) != 0) {
         /* solve is documented as initialize then refine. */
-        printf("e2e: initialize + refine differs from solve: fx %.10g vs %.10g: FAIL\n",
-               (double)res_b.camera.fx, (double)res_a.camera.fx);
+        printf("e2e: initialize + refine differs from solve: fx %s vs %s: FAIL\n",
+               fmt((double)res_b.camera.fx).s, fmt((double)res_a.camera.fx).s);
         ++failures;
     }
+    /* zcal_calib_solve on its own (pass A measured the whole calibration). */
+    STACK_OF("zcal_calib_solve", st = zcal_calib_solve(&ses, &opt, &res_init));
+    check_status("zcal_calib_solve (B)", st);
 }
 
-/* ---- the other public entry points, once each, on the same data ---------- */
-static zcal_real H[E2E_VIEWS][9];
+/* ---- the other public entry points, once each, on the same data ----------
+   First those that read pass A's session and result; then, with the
+   session no longer needed, the rest, borrowing its workspace as scratch
+   (the 16 KiB board has no room for separate buffers). */
+static zcal_view_result view0;
 
-static void probe_others(void)
+static void probe_session(void)
 {
+    zcal_status st = ZCAL_OK;
+    zcal_proj_jacobian jac;
+    zcal_real X[3], uv[2], xy[2], R[9], dR[27], rv[3], drdR[27];
+    uint32_t u32 = 0;
+
+    STACK_OF("zcal_calib_view", st = zcal_calib_view(&ses, 0u, &view0));
+    check_status("zcal_calib_view", st);
+    STACK_OF("zcal_calib_view_count", u32 = zcal_calib_view_count(&ses));
+    if (u32 != E2E_REF_VIEWS_ADDED) {
+        printf("e2e: zcal_calib_view_count %u, expected %u: FAIL\n", (unsigned)u32,
+               (unsigned)E2E_REF_VIEWS_ADDED);
+        ++failures;
+    }
+    X[0] = e2e_board[5].x;
+    X[1] = e2e_board[5].y;
+    X[2] = 0;
+    STACK_OF("zcal_camera_project",
+             st = zcal_camera_project(&res_a.camera, &view0.pose, X, uv, &jac));
+    check_status("zcal_camera_project", st);
+    STACK_OF("zcal_camera_undistort", st = zcal_camera_undistort(&res_a.camera, uv, xy));
+    check_status("zcal_camera_undistort", st);
+    STACK_OF("zcal_camera_distort", st = zcal_camera_distort(&res_a.camera, xy, uv));
+    check_status("zcal_camera_distort", st);
+    STACK_OF("zcal_rodrigues_to_matrix", st = zcal_rodrigues_to_matrix(view0.pose.rvec, R, dR));
+    check_status("zcal_rodrigues_to_matrix", st);
+    STACK_OF("zcal_rodrigues_from_matrix", st = zcal_rodrigues_from_matrix(R, rv, drdR));
+    check_status("zcal_rodrigues_from_matrix", st);
+}
+
+static void probe_scratch(void)
+{
+    zcal_real(*const H)[9] = (zcal_real(*)[9])(void *)e2e_ws.bytes;
+    unsigned char *const blob = e2e_ws.bytes + sizeof(zcal_real[E2E_VIEWS][9]);
     zcal_status st = ZCAL_OK;
     zcal_homography_info info;
     zcal_camera cam;
     zcal_init_kind kind;
     zcal_pose pose;
-    zcal_view_result vr;
     zcal_radial_acc acc;
-    zcal_proj_jacobian jac;
-    zcal_real X[3], uv[2], xy[2], R[9], dR[27], rv[3], drdR[27], k[2];
-    zcal_blob_calib bc, bc2;
-    static unsigned char blob[ZCAL_BLOB_MAX_BYTES];
+    zcal_real k[2];
+    zcal_blob_calib bc;
     size_t written = 0, sz = 0;
     const char *str = NULL;
     uint32_t u32 = 0, v;
     zcal_options opt;
-    zcal_result res_init;
 
+    /* Scratch: E2E_VIEWS homographies and one blob. */
+    typedef char scratch_fits[sizeof(zcal_real[E2E_VIEWS][9]) + ZCAL_BLOB_MAX_BYTES <=
+                                      sizeof e2e_ws.bytes
+                                  ? 1
+                                  : -1];
+    (void)sizeof(scratch_fits);
     zcal_options_default(&opt);
     for (v = 0; v < E2E_VIEWS; ++v) {
         const uint32_t a = e2e_view_start[v], n = e2e_view_start[v + 1] - a;
@@ -271,38 +368,17 @@ static void probe_others(void)
     STACK_OF("zcal_radial_solve", st = zcal_radial_solve(&acc, 2u, k));
     check_status("zcal_radial_solve", st);
 
-    STACK_OF("zcal_calib_view", st = zcal_calib_view(&sa, 0u, &vr));
-    check_status("zcal_calib_view", st);
-    STACK_OF("zcal_calib_view_count", u32 = zcal_calib_view_count(&sa));
-    if (u32 != E2E_REF_VIEWS_ADDED) {
-        printf("e2e: zcal_calib_view_count %u, expected %u: FAIL\n", (unsigned)u32,
-               (unsigned)E2E_REF_VIEWS_ADDED);
-        ++failures;
-    }
-    X[0] = e2e_board[5].x;
-    X[1] = e2e_board[5].y;
-    X[2] = 0;
-    STACK_OF("zcal_camera_project", st = zcal_camera_project(&res_a.camera, &vr.pose, X, uv, &jac));
-    check_status("zcal_camera_project", st);
-    STACK_OF("zcal_camera_undistort", st = zcal_camera_undistort(&res_a.camera, uv, xy));
-    check_status("zcal_camera_undistort", st);
-    STACK_OF("zcal_camera_distort", st = zcal_camera_distort(&res_a.camera, xy, uv));
-    check_status("zcal_camera_distort", st);
-    STACK_OF("zcal_rodrigues_to_matrix", st = zcal_rodrigues_to_matrix(vr.pose.rvec, R, dR));
-    check_status("zcal_rodrigues_to_matrix", st);
-    STACK_OF("zcal_rodrigues_from_matrix", st = zcal_rodrigues_from_matrix(R, rv, drdR));
-    check_status("zcal_rodrigues_from_matrix", st);
-
     STACK_OF("zcal_blob_from_result",
              st = zcal_blob_from_result(&res_a, &opt, E2E_WIDTH, E2E_HEIGHT, &bc));
     check_status("zcal_blob_from_result", st);
     STACK_OF("zcal_blob_size", sz = zcal_blob_size(ZCAL_BLOB_REAL_F32));
     STACK_OF("zcal_blob_write",
-             st = zcal_blob_write(&bc, ZCAL_BLOB_REAL_F32, blob, sizeof blob, &written));
+             st = zcal_blob_write(&bc, ZCAL_BLOB_REAL_F32, blob, ZCAL_BLOB_MAX_BYTES, &written));
     check_status("zcal_blob_write", st);
-    STACK_OF("zcal_blob_read", st = zcal_blob_read(blob, written, &bc2));
+    STACK_OF("zcal_blob_read", st = zcal_blob_read(blob, written, &bc));
     check_status("zcal_blob_read", st);
     STACK_OF("zcal_crc32", u32 = zcal_crc32(0u, blob, written));
+    (void)u32;
     if (sz != written) {
         printf("e2e: zcal_blob_size %lu, written %lu: FAIL\n", (unsigned long)sz,
                (unsigned long)written);
@@ -315,9 +391,7 @@ static void probe_others(void)
     STACK_OF("zcal_stop_str", str = zcal_stop_str(ZCAL_STOP_GTOL));
     STACK_OF("zcal_workspace_bytes", sz = zcal_workspace_bytes(20u, 54u, 0));
     (void)str;
-    /* The session API on its own, with the guess path: solve on session B again. */
-    STACK_OF("zcal_calib_solve", st = zcal_calib_solve(&sb, &opt, &res_init));
-    check_status("zcal_calib_solve (B)", st);
+    (void)sz;
 }
 
 int main(void)
@@ -334,13 +408,14 @@ int main(void)
     );
     pass_a();
     check_result(&res_a);
+    probe_session();
+    probe_scratch();
     pass_b();
-    probe_others();
 
     /* Workspace sizes: the constant expression and its run-time twin. */
     printf("zt-fig workspace_20x54 %lu\n", (unsigned long)ZCAL_WORKSPACE_BYTES(20, 54));
     printf("zt-fig workspace_20x54_grid %lu\n", (unsigned long)ZCAL_WORKSPACE_BYTES_GRID(20, 54));
-    printf("zt-fig workspace_e2e %lu\n", (unsigned long)sizeof e2e_ws);
+    printf("zt-fig workspace_e2e %lu\n", (unsigned long)sizeof e2e_ws.bytes);
     if (zcal_workspace_bytes(20u, 54u, 0) != ZCAL_WORKSPACE_BYTES(20, 54) ||
         zcal_workspace_bytes(20u, 54u, 1) != ZCAL_WORKSPACE_BYTES_GRID(20, 54)) {
         printf("e2e: zcal_workspace_bytes disagrees with ZCAL_WORKSPACE_BYTES: FAIL\n");
@@ -350,9 +425,11 @@ int main(void)
     printf("zt-fig views %u\nzt-fig points %u\nzt-fig iterations %u\n", (unsigned)E2E_VIEWS,
            (unsigned)res_a.points_used, (unsigned)res_a.iterations);
     printf("zt-fig iterations_refine %u\n", (unsigned)res_b.iterations);
-    printf("zt-fig fx %.10g\nzt-fig fy %.10g\nzt-fig cx %.10g\nzt-fig cy %.10g\nzt-fig rms %.10g\n",
-           (double)res_a.camera.fx, (double)res_a.camera.fy, (double)res_a.camera.cx,
-           (double)res_a.camera.cy, (double)res_a.rms);
+    printf("zt-fig fx %s\n", fmt((double)res_a.camera.fx).s);
+    printf("zt-fig fy %s\n", fmt((double)res_a.camera.fy).s);
+    printf("zt-fig cx %s\n", fmt((double)res_a.camera.cx).s);
+    printf("zt-fig cy %s\n", fmt((double)res_a.camera.cy).s);
+    printf("zt-fig rms %s\n", fmt((double)res_a.rms).s);
     /* Order of the zt_mark() calls above, for the instruction counts. */
     printf("zt-marks calib_begin views_added solved init_begin init_end refine_begin refine_end\n");
     for (i = 0; i < n_entries; ++i) {

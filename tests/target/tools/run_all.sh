@@ -3,13 +3,14 @@
 # -u for each), list the exclusions of the board, print a summary line and
 # fail if any run failed.
 #
-#   tests/target/tools/run_all.sh NAME BOARD SECONDS ELF...
+#   tests/target/tools/run_all.sh NAME BOARD SECONDS SUMMARY-FILE ELF...
+# (SUMMARY-FILE gets "passed N/M ..." for tools/report.sh.)
 set -u
-name=$1 board=$2 secs=$3
-shift 3
+name=$1 board=$2 secs=$3 summary=$4
+shift 4
 here=$(dirname "$0")/..
-logdir=$(dirname "${1:-build/target/$name/tests/x}")
 n=0 fail=0
+[ $# -gt 0 ] || { echo "target-test $name ($board): no unit-test programs to run"; exit 1; }
 for elf in "$@"; do
   n=$((n + 1))
   "$here/run.sh" -u "$board" "$elf" "${elf%.elf}.log" "$secs" || fail=$((fail + 1))
@@ -19,5 +20,9 @@ if [ -f "$here/exclude-$board.txt" ]; then
     printf '  EXCL  %-9s %-28s not run on %s: %s\n' "$board" "$t" "$board" "$reason"
   done
 fi
+nx=0
+[ -f "$here/exclude-$board.txt" ] && nx=$(grep -v '^[ \t]*#' "$here/exclude-$board.txt" | grep -c .)
 echo "target-test $name ($board): $((n - fail))/$n unit-test programs passed"
+if [ "$nx" -gt 0 ]; then x=", $nx excluded (tests/target/exclude-$board.txt)"; else x=""; fi
+echo "passed $((n - fail))/$n$x" > "$summary"
 [ $fail = 0 ]
