@@ -1,0 +1,108 @@
+# mk/check.mk: the unit suite under sanitizers and valgrind, and cppcheck + MISRA.
+#
+#   make test-asan      library + every tests/test_*.c built with ASan + UBSan
+#                       (-fno-sanitize-recover=all) into build/asan/, both
+#                       precisions, and run
+#   make test-valgrind  the normal build's test executables (both precisions)
+#                       under valgrind --error-exitcode=1 --leak-check=full
+#   make cppcheck       cppcheck (warning, style, performance, portability)
+#                       with the MISRA C:2012 addon over src/ and include/, for
+#                       the double and the float configuration; any finding
+#                       not in tests/misra/suppressions.txt fails. Each
+#                       suppression is explained in tests/misra/deviations.md.
+#
+# Included by the top-level Makefile after its own variables (LIB_SRCS,
+# TEST_SRCS, TEST_CFLAGS, WARN, ...), which this file reuses.
+
+.PHONY: test-asan test-valgrind cppcheck
+
+# ---- ASan + UBSan ------------------------------------------------------------
+ASAN_DIR    := $(BUILD)/asan
+ASAN_FLAGS  := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+ASAN_OBJ64  := $(patsubst src/%.c,$(ASAN_DIR)/obj/f64/%.o,$(LIB_SRCS))
+ASAN_OBJ32  := $(patsubst src/%.c,$(ASAN_DIR)/obj/f32/%.o,$(LIB_SRCS))
+ASAN_LIB64  := $(ASAN_DIR)/libzcal.a
+ASAN_LIB32  := $(ASAN_DIR)/libzcal_f32.a
+# The directory names become the log names of scripts/run_tests.sh
+# (build/test-logs/asan-f64-test_x.log), apart from the plain unit run's.
+ASAN_BINS64 := $(addprefix $(ASAN_DIR)/tests/asan-f64/,$(TEST_NAMES))
+ASAN_BINS32 := $(addprefix $(ASAN_DIR)/tests/asan-f32/,$(TEST_NAMES))
+# Leaks fail the run too (LeakSanitizer is part of ASan on x86-64 Linux).
+ASAN_ENV    := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:halt_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+               UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+$(ASAN_DIR)/obj/f64/%.o: src/%.c $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(LIB_CFLAGS) $(ASAN_FLAGS) -c $< -o $@
+$(ASAN_DIR)/obj/f32/%.o: src/%.c $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(LIB_CFLAGS) $(ASAN_FLAGS) -DZCAL_REAL_FLOAT -c $< -o $@
+$(ASAN_LIB64): $(ASAN_OBJ64)
+	@rm -f $@
+	$(AR) rcs $@ $^
+$(ASAN_LIB32): $(ASAN_OBJ32)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+$(ASAN_DIR)/tests/asan-f64/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/support/*.h) $(ASAN_LIB64)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) $< $(TEST_SUPPORT) $(ASAN_LIB64) $(TEST_LIBS) -o $@
+$(ASAN_DIR)/tests/asan-f32/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/support/*.h) $(ASAN_LIB32)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) -DZCAL_REAL_FLOAT $< $(TEST_SUPPORT) $(ASAN_LIB32) $(TEST_LIBS) -o $@
+
+test-asan: $(ASAN_BINS64) $(ASAN_BINS32)
+	@echo "test-asan: ASan + UBSan (-fno-sanitize-recover=all), double and float"
+	@env $(ASAN_ENV) scripts/run_tests.sh $(ASAN_BINS64) $(ASAN_BINS32)
+
+# ---- valgrind ----------------------------------------------------------------
+# The normal (-O2 -g) test executables, both precisions, one after the other.
+# A test that valgrind cannot run in reasonable time would show up here first.
+VALGRIND       ?= valgrind
+VALGRIND_FLAGS := --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect,possible \
+                  --track-origins=yes --quiet
+
+test-valgrind: $(TEST_BINS64) $(TEST_BINS32)
+	@mkdir -p $(BUILD)/test-logs
+	@echo "test-valgrind: $(words $^) executables under valgrind"
+	@fail=0; n=0; for t in $^; do \
+	  n=$$((n + 1)); \
+	  log=$(BUILD)/test-logs/valgrind-$$(basename $$(dirname $$t))-$$(basename $$t).log; \
+	  start=$$(date +%s); \
+	  if $(VALGRIND) $(VALGRIND_FLAGS) $$t >$$log 2>&1; then \
+	    printf '  PASS  valgrind %-40s (%ss)\n' $$t $$(( $$(date +%s) - start )); \
+	  else \
+	    printf '  FAIL  valgrind %-40s\n' $$t; sed 's/^/        /' $$log; fail=$$((fail + 1)); \
+	  fi; \
+	done; \
+	echo "valgrind: $$((n - fail))/$$n executables clean"; [ $$fail = 0 ]
+
+# ---- cppcheck + MISRA C:2012 -------------------------------------------------
+# Rule texts are not shipped with cppcheck: findings carry the rule number
+# (misra-c2012-R.N); tests/misra/deviations.md gives each suppressed rule a
+# one-line summary of our own, the place and the reason.
+CPPCHECK       ?= cppcheck
+MISRA_DIR      := tests/misra
+CPPCHECK_OUT   := $(BUILD)/cppcheck
+# cppcheck does not read the system headers; the <float.h> values the
+# library's #if checks need are given here (IEEE-754 binary32 / binary64).
+CPPCHECK_STDC  := -DFLT_RADIX=2 -DFLT_MANT_DIG=24 -DFLT_MAX_EXP=128 -DDBL_MANT_DIG=53 -DDBL_MAX_EXP=1024
+CPPCHECK_FLAGS := --std=c99 --language=c --enable=warning,style,performance,portability \
+                  --addon=misra --error-exitcode=1 --quiet \
+                  --suppressions-list=$(MISRA_DIR)/suppressions.txt \
+                  --template='{file}:{line}: {severity}: {id}: {message}' \
+                  -Iinclude -Isrc $(CPPCHECK_STDC)
+
+cppcheck: $(LIB_SRCS) $(LIB_HDRS) $(MISRA_DIR)/suppressions.txt
+	@mkdir -p $(CPPCHECK_OUT)/f64 $(CPPCHECK_OUT)/f32
+	@fail=0; \
+	for cfg in f64 f32; do \
+	  def=-DZCAL_REAL_DOUBLE; [ $$cfg = f32 ] && def=-DZCAL_REAL_FLOAT; \
+	  if ! $(CPPCHECK) $(CPPCHECK_FLAGS) $$def --cppcheck-build-dir=$(CPPCHECK_OUT)/$$cfg \
+	       $(LIB_SRCS) >$(CPPCHECK_OUT)/$$cfg.log 2>&1; then fail=1; fi; \
+	  if [ -s $(CPPCHECK_OUT)/$$cfg.log ]; then fail=1; fi; \
+	  echo "cppcheck ($$cfg): $$(wc -l <$(CPPCHECK_OUT)/$$cfg.log) line(s) of findings outside tests/misra/suppressions.txt"; \
+	  sed 's/^/        /' $(CPPCHECK_OUT)/$$cfg.log; \
+	done; [ $$fail = 0 ]
+
+TEST_SUITES += test-asan test-valgrind cppcheck

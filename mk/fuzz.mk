@@ -1,0 +1,146 @@
+# mk/fuzz.mk: libFuzzer harnesses (clang-14) for every entry point that
+# computes on untrusted input (RELIABILITY item 3).
+#
+#   make fuzz         each target for FUZZ_RUNS_<target> executions (fixed
+#                     count, fixed seed), corpus kept in build/fuzz/corpus/
+#   make fuzz-smoke   (part of make test) replay every regression input in
+#                     tests/fuzz/regress/<target>/ and every seed in
+#                     tests/fuzz/corpus/<target>/, then a short bounded run of
+#                     each target (FUZZ_SMOKE_RUNS executions, at most
+#                     FUZZ_SMOKE_SECONDS seconds)
+#
+# Targets (harness in tests/fuzz/):
+#   homography  zcal_homography_estimate on arbitrary points     (double, float)
+#   calib       zcal_calib_init/add_view/solve on arbitrary data (double, float)
+#   blob        zcal_blob_read (and zcal_blob_write) on any bytes (double, float)
+#   corners     zc::parse_corners from host_tools/corners.cpp    (C++)
+#
+# Every harness and the library under it are built with ASan + UBSan +
+# float-divide-by-zero + float-cast-overflow, all fatal. A crash is saved as
+# build/fuzz/artifacts/<target>-<precision>-crash-<sha1>; once triaged it is
+# copied into tests/fuzz/regress/<target>/ so that make test replays it.
+
+FUZZ_CC    ?= clang-14
+FUZZ_CXX   ?= clang++-14
+FUZZ_DIR   := $(BUILD)/fuzz
+FUZZ_SAN   := -fsanitize=address,undefined,float-divide-by-zero,float-cast-overflow \
+              -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_CFLAGS := -std=c99 -g -O1 -ffp-contract=off -Wall -Wextra -Werror $(FUZZ_SAN) -Iinclude -Isrc
+FUZZ_CXXFLAGS := -std=c++17 -g -O1 -Wall -Wextra -Werror $(FUZZ_SAN) -Ihost_tools
+
+FUZZ_C_TARGETS := homography calib blob
+FUZZ_TARGETS   := $(FUZZ_C_TARGETS) corners
+# Binaries: one per C target and precision, plus the C++ parser.
+FUZZ_BINS := $(foreach t,$(FUZZ_C_TARGETS),$(FUZZ_DIR)/bin/$(t)-f64 $(FUZZ_DIR)/bin/$(t)-f32) \
+             $(FUZZ_DIR)/bin/corners-host
+
+# Executions per binary for `make fuzz` (about a minute each on one core),
+# and the smoke run's bounds.
+FUZZ_RUNS_homography ?= 300000
+FUZZ_RUNS_calib      ?= 30000
+FUZZ_RUNS_blob       ?= 2000000
+FUZZ_RUNS_corners    ?= 500000
+FUZZ_SEED            ?= 1
+FUZZ_SMOKE_RUNS      ?= 3000
+FUZZ_SMOKE_SECONDS   ?= 8
+# Inputs longer than this are not generated (they add nothing but time).
+FUZZ_MAXLEN_homography := 4096
+FUZZ_MAXLEN_calib      := 8192
+FUZZ_MAXLEN_blob       := 512
+FUZZ_MAXLEN_corners    := 4096
+FUZZ_OPTS = -seed=$(FUZZ_SEED) -timeout=20 -rss_limit_mb=2048 -print_final_stats=1
+
+# target name of a binary path: build/fuzz/bin/calib-f32 -> calib
+fuzz_target = $(firstword $(subst -, ,$(notdir $(1))))
+
+FUZZ_OBJ64 := $(patsubst src/%.c,$(FUZZ_DIR)/obj/f64/%.o,$(LIB_SRCS))
+FUZZ_OBJ32 := $(patsubst src/%.c,$(FUZZ_DIR)/obj/f32/%.o,$(LIB_SRCS))
+# Only pattern rules mention them: keep make from deleting them as intermediates.
+.SECONDARY: $(FUZZ_OBJ64) $(FUZZ_OBJ32)
+
+$(FUZZ_DIR)/obj/f64/%.o: src/%.c $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -c $< -o $@
+$(FUZZ_DIR)/obj/f32/%.o: src/%.c $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -DZCAL_REAL_FLOAT -c $< -o $@
+
+$(FUZZ_DIR)/bin/%-f64: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(FUZZ_OBJ64)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $< $(FUZZ_OBJ64) -lm -o $@
+$(FUZZ_DIR)/bin/%-f32: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(FUZZ_OBJ32)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer -DZCAL_REAL_FLOAT $< $(FUZZ_OBJ32) -lm -o $@
+$(FUZZ_DIR)/bin/corners-host: tests/fuzz/fuzz_corners.cpp host_tools/corners.cpp host_tools/corners.hpp
+	@mkdir -p $(@D)
+	$(FUZZ_CXX) $(FUZZ_CXXFLAGS) -fsanitize=fuzzer tests/fuzz/fuzz_corners.cpp host_tools/corners.cpp -o $@
+
+.PHONY: fuzz fuzz-smoke fuzz-build fuzz-replay
+fuzz-build: $(FUZZ_BINS)
+
+# Replay: a binary given files runs each once and fails on the first crash.
+# Regression inputs run one by one, so that every failing one is named.
+fuzz-replay: $(FUZZ_BINS)
+	@mkdir -p $(FUZZ_DIR)/logs
+	@fail=0; for b in $(FUZZ_BINS); do \
+	  name=$$(basename $$b); t=$${name%%-*}; \
+	  seeds=$$(find tests/fuzz/corpus/$$t -type f 2>/dev/null | sort); \
+	  regs=$$(find tests/fuzz/regress/$$t -type f ! -name '*.md' 2>/dev/null | sort); \
+	  bad=0; \
+	  for r in $$regs; do \
+	    log=$(FUZZ_DIR)/logs/replay-$$name-$$(basename $$r).log; \
+	    if ! $$b $$r >$$log 2>&1; then \
+	      echo "  FAIL  fuzz replay $$name: $$r"; \
+	      grep -E 'violation|ERROR: |runtime error|SUMMARY' $$log | head -4 | sed 's/^/        /'; bad=1; \
+	    fi; \
+	  done; \
+	  if [ -n "$$seeds" ] && ! $$b $$seeds >$(FUZZ_DIR)/logs/replay-$$name-seeds.log 2>&1; then \
+	    echo "  FAIL  fuzz replay $$name: a seed (log $(FUZZ_DIR)/logs/replay-$$name-seeds.log)"; \
+	    grep -E 'Running:|violation|ERROR: |runtime error' $(FUZZ_DIR)/logs/replay-$$name-seeds.log | tail -3 | sed 's/^/        /'; bad=1; \
+	  fi; \
+	  [ $$bad = 0 ] && echo "  PASS  fuzz replay $$name: $$(echo $$regs | wc -w) regression inputs, $$(echo $$seeds | wc -w) seeds"; \
+	  [ $$bad = 0 ] || fail=1; \
+	done; [ $$fail = 0 ]
+
+# One bounded libFuzzer run per binary, from a fresh copy of the seeds (the
+# committed corpus is never written). $(1) = runs, $(2) = seconds (0 = none),
+# $(3) = corpus root.
+define fuzz_run_all
+	@mkdir -p $(FUZZ_DIR)/artifacts $(FUZZ_DIR)/logs
+	@fail=0; for b in $(FUZZ_BINS); do \
+	  name=$$(basename $$b); t=$${name%%-*}; \
+	  case $$t in \
+	    homography) runs=$(FUZZ_RUNS_homography); ml=$(FUZZ_MAXLEN_homography);; \
+	    calib)      runs=$(FUZZ_RUNS_calib);      ml=$(FUZZ_MAXLEN_calib);; \
+	    blob)       runs=$(FUZZ_RUNS_blob);       ml=$(FUZZ_MAXLEN_blob);; \
+	    *)          runs=$(FUZZ_RUNS_corners);    ml=$(FUZZ_MAXLEN_corners);; \
+	  esac; \
+	  [ -n "$(1)" ] && runs=$(1); \
+	  corpus=$(3)/$$name; mkdir -p $$corpus; \
+	  [ -d tests/fuzz/corpus/$$t ] && cp -n tests/fuzz/corpus/$$t/* $$corpus/ 2>/dev/null; \
+	  log=$(FUZZ_DIR)/logs/$$name.log; \
+	  start=$$(date +%s); \
+	  if $$b $(FUZZ_OPTS) -runs=$$runs -max_total_time=$(2) -max_len=$$ml \
+	       -artifact_prefix=$(FUZZ_DIR)/artifacts/$$name- $$corpus >$$log 2>&1; then \
+	    execs=$$(sed -n 's/^stat::number_of_executed_units: *//p' $$log | tail -1); \
+	    cov=$$(grep -o 'cov: [0-9]*' $$log | tail -1); \
+	    echo "  PASS  fuzz $$name: $$execs executions in $$(( $$(date +%s) - start ))s, $$cov, corpus $$(ls $$corpus | wc -l)"; \
+	  else \
+	    echo "  FAIL  fuzz $$name (log $$log):"; grep -E 'ERROR|SUMMARY|violation|Test unit written' $$log | head -10 | sed 's/^/        /'; \
+	    echo "        triage, then copy the artifact into tests/fuzz/regress/$$t/"; fail=1; \
+	  fi; \
+	done; [ $$fail = 0 ]
+endef
+
+# The smoke starts from the seeds each time, so it is reproducible.
+.PHONY: fuzz-short
+fuzz-smoke: fuzz-replay fuzz-short
+fuzz-short: $(FUZZ_BINS)
+	@rm -rf $(FUZZ_DIR)/smoke
+	$(call fuzz_run_all,$(FUZZ_SMOKE_RUNS),$(FUZZ_SMOKE_SECONDS),$(FUZZ_DIR)/smoke)
+
+# The long run keeps its corpus between runs (build/fuzz/corpus/<binary>).
+fuzz: fuzz-replay
+	$(call fuzz_run_all,,0,$(FUZZ_DIR)/corpus)
+
+TEST_SUITES += fuzz-smoke
