@@ -1,0 +1,95 @@
+// Running a calibration: zcal through its public API, and cv::calibrateCamera
+// with the equivalent flags. Both fill the same CalibResult (in double,
+// whatever zcal_real is) so that printing and comparing need not care.
+#ifndef ZCAL_HOST_CALIB_HPP
+#define ZCAL_HOST_CALIB_HPP
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "corners.hpp"
+
+namespace zc {
+
+enum class Dist { None, K1, K1K2, K1K2P1P2, K1K2P1P2K3 };
+
+const char *dist_name(Dist d);
+bool dist_from_name(const std::string &s, Dist *d);
+int dist_terms(Dist d);  // how many of k1 k2 p1 p2 k3 are free (0, 1, 2, 4, 5)
+
+struct SolveOptions {
+    Dist dist = Dist::K1K2P1P2K3;
+    bool skew = false;
+    bool fix_aspect = false;
+    bool fix_principal_point = false;
+    bool robust = false;
+    bool no_dist_check = false;   // ZCAL_FLAG_NO_DIST_CHECK: accept a lens that folds inside the image
+    int repeat = 1;            // solve this many times, report the median time
+    int max_iterations = 0;    // zcal LM bound; 0 = the library's default
+    bool round_to_float = false;  // feed zcal float32-rounded pixels (what OpenCV sees)
+    int cv_max_iterations = 100;  // OpenCV TermCriteria COUNT (with EPS = DBL_EPSILON)
+};
+
+struct Camera {
+    double fx = 0, fy = 0, cx = 0, cy = 0, skew = 0;  // pixels
+    std::array<double, 5> dist{};                      // k1 k2 p1 p2 k3
+};
+
+struct ViewResult {
+    std::string name;
+    double rms = 0;                    // pixels
+    std::array<double, 3> rvec{}, tvec{};  // radians, board units
+    std::uint32_t points = 0, outliers = 0;
+    bool rejected = false;  // robust mode dropped the whole view
+};
+
+struct RefusedView {
+    std::string name;
+    int status = 0;       // zcal_status
+    std::string status_name;
+    std::string message;
+};
+
+struct CalibResult {
+    bool ok = false;
+    std::string status = "not run";  // "ok" or the status name
+    std::string status_message;
+    std::string solver;              // "zcal (double)", "zcal (float)", "OpenCV 4.6.0"
+    Camera camera, std;
+    bool have_std = false;
+    double rms = 0, sigma = 0, init_rms = 0;
+    std::uint32_t points_used = 0, outliers = 0, iterations = 0, views_used = 0;
+    std::uint32_t params = 0;          // p: free intrinsics + 6 per view (zcal)
+    bool have_iterations = false;
+    std::string stop, init;
+    std::vector<ViewResult> views;     // the views in the solution, in file order
+    std::vector<RefusedView> refused;  // views the library refused on their own
+    std::vector<std::size_t> used_index;  // index into CornerSet::views of each views[i]
+    double solve_ms = 0;               // median over repeats
+    std::vector<double> times_ms;      // every repeat
+    std::size_t workspace_bytes = 0;
+    bool have_workspace = false;
+    int threads = 0;                   // OpenCV: cv::getNumThreads() during the timed runs
+};
+
+// zcal on every view of the set; views the library refuses are listed in
+// result.refused and left out. Never throws.
+CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt);
+
+// cv::calibrateCamera on the views given by index (normally those zcal kept).
+// threads > 0: cv::setNumThreads(threads) around the timed solves.
+// use_lu: add CALIB_USE_LU (LU instead of SVD in OpenCV's LM; faster).
+CalibResult run_opencv(const CornerSet &set, const std::vector<std::size_t> &views,
+                       const SolveOptions &opt, int threads, bool use_lu = false);
+
+// "double" or "float": the precision of zcal_real this program was built with.
+const char *zcal_precision();
+
+double median(std::vector<double> v);
+
+}  // namespace zc
+
+#endif

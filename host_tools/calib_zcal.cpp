@@ -1,0 +1,216 @@
+// zcal through its public API: one session per solve, views added one by one
+// (a refused view is reported by name and left out), then zcal_calib_solve.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "calib.hpp"
+#include "zcal.h"
+
+namespace zc {
+
+const char *zcal_precision() { return sizeof(zcal_real) == sizeof(float) ? "float" : "double"; }
+
+const char *dist_name(Dist d) {
+    switch (d) {
+    case Dist::None: return "none";
+    case Dist::K1: return "k1";
+    case Dist::K1K2: return "k1k2";
+    case Dist::K1K2P1P2: return "k1k2p1p2";
+    case Dist::K1K2P1P2K3: return "k1k2p1p2k3";
+    }
+    return "?";
+}
+
+bool dist_from_name(const std::string &s, Dist *d) {
+    for (Dist x : {Dist::None, Dist::K1, Dist::K1K2, Dist::K1K2P1P2, Dist::K1K2P1P2K3})
+        if (s == dist_name(x)) {
+            *d = x;
+            return true;
+        }
+    return false;
+}
+
+int dist_terms(Dist d) {
+    switch (d) {
+    case Dist::None: return 0;
+    case Dist::K1: return 1;
+    case Dist::K1K2: return 2;
+    case Dist::K1K2P1P2: return 4;
+    case Dist::K1K2P1P2K3: return 5;
+    }
+    return 0;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+namespace {
+
+zcal_dist_model to_zcal(Dist d) {
+    switch (d) {
+    case Dist::None: return ZCAL_DIST_NONE;
+    case Dist::K1: return ZCAL_DIST_K1;
+    case Dist::K1K2: return ZCAL_DIST_K1K2;
+    case Dist::K1K2P1P2: return ZCAL_DIST_K1K2P1P2;
+    case Dist::K1K2P1P2K3: return ZCAL_DIST_K1K2P1P2K3;
+    }
+    return ZCAL_DIST_K1K2P1P2K3;
+}
+
+Camera from_zcal(const zcal_camera &c) {
+    Camera o;
+    o.fx = c.fx;
+    o.fy = c.fy;
+    o.cx = c.cx;
+    o.cy = c.cy;
+    o.skew = c.skew;
+    for (int i = 0; i < 5; ++i) o.dist[i] = c.dist[i];
+    return o;
+}
+
+struct ViewData {
+    std::vector<zcal_point2> board, image;
+};
+
+void set_status(CalibResult *r, zcal_status st) {
+    r->ok = st == ZCAL_OK;
+    r->status = r->ok ? "ok" : zcal_status_str(st);
+    r->status_message = zcal_status_message(st);
+}
+
+}  // namespace
+
+CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
+    CalibResult r;
+    r.solver = std::string("zcal (") + zcal_precision() + ")";
+
+    std::vector<ViewData> data(set.views.size());
+    std::size_t max_points = 4;
+    for (std::size_t i = 0; i < set.views.size(); ++i) {
+        const CornerView &v = set.views[i];
+        max_points = std::max(max_points, v.points.size());
+        for (const CornerPoint &p : v.points) {
+            double u = p.u, w = p.v;
+            if (opt.round_to_float) {
+                u = static_cast<float>(u);
+                w = static_cast<float>(w);
+            }
+            data[i].board.push_back(zcal_point2{static_cast<zcal_real>(p.X), static_cast<zcal_real>(p.Y)});
+            data[i].image.push_back(zcal_point2{static_cast<zcal_real>(u), static_cast<zcal_real>(w)});
+        }
+    }
+
+    zcal_calib_config cfg;
+    std::memset(&cfg, 0, sizeof cfg);
+    cfg.max_views = static_cast<uint32_t>(std::max<std::size_t>(1, set.views.size()));
+    cfg.max_points = static_cast<uint32_t>(max_points);
+    cfg.image_width = static_cast<uint32_t>(set.width);
+    cfg.image_height = static_cast<uint32_t>(set.height);
+    cfg.grid = nullptr;
+    std::size_t bytes = zcal_workspace_bytes(cfg.max_views, cfg.max_points, 0);
+    if (bytes == 0) {
+        set_status(&r, ZCAL_ERR_ARG);
+        return r;
+    }
+    std::vector<unsigned char> ws(bytes);
+    r.workspace_bytes = bytes;
+    r.have_workspace = true;
+
+    zcal_options zo;
+    zcal_options_default(&zo);
+    zo.dist = to_zcal(opt.dist);
+    if (opt.skew) zo.flags |= ZCAL_FLAG_SKEW;
+    if (opt.fix_aspect) zo.flags |= ZCAL_FLAG_FIX_ASPECT;
+    if (opt.fix_principal_point) zo.flags |= ZCAL_FLAG_FIX_PRINCIPAL_POINT;
+    if (opt.robust) zo.flags |= ZCAL_FLAG_ROBUST;
+    if (opt.no_dist_check) zo.flags |= ZCAL_FLAG_NO_DIST_CHECK;
+    if (opt.max_iterations > 0) zo.max_iterations = static_cast<uint32_t>(opt.max_iterations);
+
+    int repeat = std::max(1, opt.repeat);
+    zcal_calib s;
+    zcal_result res;
+    zcal_status st = ZCAL_OK;
+    for (int rep = 0; rep < repeat; ++rep) {
+        r.refused.clear();
+        r.used_index.clear();
+        auto t0 = std::chrono::steady_clock::now();
+        st = zcal_calib_init(&s, &cfg, ws.data(), ws.size());
+        if (st != ZCAL_OK) break;
+        for (std::size_t i = 0; i < data.size(); ++i) {
+            zcal_status vs = zcal_calib_add_view(&s, data[i].board.data(), data[i].image.data(),
+                                                 static_cast<uint32_t>(data[i].board.size()), nullptr);
+            if (vs == ZCAL_OK) {
+                r.used_index.push_back(i);
+            } else {
+                r.refused.push_back(RefusedView{set.views[i].name, static_cast<int>(vs),
+                                                zcal_status_str(vs), zcal_status_message(vs)});
+            }
+        }
+        std::memset(&res, 0, sizeof res);
+        if (r.used_index.empty()) {
+            st = ZCAL_ERR_TOO_FEW_VIEWS;
+        } else {
+            st = zcal_calib_solve(&s, &zo, &res);
+        }
+        auto t1 = std::chrono::steady_clock::now();
+        r.times_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        if (st != ZCAL_OK) break;  // deterministic: a failure would repeat
+    }
+    r.solve_ms = median(r.times_ms);
+    set_status(&r, st);
+    if (st != ZCAL_OK) return r;
+
+    r.camera = from_zcal(res.camera);
+    r.std = from_zcal(res.std);
+    r.have_std = true;
+    r.rms = res.rms;
+    r.sigma = res.sigma;
+    r.init_rms = res.init_rms;
+    r.points_used = res.points_used;
+    r.outliers = res.outliers;
+    r.iterations = res.iterations;
+    r.have_iterations = true;
+    r.views_used = res.views_used;
+    r.params = res.params;
+    r.stop = zcal_stop_str(res.stop);
+    r.init = zcal_init_str(res.init);
+    for (std::size_t k = 0; k < r.used_index.size(); ++k) {
+        zcal_view_result vr;
+        zcal_status vs = zcal_calib_view(&s, static_cast<uint32_t>(k), &vr);
+        if (vs != ZCAL_OK) {  // cannot happen after a successful solve; never print garbage
+            set_status(&r, vs);
+            r.status_message = "zcal_calib_view failed after a successful solve";
+            return r;
+        }
+        ViewResult v;
+        v.name = set.views[r.used_index[k]].name;
+        v.rms = vr.rms;
+        for (int j = 0; j < 3; ++j) {
+            v.rvec[j] = vr.pose.rvec[j];
+            v.tvec[j] = vr.pose.tvec[j];
+        }
+        v.points = vr.points;
+        v.outliers = vr.outliers;
+        v.rejected = (vr.flags & ZCAL_VIEW_REJECTED) != 0;
+        r.views.push_back(v);
+    }
+    // "ok" promises finite numbers: check rather than trust.
+    const Camera &c = r.camera;
+    bool finite = std::isfinite(c.fx) && std::isfinite(c.fy) && std::isfinite(c.cx) &&
+                  std::isfinite(c.cy) && std::isfinite(c.skew) && std::isfinite(r.rms);
+    for (double d : c.dist) finite = finite && std::isfinite(d);
+    if (!finite) {
+        r.ok = false;
+        r.status = "nonfinite_result";
+        r.status_message = "zcal returned ZCAL_OK with a non-finite result (library bug)";
+    }
+    return r;
+}
+
+}  // namespace zc

@@ -1,0 +1,69 @@
+// Corner files (DESIGN.md section 5): parsing from a memory buffer and writing.
+//
+// The parser depends on nothing but the C++ standard library (no OpenCV, no
+// zcal) so that it can be fuzzed on its own: parse_corners() takes any bytes
+// and either fills a CornerSet or reports the first bad line.
+#ifndef ZCAL_HOST_CORNERS_HPP
+#define ZCAL_HOST_CORNERS_HPP
+
+#include <cstddef>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace zc {
+
+// Limits of the corner-file format, enforced by parse_corners(). They are the
+// "sane ranges" printed by `zcal-cli --help`; keep the two in step.
+constexpr std::size_t kMaxLineChars = 1024;   // characters per line, without "\n" / "\r\n"
+constexpr std::size_t kMaxNameChars = 255;    // view name, characters of [A-Za-z0-9._/-]
+constexpr long kMaxImageSide = 65535;         // image_size W H: integers in 1..65535
+constexpr double kMaxBoardCoord = 1e6;        // |X|, |Y| <= 1e6 board units
+constexpr std::size_t kMaxPointsPerView = 65535;  // = ZCAL_MAX_POINTS_PER_VIEW
+constexpr std::size_t kMaxViews = 65535;          // = ZCAL_MAX_VIEWS
+// Pixels: -0.5 <= u <= W - 0.5 and -0.5 <= v <= H - 0.5 (the area covered by
+// the image's pixels, (0,0) being the centre of the top-left pixel); no margin.
+
+struct CornerPoint {
+    double X, Y;  // board plane, board units (Z = 0)
+    double u, v;  // pixels
+};
+
+struct CornerView {
+    std::string name;
+    std::size_t first_line = 0;  // line number of the view's first point (1-based)
+    std::vector<CornerPoint> points;
+};
+
+struct CornerSet {
+    int width = 0, height = 0;  // pixels
+    std::vector<CornerView> views;
+    std::size_t total_points() const;
+};
+
+struct ParseError {
+    std::size_t line = 0;  // 1-based line number; 0 when the problem is the file as a whole
+    std::string message;
+};
+
+// Parse a whole corner file held in buf[0..len). Accepts "\n" and "\r\n" line
+// ends, blank lines, and comment lines whose first non-blank character is '#'.
+// On success returns true and replaces *out; on the first problem returns
+// false, leaves *out untouched and describes the problem in *err.
+bool parse_corners(const char *buf, std::size_t len, CornerSet *out, ParseError *err);
+
+// Whether s is a valid view name (1..kMaxNameChars characters of [A-Za-z0-9._/-]).
+bool valid_view_name(const std::string &s);
+
+// Write a corner file. Pixel coordinates with 6 decimals (enough to give back
+// a float32 detector's value), board coordinates in shortest round-trip form.
+// Comment lines are written first, each prefixed with "# ".
+void write_corners(std::ostream &os, const CornerSet &set,
+                   const std::vector<std::string> &comments, int pixel_decimals = 6);
+
+// Shortest decimal text that reads back as exactly d.
+std::string format_shortest(double d);
+
+}  // namespace zc
+
+#endif

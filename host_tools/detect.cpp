@@ -1,0 +1,131 @@
+// Chessboard detection. Classic: cv::findChessboardCorners (adaptive threshold,
+// normalised image) then cv::cornerSubPix (11x11 window, 30 iterations or
+// 0.001 px), the settings of OpenCV's own calibration samples. Sector-based:
+// cv::findChessboardCornersSB (exhaustive, accurate), which is sub-pixel by
+// itself. Board point k is ((k % cols) * square, (k / cols) * square).
+#include "detect.hpp"
+
+#include <cctype>
+#include <iostream>
+#include <map>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace zc {
+
+namespace {
+
+std::string base_name(const std::string &p) {
+    std::size_t s = p.find_last_of('/');
+    return s == std::string::npos ? p : p.substr(s + 1);
+}
+
+std::string sanitize(const std::string &s) {
+    std::string o;
+    for (char c : s) o += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' || c == '/') ? c : '_';
+    if (o.size() > kMaxNameChars) o = o.substr(o.size() - kMaxNameChars);
+    return o.empty() ? std::string("view") : o;
+}
+
+// View names: file names, unless two images share one; then their paths.
+std::vector<std::string> view_names(const std::vector<std::string> &images) {
+    std::map<std::string, int> count;
+    for (const std::string &p : images) ++count[sanitize(base_name(p))];
+    std::vector<std::string> names;
+    std::map<std::string, int> used;
+    for (const std::string &p : images) {
+        std::string n = sanitize(base_name(p));
+        if (count[n] > 1) n = sanitize(p);
+        if (used[n]++ > 0) n += "_" + std::to_string(used[n]);
+        names.push_back(n);
+    }
+    return names;
+}
+
+std::string picture_name(const std::string &view) {
+    std::string s = view;
+    for (char &c : s)
+        if (c == '/') c = '_';
+    std::size_t dot = s.find_last_of('.');
+    if (dot != std::string::npos && dot > 0) s = s.substr(0, dot);
+    return s + ".png";
+}
+
+}  // namespace
+
+CornerSet detect_boards(const std::vector<std::string> &images, const DetectOptions &opt,
+                        DetectReport *rep) {
+    CornerSet set;
+    std::vector<std::string> names = view_names(images);
+    const cv::Size pattern(opt.cols, opt.rows);
+    std::size_t n = images.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::string &path = images[i];
+        cv::Mat color = cv::imread(path, cv::IMREAD_COLOR);
+        std::string prefix = "detect: [" + std::to_string(i + 1) + "/" + std::to_string(n) + "] " + path + ": ";
+        if (color.empty()) {
+            if (!opt.quiet) std::cerr << prefix << "cannot read the image\n";
+            rep->unreadable.push_back(path);
+            continue;
+        }
+        if (set.width == 0) {
+            set.width = color.cols;
+            set.height = color.rows;
+        } else if (color.cols != set.width || color.rows != set.height) {
+            if (!opt.quiet)
+                std::cerr << prefix << color.cols << "x" << color.rows << ", not " << set.width << "x"
+                          << set.height << " like the first image\n";
+            rep->unreadable.push_back(path);
+            continue;
+        }
+        cv::Mat gray;
+        cv::cvtColor(color, gray, cv::COLOR_BGR2GRAY);
+        std::vector<cv::Point2f> c;
+        bool found;
+        if (opt.sector_based) {
+            found = cv::findChessboardCornersSB(gray, pattern, c, cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
+        } else {
+            found = cv::findChessboardCorners(gray, pattern, c,
+                                              cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+            if (found) {
+                int w = opt.subpix_window;
+                cv::cornerSubPix(gray, c, cv::Size(w, w), cv::Size(-1, -1),
+                                 cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.001));
+            }
+        }
+        if (!found || c.size() != static_cast<std::size_t>(opt.cols * opt.rows)) {
+            if (!opt.quiet) std::cerr << prefix << "no " << opt.cols << "x" << opt.rows << " board found, skipped\n";
+            rep->skipped.push_back(path);
+            continue;
+        }
+        CornerView v;
+        v.name = names[i];
+        for (std::size_t k = 0; k < c.size(); ++k) {
+            double X = static_cast<double>(k % static_cast<std::size_t>(opt.cols)) * opt.square;
+            double Y = static_cast<double>(k / static_cast<std::size_t>(opt.cols)) * opt.square;
+            v.points.push_back(CornerPoint{X, Y, c[k].x, c[k].y});
+        }
+        set.views.push_back(std::move(v));
+        if (!opt.quiet) std::cerr << prefix << c.size() << " corners\n";
+        if (!opt.draw_dir.empty()) {
+            cv::drawChessboardCorners(color, pattern, c, true);
+            cv::putText(color, names[i] + (opt.sector_based ? "  (sector-based)" : "  (classic + cornerSubPix)"),
+                        cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+            cv::putText(color, names[i] + (opt.sector_based ? "  (sector-based)" : "  (classic + cornerSubPix)"),
+                        cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+            std::string out = opt.draw_dir + "/" + picture_name(names[i]);
+            bool ok = false;
+            try {
+                ok = cv::imwrite(out, color);
+            } catch (const cv::Exception &) {
+                ok = false;
+            }
+            if (!ok) rep->draw_failed.push_back(out);
+        }
+    }
+    return set;
+}
+
+}  // namespace zc

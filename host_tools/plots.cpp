@@ -1,0 +1,303 @@
+// Pictures. Drawing with OpenCV's imgproc, PNG with imgcodecs.
+#include "plots.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "zcal.h"
+
+namespace zc {
+
+namespace {
+
+const cv::Scalar kBlack(0, 0, 0), kWhite(255, 255, 255), kGrey(140, 140, 140), kRed(40, 40, 220);
+const int kFont = cv::FONT_HERSHEY_SIMPLEX;
+
+zcal_camera to_zcal(const Camera &c) {
+    zcal_camera z;
+    z.fx = static_cast<zcal_real>(c.fx);
+    z.fy = static_cast<zcal_real>(c.fy);
+    z.cx = static_cast<zcal_real>(c.cx);
+    z.cy = static_cast<zcal_real>(c.cy);
+    z.skew = static_cast<zcal_real>(c.skew);
+    for (int i = 0; i < 5; ++i) z.dist[i] = static_cast<zcal_real>(c.dist[i]);
+    return z;
+}
+
+std::string fmt(const char *f, double a) {
+    char b[256];
+    std::snprintf(b, sizeof b, f, a);
+    return b;
+}
+
+void text(cv::Mat &img, const std::string &s, cv::Point p, double scale = 0.5,
+          cv::Scalar color = kBlack, int thick = 1) {
+    cv::putText(img, s, p, kFont, scale, color, thick, cv::LINE_AA);
+}
+
+// Text with a contrasting halo, readable over any background.
+void label(cv::Mat &img, const std::string &s, cv::Point p, double scale = 0.5) {
+    cv::putText(img, s, p, kFont, scale, kBlack, 3, cv::LINE_AA);
+    cv::putText(img, s, p, kFont, scale, kWhite, 1, cv::LINE_AA);
+}
+
+bool save(const std::string &path, const cv::Mat &img, std::string *err) {
+    try {
+        if (cv::imwrite(path, img)) return true;
+    } catch (const cv::Exception &e) {
+        *err = e.what();
+        return false;
+    }
+    *err = "cannot write " + path;
+    return false;
+}
+
+// 1, 2 or 5 times a power of ten, at least x.
+double nice_ceil(double x) {
+    if (!(x > 0)) return 1;
+    double p = std::pow(10.0, std::floor(std::log10(x)));
+    for (double m : {1.0, 2.0, 5.0, 10.0})
+        if (m * p >= x * (1 - 1e-12)) return m * p;
+    return 10 * p;
+}
+
+cv::Scalar view_color(std::size_t k, std::size_t n) {
+    cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(static_cast<int>(170.0 * k / std::max<std::size_t>(n, 1)), 230, 210));
+    cv::Mat bgr;
+    cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+    cv::Vec3b c = bgr.at<cv::Vec3b>(0, 0);
+    return cv::Scalar(c[0], c[1], c[2]);
+}
+
+}  // namespace
+
+bool plot_view_rms(const std::string &path, const CalibResult &r, const std::string &title, std::string *err) {
+    const int row = 26, left = 150, right = 90, top = 60, width = 900;
+    const int n = static_cast<int>(r.views.size());
+    const int height = top + row * n + 50;
+    cv::Mat img(height, width, CV_8UC3, kWhite);
+    double vmax = r.rms;
+    for (const ViewResult &v : r.views) vmax = std::max(vmax, v.rms);
+    vmax = nice_ceil(vmax * 1.05);
+    const int plot_w = width - left - right;
+    auto xpos = [&](double v) { return left + static_cast<int>(std::lround(plot_w * v / vmax)); };
+    text(img, title, cv::Point(12, 24), 0.6, kBlack, 1);
+    text(img, "per-view RMS reprojection error, pixels (dashed: overall RMS " + fmt("%.4f", r.rms) + " px)",
+         cv::Point(12, 46), 0.45, kGrey);
+    for (int t = 0; t <= 5; ++t) {  // grid and axis labels
+        double v = vmax * t / 5;
+        int x = xpos(v);
+        cv::line(img, cv::Point(x, top - 4), cv::Point(x, top + row * n), cv::Scalar(225, 225, 225), 1);
+        text(img, fmt("%.3g", v), cv::Point(x - 12, top + row * n + 20), 0.42, kGrey);
+    }
+    for (int k = 0; k < n; ++k) {
+        const ViewResult &v = r.views[static_cast<std::size_t>(k)];
+        int y = top + row * k;
+        cv::Scalar c = v.rms > 1.5 * r.rms ? kRed : cv::Scalar(180, 120, 40);
+        cv::rectangle(img, cv::Point(left, y + 4), cv::Point(std::max(left + 1, xpos(v.rms)), y + row - 4), c, cv::FILLED);
+        text(img, v.name.size() > 18 ? v.name.substr(v.name.size() - 18) : v.name, cv::Point(10, y + row - 8), 0.45);
+        text(img, fmt("%.4f", v.rms), cv::Point(xpos(v.rms) + 6, y + row - 8), 0.42, kGrey);
+    }
+    int xr = xpos(r.rms);
+    for (int y = top - 6; y < top + row * n + 2; y += 8) cv::line(img, cv::Point(xr, y), cv::Point(xr, y + 4), kBlack, 1);
+    return save(path, img, err);
+}
+
+bool plot_residuals(const std::string &path, const CornerSet &set, const CalibResult &r,
+                    const std::string &image_dir, std::string *err) {
+    const double scale = set.width < 1000 ? 2.0 : 1.0;  // canvas pixels per image pixel
+    const int W = static_cast<int>(std::lround(set.width * scale)), H = static_cast<int>(std::lround(set.height * scale));
+    zcal_camera cam = to_zcal(r.camera);
+    struct Res { double u, v, eu, ev; std::size_t view; };
+    std::vector<Res> res;
+    for (std::size_t k = 0; k < r.views.size(); ++k) {
+        const CornerView &cv_ = set.views[r.used_index[k]];
+        zcal_pose pose;
+        for (int j = 0; j < 3; ++j) {
+            pose.rvec[j] = static_cast<zcal_real>(r.views[k].rvec[j]);
+            pose.tvec[j] = static_cast<zcal_real>(r.views[k].tvec[j]);
+        }
+        for (const CornerPoint &p : cv_.points) {
+            zcal_real X[3] = {static_cast<zcal_real>(p.X), static_cast<zcal_real>(p.Y), 0};
+            zcal_real uv[2];
+            if (zcal_camera_project(&cam, &pose, X, uv, nullptr) != ZCAL_OK) continue;
+            res.push_back(Res{p.u, p.v, p.u - uv[0], p.v - uv[1], k});
+        }
+    }
+    if (res.empty()) {
+        *err = "no residuals to draw";
+        return false;
+    }
+    std::vector<double> mags;
+    for (const Res &e : res) mags.push_back(std::hypot(e.eu, e.ev));
+    std::sort(mags.begin(), mags.end());
+    double p95 = mags[std::min(mags.size() - 1, static_cast<std::size_t>(0.95 * mags.size()))];
+    // Magnification relative to the image: the typical arrow is ~25 canvas px.
+    double mag = nice_ceil(25.0 / std::max(p95 * scale, 1e-9));
+    mag = std::max(1.0, std::min(mag, 1e6));
+    const double k = mag * scale;  // canvas px per residual px
+
+    cv::Mat canvas(H, W, CV_8UC3, cv::Scalar(250, 250, 250));
+    std::string bg;
+    if (!image_dir.empty() && !r.views.empty()) {
+        std::string p = image_dir + "/" + r.views[0].name;
+        cv::Mat im = cv::imread(p, cv::IMREAD_GRAYSCALE);
+        if (!im.empty() && im.cols == set.width && im.rows == set.height) {
+            cv::Mat big, faded;
+            cv::resize(im, big, cv::Size(W, H), 0, 0, cv::INTER_LINEAR);
+            big.convertTo(faded, CV_8U, 0.35, 165);  // faded, so the arrows stand out
+            cv::cvtColor(faded, canvas, cv::COLOR_GRAY2BGR);
+            bg = "background: " + r.views[0].name;
+        }
+    }
+    for (const Res &e : res) {
+        cv::Point2d a(e.u * scale, e.v * scale);
+        cv::Point2d b(a.x - e.eu * k, a.y - e.ev * k);  // the reprojection, magnified
+        cv::Scalar c = view_color(e.view, r.views.size());
+        cv::circle(canvas, a, 2, c, cv::FILLED, cv::LINE_AA);
+        cv::arrowedLine(canvas, b, a, c, 1, cv::LINE_AA, 0, 0.25);
+    }
+    // Scale bar: 1 residual pixel (or the nearest nice length) at this magnification.
+    double bar_px = nice_ceil(60.0 / k);
+    int bl = static_cast<int>(std::lround(bar_px * k));
+    cv::rectangle(canvas, cv::Point(10, H - 58), cv::Point(40 + std::max(bl, 300), H - 8), cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::line(canvas, cv::Point(20, H - 20), cv::Point(20 + bl, H - 20), kBlack, 2);
+    text(canvas, fmt("%g px residual", bar_px), cv::Point(28 + bl, H - 15), 0.5);
+    text(canvas, fmt("residuals x%g: arrow from reprojection to detection", mag), cv::Point(20, H - 40), 0.5);
+
+    // Scatter panel: every residual (eu, ev), circle at the overall RMS.
+    const int S = H;
+    cv::Mat sc(S, S, CV_8UC3, kWhite);
+    double lim = nice_ceil(std::max(mags.back(), 1e-9) * 1.1);
+    auto sp = [&](double x, double y) {
+        return cv::Point2d(S / 2.0 + x / lim * (S / 2.0 - 40), S / 2.0 + y / lim * (S / 2.0 - 40));
+    };
+    for (int t = -2; t <= 2; ++t) {
+        double v = lim * t / 2;
+        cv::line(sc, sp(v, -lim), sp(v, lim), cv::Scalar(230, 230, 230), 1);
+        cv::line(sc, sp(-lim, v), sp(lim, v), cv::Scalar(230, 230, 230), 1);
+        if (t != 0) text(sc, fmt("%.3g", v), sp(v, lim) + cv::Point2d(-14, 18), 0.42, kGrey);
+    }
+    cv::line(sc, sp(0, -lim), sp(0, lim), kGrey, 1);
+    cv::line(sc, sp(-lim, 0), sp(lim, 0), kGrey, 1);
+    for (const Res &e : res) cv::circle(sc, sp(e.eu, e.ev), 2, view_color(e.view, r.views.size()), cv::FILLED, cv::LINE_AA);
+    double rr = r.rms / lim * (S / 2.0 - 40);
+    cv::circle(sc, sp(0, 0), static_cast<int>(std::lround(rr)), kBlack, 1, cv::LINE_AA);
+    text(sc, "residuals (u right, v down), px", cv::Point(12, 24), 0.55);
+    text(sc, fmt("circle: RMS %.4f px", r.rms) + fmt(" over %.0f points", static_cast<double>(res.size())),
+         cv::Point(12, 46), 0.5, kGrey);
+    cv::Mat out;
+    cv::hconcat(canvas, sc, out);
+    label(out, "residual vectors of " + std::to_string(r.views.size()) + " views, " + r.solver +
+                   (bg.empty() ? "" : " (" + bg + ")"),
+          cv::Point(12, 24), 0.6);
+    return save(path, out, err);
+}
+
+bool plot_distortion(const std::string &path, const Camera &c, int width, int height, const std::string &title,
+                     std::string *err) {
+    zcal_camera cam = to_zcal(c);
+    const double scale = width < 1000 ? 2.0 : 1.0;
+    const int W = static_cast<int>(std::lround(width * scale)), H = static_cast<int>(std::lround(height * scale));
+    // Displacement (distorted - ideal) of each ideal pixel; ideal = K x.
+    auto displace = [&](double u, double v, double *du, double *dv) {
+        double y = (v - c.cy) / c.fy, x = (u - c.cx - c.skew * y) / c.fx;
+        zcal_real xy[2] = {static_cast<zcal_real>(x), static_cast<zcal_real>(y)}, uv[2];
+        if (zcal_camera_distort(&cam, xy, uv) != ZCAL_OK) return false;
+        *du = uv[0] - u;
+        *dv = uv[1] - v;
+        return true;
+    };
+    cv::Mat mag(H, W, CV_64F, cv::Scalar(-1));
+    double mmax = 0;
+    for (int i = 0; i < H; ++i)
+        for (int j = 0; j < W; ++j) {
+            double du, dv;
+            if (displace(j / scale, i / scale, &du, &dv)) {
+                double m = std::hypot(du, dv);
+                mag.at<double>(i, j) = m;
+                mmax = std::max(mmax, m);
+            }
+        }
+    double top = nice_ceil(std::max(mmax, 1e-3));
+    double step = nice_ceil(top / 8);  // contour spacing, pixels
+    cv::Mat m8(H, W, CV_8U);
+    for (int i = 0; i < H; ++i)
+        for (int j = 0; j < W; ++j) {
+            double m = mag.at<double>(i, j);
+            m8.at<unsigned char>(i, j) = static_cast<unsigned char>(m < 0 ? 0 : std::lround(255.0 * std::min(m, top) / top));
+        }
+    cv::Mat img;
+    cv::applyColorMap(m8, img, cv::COLORMAP_VIRIDIS);
+    for (int i = 0; i + 1 < H; ++i)  // contours: where floor(m / step) changes
+        for (int j = 0; j + 1 < W; ++j) {
+            double a = mag.at<double>(i, j), b = mag.at<double>(i, j + 1), d = mag.at<double>(i + 1, j);
+            if (a < 0) continue;
+            long la = static_cast<long>(a / step), lb = static_cast<long>(b / step), ld = static_cast<long>(d / step);
+            if (la != lb || la != ld) img.at<cv::Vec3b>(i, j) = cv::Vec3b(255, 255, 255);
+        }
+    const int grid = 40;  // image pixels between arrows
+    for (int v = grid / 2; v < height; v += grid)
+        for (int u = grid / 2; u < width; u += grid) {
+            double du, dv;
+            if (!displace(u, v, &du, &dv)) continue;
+            cv::Point2d a(u * scale, v * scale), b((u + du) * scale, (v + dv) * scale);
+            cv::arrowedLine(img, a, b, kWhite, 1, cv::LINE_AA, 0, std::hypot(du, dv) * scale > 8 ? 0.2 : 0.0);
+            cv::circle(img, a, 1, kWhite, cv::FILLED);
+        }
+    cv::Point2d pp(c.cx * scale, c.cy * scale), ic((width - 1) * 0.5 * scale, (height - 1) * 0.5 * scale);
+    cv::drawMarker(img, pp, cv::Scalar(0, 0, 255), cv::MARKER_CROSS, 22, 2);
+    cv::drawMarker(img, ic, kWhite, cv::MARKER_SQUARE, 12, 1);
+    label(img, title, cv::Point(12, 26), 0.6);
+    label(img, "arrows: where the lens moves each ideal pixel (true length)", cv::Point(12, 50), 0.5);
+    label(img, fmt("colour: displacement in px, contours every %g px; red cross: principal point,", step) +
+                   " square: image centre",
+          cv::Point(12, 72), 0.5);
+    // Colour bar.
+    const int bw = 360, bh = 14, bx = W - bw - 30, by = H - 40;
+    cv::Mat ramp(1, 256, CV_8U);
+    for (int k = 0; k < 256; ++k) ramp.at<unsigned char>(0, k) = static_cast<unsigned char>(k);
+    cv::Mat ramp_c, ramp_big;
+    cv::applyColorMap(ramp, ramp_c, cv::COLORMAP_VIRIDIS);
+    cv::resize(ramp_c, ramp_big, cv::Size(bw, bh), 0, 0, cv::INTER_NEAREST);
+    cv::rectangle(img, cv::Point(bx - 8, by - 24), cv::Point(bx + bw + 20, by + bh + 20), kWhite, cv::FILLED);
+    ramp_big.copyTo(img(cv::Rect(bx, by, bw, bh)));
+    text(img, "0", cv::Point(bx - 4, by - 6), 0.45);
+    text(img, fmt("%g px", top), cv::Point(bx + bw - 30, by - 6), 0.45);
+    text(img, fmt("max %.2f px", mmax), cv::Point(bx + bw / 2 - 40, by + bh + 15), 0.42);
+    return save(path, img, err);
+}
+
+bool undistort_image(const std::string &in, const std::string &out, const Camera &c, int expect_width,
+                     int expect_height, std::string *err) {
+    cv::Mat src = cv::imread(in, cv::IMREAD_COLOR);
+    if (src.empty()) {
+        *err = "cannot read " + in;
+        return false;
+    }
+    if (expect_width > 0 && (src.cols != expect_width || src.rows != expect_height)) {
+        *err = in + " is " + std::to_string(src.cols) + "x" + std::to_string(src.rows) + ", the calibration is for " +
+               std::to_string(expect_width) + "x" + std::to_string(expect_height);
+        return false;
+    }
+    zcal_camera cam = to_zcal(c);
+    cv::Mat mx(src.rows, src.cols, CV_32F), my(src.rows, src.cols, CV_32F);
+    for (int i = 0; i < src.rows; ++i)
+        for (int j = 0; j < src.cols; ++j) {
+            // Output pixel (j, i) is ideal: look up where the lens put it in the input.
+            double y = (i - c.cy) / c.fy, x = (j - c.cx - c.skew * y) / c.fx;
+            zcal_real xy[2] = {static_cast<zcal_real>(x), static_cast<zcal_real>(y)}, uv[2];
+            bool ok = zcal_camera_distort(&cam, xy, uv) == ZCAL_OK;
+            mx.at<float>(i, j) = ok ? static_cast<float>(uv[0]) : -1.0f;
+            my.at<float>(i, j) = ok ? static_cast<float>(uv[1]) : -1.0f;
+        }
+    cv::Mat dst;
+    cv::remap(src, dst, mx, my, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
+    return save(out, dst, err);
+}
+
+}  // namespace zc

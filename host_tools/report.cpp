@@ -1,0 +1,468 @@
+// Tables, JSON and calibration files. See report.hpp.
+#include "report.hpp"
+
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+#include "zcal.h"
+
+namespace zc {
+
+namespace {
+
+std::string fmt(const char *f, ...) __attribute__((format(printf, 1, 2)));
+std::string fmt(const char *f, ...) {
+    char b[512];
+    va_list ap;
+    va_start(ap, f);
+    std::vsnprintf(b, sizeof b, f, ap);
+    va_end(ap);
+    return b;
+}
+
+const char *kParamNames[10] = {"fx", "fy", "cx", "cy", "skew", "k1", "k2", "p1", "p2", "k3"};
+
+double param(const Camera &c, int i) {
+    switch (i) {
+    case 0: return c.fx;
+    case 1: return c.fy;
+    case 2: return c.cx;
+    case 3: return c.cy;
+    case 4: return c.skew;
+    default: return c.dist[i - 5];
+    }
+}
+
+// Whether parameter i is estimated under these options (else fixed).
+bool is_free(const SolveOptions &o, int i) {
+    if (i == 4) return o.skew;
+    if (i == 2 || i == 3) return !o.fix_principal_point;
+    if (i >= 5) {
+        static const int order[5] = {1, 2, 4, 4, 5};  // k1 free from 1 term, k2 from 2, p1 p2 from 4, k3 from 5
+        return dist_terms(o.dist) >= order[i - 5];
+    }
+    return true;
+}
+
+nlohmann::json camera_json(const Camera &c, bool skew_known) {
+    nlohmann::json j;
+    j["fx"] = c.fx;
+    j["fy"] = c.fy;
+    j["cx"] = c.cx;
+    j["cy"] = c.cy;
+    j["skew"] = skew_known ? nlohmann::json(c.skew) : nlohmann::json(nullptr);
+    j["dist"] = nlohmann::json::array({c.dist[0], c.dist[1], c.dist[2], c.dist[3], c.dist[4]});
+    return j;
+}
+
+std::string model_text(const SolveOptions &o) {
+    std::string s = std::string("model ") + dist_name(o.dist) + (o.skew ? ", skew estimated" : ", skew fixed at 0");
+    if (o.fix_aspect) s += ", fx/fy fixed at 1";
+    if (o.fix_principal_point) s += ", principal point fixed";
+    if (o.robust) s += ", robust";
+    return s;
+}
+
+std::string bar(double v, double vmax, int width) {
+    int n = vmax > 0 ? static_cast<int>(std::lround(width * v / vmax)) : 0;
+    if (n < 0) n = 0;
+    if (n > width) n = width;
+    return std::string(static_cast<std::size_t>(n), '#');
+}
+
+}  // namespace
+
+nlohmann::json result_json(const CalibResult &r, const RunInfo &info, bool opencv) {
+    using nlohmann::json;
+    json j;
+    j["status"] = r.status;
+    if (!r.ok) j["message"] = r.status_message;
+    j["solver"] = r.solver;
+    if (!opencv) j["precision"] = zcal_precision();
+    j["model"] = dist_name(info.opt.dist);
+    j["image_size"] = json::array({info.set->width, info.set->height});
+    bool skew_known = !(opencv && info.opt.skew);  // OpenCV cannot estimate skew: null, not an invented 0
+    if (r.ok) {
+        j["rms"] = r.rms;
+        j["camera"] = camera_json(r.camera, skew_known);
+        j["std"] = r.have_std ? camera_json(r.std, skew_known) : json(nullptr);
+        json views = json::array();
+        for (const ViewResult &v : r.views) {
+            json jv;
+            jv["name"] = v.name;
+            jv["rms"] = v.rms;
+            jv["rvec"] = json::array({v.rvec[0], v.rvec[1], v.rvec[2]});
+            jv["tvec"] = json::array({v.tvec[0], v.tvec[1], v.tvec[2]});
+            if (!opencv) {
+                jv["points"] = v.points;
+                jv["outliers"] = v.outliers;
+                jv["rejected"] = v.rejected;
+            }
+            views.push_back(jv);
+        }
+        j["views"] = views;
+        j["points_used"] = r.points_used;
+        j["outliers"] = r.outliers;
+    } else {
+        j["rms"] = nullptr;
+        j["camera"] = nullptr;
+        j["std"] = nullptr;
+        j["views"] = json::array();
+        j["points_used"] = nullptr;
+        j["outliers"] = nullptr;
+    }
+    j["iterations"] = (r.ok && r.have_iterations) ? json(r.iterations) : json(nullptr);
+    j["solve_ms"] = r.times_ms.empty() ? json(nullptr) : json(r.solve_ms);
+    j["repeat"] = r.times_ms.size();
+    j["workspace_bytes"] = r.have_workspace ? json(r.workspace_bytes) : json(nullptr);
+    if (!opencv && r.ok) {
+        j["sigma"] = r.sigma;
+        j["stop"] = r.stop;
+        j["init"] = r.init;
+        j["init_rms"] = r.init_rms;
+        j["views_used"] = r.views_used;
+    }
+    if (opencv) j["threads"] = r.threads;
+    json refused = json::array();
+    for (const RefusedView &v : r.refused)
+        refused.push_back({{"name", v.name}, {"status", v.status_name}, {"message", v.message}});
+    j["refused_views"] = refused;
+    return j;
+}
+
+void print_refused(std::ostream &os, const CalibResult &r) {
+    for (const RefusedView &v : r.refused)
+        os << "zcal-cli: view " << v.name << " refused: " << v.status_name << " (" << v.message << ")\n";
+}
+
+void print_calibration(std::ostream &os, const CalibResult &r, const RunInfo &info) {
+    const CornerSet &s = *info.set;
+    os << r.solver << " calibration of " << info.input << "\n";
+    os << fmt("  %zu views, %zu points, image %dx%d, ", s.views.size(), s.total_points(), s.width,
+              s.height)
+       << model_text(info.opt) << "\n";
+    for (const RefusedView &v : r.refused)
+        os << "  view " << v.name << " refused: " << v.status_name << " (" << v.message << ")\n";
+    if (!r.ok) {
+        os << "  status " << r.status << ": " << r.status_message << "\n";
+        return;
+    }
+    os << fmt("  status ok: init %s (RMS %.4f px), LM stopped by %s after %u iterations\n\n",
+              r.init.c_str(), r.init_rms, r.stop.c_str(), r.iterations);
+    os << "  parameter            value        std dev\n";
+    for (int i = 0; i < 10; ++i) {
+        if (!is_free(info.opt, i))
+            os << fmt("  %-6s %16.8g   (fixed)\n", kParamNames[i], param(r.camera, i));
+        else
+            os << fmt("  %-6s %16.8g   %10.3g\n", kParamNames[i], param(r.camera, i), param(r.std, i));
+    }
+    os << fmt("\n  RMS %.6f px over %u points (sigma %.6f px)", r.rms, r.points_used, r.sigma);
+    if (info.opt.robust) os << fmt(", %u outlier points rejected", r.outliers);
+    os << "\n  per-view RMS, px:\n";
+    double vmax = 0;
+    std::size_t wname = 4;
+    for (const ViewResult &v : r.views) {
+        vmax = std::max(vmax, v.rms);
+        wname = std::max(wname, v.name.size());
+    }
+    for (const ViewResult &v : r.views) {
+        os << fmt("    %-*s %9.6f  %s", static_cast<int>(wname), v.name.c_str(), v.rms,
+                  bar(v.rms, vmax, 30).c_str());
+        if (v.rejected) os << "  (rejected by robust mode)";
+        else if (v.outliers) os << fmt("  (%u outliers)", v.outliers);
+        os << "\n";
+    }
+    os << fmt("  solve %.3f ms (median of %zu), workspace %zu bytes\n", r.solve_ms, r.times_ms.size(),
+              r.workspace_bytes);
+}
+
+Tolerances tolerances_for_build() {
+    if (sizeof(zcal_real) == sizeof(float)) return Tolerances{1e-4, 5e-2, 1e-3, 1e-4};
+    return Tolerances{1e-5, 5e-3, 1e-4, 1e-5};
+}
+
+void judge(Comparison *c, const SolveOptions &opt) {
+    c->failures.clear();
+    c->judged = false;
+    c->agree = false;
+    if (opt.skew || opt.robust) {
+        c->not_judged_why = opt.skew ? "--skew has no OpenCV equivalent (OpenCV cannot estimate skew)"
+                                     : "--robust has no OpenCV equivalent (OpenCV used every point)";
+        return;
+    }
+    c->judged = true;
+    if (!c->zcal.ok || !c->opencv.ok) {
+        c->failures.push_back(!c->zcal.ok ? "zcal failed: " + c->zcal.status
+                                          : "OpenCV failed: " + c->opencv.status);
+        return;
+    }
+    const Camera &z = c->zcal.camera, &o = c->opencv.camera;
+    const Tolerances &t = c->tol;
+    auto check = [&](const char *name, double d, double tol, const char *unit) {
+        if (!(std::fabs(d) <= tol)) c->failures.push_back(fmt("%s: |diff| %.3g%s > %.3g%s", name, std::fabs(d), unit, tol, unit));
+    };
+    check("fx", (z.fx - o.fx) / o.fx, t.f_rel, " rel");
+    check("fy", (z.fy - o.fy) / o.fy, t.f_rel, " rel");
+    check("cx", z.cx - o.cx, t.pp_px, " px");
+    check("cy", z.cy - o.cy, t.pp_px, " px");
+    for (int i = 0; i < 5; ++i) check(kParamNames[5 + i], z.dist[i] - o.dist[i], t.k_abs, "");
+    check("RMS", c->zcal.rms - c->opencv.rms, t.rms_px, " px");
+    c->agree = c->failures.empty();
+}
+
+void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info) {
+    const CornerSet &s = *info.set;
+    const CalibResult &z = c.zcal, &o = c.opencv;
+    os << "zcal vs OpenCV on " << info.input
+       << fmt(": %zu views, %zu points, image %dx%d\n", z.used_index.size(), s.total_points(), s.width, s.height);
+    os << "  " << model_text(info.opt) << "\n";
+    os << "  same data for both: pixels rounded to float32 (cv::calibrateCamera does so internally);\n"
+       << "  views zcal refused are left out of both\n";
+    os << fmt("  OpenCV: TermCriteria(COUNT+EPS, %d, DBL_EPSILON) (its default count is 30; raised so that\n"
+              "  it cannot stop early)\n",
+              info.opt.cv_max_iterations);
+    for (const RefusedView &v : z.refused)
+        os << "  view " << v.name << " refused by zcal: " << v.status_name << " (" << v.message << ")\n";
+    if (!z.ok) os << "  zcal: " << z.status << ": " << z.status_message << "\n";
+    if (!z.ok && o.ok) {
+        const Camera &k = o.camera;
+        os << fmt("  OpenCV on the same views, for reference: fx %.6f fy %.6f cx %.6f cy %.6f RMS %.6f px\n", k.fx,
+                  k.fy, k.cx, k.cy, o.rms)
+           << fmt("    dist %.6g %.6g %.6g %.6g %.6g\n", k.dist[0], k.dist[1], k.dist[2], k.dist[3], k.dist[4]);
+    }
+    if (!o.ok && o.status != "not run") os << "  OpenCV: " << o.status << ": " << o.status_message << "\n";
+    if (!z.ok || !o.ok) return;
+
+    os << "\n" << fmt("  %-10s %18s %18s %11s %11s %12s\n", "", z.solver.c_str(), o.solver.c_str(),
+                      "|diff|", "rel diff", "tolerance");
+    const Tolerances &t = c.tol;
+    for (int i = 0; i < 10; ++i) {
+        double zv = param(z.camera, i), ov = param(o.camera, i);
+        bool zfree = is_free(info.opt, i);
+        if (i == 4) {
+            os << fmt("  %-10s %18s %18s\n", "skew",
+                      info.opt.skew ? fmt("%.8g", zv).c_str() : "0 (fixed)",
+                      info.opt.skew ? "n/a (no skew)" : "0 (fixed)");
+            continue;
+        }
+        if (!zfree) {
+            os << fmt("  %-10s %18.10g %18.10g %11s %11s %12s\n", kParamNames[i], zv, ov, "", "", "(fixed)");
+            continue;
+        }
+        double d = std::fabs(zv - ov);
+        double rel = ov != 0 ? d / std::fabs(ov) : 0;
+        std::string tol;
+        if (c.judged) {
+            if (i <= 1) tol = fmt("%.0e rel", t.f_rel);
+            else if (i <= 3) tol = fmt("%.0e px", t.pp_px);
+            else tol = fmt("%.0e", t.k_abs);
+        }
+        os << fmt("  %-10s %18.10g %18.10g %11.3g %11.3g %12s\n", kParamNames[i], zv, ov, d, rel, tol.c_str());
+    }
+    os << fmt("  %-10s %18.10g %18.10g %11.3g %11.3g %12s\n", "RMS px", z.rms, o.rms,
+              std::fabs(z.rms - o.rms), std::fabs(z.rms - o.rms) / o.rms,
+              c.judged ? fmt("%.0e px", t.rms_px).c_str() : "");
+    // OpenCV 4.6 divides by (N - p) with N the number of points, where zcal
+    // (DESIGN.md 3.6) divides by (2N - p), the number of residuals less the
+    // parameters; OpenCV's standard deviations are therefore larger by
+    // sqrt((2N - p) / (N - p)). The third column applies that factor to zcal's.
+    double N = z.points_used, p = z.params;
+    double factor = N > p ? std::sqrt((2 * N - p) / (N - p)) : 0;
+    os << fmt("  std dev (1 sigma)  %18s %18s %20s\n", "", "", "zcal x sqrt((2N-p)/(N-p))");
+    for (int i = 0; i < 10; ++i) {
+        if (!is_free(info.opt, i)) continue;
+        os << fmt("  %-10s %18.4g %18s %20.4g\n", kParamNames[i], param(z.std, i),
+                  i == 4 ? "n/a" : fmt("%.4g", param(o.std, i)).c_str(), param(z.std, i) * factor);
+    }
+    os << fmt("  (N = %.0f points, p = %.0f parameters: OpenCV's sigma^2 = sum|e|^2 / (N - p), zcal's / (2N - p))\n", N, p);
+    os << fmt("  %-10s %18u %18s\n", "iterations", z.iterations, "n/a");
+    os << fmt("  %-10s %18.3f %18.3f   (median of %zu; OpenCV with cv::setNumThreads(%d))\n", "solve ms",
+              z.solve_ms, o.solve_ms, z.times_ms.size(), o.threads);
+    if (c.opencv_mt.ok)
+        os << fmt("  %-10s %18s %18.3f   (OpenCV with its default %d threads)\n", "", "", c.opencv_mt.solve_ms,
+                  c.opencv_mt.threads);
+    if (c.opencv_lu.ok)
+        os << fmt("  %-10s %18s %18.3f   (OpenCV with CALIB_USE_LU, 1 thread)\n", "", "", c.opencv_lu.solve_ms);
+    os << fmt("  %-10s %18zu %18s\n", "workspace", z.workspace_bytes, "n/a");
+
+    os << "\n  per-view RMS, px:\n";
+    std::size_t wname = 4;
+    for (const ViewResult &v : z.views) wname = std::max(wname, v.name.size());
+    os << fmt("    %-*s %12s %12s %11s\n", static_cast<int>(wname), "view", "zcal", "OpenCV", "|diff|");
+    for (std::size_t k = 0; k < z.views.size() && k < o.views.size(); ++k)
+        os << fmt("    %-*s %12.6f %12.6f %11.2g\n", static_cast<int>(wname), z.views[k].name.c_str(),
+                  z.views[k].rms, o.views[k].rms, std::fabs(z.views[k].rms - o.views[k].rms));
+    os << "\n";
+    if (!c.judged) {
+        os << "  verdict: not judged: " << c.not_judged_why << "\n";
+    } else if (c.agree) {
+        os << "  verdict: AGREE: every difference within its tolerance\n";
+    } else {
+        os << "  verdict: DISAGREE:\n";
+        for (const std::string &f : c.failures) os << "    " << f << "\n";
+    }
+}
+
+nlohmann::json comparison_json(const Comparison &c, const RunInfo &info) {
+    using nlohmann::json;
+    json j;
+    j["zcal"] = result_json(c.zcal, info, false);
+    j["opencv"] = result_json(c.opencv, info, true);
+    if (c.opencv_mt.ok) {
+        j["opencv"]["solve_ms_default_threads"] = c.opencv_mt.solve_ms;
+        j["opencv"]["default_threads"] = c.opencv_mt.threads;
+    }
+    if (c.opencv_lu.ok) j["opencv"]["solve_ms_use_lu"] = c.opencv_lu.solve_ms;
+    j["opencv"]["term_criteria"] = {{"max_count", info.opt.cv_max_iterations}, {"epsilon", DBL_EPSILON}};
+    j["tolerances"] = {{"f_rel", c.tol.f_rel}, {"pp_px", c.tol.pp_px}, {"k_abs", c.tol.k_abs},
+                       {"rms_px", c.tol.rms_px}};
+    j["judged"] = c.judged;
+    j["agree"] = c.judged ? json(c.agree) : json(nullptr);
+    if (!c.judged) j["not_judged"] = c.not_judged_why;
+    j["failures"] = c.failures;
+    return j;
+}
+
+// ---- calibration files -------------------------------------------------------
+
+bool write_opencv_yaml(const std::string &path, const CalibResult &r, const RunInfo &info,
+                       std::string *err) {
+    try {
+        cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+        if (!fs.isOpened()) {
+            *err = "cannot open " + path + " for writing";
+            return false;
+        }
+        std::time_t now = std::time(nullptr);
+        char when[64];
+        std::strftime(when, sizeof when, "%Y-%m-%d %H:%M:%S", std::localtime(&now));
+        const Camera &c = r.camera;
+        cv::Mat K = (cv::Mat_<double>(3, 3) << c.fx, c.skew, c.cx, 0, c.fy, c.cy, 0, 0, 1);
+        cv::Mat D = (cv::Mat_<double>(1, 5) << c.dist[0], c.dist[1], c.dist[2], c.dist[3], c.dist[4]);
+        const Camera &s = r.std;
+        cv::Mat S = (cv::Mat_<double>(1, 10) << s.fx, s.fy, s.cx, s.cy, s.skew, s.dist[0], s.dist[1],
+                     s.dist[2], s.dist[3], s.dist[4]);
+        cv::Mat per_view(static_cast<int>(r.views.size()), 1, CV_64F);
+        for (std::size_t k = 0; k < r.views.size(); ++k) per_view.at<double>(static_cast<int>(k)) = r.views[k].rms;
+        fs << "calibration_time" << when;
+        fs << "solver" << r.solver;
+        fs << "model" << dist_name(info.opt.dist);
+        fs << "image_width" << info.set->width;
+        fs << "image_height" << info.set->height;
+        fs << "nr_of_frames" << static_cast<int>(r.views.size());
+        fs << "camera_matrix" << K;
+        fs << "distortion_coefficients" << D;
+        fs << "rms" << r.rms;
+        fs << "avg_reprojection_error" << r.rms;
+        fs << "points_used" << static_cast<int>(r.points_used);
+        fs << "std_devs_fx_fy_cx_cy_skew_k1_k2_p1_p2_k3" << S;
+        fs << "per_view_reprojection_errors" << per_view;
+        fs << "view_names" << "[";
+        for (const ViewResult &v : r.views) fs << v.name;
+        fs << "]";
+        fs.release();
+    } catch (const cv::Exception &e) {
+        *err = e.what();
+        return false;
+    }
+    return true;
+}
+
+bool read_opencv_yaml(const std::string &path, Camera *cam, int *width, int *height, std::string *err) {
+    try {
+        cv::FileStorage fs(path, cv::FileStorage::READ);
+        if (!fs.isOpened()) {
+            *err = "cannot read " + path;
+            return false;
+        }
+        cv::Mat K, D;
+        fs["camera_matrix"] >> K;
+        fs["distortion_coefficients"] >> D;
+        int w = 0, h = 0;
+        fs["image_width"] >> w;
+        fs["image_height"] >> h;
+        if (K.rows != 3 || K.cols != 3 || D.total() < 4 || D.total() > 14) {
+            *err = path + ": no camera_matrix (3x3) / distortion_coefficients (4..14) in it";
+            return false;
+        }
+        K.convertTo(K, CV_64F);
+        D.convertTo(D, CV_64F);
+        if (!cv::checkRange(K) || !cv::checkRange(D)) {
+            *err = path + ": non-finite values";
+            return false;
+        }
+        for (int i = 5; i < static_cast<int>(D.total()); ++i)
+            if (D.at<double>(i) != 0) {
+                *err = path + ": distortion beyond k1 k2 p1 p2 k3 is not supported";
+                return false;
+            }
+        Camera c;
+        c.fx = K.at<double>(0, 0);
+        c.skew = K.at<double>(0, 1);
+        c.cx = K.at<double>(0, 2);
+        c.fy = K.at<double>(1, 1);
+        c.cy = K.at<double>(1, 2);
+        for (int i = 0; i < 5 && i < static_cast<int>(D.total()); ++i) c.dist[i] = D.at<double>(i);
+        if (!(c.fx > 0) || !(c.fy > 0)) {
+            *err = path + ": focal lengths must be positive";
+            return false;
+        }
+        *cam = c;
+        *width = w;
+        *height = h;
+    } catch (const cv::Exception &e) {
+        *err = e.what();
+        return false;
+    }
+    return true;
+}
+
+bool write_ros_yaml(const std::string &path, const CalibResult &r, const RunInfo &info,
+                    const std::string &camera_name, std::string *err) {
+    // Written by hand on purpose: cv::FileStorage starts its YAML with
+    // "%YAML:1.0", which yaml-cpp and PyYAML (what ROS reads with) refuse.
+    const Camera &c = r.camera;
+    int w = info.set->width, h = info.set->height;
+    cv::Mat K = (cv::Mat_<double>(3, 3) << c.fx, c.skew, c.cx, 0, c.fy, c.cy, 0, 0, 1);
+    cv::Mat D = (cv::Mat_<double>(1, 5) << c.dist[0], c.dist[1], c.dist[2], c.dist[3], c.dist[4]);
+    // As ROS's camera_calibration does for a monocular camera: P from
+    // getOptimalNewCameraMatrix with alpha 0 (only valid pixels).
+    cv::Mat P;
+    try {
+        P = cv::getOptimalNewCameraMatrix(K, D, cv::Size(w, h), 0.0);
+    } catch (const cv::Exception &e) {
+        *err = e.what();
+        return false;
+    }
+    std::ofstream f(path);
+    if (!f) {
+        *err = "cannot open " + path + " for writing";
+        return false;
+    }
+    auto num = [](double d) { return format_shortest(d); };
+    f << "image_width: " << w << "\nimage_height: " << h << "\ncamera_name: " << camera_name << "\n";
+    f << "camera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << num(c.fx) << ", " << num(c.skew) << ", "
+      << num(c.cx) << ", 0, " << num(c.fy) << ", " << num(c.cy) << ", 0, 0, 1]\n";
+    f << "distortion_model: plumb_bob\n";
+    f << "distortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [";
+    for (int i = 0; i < 5; ++i) f << (i ? ", " : "") << num(c.dist[i]);
+    f << "]\n";
+    f << "rectification_matrix:\n  rows: 3\n  cols: 3\n  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n";
+    f << "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [" << num(P.at<double>(0, 0)) << ", "
+      << num(P.at<double>(0, 1)) << ", " << num(P.at<double>(0, 2)) << ", 0, 0, " << num(P.at<double>(1, 1))
+      << ", " << num(P.at<double>(1, 2)) << ", 0, 0, 0, 1, 0]\n";
+    f.close();
+    if (!f) {
+        *err = "error writing " + path;
+        return false;
+    }
+    return true;
+}
+
+}  // namespace zc

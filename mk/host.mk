@@ -1,0 +1,69 @@
+# Host tools (C++17 + OpenCV 4.6 components, nlohmann-json, CLI11), their
+# test suite, the sample corner files and `make demo`. Included by Makefile.
+#
+#   make host        build/zcal-cli (zcal in double) and build/zcal-cli-f32 (float)
+#   make host-test   acceptance tests of the tools (part of make test)
+#   make demo        OpenCV's left*.jpg: detect, calibrate, compare, pictures in build/demo/
+
+ifeq ($(origin CXX),default)
+CXX := g++
+endif
+# Debian's OpenCV components ship no opencv4.pc (only the umbrella
+# libopencv-dev does), so the include path and the modules are named here.
+# -isystem: the same path as -I, without warnings from OpenCV's headers.
+HOST_CXXFLAGS := -std=c++17 $(OPT) -Wall -Wextra -Werror -Wshadow -MMD -MP \
+                 -Iinclude -Ihost_tools -isystem /usr/include/opencv4 $(EXTRA_CXXFLAGS)
+HOST_LIBS     := -lopencv_calib3d -lopencv_imgproc -lopencv_imgcodecs -lopencv_core -lm
+
+HOST_SRCS  := $(sort $(wildcard host_tools/*.cpp))
+HOST_OBJ64 := $(patsubst host_tools/%.cpp,$(BUILD)/host/f64/%.o,$(HOST_SRCS))
+HOST_OBJ32 := $(patsubst host_tools/%.cpp,$(BUILD)/host/f32/%.o,$(HOST_SRCS))
+ZCAL_CLI   := $(BUILD)/zcal-cli
+ZCAL_CLI32 := $(BUILD)/zcal-cli-f32
+
+.PHONY: host host-test
+host: $(ZCAL_CLI) $(ZCAL_CLI32)
+
+$(BUILD)/host/f64/%.o: host_tools/%.cpp
+	@mkdir -p $(@D)
+	$(CXX) $(HOST_CXXFLAGS) -c $< -o $@
+$(BUILD)/host/f32/%.o: host_tools/%.cpp
+	@mkdir -p $(@D)
+	$(CXX) $(HOST_CXXFLAGS) -DZCAL_REAL_FLOAT -c $< -o $@
+$(ZCAL_CLI): $(HOST_OBJ64) $(LIB64)
+	$(CXX) $(HOST_OBJ64) $(LIB64) $(HOST_LIBS) -o $@
+$(ZCAL_CLI32): $(HOST_OBJ32) $(LIB32)
+	$(CXX) $(HOST_OBJ32) $(LIB32) $(HOST_LIBS) -o $@
+
+-include $(HOST_OBJ64:.o=.d) $(HOST_OBJ32:.o=.d)
+
+# ---- sample corner files (OpenCV's left*/right*.jpg, 9x6 inner corners) ------
+# build/data/left.corners is also the input of the Cortex-M end-to-end test.
+SAMPLES := $(BUILD)/data/opencv
+$(BUILD)/data/%.corners: | $(ZCAL_CLI)
+	@scripts/fetch_samples.sh $(SAMPLES)
+	$(ZCAL_CLI) detect --pattern 9x6 --quiet -o $@ $(SAMPLES)/$*[0-9]*.jpg
+.PRECIOUS: $(BUILD)/data/%.corners
+
+# ---- tests -------------------------------------------------------------------
+HOST_TEST_BIN := $(BUILD)/host/tests
+$(HOST_TEST_BIN)/test_corners: tests/host/test_corners.cpp host_tools/corners.cpp host_tools/corners.hpp
+	@mkdir -p $(@D)
+	$(CXX) -std=c++17 $(OPT) -Wall -Wextra -Werror -Ihost_tools tests/host/test_corners.cpp host_tools/corners.cpp -o $@
+$(HOST_TEST_BIN)/check_results: tests/host/check_results.cpp
+	@mkdir -p $(@D)
+	$(CXX) -std=c++17 $(OPT) -Wall -Wextra -Werror tests/host/check_results.cpp -o $@
+
+TEST_SUITES += host-test
+host-test: $(ZCAL_CLI) $(ZCAL_CLI32) $(HOST_TEST_BIN)/test_corners $(HOST_TEST_BIN)/check_results \
+           $(BUILD)/data/left.corners $(BUILD)/data/right.corners
+	@tests/host/run.sh $(BUILD)
+
+# ---- demo --------------------------------------------------------------------
+# On a fresh machine: install what is missing, extract the sample images,
+# build, then detect / calibrate / compare (scripts/demo.sh).
+demo:
+	@scripts/deps.sh core host
+	@scripts/fetch_samples.sh $(SAMPLES)
+	@$(MAKE) --no-print-directory host
+	@scripts/demo.sh $(BUILD)

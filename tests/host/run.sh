@@ -1,0 +1,312 @@
+#!/bin/sh
+# Acceptance tests of the host tools (zcal-cli, zcal-cli-f32), issue 3.
+# Usage: tests/host/run.sh [BUILD]   (make host-test builds what it needs first)
+#
+#  1. compare on OpenCV's left*/right*.jpg x {k1k2, k1k2p1p2, k1k2p1p2k3}: zcal on
+#     OpenCV's minimum (checked independently by check_results, not by the tool);
+#     the tool's own verdict can fail too (OpenCV cut to 1 iteration).
+#  2. zcal-cli-f32 against the double build on the same data.
+#  3. --skew: skew estimated, RMS not above the zero-skew RMS.
+#  4. bad input: every malformed file refused with exit 2 naming the line; views the
+#     library refuses reported by name and status, the rest calibrated (or exit 3).
+#  plus outputs (YAML read back, ROS YAML, pictures, undistort), synth, detect, CLI.
+set -u
+B=${1:-build}
+CLI=$B/zcal-cli
+CLI32=$B/zcal-cli-f32
+CHK=$B/host/tests/check_results
+H=tests/host
+T=$B/host/test-out
+IMG=$B/data/opencv
+rm -rf "$T"
+mkdir -p "$T"
+pass=0
+fail=0
+xfail=0
+
+ok() { pass=$((pass + 1)); printf '  PASS  %s\n' "$1"; }
+bad() {
+  fail=$((fail + 1))
+  printf '  FAIL  %s\n' "$1"
+  if [ -n "${2:-}" ] && [ -f "$2" ]; then sed 's/^/        /' "$2" | head -40; fi
+}
+# run WANT_RC OUT CMD...: stdout to OUT, stderr to OUT.err; true when the exit status is WANT_RC.
+run() {
+  want=$1; out=$2; shift 2
+  "$@" >"$out" 2>"$out.err"
+  rc=$?
+  [ "$rc" = "$want" ] && return 0
+  echo "exit status $rc, expected $want; command: $*" >>"$out.err"
+  return 1
+}
+has() { grep -F -q -- "$2" "$1"; }  # has FILE TEXT
+png() { [ -s "$1" ] && [ "$(head -c 4 "$1" | od -An -c | tr -d ' ')" = "211PNG" ]; }
+
+for f in "$CLI" "$CLI32" "$CHK" "$B/host/tests/test_corners" "$B/data/left.corners" "$B/data/right.corners"; do
+  [ -e "$f" ] || { echo "host-test: $f is missing (run make host-test)"; exit 1; }
+done
+
+echo "host tools: parser unit tests"
+if "$B/host/tests/test_corners" >"$T/test_corners.log" 2>&1; then ok "$(tail -n 1 "$T/test_corners.log")"
+else bad "test_corners" "$T/test_corners.log"; fi
+
+echo "host tools: acceptance 1, zcal on OpenCV's minimum"
+for side in left right; do
+  for d in k1k2 k1k2p1p2 k1k2p1p2k3; do
+    o=$T/cmp_${side}_$d.json
+    if run 0 "$o" "$CLI" compare --dist "$d" --json "$B/data/$side.corners" &&
+       "$CHK" compare "$o" >"$o.chk" 2>&1; then
+      ok "compare $side $d: $(grep -E 'dfx|dcx|dk|dRMS' "$o.chk" | sed 's/ *ok *//;s/ (<=[^)]*)//' | tr -s ' ' | paste -sd ';' -)"
+    else
+      cat "$o.chk" >>"$o.err" 2>/dev/null
+      bad "compare $side $d" "$o.err"
+    fi
+  done
+done
+o=$T/cmp_text.txt
+if run 0 "$o" "$CLI" compare --repeat 3 "$B/data/left.corners" && has "$o" "verdict: AGREE" &&
+   has "$o" "cv::setNumThreads(1)" && has "$o" "median of 3"; then ok "compare table: AGREE, single-threaded OpenCV named"
+else bad "compare table" "$o.err"; fi
+o=$T/cmp_cut.txt
+if run 1 "$o" "$CLI" compare --cv-iter 1 "$B/data/left.corners" && has "$o" "verdict: DISAGREE"; then
+  ok "compare exits 1 when OpenCV is cut to 1 iteration (the verdict can fail)"
+else bad "compare --cv-iter 1 must disagree" "$o.err"; fi
+o=$T/cmp_rep.json
+if run 0 "$o" "$CLI" compare --repeat 5 --json "$B/data/right.corners" &&
+   [ "$("$CHK" get "$o" zcal.repeat)" = 5 ] && [ "$("$CHK" get "$o" opencv.repeat)" = 5 ] &&
+   [ "$("$CHK" get "$o" opencv.threads)" = 1 ] && [ "$("$CHK" get "$o" agree)" = true ]; then
+  ok "compare --repeat 5 --json: both sides timed 5 times, OpenCV on 1 thread, agree"
+else bad "compare --repeat 5 --json" "$o.err"; fi
+
+echo "host tools: acceptance 2, float build against double build"
+for side in left right; do
+  for d in k1k2 k1k2p1p2 k1k2p1p2k3; do
+    a=$T/cal_${side}_$d.json; f=$T/cal32_${side}_$d.json
+    if run 0 "$a" "$CLI" calibrate --dist "$d" --json "$B/data/$side.corners" &&
+       run 0 "$f" "$CLI32" calibrate --dist "$d" --json "$B/data/$side.corners" &&
+       "$CHK" f32 "$a" "$f" >"$f.chk" 2>&1; then
+      ok "f32 $side $d: $(grep -E 'dfx|dcx|dRMS' "$f.chk" | sed 's/ *ok *//;s/ (<=[^)]*)//' | tr -s ' ' | paste -sd ';' -)"
+    else
+      cat "$f.chk" >>"$f.err" 2>/dev/null
+      bad "f32 $side $d" "$f.err"
+    fi
+  done
+done
+o=$T/cmp32.txt
+if run 0 "$o" "$CLI32" compare "$B/data/left.corners" && has "$o" "zcal (float)" && has "$o" "verdict: AGREE"; then
+  ok "zcal-cli-f32 compare agrees with OpenCV within the float tolerances"
+else bad "zcal-cli-f32 compare" "$o.err"; fi
+
+echo "host tools: acceptance 3, skew"
+for side in left right; do
+  a=$T/cal_${side}_k1k2p1p2k3.json; s=$T/skew_$side.json
+  if run 0 "$s" "$CLI" calibrate --skew --json "$B/data/$side.corners" && "$CHK" skew "$a" "$s" >"$s.chk" 2>&1; then
+    ok "skew $side: $(grep -E 'skew estimated|RMS with' "$s.chk" | sed 's/ *ok *//' | tr -s ' ' | paste -sd ';' -)"
+  else
+    cat "$s.chk" >>"$s.err" 2>/dev/null
+    bad "skew $side" "$s.err"
+  fi
+done
+o=$T/cmp_skew.json
+if run 0 "$o" "$CLI" compare --skew --json "$B/data/left.corners" && [ "$("$CHK" get "$o" opencv.camera.skew)" = null ] &&
+   [ "$("$CHK" get "$o" judged)" = false ] && run 0 "$T/cmp_skew.txt" "$CLI" compare --skew "$B/data/left.corners" &&
+   has "$T/cmp_skew.txt" "n/a (no skew)" && has "$T/cmp_skew.txt" "not judged"; then
+  ok "compare --skew: OpenCV's skew is null / 'n/a', no verdict"
+else bad "compare --skew" "$o.err"; fi
+
+echo "host tools: acceptance 4, malformed files refused (exit 2, line named)"
+# Each fixture says on its first line what is expected: '# expect: LINE: MESSAGE'.
+printf '\211PNG\r\n\032\n\000\000\000\rIHDR\000\000\002\200' >"$T/png_header.corners"
+echo '# expect: 1: invalid byte 0x89 at column 1' >"$T/png_header.expect"
+awk 'BEGIN { for (i = 0; i < 256; i++) printf "%c", i }' >"$T/all_bytes.corners"
+echo '# expect: 1: invalid byte 0x00 at column 1' >"$T/all_bytes.expect"
+{ printf 'image_size 640 480\n'; sed -n '/^left01/p' "$B/data/left.corners" | head -n 20; printf 'left01.jpg 2 2 3'; } >"$T/cut.corners"
+echo '# expect: 22: truncated line' >"$T/cut.expect"
+{ head -n 40 "$B/data/left.corners"; printf 'left01.jpg 0 0 244.4 94.1\0garbage\n'; } >"$T/nul.corners"
+echo '# expect: 41: invalid byte 0x00' >"$T/nul.expect"
+for f in "$H"/bad/*.corners "$T"/*.corners; do
+  if [ -f "${f%.corners}.expect" ]; then exp=$(sed -n '1s/^# expect: //p' "${f%.corners}.expect")
+  else exp=$(sed -n '1s/^# expect: //p' "$f"); fi
+  line=${exp%%:*}; msg=${exp#*: }
+  name=$(basename "$f" .corners)
+  o=$T/bad_$name.out
+  where="$f:$line: "; [ "$line" = 0 ] && where="$f: "
+  if run 2 "$o" "$CLI" calibrate "$f" && [ ! -s "$o" ] && has "$o.err" "$where" && has "$o.err" "$msg" &&
+     has "$o.err" "file refused"; then
+    ok "$name: exit 2, '$(head -n 1 "$o.err" | cut -c1-110)'"
+  else
+    echo "expected: $where... $msg; stdout was $(wc -c <"$o") bytes" >>"$o.err"
+    bad "$name" "$o.err"
+  fi
+done
+o=$T/bad_compare.out
+if run 2 "$o" "$CLI" compare --json "$H/bad/nan.corners" && [ ! -s "$o" ]; then ok "compare refuses a malformed file too (exit 2, nothing on stdout)"
+else bad "compare on a malformed file" "$o.err"; fi
+o=$T/bad_stdin.out
+if run 2 "$o" sh -c "\"$CLI\" calibrate - <\"$H/bad/split_view.corners\"" && has "$o.err" "-:9: view 'a' is split"; then
+  ok "corner file on stdin ('-'), refusal names the line"
+else bad "stdin" "$o.err"; fi
+o=$T/bad_missing.out
+if run 2 "$o" "$CLI" calibrate "$T/does-not-exist.corners" && has "$o.err" "cannot read"; then ok "missing file: exit 2"
+else bad "missing file" "$o.err"; fi
+
+echo "host tools: acceptance 4, views the library refuses"
+S=$T/synth8.corners
+"$CLI" synth --views 8 --seed 3 --noise 0.1 -o "$S"
+cat "$S" "$H"/views/*.corners >"$T/mixed.corners"
+refused=""
+for f in "$H"/views/*.corners; do refused="$refused $(sed -n '1s/^# expect-refused: \([^ ]*\) \([^ ]*\).*/\1 \2/p' "$f")"; done
+o=$T/mixed.json
+# shellcheck disable=SC2086
+if run 0 "$o" "$CLI" calibrate --json "$T/mixed.corners" && "$CHK" refused "$o" $refused >"$o.chk" 2>&1 &&
+   run 0 "$T/synth8.json" "$CLI" calibrate --json "$S" && "$CHK" same "$T/synth8.json" "$o" 1e-12 >>"$o.chk" 2>&1; then
+  ok "6 bad views refused by name/status ($refused ), the 8 good ones give the same result as alone"
+else
+  cat "$o.chk" >>"$o.err" 2>/dev/null
+  bad "refused views" "$o.err"
+fi
+allnamed=yes
+for f in "$H"/views/*.corners; do
+  set -- $(sed -n '1s/^# expect-refused: \([^ ]*\) \([^ ]*\).*/\1 \2/p' "$f")
+  has "$o.err" "view $1 refused: $2 (" || allnamed="no ($1)"
+done
+if [ "$allnamed" = yes ]; then ok "each refused view named on stderr with zcal_status_str's name"
+else bad "refused views on stderr: $allnamed" "$o.err"; fi
+o=$T/mixed_cmp.json
+if run 0 "$o" "$CLI" compare --json "$T/mixed.corners" && [ "$("$CHK" get "$o" agree)" = true ]; then
+  ok "compare on the same file: OpenCV gets the 8 views zcal kept, they agree"
+else bad "compare with refused views" "$o.err"; fi
+"$CLI" synth --views 1 --seed 3 -o "$T/synth1.corners"
+cat "$T/synth1.corners" "$H"/views/*.corners >"$T/few.corners"
+o=$T/few.json
+if run 3 "$o" "$CLI" calibrate --json "$T/few.corners" && [ "$("$CHK" get "$o" status)" = ZCAL_ERR_TOO_FEW_VIEWS ] &&
+   [ "$("$CHK" get "$o" rms)" = null ] && has "$o.err" "view fold refused"; then
+  ok "1 good view left: exit 3, status ZCAL_ERR_TOO_FEW_VIEWS, no numbers"
+else bad "too few views left" "$o.err"; fi
+{ echo "image_size 640 480"; cat "$H"/views/*.corners; } >"$T/none.corners"
+o=$T/none.txt
+if run 3 "$o" "$CLI" calibrate "$T/none.corners" && has "$o" "ZCAL_ERR_TOO_FEW_VIEWS" && ! has "$o" "status ok"; then
+  ok "every view refused: exit 3"
+else bad "every view refused" "$o.err"; fi
+# A valid view of exactly 4 points (the documented minimum) is accepted.
+# (a 2x2 board seen by the same synthetic camera, so the view is consistent with the others)
+{ cat "$S"; "$CLI" synth --board 2x2 --views 1 --seed 4 | sed -n 's/^view01 /quad /p'; } >"$T/quad.corners"
+o=$T/quad.json
+if run 0 "$o" "$CLI" calibrate --json "$T/quad.corners" && [ "$("$CHK" get "$o" refused_views)" = "[]" ] &&
+   [ "$("$CHK" get "$o" views.8.name)" = quad ]; then
+  ok "a valid view of exactly 4 points is accepted"
+else bad "4-point view" "$o.err"; fi
+
+echo "host tools: outputs"
+o=$T/out.txt
+P=$T/plots
+mkdir -p "$P"
+if run 0 "$o" "$CLI" calibrate -o "$T/left.yml" --ros "$T/left_ros.yaml" --plots "$P" --images "$IMG" "$B/data/left.corners" &&
+   has "$T/left.yml" "camera_matrix" && has "$T/left.yml" "distortion_coefficients" &&
+   png "$P/rms_per_view.png" && png "$P/residuals.png" && png "$P/distortion.png"; then
+  ok "calibrate -o YAML --ros YAML --plots: files written"
+else bad "calibrate outputs" "$o.err"; fi
+o=$T/undist.txt
+fx=$("$CHK" get "$T/cal_left_k1k2p1p2k3.json" camera.fx)
+if run 0 "$o" "$CLI" undistort --camera "$T/left.yml" -o "$T/left01_undistorted.png" "$IMG/left01.jpg" &&
+   png "$T/left01_undistorted.png" &&
+   awk -v want="$fx" '/camera from/ { split($0, a, "= "); split(a[2], v, " "); d = v[1] - want; if (d < 0) d = -d;
+                        exit !(d <= 1e-12 * want) }' "$o.err"; then
+  ok "undistort reads the YAML back through cv::FileStorage (fx as written: $fx)"
+else bad "undistort / YAML read-back" "$o.err"; fi
+o=$T/undist_bad.txt
+if run 2 "$o" "$CLI" undistort --camera "$T/left.yml" -o "$T/x.png" "$P/residuals.png" && has "$o.err" "calibration is for 640x480"; then
+  ok "undistort refuses an image of another size"
+else bad "undistort size check" "$o.err"; fi
+if run 2 "$T/undist_garbage.txt" "$CLI" undistort --camera "$H/bad/nan.corners" -o "$T/x.png" "$IMG/left01.jpg"; then
+  ok "undistort refuses a camera file that is not a calibration"
+else bad "undistort with a non-YAML camera" "$T/undist_garbage.txt.err"; fi
+if command -v python3 >/dev/null 2>&1 && python3 -c 'import yaml' 2>/dev/null; then
+  if python3 - "$T/left_ros.yaml" "$fx" >"$T/ros.chk" 2>&1 <<'EOF'
+import sys, yaml
+d = yaml.safe_load(open(sys.argv[1]))
+fx = float(sys.argv[2])
+assert d["image_width"] == 640 and d["image_height"] == 480, d
+assert d["distortion_model"] == "plumb_bob"
+K = d["camera_matrix"]; assert K["rows"] == 3 and K["cols"] == 3 and len(K["data"]) == 9
+assert abs(K["data"][0] - fx) <= 1e-12 * fx, (K["data"][0], fx)
+assert len(d["distortion_coefficients"]["data"]) == 5
+assert len(d["rectification_matrix"]["data"]) == 9 and len(d["projection_matrix"]["data"]) == 12
+EOF
+  then ok "ROS camera_info YAML parses with PyYAML, fields as ROS expects"
+  else bad "ROS YAML" "$T/ros.chk"; fi
+else
+  printf '  SKIP  ROS YAML check (python3 with PyYAML not installed)\n'
+fi
+
+echo "host tools: synth"
+"$CLI" synth --views 6 --seed 9 --noise 0.3 -o "$T/s9a.corners"
+"$CLI" synth --views 6 --seed 9 --noise 0.3 -o "$T/s9b.corners"
+"$CLI" synth --views 6 --seed 10 --noise 0.3 -o "$T/s10.corners"
+if cmp -s "$T/s9a.corners" "$T/s9b.corners" && ! cmp -s "$T/s9a.corners" "$T/s10.corners"; then
+  ok "synth: same seed, same file; another seed, another file"
+else bad "synth determinism"; fi
+"$CLI" synth --views 10 --seed 5 --lens wide -o "$T/truth.corners"
+o=$T/truth.json
+if run 0 "$o" "$CLI" calibrate --json "$T/truth.corners" && "$CHK" truth "$T/truth.corners" "$o" 1e-10 >"$o.chk" 2>&1; then
+  ok "noise-free synth (wide lens): double recovers the truth within 1e-10"
+else cat "$o.chk" >>"$o.err"; bad "truth double" "$o.err"; fi
+o=$T/truth32.json
+if run 0 "$o" "$CLI32" calibrate --json "$T/truth.corners" && "$CHK" truth "$T/truth.corners" "$o" 1e-5 >"$o.chk" 2>&1; then
+  ok "noise-free synth (wide lens): float recovers the truth within 1e-5"
+else cat "$o.chk" >>"$o.err"; bad "truth float" "$o.err"; fi
+"$CLI" synth --views 10 --seed 6 --camera 800,790,330,250,2.5 --dist -0.1,0.02 -o "$T/skewtruth.corners"
+o=$T/skewtruth.json
+if run 0 "$o" "$CLI" calibrate --skew --dist k1k2 --json "$T/skewtruth.corners" &&
+   "$CHK" truth "$T/skewtruth.corners" "$o" 1e-10 >"$o.chk" 2>&1; then
+  ok "noise-free synth with skew 2.5 px: --skew recovers it within 1e-10"
+else cat "$o.chk" >>"$o.err"; bad "skew truth" "$o.err"; fi
+if run 2 "$T/synth_bad.txt" "$CLI" synth --board 9y6; then ok "synth --board 9y6: exit 2"
+else bad "synth bad board" "$T/synth_bad.txt.err"; fi
+if run 2 "$T/synth_fold.txt" "$CLI" synth --lens wide --dist -0.32,0.11,0,0,-0.017 && has "$T/synth_fold.txt.err" "folds inside the image"; then
+  ok "synth refuses a lens that folds inside the image"
+else bad "synth folding lens" "$T/synth_fold.txt.err"; fi
+
+echo "host tools: detect"
+D=$T/draw
+o=$T/det.corners
+if run 0 "$o" "$CLI" detect --pattern 9x6 --draw "$D" "$IMG/left01.jpg" "$IMG/left02.jpg" "$IMG/right03.jpg" &&
+   [ "$(grep -c '^left01.jpg ' "$o")" = 54 ] && [ "$(grep -c '^right03.jpg ' "$o")" = 54 ] &&
+   has "$o" "left01.jpg 0 0 244.405273 94.136856" && has "$o.err" "[3/3]" &&
+   png "$D/left01.png" && png "$D/right03.png"; then
+  ok "detect (classic): 54 corners per image, DESIGN's example point, progress, overlays"
+else bad "detect classic" "$o.err"; fi
+o=$T/det_sb.corners
+if run 0 "$o" "$CLI" detect --detector sb "$IMG/left03.jpg" "$IMG/left06.jpg" "$IMG/left12.jpg" &&
+   [ "$(grep -c '^left03.jpg ' "$o")" = 54 ] && [ "$(grep -c '^left12.jpg ' "$o")" = 54 ] &&
+   run 0 "$T/det_sb.parse" "$CLI" calibrate --dist k1k2 "$o"; then
+  ok "detect --detector sb: 54 corners per image, file parses and calibrates"
+else bad "detect sb" "$o.err"; fi
+G=$T/grey.pgm  # 640x480 mid-grey: no board in it
+{ printf 'P5\n640 480\n255\n'; head -c 307200 /dev/zero | tr '\0' '\200'; } >"$G"
+o=$T/det_skip.corners
+if run 0 "$o" "$CLI" detect "$IMG/left04.jpg" "$G" && has "$o.err" "no board in $G (skipped)" &&
+   [ "$(grep -c '^left04.jpg ' "$o")" = 54 ] && ! has "$o" "grey.pgm"; then
+  ok "detect: an image without a board is reported and skipped"
+else bad "detect skip" "$o.err"; fi
+if run 3 "$T/det_none.corners" "$CLI" detect "$G"; then ok "detect: no board anywhere: exit 3"
+else bad "detect no board" "$T/det_none.corners.err"; fi
+if run 2 "$T/det_size.corners" "$CLI" detect "$IMG/left05.jpg" "$P/rms_per_view.png" &&
+   has "$T/det_size.corners.err" "not 640x480 like the first image"; then ok "detect: an image of another size: exit 2"
+else bad "detect size" "$T/det_size.corners.err"; fi
+if run 2 "$T/det_unreadable.corners" "$CLI" detect "$IMG/left05.jpg" "$H/bad/nan.corners" &&
+   has "$T/det_unreadable.corners.err" "cannot use $H/bad/nan.corners"; then ok "detect: an unreadable image: exit 2"
+else bad "detect unreadable" "$T/det_unreadable.corners.err"; fi
+
+echo "host tools: command line"
+if run 2 "$T/cli1" "$CLI" calibrate --no-such-option "$B/data/left.corners"; then ok "unknown option: exit 2"
+else bad "unknown option" "$T/cli1.err"; fi
+if run 2 "$T/cli2" "$CLI"; then ok "no command: exit 2"; else bad "no command" "$T/cli2.err"; fi
+if run 2 "$T/cli3" "$CLI" calibrate --dist k9 "$B/data/left.corners"; then ok "--dist k9: exit 2"
+else bad "--dist k9" "$T/cli3.err"; fi
+if run 0 "$T/cli4" "$CLI" calibrate --help && has "$T/cli4" "|X|, |Y| <= 1e6" && has "$T/cli4" "1024 characters"; then
+  ok "calibrate --help documents the accepted ranges"
+else bad "--help" "$T/cli4.err"; fi
+
+echo "host tools: $pass passed, $fail failed, $xfail expected failures (output in $T)"
+[ "$fail" = 0 ]
