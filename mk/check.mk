@@ -51,9 +51,21 @@ $(ASAN_DIR)/tests/asan-f32/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/support
 	@mkdir -p $(@D)
 	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) -DZCAL_REAL_FLOAT $< $(TEST_SUPPORT) $(ASAN_LIB32) $(TEST_LIBS) -o $@
 
-test-asan: $(ASAN_BINS64) $(ASAN_BINS32)
-	@echo "test-asan: ASan + UBSan (-fno-sanitize-recover=all), double and float"
-	@env $(ASAN_ENV) scripts/run_tests.sh $(ASAN_BINS64) $(ASAN_BINS32)
+# The blob test once more with -fshort-enums, library and test alike: the
+# enum layout of arm-none-eabi (AAPCS), where these enums are one byte, so
+# that a reader converting a stored u32 to an enum before checking it fails
+# here as it would on the target.
+SHORT_ENUM_BINS := $(ASAN_DIR)/tests/asan-short-enums-f64/test_blob $(ASAN_DIR)/tests/asan-short-enums-f32/test_blob
+$(ASAN_DIR)/tests/asan-short-enums-f64/test_blob: tests/test_blob.c $(LIB_SRCS) $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) -fshort-enums $< $(LIB_SRCS) $(TEST_LIBS) -o $@
+$(ASAN_DIR)/tests/asan-short-enums-f32/test_blob: tests/test_blob.c $(LIB_SRCS) $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) -fshort-enums -DZCAL_REAL_FLOAT $< $(LIB_SRCS) $(TEST_LIBS) -o $@
+
+test-asan: $(ASAN_BINS64) $(ASAN_BINS32) $(SHORT_ENUM_BINS)
+	@echo "test-asan: ASan + UBSan (-fno-sanitize-recover=all), double and float (+ test_blob with -fshort-enums)"
+	@env $(ASAN_ENV) scripts/run_tests.sh $(ASAN_BINS64) $(ASAN_BINS32) $(SHORT_ENUM_BINS)
 
 # ---- valgrind ----------------------------------------------------------------
 # The normal (-O2 -g) test executables, both precisions, one after the other.

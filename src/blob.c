@@ -364,7 +364,27 @@ static int reals_all_finite(const zcal_real r[ZCAL_BLOB_NUM_REALS])
     return 1;
 }
 
-/* 1 when the integer fields and the (finite) reals obey the rules in zcal_blob.h. */
+/* 1 when the stored codes of the three enums are valid. Checked on the raw
+ * u32, before any conversion to an enum type: an enum may be narrower than
+ * 32 bits (arm-none-eabi's AAPCS makes these one byte), and converting
+ * 0x80000005 to a one-byte zcal_dist_model would give the valid 5. */
+static int codes_ok(uint32_t dist, uint32_t init, uint32_t stop)
+{
+    int ok = 1;
+    if (dist_terms(dist) < 0) {
+        ok = 0;
+    }
+    if ((init < (uint32_t)ZCAL_INIT_ZHANG) || (init > (uint32_t)ZCAL_INIT_GUESS)) {
+        ok = 0;
+    }
+    if (stop > (uint32_t)ZCAL_STOP_MAX_ITER) {
+        ok = 0;
+    }
+    return ok;
+}
+
+/* 1 when the other integer fields and the (finite) reals obey the rules in
+ * zcal_blob.h; the enum fields must have passed codes_ok(). */
 static int content_ok(const zcal_blob_calib *c)
 {
     const zcal_real zero = (zcal_real)0;
@@ -375,13 +395,6 @@ static int content_ok(const zcal_blob_calib *c)
         return 0;
     }
     if ((c->flags & ~ZCAL_BLOB_FLAGS_MASK) != 0u) {
-        return 0;
-    }
-    if (((uint32_t)c->init < (uint32_t)ZCAL_INIT_ZHANG) ||
-        ((uint32_t)c->init > (uint32_t)ZCAL_INIT_GUESS)) {
-        return 0;
-    }
-    if ((uint32_t)c->stop > (uint32_t)ZCAL_STOP_MAX_ITER) {
         return 0;
     }
     if (c->iterations > (uint32_t)ZCAL_LM_HARD_MAX_ITER) {
@@ -471,7 +484,8 @@ zcal_status zcal_blob_write(const zcal_blob_calib *c, uint32_t real_format, void
     if (reals_all_finite(r) == 0) {
         return ZCAL_ERR_NONFINITE;
     }
-    if (content_ok(c) == 0) {
+    if ((codes_ok((uint32_t)c->dist, (uint32_t)c->init, (uint32_t)c->stop) == 0) ||
+        (content_ok(c) == 0)) {
         return ZCAL_ERR_ARG;
     }
     if (cap < size) {
@@ -529,6 +543,9 @@ zcal_status zcal_blob_read(const void *blob, size_t len, zcal_blob_calib *out)
     zcal_blob_calib c;
     zcal_real r[ZCAL_BLOB_NUM_REALS];
     uint32_t fmt;
+    uint32_t dist;
+    uint32_t init;
+    uint32_t stop;
     size_t off;
     size_t i;
 
@@ -558,15 +575,18 @@ zcal_status zcal_blob_read(const void *blob, size_t len, zcal_blob_calib *out)
         return ZCAL_ERR_BLOB_CONTENT;
     }
 
+    dist = get_u32(b, OFF_DIST);
+    init = get_u32(b, OFF_INIT);
+    stop = get_u32(b, OFF_STOP);
+    if (codes_ok(dist, init, stop) == 0) {
+        return ZCAL_ERR_BLOB_CONTENT;
+    }
     c.image_width = get_u32(b, OFF_WIDTH);
     c.image_height = get_u32(b, OFF_HEIGHT);
-    /* Enums are range-checked by content_ok() on the u32 before anything
-     * relies on them; converting an out-of-range u32 to the enum type is
-     * implementation-defined at worst, not undefined. */
-    c.dist = (zcal_dist_model)get_u32(b, OFF_DIST);
+    c.dist = (zcal_dist_model)dist; /* in range: codes_ok() */
     c.flags = get_u32(b, OFF_FLAGS);
-    c.init = (zcal_init_kind)get_u32(b, OFF_INIT);
-    c.stop = (zcal_stop_reason)get_u32(b, OFF_STOP);
+    c.init = (zcal_init_kind)init;
+    c.stop = (zcal_stop_reason)stop;
     c.iterations = get_u32(b, OFF_ITER);
     c.points_used = get_u32(b, OFF_POINTS);
     c.outliers = get_u32(b, OFF_OUTLIERS);
