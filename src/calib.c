@@ -2,6 +2,8 @@
  * (homographies -> closed form -> extrinsics -> k1 k2 -> LM -> checks). */
 #include "session.h"
 
+#include <string.h>
+
 #include "linalg.h"
 #include "zhang_priv.h"
 
@@ -432,6 +434,7 @@ zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_options *opt, zcal_r
     s->priv.stage = 1;
     {
         zcal_result out;
+        memset(&out, 0, sizeof out); /* padding too: results can be compared bytewise */
         out.camera = cam;
         zero_camera(&out.std);
         out.rms = s->priv.init_rms;
@@ -517,6 +520,7 @@ static void fill_result(const zcal_calib *s, const zcal_camera *cam, const lm_re
 {
     zcal_result out;
     uint32_t i;
+    memset(&out, 0, sizeof out); /* padding too: results can be compared bytewise */
     out.camera = *cam;
     out.std = rep->std;
     out.rms = zsqrt(rep->cost / (zcal_real)rep->npts);
@@ -566,14 +570,17 @@ zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_resul
             return ZCAL_ERR_TOO_FEW_VIEWS;
         }
         st = zcal_lm_run(s, opt, &pm, &cam, &rep);
-        if (st == ZCAL_ERR_SINGULAR) {
+        /* Intrinsics not determined by the views: a singular Schur complement,
+         * or one whose variance inflation is beyond any real view set (an LM
+         * wandering along such a valley is reported as the degeneracy, not as
+         * non-convergence). */
+        if (st == ZCAL_ERR_SINGULAR ||
+            ((st == ZCAL_OK || st == ZCAL_ERR_NO_CONVERGENCE) &&
+             !(rep.vif < ZR(1) / ZCAL_TOL_DEGENERATE))) {
             return classify_degenerate(s);
         }
         if (st != ZCAL_OK) {
             return st;
-        }
-        if (!(rep.vif < ZR(1) / ZCAL_TOL_DEGENERATE)) {
-            return classify_degenerate(s);
         }
         if ((opt->flags & ZCAL_FLAG_ROBUST) == 0u || round >= opt->robust_rounds) {
             break;
@@ -601,7 +608,11 @@ zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_resul
 zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result *res)
 {
     zcal_result tmp;
-    zcal_status st = zcal_calib_initialize(s, opt, &tmp);
+    zcal_status st;
+    if (res == 0) {
+        return ZCAL_ERR_NULL;
+    }
+    st = zcal_calib_initialize(s, opt, &tmp);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -617,6 +628,7 @@ zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i, zcal_view_result *o
 {
     const view_hdr *h;
     const zcal_real *r;
+    zcal_view_result v;
     if (s == 0 || out == 0) {
         return ZCAL_ERR_NULL;
     }
@@ -628,10 +640,12 @@ zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i, zcal_view_result *o
     }
     h = zcal_view_hdr(s, i);
     r = zcal_view_reals(s, i);
-    zcal_pose_load(r, &out->pose);
-    out->rms = (h->used > 0u) ? zsqrt(r[VIEW_R_SSE] / (zcal_real)h->used) : ZR(0);
-    out->points = h->n;
-    out->outliers = h->outliers;
-    out->flags = h->flags & ZCAL_VIEW_REJECTED;
+    memset(&v, 0, sizeof v);
+    zcal_pose_load(r, &v.pose);
+    v.rms = (h->used > 0u) ? zsqrt(r[VIEW_R_SSE] / (zcal_real)h->used) : ZR(0);
+    v.points = h->n;
+    v.outliers = h->outliers;
+    v.flags = h->flags & ZCAL_VIEW_REJECTED;
+    *out = v;
     return ZCAL_OK;
 }

@@ -489,6 +489,8 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
     uint32_t it = 0, rejects = 0, ptotal;
     zcal_status st;
 
+    rep->vif = ZR(0);
+
     while (stop == ZCAL_STOP_NONE) {
         zcal_real da[ZCAL_P_MAX], cost_t = ZR(0), xrel = ZR(0);
         zcal_camera ct;

@@ -1,60 +1,70 @@
-/* status.c - names and messages of status codes, stop reasons, init kinds. */
+/* status.c - names and messages of status codes, stop reasons, init kinds.
+ *
+ * The strings live in one constant character array with 16-bit offsets
+ * (not an array of pointers), so the table is pure .rodata even in
+ * position-independent builds: no relocations, nothing in .data. */
 #include "zcal.h"
 
-typedef struct {
-    const char *name;
-    const char *message;
-} status_entry;
+/* "NAME\0message\0" for status 0, -1, -2, ... */
+static const char status_text[] =
+    "ZCAL_OK\0" "success\0"
+    "ZCAL_ERR_NULL\0" "a required pointer is NULL\0"
+    "ZCAL_ERR_ARG\0" "an argument is outside its documented range\0"
+    "ZCAL_ERR_WORKSPACE_TOO_SMALL\0" "the workspace is smaller than ZCAL_WORKSPACE_BYTES()\0"
+    "ZCAL_ERR_NONFINITE\0" "an input value is NaN or infinite\0"
+    "ZCAL_ERR_TOO_FEW_POINTS\0" "fewer than 4 points in a view\0"
+    "ZCAL_ERR_DUPLICATE_POINTS\0" "two points of a view coincide\0"
+    "ZCAL_ERR_COLLINEAR\0" "the board points of a view are collinear\0"
+    "ZCAL_ERR_EDGE_ON\0" "the image points are collinear: the board is seen edge-on\0"
+    "ZCAL_ERR_OUTSIDE_IMAGE\0" "an image point lies outside the image\0"
+    "ZCAL_ERR_DEGENERATE_VIEW\0" "the view does not determine a homography\0"
+    "ZCAL_ERR_BEHIND_CAMERA\0" "a point lies on or behind the camera plane\0"
+    "ZCAL_ERR_TOO_MANY_VIEWS\0" "the session already holds its maximum number of views\0"
+    "ZCAL_ERR_TOO_FEW_VIEWS\0" "too few views for the chosen model\0"
+    "ZCAL_ERR_PARALLEL_VIEWS\0" "the board planes are (nearly) parallel: intrinsics not determined\0"
+    "ZCAL_ERR_PURE_TRANSLATION\0" "the views differ by a translation only: intrinsics not determined\0"
+    "ZCAL_ERR_NO_CONVERGENCE\0" "an iteration reached its bound without converging\0"
+    "ZCAL_ERR_SINGULAR\0" "a linear system was numerically singular\0"
+    "ZCAL_ERR_DISTORTION_NOT_INVERTIBLE\0" "the fitted distortion folds the image (not monotonic in radius)\0"
+    "ZCAL_ERR_STATE\0" "session not initialised, or call out of order\0"
+    "ZCAL_ERR_TOO_MANY_OUTLIERS\0" "robust mode rejected too many points or views to go on\0"
+    "ZCAL_ERR_BLOB_SIZE\0" "stored calibration has the wrong length\0"
+    "ZCAL_ERR_BLOB_MAGIC\0" "stored calibration is not a zcal blob\0"
+    "ZCAL_ERR_BLOB_VERSION\0" "stored calibration has an unknown format version\0"
+    "ZCAL_ERR_BLOB_CRC\0" "stored calibration fails its checksum\0"
+    "ZCAL_ERR_BLOB_CONTENT\0" "stored calibration has invalid fields\0";
 
-/* Indexed by -status. */
-static const status_entry status_table[ZCAL_STATUS_COUNT] = {
-    {"ZCAL_OK", "success"},
-    {"ZCAL_ERR_NULL", "a required pointer is NULL"},
-    {"ZCAL_ERR_ARG", "an argument is outside its documented range"},
-    {"ZCAL_ERR_WORKSPACE_TOO_SMALL", "the workspace is smaller than ZCAL_WORKSPACE_BYTES()"},
-    {"ZCAL_ERR_NONFINITE", "an input value is NaN or infinite"},
-    {"ZCAL_ERR_TOO_FEW_POINTS", "fewer than 4 points in a view"},
-    {"ZCAL_ERR_DUPLICATE_POINTS", "two points of a view coincide"},
-    {"ZCAL_ERR_COLLINEAR", "the board points of a view are collinear"},
-    {"ZCAL_ERR_EDGE_ON", "the image points are collinear: the board is seen edge-on"},
-    {"ZCAL_ERR_OUTSIDE_IMAGE", "an image point lies outside the image"},
-    {"ZCAL_ERR_DEGENERATE_VIEW", "the view does not determine a homography"},
-    {"ZCAL_ERR_BEHIND_CAMERA", "a point lies on or behind the camera plane"},
-    {"ZCAL_ERR_TOO_MANY_VIEWS", "the session already holds its maximum number of views"},
-    {"ZCAL_ERR_TOO_FEW_VIEWS", "too few views for the chosen model"},
-    {"ZCAL_ERR_PARALLEL_VIEWS", "the board planes are (nearly) parallel: intrinsics not determined"},
-    {"ZCAL_ERR_PURE_TRANSLATION", "the views differ by a translation only: intrinsics not determined"},
-    {"ZCAL_ERR_NO_CONVERGENCE", "an iteration reached its bound without converging"},
-    {"ZCAL_ERR_SINGULAR", "a linear system was numerically singular"},
-    {"ZCAL_ERR_DISTORTION_NOT_INVERTIBLE", "the fitted distortion folds the image (not monotonic in radius)"},
-    {"ZCAL_ERR_STATE", "session not initialised, or call out of order"},
-    {"ZCAL_ERR_TOO_MANY_OUTLIERS", "robust mode rejected too many points or views to go on"},
-    {"ZCAL_ERR_BLOB_SIZE", "stored calibration has the wrong length"},
-    {"ZCAL_ERR_BLOB_MAGIC", "stored calibration is not a zcal blob"},
-    {"ZCAL_ERR_BLOB_VERSION", "stored calibration has an unknown format version"},
-    {"ZCAL_ERR_BLOB_CRC", "stored calibration fails its checksum"},
-    {"ZCAL_ERR_BLOB_CONTENT", "stored calibration has invalid fields"},
-};
+/* Offset of each status's name in status_text, indexed by -status; its
+ * message follows the name's terminating zero. */
+static const unsigned short status_name_at[ZCAL_STATUS_COUNT] = {
+    0, 16, 57, 114, 196, 249, 303, 359, 419, 494, 555, 621, 687, 765, 823, 913, 1005, 1079, 1138, 1237, 1298, 1380, 1439, 1497, 1568, 1624};
 
-static const status_entry *entry(zcal_status st)
+typedef char zcal_check_status_text[(sizeof status_text == 1685) ? 1 : -1];
+
+static int status_index(zcal_status st)
 {
     const int v = -(int)st;
-    if (v < 0 || v >= ZCAL_STATUS_COUNT) {
-        return 0;
-    }
-    return &status_table[v];
+    return (v < 0 || v >= ZCAL_STATUS_COUNT) ? -1 : v;
 }
 
 const char *zcal_status_str(zcal_status st)
 {
-    const status_entry *e = entry(st);
-    return e != 0 ? e->name : "ZCAL_ERR_UNKNOWN";
+    const int i = status_index(st);
+    return i >= 0 ? &status_text[status_name_at[i]] : "ZCAL_ERR_UNKNOWN";
 }
 
 const char *zcal_status_message(zcal_status st)
 {
-    const status_entry *e = entry(st);
-    return e != 0 ? e->message : "unknown status code";
+    const int i = status_index(st);
+    const char *p;
+    unsigned k;
+    if (i < 0) {
+        return "unknown status code";
+    }
+    p = &status_text[status_name_at[i]];
+    for (k = 0; k < 64u && p[k] != '\0'; ++k) { /* names are shorter than 64 */
+    }
+    return p + k + 1;
 }
 
 const char *zcal_stop_str(zcal_stop_reason r)

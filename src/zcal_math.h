@@ -28,7 +28,7 @@
 #define ZCAL_TOL_ORTHO ZR(1e-3)      /* |R^T R - I| accepted as a rotation */
 #define ZCAL_TOL_STEP ZR(2e-6)       /* relative step at which Newton/LM iterations have converged */
 #define ZCAL_TOL_PD ZR(1e-6)         /* Cholesky pivot relative to the largest diagonal */
-#define ZCAL_TOL_DEGENERATE ZR(1e-5) /* reciprocal condition of the intrinsics block: not determined */
+#define ZCAL_TOL_DEGENERATE ZR(5e-5) /* 1 / (variance inflation) of fx fy cx cy skew beyond which they are not determined */
 #else
 #define zsqrt sqrt
 #define zfabs fabs
@@ -43,7 +43,7 @@
 #define ZCAL_TOL_ORTHO ZR(1e-6)
 #define ZCAL_TOL_STEP ZR(1e-12)
 #define ZCAL_TOL_PD ZR(1e-13)
-#define ZCAL_TOL_DEGENERATE ZR(1e-10)
+#define ZCAL_TOL_DEGENERATE ZR(5e-5) /* the same: good view sets stay below 1e4 (3 views, k3), degenerate ones reach 1e5 in float and 1e16 in double */
 #endif
 
 /* Non-finite test that survives any optimisation level (no -ffast-math is
