@@ -537,6 +537,14 @@ ZCAL_NODISCARD zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *o
 ZCAL_NODISCARD zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i,
                                            zcal_view_result *out);
 
+/**
+ * @brief Whether point j of view i was rejected as an outlier by the last robust solve.
+ * @param[out] outlier 1 if rejected (or its whole view was), else 0
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG (i or j out of range).
+ */
+ZCAL_NODISCARD zcal_status zcal_calib_point_outlier(const zcal_calib *s, uint32_t i, uint32_t j,
+                                                    int *outlier);
+
 #ifdef __cplusplus
 }
 #endif

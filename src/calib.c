@@ -649,3 +649,23 @@ zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i, zcal_view_result *o
     *out = v;
     return ZCAL_OK;
 }
+
+zcal_status zcal_calib_point_outlier(const zcal_calib *s, uint32_t i, uint32_t j, int *outlier)
+{
+    const view_hdr *h;
+    if (s == 0 || outlier == 0) {
+        return ZCAL_ERR_NULL;
+    }
+    if (!session_ok(s) || s->priv.stage < 1u) {
+        return ZCAL_ERR_STATE;
+    }
+    if (i >= s->priv.n_views) {
+        return ZCAL_ERR_ARG;
+    }
+    h = zcal_view_hdr(s, i);
+    if (j >= h->n) {
+        return ZCAL_ERR_ARG;
+    }
+    *outlier = ((h->flags & ZCAL_VIEW_REJECTED) != 0u || zcal_is_outlier(zcal_view_mask(s, i), j)) ? 1 : 0;
+    return ZCAL_OK;
+}
