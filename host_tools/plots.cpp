@@ -65,6 +65,13 @@ double nice_ceil(double x) {
     return 10 * p;
 }
 
+// An axis end at or above x on a grid of about n nice steps; *step gets the step.
+double axis_top(double x, int n, double *step) {
+    double st = nice_ceil(std::max(x, 1e-12) / n);
+    if (step) *step = st;
+    return std::ceil(x / st * (1 - 1e-12)) * st;
+}
+
 cv::Scalar view_color(std::size_t k, std::size_t n) {
     cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(static_cast<int>(170.0 * k / std::max<std::size_t>(n, 1)), 230, 210));
     cv::Mat bgr;
@@ -82,14 +89,16 @@ bool plot_view_rms(const std::string &path, const CalibResult &r, const std::str
     cv::Mat img(height, width, CV_8UC3, kWhite);
     double vmax = r.rms;
     for (const ViewResult &v : r.views) vmax = std::max(vmax, v.rms);
-    vmax = nice_ceil(vmax * 1.05);
+    double tick;
+    vmax = axis_top(vmax * 1.02, 5, &tick);
+    const int ticks = static_cast<int>(std::lround(vmax / tick));
     const int plot_w = width - left - right;
     auto xpos = [&](double v) { return left + static_cast<int>(std::lround(plot_w * v / vmax)); };
     text(img, title, cv::Point(12, 24), 0.6, kBlack, 1);
     text(img, "per-view RMS reprojection error, pixels (dashed: overall RMS " + fmt("%.4f", r.rms) + " px)",
          cv::Point(12, 46), 0.45, kGrey);
-    for (int t = 0; t <= 5; ++t) {  // grid and axis labels
-        double v = vmax * t / 5;
+    for (int t = 0; t <= ticks; ++t) {  // grid and axis labels
+        double v = tick * t;
         int x = xpos(v);
         cv::line(img, cv::Point(x, top - 4), cv::Point(x, top + row * n), cv::Scalar(225, 225, 225), 1);
         text(img, fmt("%.3g", v), cv::Point(x - 12, top + row * n + 20), 0.42, kGrey);
@@ -136,8 +145,8 @@ bool plot_residuals(const std::string &path, const CornerSet &set, const CalibRe
     for (const Res &e : res) mags.push_back(std::hypot(e.eu, e.ev));
     std::sort(mags.begin(), mags.end());
     double p95 = mags[std::min(mags.size() - 1, static_cast<std::size_t>(0.95 * mags.size()))];
-    // Magnification relative to the image: the typical arrow is ~25 canvas px.
-    double mag = nice_ceil(25.0 / std::max(p95 * scale, 1e-9));
+    // Magnification relative to the image: the typical arrow is ~12 canvas px.
+    double mag = nice_ceil(12.0 / std::max(p95 * scale, 1e-9));
     mag = std::max(1.0, std::min(mag, 1e6));
     const double k = mag * scale;  // canvas px per residual px
 
@@ -169,27 +178,50 @@ bool plot_residuals(const std::string &path, const CornerSet &set, const CalibRe
     text(canvas, fmt("%g px residual", bar_px), cv::Point(28 + bl, H - 15), 0.5);
     text(canvas, fmt("residuals x%g: arrow from reprojection to detection", mag), cv::Point(20, H - 40), 0.5);
 
-    // Scatter panel: every residual (eu, ev), circle at the overall RMS.
+    // Scatter panel: every residual (eu, ev), circle at the overall RMS. The
+    // axes cover 99% of the points; the rest are drawn as rings on the border.
     const int S = H;
     cv::Mat sc(S, S, CV_8UC3, kWhite);
-    double lim = nice_ceil(std::max(mags.back(), 1e-9) * 1.1);
+    double p99 = mags[std::min(mags.size() - 1, static_cast<std::size_t>(0.99 * mags.size()))];
+    double tick;
+    double lim = axis_top(std::max(std::max(p99 * 1.15, r.rms * 1.5), 1e-9), 2, &tick);
     auto sp = [&](double x, double y) {
         return cv::Point2d(S / 2.0 + x / lim * (S / 2.0 - 40), S / 2.0 + y / lim * (S / 2.0 - 40));
     };
     for (int t = -2; t <= 2; ++t) {
-        double v = lim * t / 2;
+        double v = tick * t;
+        if (std::fabs(v) > lim * (1 + 1e-9)) continue;
         cv::line(sc, sp(v, -lim), sp(v, lim), cv::Scalar(230, 230, 230), 1);
         cv::line(sc, sp(-lim, v), sp(lim, v), cv::Scalar(230, 230, 230), 1);
         if (t != 0) text(sc, fmt("%.3g", v), sp(v, lim) + cv::Point2d(-14, 18), 0.42, kGrey);
     }
     cv::line(sc, sp(0, -lim), sp(0, lim), kGrey, 1);
     cv::line(sc, sp(-lim, 0), sp(lim, 0), kGrey, 1);
-    for (const Res &e : res) cv::circle(sc, sp(e.eu, e.ev), 2, view_color(e.view, r.views.size()), cv::FILLED, cv::LINE_AA);
+    int clipped = 0;
+    for (const Res &e : res) {
+        double m = std::max(std::fabs(e.eu), std::fabs(e.ev));
+        cv::Scalar c = view_color(e.view, r.views.size());
+        if (m > lim) {
+            ++clipped;
+            cv::circle(sc, sp(e.eu * lim / m, e.ev * lim / m), 4, c, 1, cv::LINE_AA);
+        } else {
+            cv::circle(sc, sp(e.eu, e.ev), 3, c, cv::FILLED, cv::LINE_AA);
+        }
+    }
     double rr = r.rms / lim * (S / 2.0 - 40);
     cv::circle(sc, sp(0, 0), static_cast<int>(std::lround(rr)), kBlack, 1, cv::LINE_AA);
     text(sc, "residuals (u right, v down), px", cv::Point(12, 24), 0.55);
-    text(sc, fmt("circle: RMS %.4f px", r.rms) + fmt(" over %.0f points", static_cast<double>(res.size())),
-         cv::Point(12, 46), 0.5, kGrey);
+    text(sc, fmt("circle: RMS %.4f px over ", r.rms) + std::to_string(res.size()) + " points", cv::Point(12, 46), 0.5, kGrey);
+    if (clipped)
+        text(sc, std::to_string(clipped) + " beyond the axes, drawn as rings on the border", cv::Point(12, 66), 0.45, kGrey);
+    for (std::size_t vi = 0; vi < r.views.size(); ++vi) {  // legend: view colours
+        int y = 90 + 20 * static_cast<int>(vi);
+        if (y > S - 20) break;
+        cv::rectangle(sc, cv::Point(S - 150, y - 10), cv::Point(S - 138, y + 2), view_color(vi, r.views.size()), cv::FILLED);
+        const std::string &nm = r.views[vi].name;
+        std::string n = nm.size() > 16 ? nm.substr(nm.size() - 16) : nm;
+        text(sc, n, cv::Point(S - 132, y), 0.42);
+    }
     cv::Mat out;
     cv::hconcat(canvas, sc, out);
     label(out, "residual vectors of " + std::to_string(r.views.size()) + " views, " + r.solver +
@@ -223,8 +255,8 @@ bool plot_distortion(const std::string &path, const Camera &c, int width, int he
                 mmax = std::max(mmax, m);
             }
         }
-    double top = nice_ceil(std::max(mmax, 1e-3));
-    double step = nice_ceil(top / 8);  // contour spacing, pixels
+    double step;  // contour spacing, pixels
+    double top = axis_top(std::max(mmax, 1e-3), 8, &step);
     cv::Mat m8(H, W, CV_8U);
     for (int i = 0; i < H; ++i)
         for (int j = 0; j < W; ++j) {
