@@ -69,7 +69,8 @@ test-asan: $(ASAN_BINS64) $(ASAN_BINS32) $(SHORT_ENUM_BINS)
 
 # ---- valgrind ----------------------------------------------------------------
 # The normal (-O2 -g) test executables, both precisions, one after the other.
-# A test that valgrind cannot run in reasonable time would show up here first.
+# ZCAL_TEST_QUICK=1 lets a test skip a case that takes seconds natively (and
+# minutes under valgrind); the plain and ASan runs still cover it.
 VALGRIND       ?= valgrind
 VALGRIND_FLAGS := --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect,possible \
                   --track-origins=yes --quiet
@@ -81,7 +82,7 @@ test-valgrind: $(TEST_BINS64) $(TEST_BINS32)
 	  n=$$((n + 1)); \
 	  log=$(BUILD)/test-logs/valgrind-$$(basename $$(dirname $$t))-$$(basename $$t).log; \
 	  start=$$(date +%s); \
-	  if $(VALGRIND) $(VALGRIND_FLAGS) $$t >$$log 2>&1; then \
+	  if ZCAL_TEST_QUICK=1 $(VALGRIND) $(VALGRIND_FLAGS) $$t >$$log 2>&1; then \
 	    printf '  PASS  valgrind %-40s (%ss)\n' $$t $$(( $$(date +%s) - start )); \
 	  else \
 	    printf '  FAIL  valgrind %-40s\n' $$t; sed 's/^/        /' $$log; fail=$$((fail + 1)); \

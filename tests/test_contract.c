@@ -1,0 +1,1182 @@
+/*
+ * test_contract.c: the argument contract of the public API (RELIABILITY item 4).
+ *
+ * For every public function: each pointer NULL in turn, each count at 0,
+ * min-1, min, max, max+1, each short workspace. Each case must return the
+ * status zcal.h documents for it, and every output must be byte-identical
+ * to what it held before the call (outputs are pre-filled with a pattern).
+ * One argument is wrong at a time, the others valid, so the expected status
+ * is never a question of which check runs first. Where zcal.h leaves the
+ * choice between two statuses open, the test accepts either and says so.
+ * Also: guard bytes around the workspace and the output structs (item 9),
+ * and a refused view or a refused solve leaves the session as it was.
+ *
+ * The expected statuses come from the @return lists in include/zcal.h;
+ * a failure here means the library and its header disagree.
+ *
+ * Uses only the CMocka subset that also runs on Cortex-M under QEMU. The
+ * data are a few synthetic views computed here in double (independent of
+ * the library and of tests/support).
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "zcal.h"
+
+/* ==== Synthetic data ===================================================== */
+
+#define TC_COLS 5u
+#define TC_ROWS 4u
+#define TC_NP (TC_COLS * TC_ROWS) /* 20 points per view */
+#define TC_NV 4u                  /* views */
+#define TC_PITCH 20.0
+#define TC_W 640u
+#define TC_H 480u
+
+/* The true camera: fx fy cx cy, k1. */
+static const double tc_fx = 600.0, tc_fy = 590.0, tc_cx = 322.0, tc_cy = 238.0, tc_k1 = -0.12;
+/* Rodrigues vectors of the views (radians): well spread for Zhang. */
+static const double tc_rvec[TC_NV][3] = {
+    {0.35, -0.20, 0.05}, {-0.30, 0.32, -0.10}, {0.12, 0.40, 0.30}, {-0.38, -0.28, -0.02}};
+
+static void tc_rodrigues(const double r[3], double R[9])
+{
+    double th = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    double k0 = r[0] / th, k1 = r[1] / th, k2 = r[2] / th;
+    double c = cos(th), s = sin(th), v = 1.0 - c;
+    R[0] = c + k0 * k0 * v;      R[1] = k0 * k1 * v - k2 * s; R[2] = k0 * k2 * v + k1 * s;
+    R[3] = k1 * k0 * v + k2 * s; R[4] = c + k1 * k1 * v;      R[5] = k1 * k2 * v - k0 * s;
+    R[6] = k2 * k0 * v - k1 * s; R[7] = k2 * k1 * v + k0 * s; R[8] = c + k2 * k2 * v;
+}
+
+/* Pose of view v: the board centre 300 + 30 v board units in front. */
+static void tc_pose(unsigned v, double R[9], double t[3])
+{
+    const double c0 = 0.5 * TC_PITCH * (TC_COLS - 1u), c1 = 0.5 * TC_PITCH * (TC_ROWS - 1u);
+    int i;
+    tc_rodrigues(tc_rvec[v], R);
+    for (i = 0; i < 3; i++) t[i] = -(R[3 * i] * c0 + R[3 * i + 1] * c1);
+    t[2] += 300.0 + 30.0 * v;
+}
+
+/* Board points and noise-free pixels of view v. */
+static void tc_view(unsigned v, zcal_point2 *board, zcal_point2 *image)
+{
+    double R[9], t[3];
+    unsigned i;
+    tc_pose(v, R, t);
+    for (i = 0; i < TC_NP; i++) {
+        double X = (i % TC_COLS) * TC_PITCH, Y = (i / TC_COLS) * TC_PITCH;
+        double xc = R[0] * X + R[1] * Y + t[0], yc = R[3] * X + R[4] * Y + t[1];
+        double zc = R[6] * X + R[7] * Y + t[2];
+        double x = xc / zc, y = yc / zc, d = 1.0 + tc_k1 * (x * x + y * y);
+        board[i].x = (zcal_real)X;
+        board[i].y = (zcal_real)Y;
+        image[i].x = (zcal_real)(tc_fx * x * d + tc_cx);
+        image[i].y = (zcal_real)(tc_fy * y * d + tc_cy);
+    }
+}
+
+/* The homography of view v without distortion, H[8] = 1: K [r1 r2 t]. */
+static void tc_homography(unsigned v, zcal_real H[9])
+{
+    double R[9], t[3], M[9];
+    int i;
+    tc_pose(v, R, t);
+    for (i = 0; i < 3; i++) {
+        double a = R[3 * i], b = R[3 * i + 1], c = t[i];
+        M[3 * i] = a;
+        M[3 * i + 1] = b;
+        M[3 * i + 2] = c;
+    }
+    for (i = 0; i < 3; i++) { /* rows 0, 1 get K */
+        double m0 = M[i], m1 = M[3 + i], m2 = M[6 + i];
+        M[i] = tc_fx * m0 + tc_cx * m2;
+        M[3 + i] = tc_fy * m1 + tc_cy * m2;
+    }
+    for (i = 0; i < 9; i++) H[i] = (zcal_real)(M[i] / M[8]);
+}
+
+static void tc_camera(zcal_camera *c)
+{
+    memset(c, 0, sizeof *c);
+    c->fx = (zcal_real)tc_fx;
+    c->fy = (zcal_real)tc_fy;
+    c->cx = (zcal_real)tc_cx;
+    c->cy = (zcal_real)tc_cy;
+    c->dist[0] = (zcal_real)tc_k1;
+}
+
+static void tc_pose_of(unsigned v, zcal_pose *p)
+{
+    int i;
+    for (i = 0; i < 3; i++) p->rvec[i] = (zcal_real)tc_rvec[v][i];
+    {
+        double R[9], t[3];
+        tc_pose(v, R, t);
+        for (i = 0; i < 3; i++) p->tvec[i] = (zcal_real)t[i];
+    }
+}
+
+/* ==== Helpers ================================================================ */
+
+#define PAT 0xA7 /* what outputs hold before a call that must fail */
+
+#define CHECK_ST(expr, want)                                                                    \
+    do {                                                                                        \
+        zcal_status st_ = (expr);                                                               \
+        if (st_ != (want)) {                                                                    \
+            fail_msg("%s returned %s, documented %s", #expr, zcal_status_str(st_),             \
+                     zcal_status_str(want));                                                    \
+        }                                                                                       \
+    } while (0)
+
+/* zcal.h allows either of two statuses here: see the comment at the call. */
+#define CHECK_ST2(expr, want1, want2)                                                           \
+    do {                                                                                        \
+        zcal_status st_ = (expr);                                                               \
+        if (st_ != (want1) && st_ != (want2)) {                                                 \
+            fail_msg("%s returned %s, documented %s or %s", #expr, zcal_status_str(st_),       \
+                     zcal_status_str(want1), zcal_status_str(want2));                           \
+        }                                                                                       \
+    } while (0)
+
+/* Byte-identical to a copy taken before the call. */
+#define UNCHANGED(obj, copy) assert_memory_equal(&(obj), &(copy), sizeof(obj))
+
+static int all_bytes(const void *p, size_t n, unsigned char v)
+{
+    const unsigned char *b = (const unsigned char *)p;
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (b[i] != v) return 0;
+    }
+    return 1;
+}
+
+/* A session of nv views (board points given), workspace at ws. */
+static zcal_status tc_session(zcal_calib *s, unsigned char *ws, size_t bytes, unsigned nv)
+{
+    const zcal_calib_config cfg = {TC_NV, TC_NP, TC_W, TC_H, NULL};
+    zcal_point2 b[TC_NP], im[TC_NP];
+    zcal_status st = zcal_calib_init(s, &cfg, ws, bytes);
+    unsigned v;
+    for (v = 0; v < nv && st == ZCAL_OK; v++) {
+        tc_view(v, b, im);
+        st = zcal_calib_add_view(s, b, im, TC_NP, NULL);
+    }
+    return st;
+}
+
+#define TC_WS_BYTES ZCAL_WORKSPACE_BYTES(TC_NV, TC_NP)
+static unsigned char tc_ws[TC_WS_BYTES + 64];
+static unsigned char tc_ws2[TC_WS_BYTES + 64];
+
+/* ==== Status names ============================================================== */
+
+static void test_status_names(void **state)
+{
+    static const char *const names[ZCAL_STATUS_COUNT] = {
+        "ZCAL_OK", "ZCAL_ERR_NULL", "ZCAL_ERR_ARG", "ZCAL_ERR_WORKSPACE_TOO_SMALL",
+        "ZCAL_ERR_NONFINITE", "ZCAL_ERR_TOO_FEW_POINTS", "ZCAL_ERR_DUPLICATE_POINTS",
+        "ZCAL_ERR_COLLINEAR", "ZCAL_ERR_EDGE_ON", "ZCAL_ERR_OUTSIDE_IMAGE",
+        "ZCAL_ERR_DEGENERATE_VIEW", "ZCAL_ERR_BEHIND_CAMERA", "ZCAL_ERR_TOO_MANY_VIEWS",
+        "ZCAL_ERR_TOO_FEW_VIEWS", "ZCAL_ERR_PARALLEL_VIEWS", "ZCAL_ERR_PURE_TRANSLATION",
+        "ZCAL_ERR_NO_CONVERGENCE", "ZCAL_ERR_SINGULAR", "ZCAL_ERR_DISTORTION_NOT_INVERTIBLE",
+        "ZCAL_ERR_STATE", "ZCAL_ERR_TOO_MANY_OUTLIERS", "ZCAL_ERR_BLOB_SIZE",
+        "ZCAL_ERR_BLOB_MAGIC", "ZCAL_ERR_BLOB_VERSION", "ZCAL_ERR_BLOB_CRC",
+        "ZCAL_ERR_BLOB_CONTENT"};
+    static const int outside[] = {1, 2, -ZCAL_STATUS_COUNT, -ZCAL_STATUS_COUNT - 1, 1000, -1000,
+                                  INT32_MAX, INT32_MIN};
+    int i;
+    (void)state;
+    for (i = 0; i < ZCAL_STATUS_COUNT; i++) {
+        const char *s = zcal_status_str((zcal_status)-i);
+        const char *m = zcal_status_message((zcal_status)-i);
+        assert_non_null(s);
+        assert_string_equal(s, names[i]);
+        assert_non_null(m);
+        assert_true(m[0] != '\0');
+    }
+    for (i = 0; i < (int)(sizeof outside / sizeof outside[0]); i++) {
+        assert_string_equal(zcal_status_str((zcal_status)outside[i]), "ZCAL_ERR_UNKNOWN");
+        assert_non_null(zcal_status_message((zcal_status)outside[i]));
+    }
+    assert_string_equal(zcal_init_str(ZCAL_INIT_NONE), "none");
+    assert_string_equal(zcal_init_str(ZCAL_INIT_ZHANG), "zhang");
+    assert_string_equal(zcal_init_str(ZCAL_INIT_FALLBACK), "fallback");
+    assert_string_equal(zcal_init_str(ZCAL_INIT_GUESS), "guess");
+    assert_non_null(zcal_init_str((zcal_init_kind)99));
+    assert_string_equal(zcal_stop_str(ZCAL_STOP_SMALL_COST), "small_cost");
+    assert_string_equal(zcal_stop_str(ZCAL_STOP_GTOL), "gtol");
+    for (i = 0; i <= (int)ZCAL_STOP_MAX_ITER; i++) {
+        int j;
+        assert_non_null(zcal_stop_str((zcal_stop_reason)i));
+        for (j = 0; j < i; j++) {
+            if (strcmp(zcal_stop_str((zcal_stop_reason)i), zcal_stop_str((zcal_stop_reason)j)) == 0) {
+                fail_msg("stop reasons %d and %d have the same name", i, j);
+            }
+        }
+    }
+    assert_non_null(zcal_stop_str((zcal_stop_reason)99));
+}
+
+/* ==== Camera model ================================================================ */
+
+static void test_camera_project_contract(void **state)
+{
+    zcal_camera cam;
+    zcal_pose pose;
+    zcal_real X[3] = {10, 20, 0}, uv[2], uv0[2], uv2[2];
+    zcal_proj_jacobian jac, jac0;
+    (void)state;
+    tc_camera(&cam);
+    tc_pose_of(0, &pose);
+    memset(uv, PAT, sizeof uv);
+    memset(&jac, PAT, sizeof jac);
+    memcpy(uv0, uv, sizeof uv);
+    memcpy(&jac0, &jac, sizeof jac);
+    CHECK_ST(zcal_camera_project(NULL, &pose, X, uv, &jac), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_camera_project(&cam, NULL, X, uv, &jac), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_camera_project(&cam, &pose, NULL, uv, &jac), ZCAL_ERR_NULL);
+    UNCHANGED(uv, uv0);
+    UNCHANGED(jac, jac0);
+    CHECK_ST(zcal_camera_project(&cam, &pose, X, NULL, &jac), ZCAL_ERR_NULL);
+    UNCHANGED(jac, jac0);
+    /* a point on the camera plane and one behind it */
+    {
+        zcal_pose p = pose;
+        int k;
+        for (k = 0; k < 3; k++) p.rvec[k] = 0;
+        p.tvec[0] = p.tvec[1] = 0;
+        p.tvec[2] = 0; /* Zc = 0 at X = (x, y, 0) */
+        CHECK_ST(zcal_camera_project(&cam, &p, X, uv, &jac), ZCAL_ERR_BEHIND_CAMERA);
+        p.tvec[2] = -5;
+        CHECK_ST(zcal_camera_project(&cam, &p, X, uv, &jac), ZCAL_ERR_BEHIND_CAMERA);
+        UNCHANGED(uv, uv0);
+        UNCHANGED(jac, jac0);
+    }
+    /* the Jacobian is optional and does not change the projection */
+    CHECK_ST(zcal_camera_project(&cam, &pose, X, uv, &jac), ZCAL_OK);
+    CHECK_ST(zcal_camera_project(&cam, &pose, X, uv2, NULL), ZCAL_OK);
+    assert_memory_equal(uv, uv2, sizeof uv);
+}
+
+static void test_camera_distort_undistort_contract(void **state)
+{
+    zcal_camera cam;
+    zcal_real xy[2] = {0.1, -0.05}, uv[2], uv0[2], back[2], back0[2];
+    (void)state;
+    tc_camera(&cam);
+    memset(uv, PAT, sizeof uv);
+    memcpy(uv0, uv, sizeof uv);
+    CHECK_ST(zcal_camera_distort(NULL, xy, uv), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_camera_distort(&cam, NULL, uv), ZCAL_ERR_NULL);
+    UNCHANGED(uv, uv0);
+    CHECK_ST(zcal_camera_distort(&cam, xy, NULL), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_camera_distort(&cam, xy, uv), ZCAL_OK);
+
+    memset(back, PAT, sizeof back);
+    memcpy(back0, back, sizeof back);
+    CHECK_ST(zcal_camera_undistort(NULL, uv, back), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_camera_undistort(&cam, NULL, back), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_camera_undistort(&cam, uv, NULL), ZCAL_ERR_NULL);
+    {
+        zcal_camera c = cam;
+        c.fx = 0;
+        CHECK_ST(zcal_camera_undistort(&c, uv, back), ZCAL_ERR_ARG);
+        c.fx = -(zcal_real)0;
+        CHECK_ST(zcal_camera_undistort(&c, uv, back), ZCAL_ERR_ARG);
+        c = cam;
+        c.fy = 0;
+        CHECK_ST(zcal_camera_undistort(&c, uv, back), ZCAL_ERR_ARG);
+    }
+    UNCHANGED(back, back0);
+    CHECK_ST(zcal_camera_undistort(&cam, uv, back), ZCAL_OK);
+}
+
+/* ==== Rotations ===================================================================== */
+
+static void test_rodrigues_contract(void **state)
+{
+    zcal_real r[3] = {0.3, -0.2, 0.1}, R[9], R0[9], R2[9], dR[27], dR0[27];
+    zcal_real rv[3], rv0[3], d[27], d0[27];
+    (void)state;
+    memset(R, PAT, sizeof R);
+    memset(dR, PAT, sizeof dR);
+    memcpy(R0, R, sizeof R);
+    memcpy(dR0, dR, sizeof dR);
+    CHECK_ST(zcal_rodrigues_to_matrix(NULL, R, dR), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_rodrigues_to_matrix(r, NULL, dR), ZCAL_ERR_NULL);
+    UNCHANGED(R, R0);
+    UNCHANGED(dR, dR0);
+    CHECK_ST(zcal_rodrigues_to_matrix(r, R, dR), ZCAL_OK);
+    CHECK_ST(zcal_rodrigues_to_matrix(r, R2, NULL), ZCAL_OK);
+    assert_memory_equal(R, R2, sizeof R);
+
+    memset(rv, PAT, sizeof rv);
+    memset(d, PAT, sizeof d);
+    memcpy(rv0, rv, sizeof rv);
+    memcpy(d0, d, sizeof d);
+    CHECK_ST(zcal_rodrigues_from_matrix(NULL, rv, d), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_rodrigues_from_matrix(R, NULL, d), ZCAL_ERR_NULL);
+    /* not rotations: a scaled identity, a reflection, a shear */
+    {
+        static const zcal_real twoI[9] = {2, 0, 0, 0, 2, 0, 0, 0, 2};
+        static const zcal_real refl[9] = {1, 0, 0, 0, 1, 0, 0, 0, -1};
+        static const zcal_real shear[9] = {1, 0.5, 0, 0, 1, 0, 0, 0, 1};
+        CHECK_ST(zcal_rodrigues_from_matrix(twoI, rv, d), ZCAL_ERR_ARG);
+        CHECK_ST(zcal_rodrigues_from_matrix(refl, rv, d), ZCAL_ERR_ARG);
+        CHECK_ST(zcal_rodrigues_from_matrix(shear, rv, NULL), ZCAL_ERR_ARG);
+    }
+    /* angle pi: the Jacobian is unbounded (SINGULAR), the vector itself is fine */
+    {
+        static const zcal_real rpi[9] = {1, 0, 0, 0, -1, 0, 0, 0, -1}; /* pi about x */
+        zcal_real near[9], rn[3] = {(zcal_real)(3.14159265358979 - 5e-4), 0, 0};
+        CHECK_ST(zcal_rodrigues_from_matrix(rpi, rv, d), ZCAL_ERR_SINGULAR);
+        CHECK_ST(zcal_rodrigues_to_matrix(rn, near, NULL), ZCAL_OK);
+        CHECK_ST(zcal_rodrigues_from_matrix(near, rv, d), ZCAL_ERR_SINGULAR); /* within 1e-3 of pi */
+        UNCHANGED(rv, rv0);
+        UNCHANGED(d, d0);
+        CHECK_ST(zcal_rodrigues_from_matrix(rpi, rv, NULL), ZCAL_OK);
+        rn[0] = (zcal_real)(3.14159265358979 - 5e-3);
+        CHECK_ST(zcal_rodrigues_to_matrix(rn, near, NULL), ZCAL_OK);
+        CHECK_ST(zcal_rodrigues_from_matrix(near, rv, d), ZCAL_OK);
+    }
+    CHECK_ST(zcal_rodrigues_from_matrix(R, rv, d), ZCAL_OK);
+}
+
+/* ==== Homography ===================================================================== */
+
+static int quick_mode(void)
+{
+    /* The valgrind run sets ZCAL_TEST_QUICK: it skips the one multi-second
+     * case (n = ZCAL_MAX_POINTS_PER_VIEW), which the plain and ASan runs cover. */
+    const char *q = getenv("ZCAL_TEST_QUICK");
+    return q != NULL && q[0] != '\0' && q[0] != '0';
+}
+
+static void test_homography_contract(void **state)
+{
+    zcal_point2 b[TC_NP], im[TC_NP];
+    zcal_real H[9], H0[9];
+    zcal_homography_info info, info0;
+    uint32_t n;
+    (void)state;
+    tc_view(0, b, im);
+    memset(H, PAT, sizeof H);
+    memset(&info, PAT, sizeof info);
+    memcpy(H0, H, sizeof H);
+    memcpy(&info0, &info, sizeof info);
+    CHECK_ST(zcal_homography_estimate(NULL, im, TC_NP, H, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_homography_estimate(b, NULL, TC_NP, H, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_homography_estimate(b, im, TC_NP, NULL, &info), ZCAL_ERR_NULL);
+    UNCHANGED(info, info0);
+    /* counts 0, 1, 2, 3 (min - 1) */
+    for (n = 0; n < 4u; n++) {
+        CHECK_ST(zcal_homography_estimate(b, im, n, H, &info), ZCAL_ERR_TOO_FEW_POINTS);
+    }
+    /* max + 1 and far beyond: refused before any point is read (the arrays hold 20) */
+    CHECK_ST(zcal_homography_estimate(b, im, ZCAL_MAX_POINTS_PER_VIEW + 1u, H, &info), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_homography_estimate(b, im, UINT32_MAX, H, &info), ZCAL_ERR_ARG);
+    UNCHANGED(H, H0);
+    UNCHANGED(info, info0);
+    /* min: 4 points of the grid's corners; info optional */
+    {
+        zcal_point2 b4[4], i4[4];
+        static const unsigned corner[4] = {0, TC_COLS - 1u, TC_NP - TC_COLS, TC_NP - 1u};
+        int k;
+        for (k = 0; k < 4; k++) {
+            b4[k] = b[corner[k]];
+            i4[k] = im[corner[k]];
+        }
+        CHECK_ST(zcal_homography_estimate(b4, i4, 4, H, &info), ZCAL_OK);
+        CHECK_ST(zcal_homography_estimate(b4, i4, 4, H, NULL), ZCAL_OK);
+    }
+    CHECK_ST(zcal_homography_estimate(b, im, TC_NP, H, NULL), ZCAL_OK);
+}
+
+/* max: ZCAL_MAX_POINTS_PER_VIEW points, a 256-column grid under a mild homography. */
+static void test_homography_max_points(void **state)
+{
+    const uint32_t n = ZCAL_MAX_POINTS_PER_VIEW, cols = 256u;
+    zcal_point2 *b, *im;
+    zcal_real H[9];
+    uint32_t i;
+    (void)state;
+#ifdef ZCAL_TEST_SMALL
+    skip();
+#endif
+    if (quick_mode()) {
+        print_message("ZCAL_TEST_QUICK: n = %u skipped\n", (unsigned)n);
+        skip();
+    }
+    b = (zcal_point2 *)malloc(n * sizeof *b);
+    im = (zcal_point2 *)malloc(n * sizeof *im);
+    if (b == NULL || im == NULL) {
+        free(b);
+        free(im);
+        print_message("no memory for %u points: skipped\n", (unsigned)n);
+        skip();
+        return;
+    }
+    for (i = 0; i < n; i++) {
+        double X = (double)(i % cols), Y = (double)(i / cols), w = 1.0 + 4e-4 * X + 3e-4 * Y;
+        b[i].x = (zcal_real)X;
+        b[i].y = (zcal_real)Y;
+        im[i].x = (zcal_real)((2.0 * X + 0.1 * Y + 10.0) / w);
+        im[i].y = (zcal_real)((1.9 * Y - 0.05 * X + 20.0) / w);
+    }
+    CHECK_ST(zcal_homography_estimate(b, im, n, H, NULL), ZCAL_OK);
+    free(b);
+    free(im);
+}
+
+/* ==== Zhang closed form, extrinsics, radial ============================================ */
+
+static void test_zhang_intrinsics_contract(void **state)
+{
+    zcal_real H[TC_NV][9];
+    zcal_camera cam, cam0, guess;
+    zcal_init_kind kind, kind0;
+    unsigned v;
+    (void)state;
+    for (v = 0; v < TC_NV; v++) tc_homography(v, H[v]);
+    tc_camera(&guess);
+    memset(&cam, PAT, sizeof cam);
+    memset(&kind, PAT, sizeof kind);
+    memcpy(&cam0, &cam, sizeof cam);
+    memcpy(&kind0, &kind, sizeof kind);
+    CHECK_ST(zcal_zhang_intrinsics(NULL, TC_NV, TC_W, TC_H, 0, NULL, &cam, &kind), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H, 0, NULL, NULL, &kind),
+             ZCAL_ERR_NULL);
+    /* n = 0 is below the documented range (n >= 1): ARG by the letter of
+     * ZCAL_ERR_ARG, TOO_FEW_VIEWS by its name; zcal.h lists both */
+    CHECK_ST2(zcal_zhang_intrinsics((const zcal_real(*)[9])H, 0, TC_W, TC_H, 0, NULL, &cam, &kind),
+              ZCAL_ERR_ARG, ZCAL_ERR_TOO_FEW_VIEWS);
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, 0, TC_H, 0, NULL, &cam, &kind),
+             ZCAL_ERR_ARG);
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, 0, 0, NULL, &cam, &kind),
+             ZCAL_ERR_ARG);
+    /* flags other than SKEW | FIX_ASPECT | FIX_PRINCIPAL_POINT */
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H, 0x40u, NULL, &cam, &kind),
+             ZCAL_ERR_ARG);
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H, 0x80000000u, NULL, &cam,
+                                   &kind),
+             ZCAL_ERR_ARG);
+    UNCHANGED(cam, cam0);
+    UNCHANGED(kind, kind0);
+    /* valid: kind optional; guess optional even with the FIX flags (then 1 and the centre) */
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H, 0, NULL, &cam, NULL),
+             ZCAL_OK);
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H, 0, NULL, &cam, &kind),
+             ZCAL_OK);
+    assert_true(kind == ZCAL_INIT_ZHANG || kind == ZCAL_INIT_FALLBACK);
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H,
+                                   ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT, NULL, &cam, &kind),
+             ZCAL_OK);
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H,
+                                   ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT, &guess, &cam, &kind),
+             ZCAL_OK);
+    /* n = 1 (the minimum): a result or one of its documented refusals */
+    {
+        zcal_status st = zcal_zhang_intrinsics((const zcal_real(*)[9])H, 1, TC_W, TC_H, 0, NULL, &cam, &kind);
+        if (st != ZCAL_OK && st != ZCAL_ERR_TOO_FEW_VIEWS && st != ZCAL_ERR_PARALLEL_VIEWS) {
+            fail_msg("n = 1: %s", zcal_status_str(st));
+        }
+    }
+}
+
+static void test_zhang_extrinsics_contract(void **state)
+{
+    zcal_camera cam;
+    zcal_real H[9];
+    zcal_pose pose, pose0;
+    (void)state;
+    tc_camera(&cam);
+    tc_homography(1, H);
+    memset(&pose, PAT, sizeof pose);
+    memcpy(&pose0, &pose, sizeof pose);
+    CHECK_ST(zcal_zhang_extrinsics(NULL, H, &pose), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_zhang_extrinsics(&cam, NULL, &pose), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_zhang_extrinsics(&cam, H, NULL), ZCAL_ERR_NULL);
+    {
+        zcal_camera c = cam;
+        c.fx = 0;
+        CHECK_ST(zcal_zhang_extrinsics(&c, H, &pose), ZCAL_ERR_ARG);
+        c.fx = -600;
+        CHECK_ST(zcal_zhang_extrinsics(&c, H, &pose), ZCAL_ERR_ARG);
+        c = cam;
+        c.fy = 0;
+        CHECK_ST(zcal_zhang_extrinsics(&c, H, &pose), ZCAL_ERR_ARG);
+    }
+    {
+        zcal_real Z[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+        CHECK_ST(zcal_zhang_extrinsics(&cam, Z, &pose), ZCAL_ERR_DEGENERATE_VIEW);
+    }
+    UNCHANGED(pose, pose0);
+    CHECK_ST(zcal_zhang_extrinsics(&cam, H, &pose), ZCAL_OK);
+}
+
+static void test_radial_contract(void **state)
+{
+    zcal_radial_acc acc, acc0;
+    zcal_camera cam;
+    zcal_pose pose;
+    zcal_point2 b[TC_NP], im[TC_NP];
+    zcal_real k[2], k0[2];
+    (void)state;
+    tc_camera(&cam);
+    cam.dist[0] = 0;
+    tc_pose_of(2, &pose);
+    tc_view(2, b, im);
+    CHECK_ST(zcal_radial_init(NULL), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_radial_init(&acc), ZCAL_OK);
+    memcpy(&acc0, &acc, sizeof acc);
+    CHECK_ST(zcal_radial_add(NULL, &cam, &pose, b, im, TC_NP), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_radial_add(&acc, NULL, &pose, b, im, TC_NP), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_radial_add(&acc, &cam, NULL, b, im, TC_NP), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_radial_add(&acc, &cam, &pose, NULL, im, TC_NP), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_radial_add(&acc, &cam, &pose, b, NULL, TC_NP), ZCAL_ERR_NULL);
+    UNCHANGED(acc, acc0);
+    /* behind the camera: refused, accumulator untouched */
+    {
+        zcal_pose p = pose;
+        p.tvec[2] = -p.tvec[2];
+        CHECK_ST(zcal_radial_add(&acc, &cam, &p, b, im, TC_NP), ZCAL_ERR_BEHIND_CAMERA);
+        UNCHANGED(acc, acc0);
+    }
+    /* nothing accumulated yet: k1, k2 not determined */
+    memset(k, PAT, sizeof k);
+    memcpy(k0, k, sizeof k);
+    CHECK_ST(zcal_radial_solve(&acc, 2, k), ZCAL_ERR_SINGULAR);
+    CHECK_ST(zcal_radial_solve(&acc, 1, k), ZCAL_ERR_SINGULAR);
+    UNCHANGED(k, k0);
+    /* n = 0 adds nothing */
+    CHECK_ST(zcal_radial_add(&acc, &cam, &pose, b, im, 0), ZCAL_OK);
+    CHECK_ST(zcal_radial_solve(&acc, 2, k), ZCAL_ERR_SINGULAR);
+    CHECK_ST(zcal_radial_add(&acc, &cam, &pose, b, im, TC_NP), ZCAL_OK);
+    CHECK_ST(zcal_radial_solve(NULL, 2, k), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_radial_solve(&acc, 2, NULL), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_radial_solve(&acc, 0, k), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_radial_solve(&acc, 3, k), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_radial_solve(&acc, UINT32_MAX, k), ZCAL_ERR_ARG);
+    UNCHANGED(k, k0);
+    /* nk = 1 writes k[0] only */
+    CHECK_ST(zcal_radial_solve(&acc, 1, k), ZCAL_OK);
+    assert_memory_equal(&k[1], &k0[1], sizeof k[1]);
+    CHECK_ST(zcal_radial_solve(&acc, 2, k), ZCAL_OK);
+}
+
+/* ==== Workspace size ======================================================================= */
+
+/* The documented formula, in 64-bit integers:
+ * 8 + R * GLOBAL + v * round8(HEADER + R * (VIEW + k p) + ceil(p / 8)),
+ * R = sizeof(zcal_real), k = 4 (2 for a grid session). */
+static uint64_t formula(uint64_t v, uint64_t p, uint64_t k)
+{
+    uint64_t per = ZCAL_WS_VIEW_HEADER + sizeof(zcal_real) * (ZCAL_WS_VIEW_REALS + k * p) + (p + 7u) / 8u;
+    per = (per + 7u) / 8u * 8u;
+    return ZCAL_WS_ALIGN + sizeof(zcal_real) * (uint64_t)ZCAL_WS_GLOBAL_REALS + v * per;
+}
+
+static void test_workspace_bytes(void **state)
+{
+    static const uint32_t views[] = {1u, 2u, 20u, ZCAL_MAX_VIEWS};
+    static const uint32_t points[] = {4u, 5u, 54u, ZCAL_MAX_POINTS_PER_VIEW};
+    size_t i, j;
+    int g;
+    (void)state;
+    for (g = 0; g < 2; g++) {
+        assert_int_equal(zcal_workspace_bytes(0u, 54u, g), 0u);
+        assert_int_equal(zcal_workspace_bytes(ZCAL_MAX_VIEWS + 1u, 54u, g), 0u);
+        assert_int_equal(zcal_workspace_bytes(UINT32_MAX, 54u, g), 0u);
+        assert_int_equal(zcal_workspace_bytes(4u, 3u, g), 0u);
+        assert_int_equal(zcal_workspace_bytes(4u, 0u, g), 0u);
+        assert_int_equal(zcal_workspace_bytes(4u, ZCAL_MAX_POINTS_PER_VIEW + 1u, g), 0u);
+        assert_int_equal(zcal_workspace_bytes(4u, UINT32_MAX, g), 0u);
+        for (i = 0; i < sizeof views / sizeof views[0]; i++) {
+            for (j = 0; j < sizeof points / sizeof points[0]; j++) {
+                uint64_t want = formula(views[i], points[j], g ? 2u : 4u);
+                size_t got = zcal_workspace_bytes(views[i], points[j], g);
+                if (want > (uint64_t)SIZE_MAX) {
+                    assert_int_equal(got, 0u); /* overflows size_t: 0 */
+                } else if ((uint64_t)got != want) {
+                    fail_msg("zcal_workspace_bytes(%u, %u, %d) = %lu, formula %lu", (unsigned)views[i],
+                             (unsigned)points[j], g, (unsigned long)got, (unsigned long)want);
+                }
+            }
+        }
+    }
+    /* the macros agree with the function */
+    assert_int_equal(ZCAL_WORKSPACE_BYTES(20, 54), zcal_workspace_bytes(20, 54, 0));
+    assert_int_equal(ZCAL_WORKSPACE_BYTES_GRID(20, 54), zcal_workspace_bytes(20, 54, 1));
+    assert_int_equal(ZCAL_WORKSPACE_BYTES(1, 4), zcal_workspace_bytes(1, 4, 0));
+    /* any non-zero grid argument means a grid session */
+    assert_int_equal(zcal_workspace_bytes(20, 54, 7), zcal_workspace_bytes(20, 54, 1));
+    assert_int_equal(zcal_workspace_bytes(20, 54, -1), zcal_workspace_bytes(20, 54, 1));
+}
+
+/* ==== Session: init ========================================================================= */
+
+static void init_expect(const zcal_calib_config *cfg, void *ws, size_t bytes, zcal_status want)
+{
+    zcal_calib s, s0;
+    zcal_status st;
+    memset(&s, PAT, sizeof s);
+    memcpy(&s0, &s, sizeof s);
+    st = zcal_calib_init(&s, cfg, ws, bytes);
+    if (st != want) {
+        fail_msg("init(views %u, points %u, %ux%u, grid %s, %lu bytes) = %s, documented %s",
+                 (unsigned)cfg->max_views, (unsigned)cfg->max_points, (unsigned)cfg->image_width,
+                 (unsigned)cfg->image_height, cfg->grid ? "yes" : "no", (unsigned long)bytes,
+                 zcal_status_str(st), zcal_status_str(want));
+    }
+    if (want != ZCAL_OK) UNCHANGED(s, s0);
+}
+
+static void test_calib_init_contract(void **state)
+{
+    zcal_calib_config cfg = {TC_NV, TC_NP, TC_W, TC_H, NULL};
+    const size_t need = zcal_workspace_bytes(TC_NV, TC_NP, 0);
+    zcal_calib s;
+    size_t off;
+    (void)state;
+    assert_int_equal(need, TC_WS_BYTES);
+    memset(tc_ws, 0x5C, sizeof tc_ws);
+    CHECK_ST(zcal_calib_init(NULL, &cfg, tc_ws, need), ZCAL_ERR_NULL);
+    init_expect(&cfg, NULL, need, ZCAL_ERR_NULL);
+    {
+        zcal_calib s0;
+        memset(&s, PAT, sizeof s);
+        memcpy(&s0, &s, sizeof s);
+        CHECK_ST(zcal_calib_init(&s, NULL, tc_ws, need), ZCAL_ERR_NULL);
+        UNCHANGED(s, s0);
+    }
+    /* workspace: 0, need - 1 refused at every alignment, need accepted at every alignment */
+    for (off = 0; off < 8u; off++) {
+        init_expect(&cfg, tc_ws + off, 0u, ZCAL_ERR_WORKSPACE_TOO_SMALL);
+        init_expect(&cfg, tc_ws + off, need - 1u, ZCAL_ERR_WORKSPACE_TOO_SMALL);
+        init_expect(&cfg, tc_ws + off, need, ZCAL_OK);
+    }
+    /* a refused init writes nothing into the workspace */
+    memset(tc_ws, 0x5C, sizeof tc_ws);
+    init_expect(&cfg, tc_ws, need - 1u, ZCAL_ERR_WORKSPACE_TOO_SMALL);
+    assert_true(all_bytes(tc_ws, sizeof tc_ws, 0x5C));
+
+    /* max_views: 0 (min - 1), 1 (min), max (needs more than we pass), max + 1 */
+    cfg.max_views = 0;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+    cfg.max_views = 1;
+    init_expect(&cfg, tc_ws, zcal_workspace_bytes(1, TC_NP, 0), ZCAL_OK);
+    cfg.max_views = ZCAL_MAX_VIEWS;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_WORKSPACE_TOO_SMALL);
+    cfg.max_views = ZCAL_MAX_VIEWS + 1u;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+    cfg.max_views = UINT32_MAX;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+    cfg.max_views = TC_NV;
+    /* max_points: 3, 4, max, max + 1 */
+    cfg.max_points = 3;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+    cfg.max_points = 0;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+    cfg.max_points = 4;
+    init_expect(&cfg, tc_ws, zcal_workspace_bytes(TC_NV, 4, 0), ZCAL_OK);
+    cfg.max_points = ZCAL_MAX_POINTS_PER_VIEW;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_WORKSPACE_TOO_SMALL);
+    cfg.max_points = ZCAL_MAX_POINTS_PER_VIEW + 1u;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+    cfg.max_points = TC_NP;
+    /* image size */
+    cfg.image_width = 0;
+    init_expect(&cfg, tc_ws, need, ZCAL_ERR_ARG);
+    cfg.image_width = TC_W;
+    cfg.image_height = 0;
+    init_expect(&cfg, tc_ws, need, ZCAL_ERR_ARG);
+    cfg.image_height = TC_H;
+    cfg.image_width = 1;
+    cfg.image_height = 1;
+    init_expect(&cfg, tc_ws, need, ZCAL_OK);
+    cfg.image_width = TC_W;
+    cfg.image_height = TC_H;
+}
+
+/* The largest sessions, where memory allows (host): max views of 4 points, 1 view of max points. */
+static void test_calib_init_max(void **state)
+{
+    zcal_calib_config cfg = {ZCAL_MAX_VIEWS, 4u, TC_W, TC_H, NULL};
+    size_t need;
+    unsigned char *ws;
+    int i;
+    (void)state;
+#ifdef ZCAL_TEST_SMALL
+    skip();
+#endif
+    for (i = 0; i < 2; i++) {
+        if (i == 1) {
+            cfg.max_views = 1u;
+            cfg.max_points = ZCAL_MAX_POINTS_PER_VIEW;
+        }
+        need = zcal_workspace_bytes(cfg.max_views, cfg.max_points, 0);
+        assert_true(need > 0u);
+        ws = (unsigned char *)malloc(need);
+        if (ws == NULL) {
+            print_message("no memory for %lu bytes: skipped\n", (unsigned long)need);
+            continue;
+        }
+        init_expect(&cfg, ws, need - 1u, ZCAL_ERR_WORKSPACE_TOO_SMALL);
+        init_expect(&cfg, ws, need, ZCAL_OK);
+        free(ws);
+    }
+}
+
+static void test_calib_init_grid(void **state)
+{
+    zcal_grid grid = {TC_COLS, TC_ROWS, (zcal_real)TC_PITCH};
+    zcal_calib_config cfg = {TC_NV, TC_NP, TC_W, TC_H, &grid};
+    const size_t need = zcal_workspace_bytes(TC_NV, TC_NP, 1);
+    volatile zcal_real zero = 0;
+    (void)state;
+    assert_int_equal(need, ZCAL_WORKSPACE_BYTES_GRID(TC_NV, TC_NP));
+    init_expect(&cfg, tc_ws, need - 1u, ZCAL_ERR_WORKSPACE_TOO_SMALL);
+    init_expect(&cfg, tc_ws, need, ZCAL_OK);
+    /* the grid must fit max_points and hold at least 4 points */
+    grid.cols = TC_COLS + 1u;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+    grid.cols = 0;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+    grid.cols = TC_COLS;
+    grid.rows = 0;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+    grid.cols = 1;
+    grid.rows = 3; /* 3 points */
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+    grid.cols = 2;
+    grid.rows = 2; /* 4 points: the minimum */
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_OK);
+    /* cols * rows wraps around in 32 bits: 65536 * 65536 = 0, 65537 * 65535 = 65535 */
+    grid.cols = 65536u;
+    grid.rows = 65536u;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+    grid.cols = 65537u;
+    grid.rows = 65535u;
+    cfg.max_points = ZCAL_MAX_POINTS_PER_VIEW;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+    cfg.max_points = TC_NP;
+    grid.cols = TC_COLS;
+    grid.rows = TC_ROWS;
+    /* pitch: not finite is NONFINITE; zero or negative is outside its range */
+    grid.pitch = zero / zero;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_NONFINITE);
+    grid.pitch = (zcal_real)1 / zero;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_NONFINITE);
+    grid.pitch = 0;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+    grid.pitch = -(zcal_real)TC_PITCH;
+    init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
+}
+
+/* ==== Session: add_view ======================================================================= */
+
+static void test_add_view_contract(void **state)
+{
+    zcal_calib s, s0, blank;
+    zcal_point2 b[TC_NP + 1], im[TC_NP + 1];
+    zcal_homography_info info, info0;
+    unsigned v;
+    (void)state;
+    tc_view(0, b, im);
+    b[TC_NP] = b[0];
+    im[TC_NP] = im[0];
+    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, 0), ZCAL_OK);
+    memset(&info, PAT, sizeof info);
+    memcpy(&info0, &info, sizeof info);
+    memcpy(&s0, &s, sizeof s);
+    CHECK_ST(zcal_calib_add_view(NULL, b, im, TC_NP, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_calib_add_view(&s, NULL, im, TC_NP, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_calib_add_view(&s, b, NULL, TC_NP, &info), ZCAL_ERR_NULL);
+    /* counts: 0 .. 3 too few, max_points + 1 */
+    CHECK_ST(zcal_calib_add_view(&s, b, im, 0, &info), ZCAL_ERR_TOO_FEW_POINTS);
+    CHECK_ST(zcal_calib_add_view(&s, b, im, 3, &info), ZCAL_ERR_TOO_FEW_POINTS);
+    CHECK_ST(zcal_calib_add_view(&s, b, im, TC_NP + 1u, &info), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_add_view(&s, b, im, UINT32_MAX, &info), ZCAL_ERR_ARG);
+    /* a point outside the image */
+    {
+        zcal_point2 bad[TC_NP];
+        memcpy(bad, im, sizeof bad);
+        bad[7].x = (zcal_real)(TC_W + 10u);
+        CHECK_ST(zcal_calib_add_view(&s, b, bad, TC_NP, &info), ZCAL_ERR_OUTSIDE_IMAGE);
+        memcpy(bad, im, sizeof bad);
+        bad[3].y = -(zcal_real)20;
+        CHECK_ST(zcal_calib_add_view(&s, b, bad, TC_NP, &info), ZCAL_ERR_OUTSIDE_IMAGE);
+    }
+    UNCHANGED(info, info0);
+    UNCHANGED(s, s0);
+    assert_int_equal(zcal_calib_view_count(&s), 0u);
+    /* an uninitialised session */
+    memset(&blank, 0, sizeof blank);
+    CHECK_ST(zcal_calib_add_view(&blank, b, im, TC_NP, &info), ZCAL_ERR_STATE);
+    memset(&blank, PAT, sizeof blank);
+    CHECK_ST(zcal_calib_add_view(&blank, b, im, TC_NP, &info), ZCAL_ERR_STATE);
+    /* min (4: the board's corners) and max_points (TC_NP) accepted, info optional */
+    {
+        zcal_point2 b4[4], i4[4];
+        static const unsigned corner[4] = {0, TC_COLS - 1u, TC_NP - TC_COLS, TC_NP - 1u};
+        int k;
+        for (k = 0; k < 4; k++) {
+            b4[k] = b[corner[k]];
+            i4[k] = im[corner[k]];
+        }
+        CHECK_ST(zcal_calib_add_view(&s, b4, i4, 4u, NULL), ZCAL_OK);
+    }
+    CHECK_ST(zcal_calib_add_view(&s, b, im, TC_NP, &info), ZCAL_OK);
+    assert_int_equal(zcal_calib_view_count(&s), 2u);
+    /* full: TOO_MANY_VIEWS, and nothing changes */
+    for (v = 2; v < TC_NV; v++) {
+        tc_view(v, b, im);
+        CHECK_ST(zcal_calib_add_view(&s, b, im, TC_NP, NULL), ZCAL_OK);
+    }
+    memcpy(&s0, &s, sizeof s);
+    memcpy(&info0, &info, sizeof info);
+    CHECK_ST(zcal_calib_add_view(&s, b, im, TC_NP, &info), ZCAL_ERR_TOO_MANY_VIEWS);
+    UNCHANGED(s, s0);
+    UNCHANGED(info, info0);
+    assert_int_equal(zcal_calib_view_count(&s), TC_NV);
+}
+
+static void test_add_view_grid_contract(void **state)
+{
+    zcal_grid grid = {TC_COLS, TC_ROWS, (zcal_real)TC_PITCH};
+    const zcal_calib_config cfg = {TC_NV, TC_NP, TC_W, TC_H, &grid};
+    zcal_calib s, s0;
+    zcal_point2 b[TC_NP], im[TC_NP];
+    (void)state;
+    tc_view(0, b, im);
+    CHECK_ST(zcal_calib_init(&s, &cfg, tc_ws, sizeof tc_ws), ZCAL_OK);
+    memcpy(&s0, &s, sizeof s);
+    /* board points given to a grid session, and n other than cols * rows */
+    CHECK_ST(zcal_calib_add_view(&s, b, im, TC_NP, NULL), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_add_view(&s, NULL, im, TC_NP - 1u, NULL), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_add_view(&s, NULL, im, 4u, NULL), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_add_view(&s, NULL, NULL, TC_NP, NULL), ZCAL_ERR_NULL);
+    UNCHANGED(s, s0);
+    CHECK_ST(zcal_calib_add_view(&s, NULL, im, TC_NP, NULL), ZCAL_OK);
+    assert_int_equal(zcal_calib_view_count(&s), 1u);
+}
+
+/* ==== Session: initialize / refine / solve / view ==================================================== */
+
+typedef zcal_status (*solve_fn)(zcal_calib *, const zcal_options *, zcal_result *);
+
+/* opt must be refused with `want` by fn; res and the session unchanged. */
+static void expect_opt_refused(solve_fn fn, const char *name, zcal_calib *s, const zcal_options *opt,
+                               zcal_status want, const char *what)
+{
+    zcal_result res, res0;
+    zcal_calib s0;
+    zcal_status st;
+    memset(&res, PAT, sizeof res);
+    memcpy(&res0, &res, sizeof res);
+    memcpy(&s0, s, sizeof *s);
+    st = fn(s, opt, &res);
+    if (st != want) fail_msg("%s with %s: %s, documented %s", name, what, zcal_status_str(st), zcal_status_str(want));
+    UNCHANGED(res, res0);
+    assert_memory_equal(s, &s0, sizeof *s);
+}
+
+static void expect_opt_refused2(solve_fn fn, const char *name, zcal_calib *s, const zcal_options *opt,
+                                zcal_status want1, zcal_status want2, const char *what)
+{
+    zcal_result res, res0;
+    zcal_calib s0;
+    zcal_status st;
+    memset(&res, PAT, sizeof res);
+    memcpy(&res0, &res, sizeof res);
+    memcpy(&s0, s, sizeof *s);
+    st = fn(s, opt, &res);
+    if (st != want1 && st != want2) {
+        fail_msg("%s with %s: %s, documented %s or %s", name, what, zcal_status_str(st),
+                 zcal_status_str(want1), zcal_status_str(want2));
+    }
+    UNCHANGED(res, res0);
+    assert_memory_equal(s, &s0, sizeof *s);
+}
+
+/* refine after a good initialize: its own option checks. Its @return list
+ * has no NONFINITE, so a NaN tolerance must be ARG there. */
+static void test_refine_options_contract(void **state)
+{
+    zcal_calib s;
+    zcal_options opt, o;
+    zcal_result res;
+    volatile zcal_real zero = 0;
+    (void)state;
+    zcal_options_default(&opt);
+    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, TC_NV), ZCAL_OK);
+    CHECK_ST(zcal_calib_initialize(&s, &opt, &res), ZCAL_OK);
+    o = opt; o.dist = (zcal_dist_model)3;
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "dist 3");
+    o = opt; o.flags = 0x40u;
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "flags 0x40");
+    o = opt; o.max_iterations = 0;
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "max_iterations 0");
+    o = opt; o.max_iterations = ZCAL_LM_HARD_MAX_ITER + 1u;
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "max_iterations max + 1");
+    o = opt; o.xtol = -(zcal_real)1;
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "xtol < 0");
+    o = opt; o.ftol = zero / zero;
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "ftol NaN");
+    o = opt; o.gtol = (zcal_real)1 / zero;
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "gtol +Inf");
+    CHECK_ST(zcal_calib_refine(&s, &opt, &res), ZCAL_OK);
+}
+
+static void test_solve_contract(void **state)
+{
+    static const struct {
+        solve_fn fn;
+        const char *name;
+    } fns[3] = {{zcal_calib_initialize, "initialize"}, {zcal_calib_refine, "refine"}, {zcal_calib_solve, "solve"}};
+    zcal_calib s, blank;
+    zcal_options opt, o;
+    zcal_result res, res0;
+    int f;
+    volatile zcal_real zero = 0;
+    (void)state;
+    zcal_options_default(&opt);
+    memset(&res, PAT, sizeof res);
+    memcpy(&res0, &res, sizeof res);
+    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, TC_NV), ZCAL_OK);
+    memset(&blank, 0, sizeof blank);
+    for (f = 0; f < 3; f++) {
+        solve_fn fn = fns[f].fn;
+        CHECK_ST(fn(NULL, &opt, &res), ZCAL_ERR_NULL);
+        CHECK_ST(fn(&s, NULL, &res), ZCAL_ERR_NULL);
+        CHECK_ST(fn(&s, &opt, NULL), ZCAL_ERR_NULL);
+        CHECK_ST(fn(&blank, &opt, &res), ZCAL_ERR_STATE);
+        UNCHANGED(res, res0);
+        /* options outside their documented ranges */
+        o = opt; o.dist = (zcal_dist_model)3;
+        expect_opt_refused(fn, fns[f].name, &s, &o, f == 1 ? ZCAL_ERR_STATE : ZCAL_ERR_ARG, "dist 3");
+        if (f == 1) continue; /* refine before initialize: STATE, checked below */
+        o = opt; o.dist = (zcal_dist_model)6;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "dist 6");
+        o = opt; o.flags = 0x40u;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "flags 0x40");
+        o = opt; o.flags = 0x80000000u;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "flags 0x80000000");
+        o = opt; o.max_iterations = 0;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "max_iterations 0");
+        o = opt; o.max_iterations = ZCAL_LM_HARD_MAX_ITER + 1u;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "max_iterations max + 1");
+        o = opt; o.ftol = -(zcal_real)1e-3;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "ftol < 0");
+        o = opt; o.xtol = -(zcal_real)1e-3;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "xtol < 0");
+        o = opt; o.gtol = -(zcal_real)1e-3;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "gtol < 0");
+        /* a NaN tolerance is outside "ftol >= 0" (ARG); zcal.h lists
+         * NONFINITE for initialize (for the guess) and so for solve: either */
+        o = opt; o.ftol = zero / zero;
+        expect_opt_refused2(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, ZCAL_ERR_NONFINITE, "ftol NaN");
+        o = opt; o.gtol = (zcal_real)1 / zero;
+        expect_opt_refused2(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, ZCAL_ERR_NONFINITE, "gtol +Inf");
+        /* USE_GUESS with a guess that is not a camera */
+        o = opt; o.flags = ZCAL_FLAG_USE_GUESS; tc_camera(&o.guess); o.guess.fx = zero / zero;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "guess fx NaN");
+        o = opt; o.flags = ZCAL_FLAG_USE_GUESS; tc_camera(&o.guess); o.guess.fx = 0;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "guess fx 0");
+    }
+    /* refine before initialize: out of order */
+    {
+        zcal_calib fresh;
+        CHECK_ST(tc_session(&fresh, tc_ws2, TC_WS_BYTES, TC_NV), ZCAL_OK);
+        expect_opt_refused(zcal_calib_refine, "refine", &fresh, &opt, ZCAL_ERR_STATE, "no initialize");
+    }
+    /* no views, then one view fewer than Zhang needs is the model's business: TOO_FEW_VIEWS */
+    {
+        zcal_calib empty;
+        CHECK_ST(tc_session(&empty, tc_ws2, TC_WS_BYTES, 0), ZCAL_OK);
+        for (f = 0; f < 3; f += 2) {
+            expect_opt_refused(fns[f].fn, fns[f].name, &empty, &opt, ZCAL_ERR_TOO_FEW_VIEWS, "no views");
+        }
+    }
+    /* max_iterations: 1 (min) and the hard bound (max) are accepted ranges */
+    o = opt;
+    o.max_iterations = 1;
+    {
+        zcal_status st = zcal_calib_solve(&s, &o, &res);
+        if (st != ZCAL_OK && st != ZCAL_ERR_NO_CONVERGENCE) fail_msg("max_iterations 1: %s", zcal_status_str(st));
+    }
+    o.max_iterations = ZCAL_LM_HARD_MAX_ITER;
+    CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
+    CHECK_ST(zcal_calib_solve(&s, &opt, &res), ZCAL_OK);
+    CHECK_ST(zcal_calib_refine(&s, &opt, &res), ZCAL_OK);
+}
+
+static void test_calib_view_contract(void **state)
+{
+    zcal_calib s;
+    zcal_options opt;
+    zcal_result res;
+    zcal_view_result out, out0;
+    (void)state;
+    zcal_options_default(&opt);
+    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, TC_NV), ZCAL_OK);
+    memset(&out, PAT, sizeof out);
+    memcpy(&out0, &out, sizeof out);
+    CHECK_ST(zcal_calib_view(&s, 0, &out), ZCAL_ERR_STATE); /* before any solve */
+    CHECK_ST(zcal_calib_solve(&s, &opt, &res), ZCAL_OK);
+    CHECK_ST(zcal_calib_view(NULL, 0, &out), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_calib_view(&s, 0, NULL), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_calib_view(&s, TC_NV, &out), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_view(&s, UINT32_MAX, &out), ZCAL_ERR_ARG);
+    UNCHANGED(out, out0);
+    CHECK_ST(zcal_calib_view(&s, 0, &out), ZCAL_OK);
+    CHECK_ST(zcal_calib_view(&s, TC_NV - 1u, &out), ZCAL_OK);
+    assert_int_equal(out.points, TC_NP);
+    assert_int_equal(zcal_calib_view_count(&s), TC_NV);
+}
+
+/* ==== Guard bytes and a session left as it was ========================================================== */
+
+typedef struct {
+    zcal_result r;
+    unsigned char guard[64];
+} guarded_result;
+
+typedef struct {
+    zcal_view_result v;
+    unsigned char guard[64];
+} guarded_view;
+
+/* Results of a full session at workspace offset off with exactly the bytes it needs. */
+static void solve_at(size_t off, unsigned char fill, zcal_result *out, zcal_view_result *v0)
+{
+    zcal_calib s;
+    zcal_options opt;
+    guarded_result gr;
+    guarded_view gv;
+    const size_t need = TC_WS_BYTES;
+    memset(tc_ws, fill, sizeof tc_ws);
+    memset(tc_ws, 0xE1, off); /* guard before */
+    memset(tc_ws + off + need, 0xE2, sizeof tc_ws - off - need); /* guard after */
+    memset(&gr, 0xE3, sizeof gr);
+    memset(&gv, 0xE4, sizeof gv);
+    zcal_options_default(&opt);
+    CHECK_ST(tc_session(&s, tc_ws + off, need, TC_NV), ZCAL_OK);
+    CHECK_ST(zcal_calib_solve(&s, &opt, &gr.r), ZCAL_OK);
+    CHECK_ST(zcal_calib_view(&s, 0, &gv.v), ZCAL_OK);
+    if (!all_bytes(tc_ws, off, 0xE1)) fail_msg("offset %u: bytes before the workspace written", (unsigned)off);
+    if (!all_bytes(tc_ws + off + need, sizeof tc_ws - off - need, 0xE2)) {
+        fail_msg("offset %u: bytes after the workspace written", (unsigned)off);
+    }
+    assert_true(all_bytes(gr.guard, sizeof gr.guard, 0xE3));
+    assert_true(all_bytes(gv.guard, sizeof gv.guard, 0xE4));
+    *out = gr.r;
+    *v0 = gv.v;
+}
+
+static int same_result(const zcal_result *a, const zcal_result *b)
+{
+    return memcmp(&a->camera, &b->camera, sizeof a->camera) == 0 &&
+           memcmp(&a->std, &b->std, sizeof a->std) == 0 && memcmp(&a->rms, &b->rms, sizeof a->rms) == 0 &&
+           memcmp(&a->sigma, &b->sigma, sizeof a->sigma) == 0 && a->points_used == b->points_used &&
+           a->iterations == b->iterations && a->stop == b->stop && a->init == b->init &&
+           a->views_used == b->views_used;
+}
+
+static void test_workspace_guards_and_alignment(void **state)
+{
+    zcal_result r0, r;
+    zcal_view_result v0, v;
+    size_t off;
+    (void)state;
+    solve_at(0, 0x00, &r0, &v0);
+    for (off = 1; off < 8u; off++) {
+        solve_at(off, (unsigned char)(0x11 * off), &r, &v);
+        if (!same_result(&r, &r0)) fail_msg("offset %u: a different result", (unsigned)off);
+        assert_memory_equal(&v.pose, &v0.pose, sizeof v.pose);
+    }
+    solve_at(3, 0xFF, &r, &v); /* NaN patterns in the workspace */
+    assert_true(same_result(&r, &r0));
+}
+
+/* A refused view, or a refused solve, leaves the session as it was: the
+ * final result is bit-identical to that of a session that never saw it. */
+static void test_refusals_leave_session_intact(void **state)
+{
+    zcal_calib a, b;
+    zcal_options opt, bad;
+    zcal_result ra, rb;
+    zcal_point2 pb[TC_NP], pi[TC_NP];
+    unsigned v;
+    (void)state;
+    zcal_options_default(&opt);
+    CHECK_ST(tc_session(&a, tc_ws, TC_WS_BYTES, TC_NV), ZCAL_OK);
+    CHECK_ST(zcal_calib_solve(&a, &opt, &ra), ZCAL_OK);
+
+    {
+        const zcal_calib_config cfg = {TC_NV, TC_NP, TC_W, TC_H, NULL};
+        CHECK_ST(zcal_calib_init(&b, &cfg, tc_ws2, TC_WS_BYTES), ZCAL_OK);
+    }
+    for (v = 0; v < TC_NV; v++) {
+        tc_view(v, pb, pi);
+        if (v == 1) {
+            /* refused views in between: collinear board, a point outside, too few */
+            zcal_point2 lb[TC_NP], li[TC_NP];
+            unsigned i;
+            for (i = 0; i < TC_NP; i++) {
+                lb[i].x = (zcal_real)i;
+                lb[i].y = 0;
+                li[i] = pi[i];
+            }
+            CHECK_ST(zcal_calib_add_view(&b, lb, li, TC_NP, NULL), ZCAL_ERR_COLLINEAR);
+            li[0].x = (zcal_real)-50;
+            CHECK_ST(zcal_calib_add_view(&b, pb, li, TC_NP, NULL), ZCAL_ERR_OUTSIDE_IMAGE);
+            CHECK_ST(zcal_calib_add_view(&b, pb, pi, 3, NULL), ZCAL_ERR_TOO_FEW_POINTS);
+        }
+        CHECK_ST(zcal_calib_add_view(&b, pb, pi, TC_NP, NULL), ZCAL_OK);
+    }
+    /* a refused solve first */
+    bad = opt;
+    bad.max_iterations = 0;
+    CHECK_ST(zcal_calib_solve(&b, &bad, &rb), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_solve(&b, &opt, &rb), ZCAL_OK);
+    if (!same_result(&ra, &rb)) fail_msg("refused views or solve changed the result");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_status_names),
+        cmocka_unit_test(test_camera_project_contract),
+        cmocka_unit_test(test_camera_distort_undistort_contract),
+        cmocka_unit_test(test_rodrigues_contract),
+        cmocka_unit_test(test_homography_contract),
+        cmocka_unit_test(test_homography_max_points),
+        cmocka_unit_test(test_zhang_intrinsics_contract),
+        cmocka_unit_test(test_zhang_extrinsics_contract),
+        cmocka_unit_test(test_radial_contract),
+        cmocka_unit_test(test_workspace_bytes),
+        cmocka_unit_test(test_calib_init_contract),
+        cmocka_unit_test(test_calib_init_max),
+        cmocka_unit_test(test_calib_init_grid),
+        cmocka_unit_test(test_add_view_contract),
+        cmocka_unit_test(test_add_view_grid_contract),
+        cmocka_unit_test(test_solve_contract),
+        cmocka_unit_test(test_refine_options_contract),
+        cmocka_unit_test(test_calib_view_contract),
+        cmocka_unit_test(test_workspace_guards_and_alignment),
+        cmocka_unit_test(test_refusals_leave_session_intact),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

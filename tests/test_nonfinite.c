@@ -1,0 +1,754 @@
+/*
+ * test_nonfinite.c: non-finite and extreme input (RELIABILITY item 5).
+ *
+ * Each input scalar of each public function is replaced in turn by NaN,
+ * +Inf, -Inf, +huge, -huge, a subnormal and -0.0, the others staying valid.
+ * Checked for every call:
+ *   - the status is one that zcal.h documents for the function;
+ *   - status ok => every output is finite;
+ *   - a NaN or infinite value in an input the function uses is never ok
+ *     (zcal.h: ZCAL_ERR_NONFINITE "an input value is NaN or infinite");
+ *   - on failure the outputs are byte-identical to before.
+ * The calibration session gets the same treatment for the grid pitch, a
+ * sample of board and image coordinates (first, middle and last point of
+ * the first and the last view) and every real of zcal_options that the
+ * chosen flags make it use.
+ *
+ * Uses only the CMocka subset that also runs on Cortex-M under QEMU. The
+ * data are synthetic views computed here in double.
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "zcal.h"
+
+/* ==== Synthetic data (same scene as test_contract.c) ======================== */
+
+#define TN_COLS 5u
+#define TN_ROWS 4u
+#define TN_NP (TN_COLS * TN_ROWS)
+#define TN_NV 4u
+#define TN_PITCH 20.0
+#define TN_W 640u
+#define TN_H 480u
+
+static const double tn_fx = 600.0, tn_fy = 590.0, tn_cx = 322.0, tn_cy = 238.0, tn_k1 = -0.12;
+static const double tn_rvec[TN_NV][3] = {
+    {0.35, -0.20, 0.05}, {-0.30, 0.32, -0.10}, {0.12, 0.40, 0.30}, {-0.38, -0.28, -0.02}};
+
+static void tn_rodrigues(const double r[3], double R[9])
+{
+    double th = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    double k0 = r[0] / th, k1 = r[1] / th, k2 = r[2] / th;
+    double c = cos(th), s = sin(th), v = 1.0 - c;
+    R[0] = c + k0 * k0 * v;      R[1] = k0 * k1 * v - k2 * s; R[2] = k0 * k2 * v + k1 * s;
+    R[3] = k1 * k0 * v + k2 * s; R[4] = c + k1 * k1 * v;      R[5] = k1 * k2 * v - k0 * s;
+    R[6] = k2 * k0 * v - k1 * s; R[7] = k2 * k1 * v + k0 * s; R[8] = c + k2 * k2 * v;
+}
+
+static void tn_posemat(unsigned v, double R[9], double t[3])
+{
+    const double c0 = 0.5 * TN_PITCH * (TN_COLS - 1u), c1 = 0.5 * TN_PITCH * (TN_ROWS - 1u);
+    int i;
+    tn_rodrigues(tn_rvec[v], R);
+    for (i = 0; i < 3; i++) t[i] = -(R[3 * i] * c0 + R[3 * i + 1] * c1);
+    t[2] += 300.0 + 30.0 * v;
+}
+
+static void tn_view(unsigned v, zcal_point2 *board, zcal_point2 *image)
+{
+    double R[9], t[3];
+    unsigned i;
+    tn_posemat(v, R, t);
+    for (i = 0; i < TN_NP; i++) {
+        double X = (i % TN_COLS) * TN_PITCH, Y = (i / TN_COLS) * TN_PITCH;
+        double xc = R[0] * X + R[1] * Y + t[0], yc = R[3] * X + R[4] * Y + t[1];
+        double zc = R[6] * X + R[7] * Y + t[2];
+        double x = xc / zc, y = yc / zc, d = 1.0 + tn_k1 * (x * x + y * y);
+        board[i].x = (zcal_real)X;
+        board[i].y = (zcal_real)Y;
+        image[i].x = (zcal_real)(tn_fx * x * d + tn_cx);
+        image[i].y = (zcal_real)(tn_fy * y * d + tn_cy);
+    }
+}
+
+static void tn_homography(unsigned v, zcal_real H[9])
+{
+    double R[9], t[3], M[9];
+    int i;
+    tn_posemat(v, R, t);
+    for (i = 0; i < 3; i++) {
+        M[3 * i] = R[3 * i];
+        M[3 * i + 1] = R[3 * i + 1];
+        M[3 * i + 2] = t[i];
+    }
+    for (i = 0; i < 3; i++) {
+        double m0 = M[i], m1 = M[3 + i], m2 = M[6 + i];
+        M[i] = tn_fx * m0 + tn_cx * m2;
+        M[3 + i] = tn_fy * m1 + tn_cy * m2;
+    }
+    for (i = 0; i < 9; i++) H[i] = (zcal_real)(M[i] / M[8]);
+}
+
+static void tn_camera(zcal_camera *c)
+{
+    memset(c, 0, sizeof *c);
+    c->fx = (zcal_real)tn_fx;
+    c->fy = (zcal_real)tn_fy;
+    c->cx = (zcal_real)tn_cx;
+    c->cy = (zcal_real)tn_cy;
+    c->dist[0] = (zcal_real)tn_k1;
+    c->dist[1] = (zcal_real)0.03;
+    c->dist[2] = (zcal_real)0.001;
+    c->dist[3] = (zcal_real)-0.0005;
+    c->dist[4] = (zcal_real)0.002;
+}
+
+static void tn_pose(unsigned v, zcal_pose *p)
+{
+    double R[9], t[3];
+    int i;
+    tn_posemat(v, R, t);
+    for (i = 0; i < 3; i++) {
+        p->rvec[i] = (zcal_real)tn_rvec[v][i];
+        p->tvec[i] = (zcal_real)t[i];
+    }
+}
+
+/* ==== The injected values ================================================== */
+
+#define NVALS 7
+static const char *const val_name[NVALS] = {"NaN", "+Inf", "-Inf", "+huge", "-huge", "subnormal", "-0.0"};
+
+static zcal_real val(int k)
+{
+    volatile zcal_real zero = 0;
+    switch (k) {
+    case 0: return zero / zero;
+    case 1: return (zcal_real)1 / zero;
+    case 2: return (zcal_real)-1 / zero;
+    case 3: return ZCAL_REAL_MAX;
+    case 4: return -ZCAL_REAL_MAX;
+    case 5: return ZCAL_REAL_MIN / (zcal_real)4;
+    default: return -zero;
+    }
+}
+
+static int nonfinite_val(int k)
+{
+    return k <= 2;
+}
+
+static int finite_r(zcal_real x)
+{
+    return isfinite(x) != 0;
+}
+
+static int all_finite(const zcal_real *x, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (!finite_r(x[i])) return 0;
+    }
+    return 1;
+}
+
+static int in_list(zcal_status st, const zcal_status *list, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (list[i] == st) return 1;
+    }
+    return st == ZCAL_OK;
+}
+
+#define NLIST(a) (sizeof(a) / sizeof((a)[0]))
+#define PAT 0xA7
+
+/* Violations are printed as they are found and counted; each test fails at
+ * its end if it saw any, so that one run lists them all. */
+static int violations;
+
+#define VIOLATION(...)                                                                          \
+    do {                                                                                        \
+        print_message("VIOLATION: " __VA_ARGS__);                                               \
+        violations++;                                                                           \
+    } while (0)
+
+static void begin(void)
+{
+    violations = 0;
+}
+
+static void end(void)
+{
+    if (violations != 0) fail_msg("%d violation(s), listed above", violations);
+}
+
+/* The common verdict on one call. used: the function reads the injected input. */
+static void verdict(const char *fn, const char *what, int k, int used, zcal_status st,
+                    const zcal_status *doc, size_t ndoc, int outputs_finite, int outputs_unchanged)
+{
+    if (!in_list(st, doc, ndoc)) {
+        VIOLATION("%s, %s = %s: undocumented status %s\n", fn, what, val_name[k], zcal_status_str(st));
+    }
+    if (st == ZCAL_OK && !outputs_finite) {
+        VIOLATION("%s, %s = %s: ok with a non-finite output\n", fn, what, val_name[k]);
+    }
+    if (st == ZCAL_OK && used && nonfinite_val(k)) {
+        VIOLATION("%s, %s = %s: non-finite input accepted\n", fn, what, val_name[k]);
+    }
+    if (st != ZCAL_OK && !outputs_unchanged) {
+        VIOLATION("%s, %s = %s: outputs written on failure (%s)\n", fn, what, val_name[k],
+                  zcal_status_str(st));
+    }
+}
+
+/* Pointers to the 10 reals of a camera, in zcal's parameter order. */
+static void camera_slots(zcal_camera *c, zcal_real *p[10])
+{
+    int k;
+    p[0] = &c->fx; p[1] = &c->fy; p[2] = &c->cx; p[3] = &c->cy; p[4] = &c->skew;
+    for (k = 0; k < 5; k++) p[5 + k] = &c->dist[k];
+}
+
+static const char *const cam_name[10] = {"fx", "fy", "cx", "cy", "skew", "k1", "k2", "p1", "p2", "k3"};
+
+/* ==== Camera model ============================================================ */
+
+static void test_nonfinite_camera(void **state)
+{
+    static const zcal_status doc_project[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_BEHIND_CAMERA};
+    static const zcal_status doc_distort[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE};
+    static const zcal_status doc_undistort[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG,
+                                                ZCAL_ERR_SINGULAR, ZCAL_ERR_NO_CONVERGENCE};
+    int k, i;
+    (void)state;
+    begin();
+    for (k = 0; k < NVALS; k++) {
+        /* inputs: camera (10), pose (6), point (3) */
+        for (i = 0; i < 19; i++) {
+            zcal_camera cam;
+            zcal_pose pose;
+            zcal_real X[3] = {20, 40, 0}, uv[2], jac_uv[2];
+            zcal_proj_jacobian jac, jac0;
+            zcal_real *cs[10];
+            zcal_real uv0[2];
+            zcal_status st;
+            const char *what;
+            char buf[16];
+            tn_camera(&cam);
+            tn_pose(1, &pose);
+            camera_slots(&cam, cs);
+            if (i < 10) {
+                *cs[i] = val(k);
+                what = cam_name[i];
+            } else if (i < 16) {
+                zcal_real *p = (i < 13) ? &pose.rvec[i - 10] : &pose.tvec[i - 13];
+                *p = val(k);
+                buf[0] = (i < 13) ? 'r' : 't';
+                buf[1] = (char)('0' + (i < 13 ? i - 10 : i - 13));
+                buf[2] = '\0';
+                what = buf;
+            } else {
+                X[i - 16] = val(k);
+                buf[0] = 'X';
+                buf[1] = (char)('0' + i - 16);
+                buf[2] = '\0';
+                what = buf;
+            }
+            memset(uv, PAT, sizeof uv);
+            memset(&jac, PAT, sizeof jac);
+            memcpy(uv0, uv, sizeof uv);
+            memcpy(&jac0, &jac, sizeof jac);
+            st = zcal_camera_project(&cam, &pose, X, uv, &jac);
+            verdict("zcal_camera_project", what, k, 1, st, doc_project, NLIST(doc_project),
+                    all_finite(uv, 2) && all_finite(&jac.d_intr[0][0], 2 * ZCAL_NUM_INTRINSICS) &&
+                        all_finite(&jac.d_pose[0][0], 12) && all_finite(&jac.d_point[0][0], 6),
+                    memcmp(uv, uv0, sizeof uv) == 0 && memcmp(&jac, &jac0, sizeof jac) == 0);
+            memset(jac_uv, PAT, sizeof jac_uv);
+            st = zcal_camera_project(&cam, &pose, X, jac_uv, NULL);
+            verdict("zcal_camera_project (no jacobian)", what, k, 1, st, doc_project, NLIST(doc_project),
+                    all_finite(jac_uv, 2), 1);
+        }
+        /* distort / undistort: camera (10) and the 2 coordinates */
+        for (i = 0; i < 12; i++) {
+            zcal_camera cam;
+            zcal_real *cs[10], xy[2] = {0.12, -0.08}, pix[2] = {400.5, 180.25}, out[2], out0[2];
+            const char *what = i < 10 ? cam_name[i] : (i == 10 ? "coordinate 0" : "coordinate 1");
+            zcal_status st;
+            tn_camera(&cam);
+            camera_slots(&cam, cs);
+            if (i < 10) {
+                *cs[i] = val(k);
+            } else {
+                xy[i - 10] = val(k);
+                pix[i - 10] = val(k);
+            }
+            memset(out, PAT, sizeof out);
+            memcpy(out0, out, sizeof out);
+            st = zcal_camera_distort(&cam, xy, out);
+            verdict("zcal_camera_distort", what, k, 1, st, doc_distort, NLIST(doc_distort), all_finite(out, 2),
+                    memcmp(out, out0, sizeof out) == 0);
+            memset(out, PAT, sizeof out);
+            st = zcal_camera_undistort(&cam, pix, out);
+            verdict("zcal_camera_undistort", what, k, 1, st, doc_undistort, NLIST(doc_undistort),
+                    all_finite(out, 2), memcmp(out, out0, sizeof out) == 0);
+        }
+    }
+    end();
+}
+
+/* ==== Rotations ================================================================== */
+
+static void test_nonfinite_rodrigues(void **state)
+{
+    static const zcal_status doc_to[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE};
+    static const zcal_status doc_from[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG, ZCAL_ERR_SINGULAR};
+    static const char *const idx[9] = {"0", "1", "2", "3", "4", "5", "6", "7", "8"};
+    int k, i, j;
+    (void)state;
+    begin();
+    for (k = 0; k < NVALS; k++) {
+        for (i = 0; i < 3; i++) {
+            zcal_real r[3] = {0.3, -0.2, 0.1}, R[9], dR[27], R0[9], dR0[27];
+            zcal_status st;
+            r[i] = val(k);
+            memset(R, PAT, sizeof R);
+            memset(dR, PAT, sizeof dR);
+            memcpy(R0, R, sizeof R);
+            memcpy(dR0, dR, sizeof dR);
+            st = zcal_rodrigues_to_matrix(r, R, dR);
+            verdict("zcal_rodrigues_to_matrix", idx[i], k, 1, st, doc_to, NLIST(doc_to),
+                    all_finite(R, 9) && all_finite(dR, 27),
+                    memcmp(R, R0, sizeof R) == 0 && memcmp(dR, dR0, sizeof dR) == 0);
+        }
+        for (i = 0; i < 9; i++) {
+            for (j = 0; j < 2; j++) {
+                zcal_real r[3] = {0.3, -0.2, 0.1}, R[9], rv[3], d[27], rv0[3], d0[27];
+                zcal_status st;
+                assert_int_equal(zcal_rodrigues_to_matrix(r, R, NULL), ZCAL_OK);
+                R[i] = val(k);
+                memset(rv, PAT, sizeof rv);
+                memset(d, PAT, sizeof d);
+                memcpy(rv0, rv, sizeof rv);
+                memcpy(d0, d, sizeof d);
+                st = zcal_rodrigues_from_matrix(R, rv, j ? d : NULL);
+                verdict(j ? "zcal_rodrigues_from_matrix (jacobian)" : "zcal_rodrigues_from_matrix", idx[i], k, 1,
+                        st, doc_from, NLIST(doc_from), all_finite(rv, 3) && (!j || all_finite(d, 27)),
+                        memcmp(rv, rv0, sizeof rv) == 0 && memcmp(d, d0, sizeof d) == 0);
+            }
+        }
+    }
+    end();
+}
+
+/* ==== Homography ==================================================================== */
+
+static void test_nonfinite_homography(void **state)
+{
+    static const zcal_status doc[] = {ZCAL_ERR_NULL, ZCAL_ERR_ARG, ZCAL_ERR_TOO_FEW_POINTS, ZCAL_ERR_NONFINITE,
+                                      ZCAL_ERR_DUPLICATE_POINTS, ZCAL_ERR_COLLINEAR, ZCAL_ERR_EDGE_ON,
+                                      ZCAL_ERR_DEGENERATE_VIEW, ZCAL_ERR_NO_CONVERGENCE};
+    int k;
+    unsigned i;
+    (void)state;
+    begin();
+    for (k = 0; k < NVALS; k++) {
+        for (i = 0; i < 4u * TN_NP; i++) {
+            zcal_point2 b[TN_NP], im[TN_NP];
+            zcal_real H[9], H0[9];
+            zcal_homography_info info, info0;
+            zcal_status st;
+            char what[32];
+            unsigned p = i / 4u, c = i % 4u;
+            zcal_real *slot = c == 0 ? &b[p].x : c == 1 ? &b[p].y : c == 2 ? &im[p].x : &im[p].y;
+            tn_view(2, b, im);
+            *slot = val(k);
+            what[0] = c < 2 ? 'b' : 'i';
+            what[1] = (char)('0' + p / 10u);
+            what[2] = (char)('0' + p % 10u);
+            what[3] = (c % 2u) ? 'y' : 'x';
+            what[4] = '\0';
+            memset(H, PAT, sizeof H);
+            memset(&info, PAT, sizeof info);
+            memcpy(H0, H, sizeof H);
+            memcpy(&info0, &info, sizeof info);
+            st = zcal_homography_estimate(b, im, TN_NP, H, &info);
+            verdict("zcal_homography_estimate", what, k, 1, st, doc, NLIST(doc),
+                    all_finite(H, 9) && finite_r(info.rcond) && finite_r(info.rms),
+                    memcmp(H, H0, sizeof H) == 0 && memcmp(&info, &info0, sizeof info) == 0);
+        }
+    }
+    end();
+}
+
+/* ==== Zhang closed form, extrinsics, radial =============================================== */
+
+static int camera_finite(const zcal_camera *c)
+{
+    return finite_r(c->fx) && finite_r(c->fy) && finite_r(c->cx) && finite_r(c->cy) && finite_r(c->skew) &&
+           all_finite(c->dist, 5);
+}
+
+static void test_nonfinite_zhang(void **state)
+{
+    static const zcal_status doc_in[] = {ZCAL_ERR_NULL, ZCAL_ERR_ARG, ZCAL_ERR_NONFINITE, ZCAL_ERR_TOO_FEW_VIEWS,
+                                         ZCAL_ERR_PARALLEL_VIEWS, ZCAL_ERR_NO_CONVERGENCE};
+    static const zcal_status doc_ex[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG, ZCAL_ERR_DEGENERATE_VIEW,
+                                         ZCAL_ERR_NO_CONVERGENCE};
+    const uint32_t fix = ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT;
+    int k;
+    unsigned i, v;
+    (void)state;
+    begin();
+    for (k = 0; k < NVALS; k++) {
+        /* intrinsics: every entry of every homography */
+        for (i = 0; i < 9u * TN_NV; i++) {
+            zcal_real H[TN_NV][9];
+            zcal_camera cam, cam0;
+            zcal_init_kind kind, kind0;
+            zcal_status st;
+            char what[8];
+            for (v = 0; v < TN_NV; v++) tn_homography(v, H[v]);
+            H[i / 9u][i % 9u] = val(k);
+            what[0] = 'H';
+            what[1] = (char)('0' + i / 9u);
+            what[2] = '[';
+            what[3] = (char)('0' + i % 9u);
+            what[4] = ']';
+            what[5] = '\0';
+            memset(&cam, PAT, sizeof cam);
+            memset(&kind, PAT, sizeof kind);
+            memcpy(&cam0, &cam, sizeof cam);
+            memcpy(&kind0, &kind, sizeof kind);
+            st = zcal_zhang_intrinsics((const zcal_real(*)[9])H, TN_NV, TN_W, TN_H, 0, NULL, &cam, &kind);
+            verdict("zcal_zhang_intrinsics", what, k, 1, st, doc_in, NLIST(doc_in), camera_finite(&cam),
+                    memcmp(&cam, &cam0, sizeof cam) == 0 && memcmp(&kind, &kind0, sizeof kind) == 0);
+        }
+        /* intrinsics: the guess's fx, fy, cx, cy, with both FIX flags (it is used) */
+        for (i = 0; i < 4u; i++) {
+            zcal_real H[TN_NV][9];
+            zcal_camera guess, cam, cam0;
+            zcal_real *gs[10];
+            zcal_status st;
+            for (v = 0; v < TN_NV; v++) tn_homography(v, H[v]);
+            tn_camera(&guess);
+            camera_slots(&guess, gs);
+            *gs[i] = val(k);
+            memset(&cam, PAT, sizeof cam);
+            memcpy(&cam0, &cam, sizeof cam);
+            st = zcal_zhang_intrinsics((const zcal_real(*)[9])H, TN_NV, TN_W, TN_H, fix, &guess, &cam, NULL);
+            verdict("zcal_zhang_intrinsics (fixed aspect and centre)", cam_name[i], k, 1, st, doc_in, NLIST(doc_in),
+                    camera_finite(&cam), memcmp(&cam, &cam0, sizeof cam) == 0);
+        }
+        /* extrinsics: camera (distortion ignored by definition) and H */
+        for (i = 0; i < 19u; i++) {
+            zcal_camera cam;
+            zcal_real H[9], *cs[10];
+            zcal_pose pose, pose0;
+            zcal_status st;
+            const char *what;
+            static const char *const hn[9] = {"H0", "H1", "H2", "H3", "H4", "H5", "H6", "H7", "H8"};
+            tn_camera(&cam);
+            tn_homography(3, H);
+            camera_slots(&cam, cs);
+            if (i < 10u) {
+                *cs[i] = val(k);
+                what = cam_name[i];
+            } else {
+                H[i - 10u] = val(k);
+                what = hn[i - 10u];
+            }
+            memset(&pose, PAT, sizeof pose);
+            memcpy(&pose0, &pose, sizeof pose);
+            st = zcal_zhang_extrinsics(&cam, H, &pose);
+            verdict("zcal_zhang_extrinsics", what, k, i < 5u || i >= 10u, st, doc_ex, NLIST(doc_ex),
+                    all_finite(pose.rvec, 3) && all_finite(pose.tvec, 3),
+                    memcmp(&pose, &pose0, sizeof pose) == 0);
+        }
+    }
+    end();
+}
+
+static void test_nonfinite_radial(void **state)
+{
+    static const zcal_status doc_add[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_BEHIND_CAMERA};
+    static const zcal_status doc_solve[] = {ZCAL_ERR_NULL, ZCAL_ERR_ARG, ZCAL_ERR_SINGULAR};
+    int k;
+    unsigned i;
+    (void)state;
+    begin();
+    for (k = 0; k < NVALS; k++) {
+        /* add: camera (distortion ignored), pose, board and image coordinates */
+        for (i = 0; i < 16u + 4u * TN_NP; i++) {
+            zcal_radial_acc acc, acc0;
+            zcal_camera cam;
+            zcal_pose pose;
+            zcal_point2 b[TN_NP], im[TN_NP];
+            zcal_real *cs[10], kk[2], kk0[2];
+            zcal_status st;
+            const char *what = "?";
+            int used = 1;
+            tn_camera(&cam);
+            tn_pose(2, &pose);
+            tn_view(2, b, im);
+            camera_slots(&cam, cs);
+            if (i < 10u) {
+                *cs[i] = val(k);
+                what = cam_name[i];
+                used = i < 5u;
+            } else if (i < 16u) {
+                *((i < 13u) ? &pose.rvec[i - 10u] : &pose.tvec[i - 13u]) = val(k);
+                what = "pose";
+            } else {
+                unsigned p = (i - 16u) / 4u, c = (i - 16u) % 4u;
+                *(c == 0 ? &b[p].x : c == 1 ? &b[p].y : c == 2 ? &im[p].x : &im[p].y) = val(k);
+                what = c < 2 ? "board point" : "image point";
+            }
+            assert_int_equal(zcal_radial_init(&acc), ZCAL_OK);
+            memcpy(&acc0, &acc, sizeof acc);
+            st = zcal_radial_add(&acc, &cam, &pose, b, im, TN_NP);
+            verdict("zcal_radial_add", what, k, used, st, doc_add, NLIST(doc_add),
+                    all_finite(acc.ata, 3) && all_finite(acc.atb, 2) && finite_r(acc.cost),
+                    memcmp(&acc, &acc0, sizeof acc) == 0);
+            if (st == ZCAL_OK) {
+                memset(kk, PAT, sizeof kk);
+                memcpy(kk0, kk, sizeof kk);
+                st = zcal_radial_solve(&acc, 2, kk);
+                verdict("zcal_radial_solve after add", what, k, 0, st, doc_solve, NLIST(doc_solve),
+                        all_finite(kk, 2), memcmp(kk, kk0, sizeof kk) == 0);
+            }
+        }
+        /* solve: each field of the accumulator */
+        for (i = 0; i < 6u; i++) {
+            zcal_radial_acc acc;
+            zcal_camera cam;
+            zcal_pose pose;
+            zcal_point2 b[TN_NP], im[TN_NP];
+            zcal_real kk[2], kk0[2];
+            zcal_status st;
+            static const char *const an[6] = {"ata0", "ata1", "ata2", "atb0", "atb1", "cost"};
+            tn_camera(&cam);
+            tn_pose(2, &pose);
+            tn_view(2, b, im);
+            assert_int_equal(zcal_radial_init(&acc), ZCAL_OK);
+            assert_int_equal(zcal_radial_add(&acc, &cam, &pose, b, im, TN_NP), ZCAL_OK);
+            if (i < 3u) acc.ata[i] = val(k);
+            else if (i < 5u) acc.atb[i - 3u] = val(k);
+            else acc.cost = val(k);
+            memset(kk, PAT, sizeof kk);
+            memcpy(kk0, kk, sizeof kk);
+            st = zcal_radial_solve(&acc, 2, kk);
+            /* the cost is not an input of the solve */
+            verdict("zcal_radial_solve", an[i], k, 0, st, doc_solve, NLIST(doc_solve), all_finite(kk, 2),
+                    memcmp(kk, kk0, sizeof kk) == 0);
+            if (st == ZCAL_OK && i < 5u && nonfinite_val(k)) {
+                VIOLATION("zcal_radial_solve, %s = %s: ok with a non-finite accumulator\n", an[i], val_name[k]);
+            }
+        }
+    }
+    end();
+}
+
+/* ==== Calibration session ==================================================================== */
+
+static const zcal_status doc_init[] = {ZCAL_ERR_NULL, ZCAL_ERR_ARG, ZCAL_ERR_NONFINITE,
+                                       ZCAL_ERR_WORKSPACE_TOO_SMALL};
+static const zcal_status doc_add[] = {ZCAL_ERR_NULL, ZCAL_ERR_STATE, ZCAL_ERR_ARG, ZCAL_ERR_TOO_MANY_VIEWS,
+                                      ZCAL_ERR_OUTSIDE_IMAGE, ZCAL_ERR_TOO_FEW_POINTS, ZCAL_ERR_NONFINITE,
+                                      ZCAL_ERR_DUPLICATE_POINTS, ZCAL_ERR_COLLINEAR, ZCAL_ERR_EDGE_ON,
+                                      ZCAL_ERR_DEGENERATE_VIEW, ZCAL_ERR_NO_CONVERGENCE};
+/* solve = initialize + refine */
+static const zcal_status doc_solve[] = {ZCAL_ERR_NULL, ZCAL_ERR_STATE, ZCAL_ERR_ARG, ZCAL_ERR_NONFINITE,
+                                        ZCAL_ERR_TOO_FEW_VIEWS, ZCAL_ERR_PARALLEL_VIEWS, ZCAL_ERR_DEGENERATE_VIEW,
+                                        ZCAL_ERR_NO_CONVERGENCE, ZCAL_ERR_SINGULAR, ZCAL_ERR_PURE_TRANSLATION,
+                                        ZCAL_ERR_BEHIND_CAMERA, ZCAL_ERR_DISTORTION_NOT_INVERTIBLE,
+                                        ZCAL_ERR_TOO_MANY_OUTLIERS};
+
+static unsigned char tn_ws[ZCAL_WORKSPACE_BYTES(TN_NV, TN_NP)];
+
+static int result_finite(const zcal_result *r)
+{
+    return camera_finite(&r->camera) && camera_finite(&r->std) && finite_r(r->rms) && finite_r(r->sigma) &&
+           finite_r(r->init_rms);
+}
+
+/* Solve the session and check it; then every view's result. */
+static void solve_and_check(zcal_calib *s, const zcal_options *opt, const char *what, int k, int used)
+{
+    zcal_result res, res0;
+    zcal_status st;
+    uint32_t v, nv = zcal_calib_view_count(s);
+    memset(&res, PAT, sizeof res);
+    memcpy(&res0, &res, sizeof res);
+    st = zcal_calib_solve(s, opt, &res);
+    verdict("zcal_calib_solve", what, k, used, st, doc_solve, NLIST(doc_solve), result_finite(&res),
+            memcmp(&res, &res0, sizeof res) == 0);
+    if (st != ZCAL_OK) return;
+    for (v = 0; v < nv; v++) {
+        zcal_view_result vr;
+        assert_int_equal(zcal_calib_view(s, v, &vr), ZCAL_OK);
+        if (!all_finite(vr.pose.rvec, 3) || !all_finite(vr.pose.tvec, 3) || !finite_r(vr.rms)) {
+            VIOLATION("zcal_calib_solve, %s = %s: ok with view %u not finite\n", what, val_name[k], (unsigned)v);
+        }
+    }
+}
+
+/* Board and image coordinates: points 0, 10 and 19 of views 0 and 3. */
+static void test_nonfinite_session_points(void **state)
+{
+    static const unsigned pts[3] = {0u, 10u, TN_NP - 1u};
+    static const unsigned views[2] = {0u, TN_NV - 1u};
+    const zcal_calib_config cfg = {TN_NV, TN_NP, TN_W, TN_H, NULL};
+    zcal_options opt;
+    int k;
+    unsigned vi, pi, c;
+    (void)state;
+    begin();
+    zcal_options_default(&opt);
+    for (k = 0; k < NVALS; k++) {
+        for (vi = 0; vi < 2u; vi++) {
+            for (pi = 0; pi < 3u; pi++) {
+                for (c = 0; c < 4u; c++) {
+                    zcal_calib s;
+                    zcal_point2 b[TN_NP], im[TN_NP];
+                    zcal_homography_info info, info0;
+                    unsigned v;
+                    const char *what = c == 0 ? "board x" : c == 1 ? "board y" : c == 2 ? "image x" : "image y";
+                    assert_int_equal(zcal_calib_init(&s, &cfg, tn_ws, sizeof tn_ws), ZCAL_OK);
+                    for (v = 0; v < TN_NV; v++) {
+                        zcal_status st;
+                        uint32_t before = zcal_calib_view_count(&s);
+                        tn_view(v, b, im);
+                        if (v == views[vi]) {
+                            unsigned p = pts[pi];
+                            *(c == 0 ? &b[p].x : c == 1 ? &b[p].y : c == 2 ? &im[p].x : &im[p].y) = val(k);
+                        }
+                        memset(&info, PAT, sizeof info);
+                        memcpy(&info0, &info, sizeof info);
+                        st = zcal_calib_add_view(&s, b, im, TN_NP, &info);
+                        verdict("zcal_calib_add_view", what, k, v == views[vi], st, doc_add, NLIST(doc_add),
+                                finite_r(info.rcond) && finite_r(info.rms),
+                                memcmp(&info, &info0, sizeof info) == 0);
+                        assert_int_equal(zcal_calib_view_count(&s), before + (st == ZCAL_OK ? 1u : 0u));
+                    }
+                    solve_and_check(&s, &opt, what, k, 0);
+                }
+            }
+        }
+    }
+    end();
+}
+
+/* The grid pitch of a grid session. */
+static void test_nonfinite_session_pitch(void **state)
+{
+    int k;
+    (void)state;
+    begin();
+    for (k = 0; k < NVALS; k++) {
+        zcal_grid grid = {TN_COLS, TN_ROWS, 0};
+        const zcal_calib_config cfg = {TN_NV, TN_NP, TN_W, TN_H, &grid};
+        zcal_calib s, s0;
+        zcal_status st;
+        grid.pitch = val(k);
+        memset(&s, PAT, sizeof s);
+        memcpy(&s0, &s, sizeof s);
+        st = zcal_calib_init(&s, &cfg, tn_ws, sizeof tn_ws);
+        verdict("zcal_calib_init", "grid pitch", k, 1, st, doc_init, NLIST(doc_init), 1,
+                memcmp(&s, &s0, sizeof s) == 0);
+        if (st == ZCAL_OK) {
+            /* accepted (huge, subnormal): the views of a pitch-20 board, the session must cope */
+            zcal_point2 b[TN_NP], im[TN_NP];
+            zcal_options opt;
+            unsigned v;
+            zcal_options_default(&opt);
+            for (v = 0; v < TN_NV; v++) {
+                tn_view(v, b, im);
+                st = zcal_calib_add_view(&s, NULL, im, TN_NP, NULL);
+                verdict("zcal_calib_add_view (grid)", "grid pitch", k, 0, st, doc_add, NLIST(doc_add), 1, 1);
+            }
+            solve_and_check(&s, &opt, "grid pitch", k, 0);
+        }
+    }
+    end();
+}
+
+/* The reals of zcal_options, each with the flags that make it used. */
+static void test_nonfinite_session_options(void **state)
+{
+    enum { N_OPT = 4 + 10 + 4 };
+    zcal_calib s;
+    int k, i;
+    (void)state;
+    begin();
+    assert_int_equal(zcal_calib_init(&s, &(const zcal_calib_config){TN_NV, TN_NP, TN_W, TN_H, NULL}, tn_ws,
+                                     sizeof tn_ws),
+                     ZCAL_OK);
+    {
+        zcal_point2 b[TN_NP], im[TN_NP];
+        unsigned v;
+        for (v = 0; v < TN_NV; v++) {
+            tn_view(v, b, im);
+            assert_int_equal(zcal_calib_add_view(&s, b, im, TN_NP, NULL), ZCAL_OK);
+        }
+    }
+    for (k = 0; k < NVALS; k++) {
+        for (i = 0; i < N_OPT; i++) {
+            zcal_options opt;
+            zcal_real *gs[10];
+            const char *what;
+            zcal_options_default(&opt);
+            tn_camera(&opt.guess);
+            camera_slots(&opt.guess, gs);
+            if (i == 0) {
+                opt.ftol = val(k);
+                what = "ftol";
+            } else if (i == 1) {
+                opt.xtol = val(k);
+                what = "xtol";
+            } else if (i == 2) {
+                opt.gtol = val(k);
+                what = "gtol";
+            } else if (i == 3) {
+                opt.flags = ZCAL_FLAG_ROBUST;
+                opt.robust_k = val(k);
+                what = "robust_k";
+            } else if (i < 14) {
+                /* USE_GUESS: the whole guess is the start */
+                opt.flags = ZCAL_FLAG_USE_GUESS | ZCAL_FLAG_SKEW;
+                *gs[i - 4] = val(k);
+                what = cam_name[i - 4];
+            } else {
+                /* FIX_ASPECT | FIX_PRINCIPAL_POINT: fx, fy (their ratio), cx, cy fixed from the guess */
+                opt.flags = ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT;
+                *gs[i - 14] = val(k);
+                what = cam_name[i - 14];
+            }
+            solve_and_check(&s, &opt, what, k, 1);
+        }
+    }
+    end();
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_nonfinite_camera),
+        cmocka_unit_test(test_nonfinite_rodrigues),
+        cmocka_unit_test(test_nonfinite_homography),
+        cmocka_unit_test(test_nonfinite_zhang),
+        cmocka_unit_test(test_nonfinite_radial),
+        cmocka_unit_test(test_nonfinite_session_points),
+        cmocka_unit_test(test_nonfinite_session_pitch),
+        cmocka_unit_test(test_nonfinite_session_options),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
