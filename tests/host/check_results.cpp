@@ -6,6 +6,7 @@
 //   check_results f32 DOUBLE.json F32.json     float build close to the double build
 //   check_results skew NOSKEW.json SKEW.json   skew estimated, RMS not above the zero-skew RMS
 //   check_results truth CORNERS CAL.json REL   synthetic truth recovered within REL
+//   check_results sigma CORNERS CAL.json K     each free parameter within K std devs of the truth
 //   check_results refused CAL.json NAME STATUS [NAME STATUS...]   views refused by name
 //   check_results same A.json B.json REL       two calibrations agree (camera, RMS)
 //   check_results get FILE.json KEY[.KEY...]   print one value
@@ -131,6 +132,46 @@ int cmd_skew(const json &n, const json &s) {
     return bad ? 1 : 0;
 }
 
+bool read_truth(const char *corners, double t[10]) {
+    std::ifstream f(corners);
+    std::string line, key = "# truth fx fy cx cy skew k1 k2 p1 p2 k3:";
+    while (std::getline(f, line))
+        if (line.compare(0, key.size(), key) == 0) {
+            std::istringstream ss(line.substr(key.size()));
+            for (int i = 0; i < 10; ++i)
+                if (!(ss >> t[i])) return false;
+            return true;
+        }
+    return false;
+}
+
+void camera_vec(const json &cam, double e[10]) {
+    double v[5] = {num(cam["fx"]), num(cam["fy"]), num(cam["cx"]), num(cam["cy"]), num(cam["skew"])};
+    for (int i = 0; i < 5; ++i) e[i] = v[i];
+    for (int i = 0; i < 5; ++i) e[5 + i] = num(cam["dist"][i]);
+}
+
+const char *kNames[10] = {"fx", "fy", "cx", "cy", "skew", "k1", "k2", "p1", "p2", "k3"};
+
+// Noisy data: the error of each estimated parameter (std > 0) against the
+// truth, in units of its reported standard deviation.
+int cmd_sigma(const char *corners, const json &c, double k) {
+    double t[10], e[10], sd[10];
+    if (!read_truth(corners, t)) {
+        std::fprintf(stderr, "check_results: no truth line in %s\n", corners);
+        return 2;
+    }
+    if (!status_ok(c, "calibration")) return 1;
+    camera_vec(c["camera"], e);
+    camera_vec(c["std"], sd);
+    for (int i = 0; i < 10; ++i) {
+        if (!(sd[i] > 0)) continue;
+        double z = std::fabs(e[i] - t[i]) / sd[i];
+        need(z <= k, "%s: %.6g, truth %.6g: %.2f std devs (<= %g)", kNames[i], e[i], t[i], z, k);
+    }
+    return bad ? 1 : 0;
+}
+
 int cmd_truth(const char *corners, const json &c, double rel) {
     std::ifstream f(corners);
     std::string line, key = "# truth fx fy cx cy skew k1 k2 p1 p2 k3:";
@@ -206,6 +247,7 @@ int main(int argc, char **argv) {
     if (mode == "f32" && argc == 4) return cmd_f32(load(argv[2]), load(argv[3]));
     if (mode == "skew" && argc == 4) return cmd_skew(load(argv[2]), load(argv[3]));
     if (mode == "truth" && argc == 5) return cmd_truth(argv[2], load(argv[3]), std::atof(argv[4]));
+    if (mode == "sigma" && argc == 5) return cmd_sigma(argv[2], load(argv[3]), std::atof(argv[4]));
     if (mode == "refused" && argc >= 5) return cmd_refused(load(argv[2]), argc - 3, argv + 3);
     if (mode == "same" && argc == 5) return cmd_same(load(argv[2]), load(argv[3]), std::atof(argv[4]));
     if (mode == "get" && argc == 4) {

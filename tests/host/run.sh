@@ -78,6 +78,14 @@ if run 0 "$o" "$CLI" compare --repeat 5 --json "$B/data/right.corners" &&
   ok "compare --repeat 5 --json: both sides timed 5 times, OpenCV on 1 thread, agree"
 else bad "compare --repeat 5 --json" "$o.err"; fi
 
+for f in --fix-aspect --fix-principal-point "--dist none"; do
+  o=$T/cmp_flag_$(echo "$f" | tr -dc 'a-z').json
+  # shellcheck disable=SC2086
+  if run 0 "$o" "$CLI" compare $f --json "$B/data/left.corners" && [ "$("$CHK" get "$o" agree)" = true ] &&
+     "$CHK" compare "$o" >"$o.chk" 2>&1; then ok "compare $f: equivalent OpenCV flags, agree"
+  else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "compare $f" "$o.err"; fi
+done
+
 echo "host tools: acceptance 2, float build against double build"
 for side in left right; do
   for d in k1k2 k1k2p1p2 k1k2p1p2k3; do
@@ -261,6 +269,16 @@ if run 0 "$o" "$CLI" calibrate --skew --dist k1k2 --json "$T/skewtruth.corners" 
    "$CHK" truth "$T/skewtruth.corners" "$o" 1e-10 >"$o.chk" 2>&1; then
   ok "noise-free synth with skew 2.5 px: --skew recovers it within 1e-10"
 else cat "$o.chk" >>"$o.err"; bad "skew truth" "$o.err"; fi
+# Robust mode: 12 points moved by 15..30 px in 648 (noise 0.2 px); the model is exact (k1 k2).
+"$CLI" synth --views 12 --seed 8 --noise 0.2 --outliers 12 --dist -0.28,0.09 -o "$T/outl.corners"
+o=$T/outl_robust.json
+if run 0 "$o" "$CLI" calibrate --robust --dist k1k2 --json "$T/outl.corners" &&
+   run 0 "$T/outl_plain.json" "$CLI" calibrate --dist k1k2 --json "$T/outl.corners" &&
+   awk -v n="$("$CHK" get "$o" outliers)" -v r="$("$CHK" get "$o" rms)" -v p="$("$CHK" get "$T/outl_plain.json" rms)" \
+     'BEGIN { exit !(n >= 12 && n <= 14 && r < 0.3 && p > 2) }' &&
+   "$CHK" sigma "$T/outl.corners" "$o" 4 >"$o.chk" 2>&1; then
+  ok "--robust: $("$CHK" get "$o" outliers) points rejected (12 planted), RMS $("$CHK" get "$o" rms | cut -c1-6) px (plain: $("$CHK" get "$T/outl_plain.json" rms | cut -c1-5)), truth within 4 std devs"
+else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "robust" "$o.err"; fi
 if run 2 "$T/synth_bad.txt" "$CLI" synth --board 9y6; then ok "synth --board 9y6: exit 2"
 else bad "synth bad board" "$T/synth_bad.txt.err"; fi
 if run 2 "$T/synth_fold.txt" "$CLI" synth --lens wide --dist -0.32,0.11,0,0,-0.017 && has "$T/synth_fold.txt.err" "folds inside the image"; then
