@@ -273,7 +273,9 @@ const char *zcal_init_str(zcal_init_kind k);
  * @param[out] kind    which initialisation was used, or NULL
  * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_ARG; ZCAL_ERR_NONFINITE;
  *         ZCAL_ERR_TOO_FEW_VIEWS; ZCAL_ERR_PARALLEL_VIEWS (not even the
- *         fallback is determined); ZCAL_ERR_NO_CONVERGENCE (SVD).
+ *         fallback is determined); ZCAL_ERR_DEGENERATE_VIEW (a homography
+ *         is zero, or so large its normalisation overflows);
+ *         ZCAL_ERR_NO_CONVERGENCE (SVD).
  */
 ZCAL_NODISCARD zcal_status zcal_zhang_intrinsics(const zcal_real (*H)[9], uint32_t n,
                                                  uint32_t width, uint32_t height, uint32_t flags,
@@ -331,7 +333,7 @@ ZCAL_NODISCARD zcal_status zcal_radial_solve(const zcal_radial_acc *acc, uint32_
 /* ========================================================================== */
 
 /** Reals of the session-wide part of the workspace (LM matrices, scratch). */
-#define ZCAL_WS_GLOBAL_REALS 242u
+#define ZCAL_WS_GLOBAL_REALS 272u
 /** Reals of each view record besides its points (pose, RMS, LM blocks). */
 #define ZCAL_WS_VIEW_REALS 73u
 /** Bytes of each view record's fixed header (counts and flags). */
@@ -349,7 +351,7 @@ ZCAL_NODISCARD zcal_status zcal_radial_solve(const zcal_radial_acc *acc, uint32_
 /**
  * Workspace bytes for a session of up to v views of up to p points each,
  * board points given per view:
- *   8 + sizeof(zcal_real) * 242 + v * round8(16 + sizeof(zcal_real) * (73 + 4 p) + ceil(p / 8)).
+ *   8 + sizeof(zcal_real) * 272 + v * round8(16 + sizeof(zcal_real) * (73 + 4 p) + ceil(p / 8)).
  * A constant expression: `static uint8_t ws[ZCAL_WORKSPACE_BYTES(20, 54)];`
  */
 #define ZCAL_WORKSPACE_BYTES(v, p)                                                             \
@@ -515,6 +517,9 @@ ZCAL_NODISCARD zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_optio
  *
  * Starts from the state of zcal_calib_initialize() (or a previous refine).
  * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG;
+ *         ZCAL_ERR_NONFINITE (an option or the guess is not finite, or the
+ *         state overflowed); ZCAL_ERR_DEGENERATE_VIEW (a view's pose is not
+ *         determined);
  *         ZCAL_ERR_TOO_FEW_VIEWS; ZCAL_ERR_NO_CONVERGENCE;
  *         ZCAL_ERR_SINGULAR; ZCAL_ERR_PARALLEL_VIEWS;
  *         ZCAL_ERR_PURE_TRANSLATION; ZCAL_ERR_BEHIND_CAMERA;

@@ -60,7 +60,7 @@ void zcal_options_default(zcal_options *opt)
     opt->xtol = ZR(1e-6);
     opt->gtol = ZR(1e-6);
 #else
-    opt->ftol = ZR(1e-14);
+    opt->ftol = ZR(1e-12);
     opt->xtol = ZR(1e-11);
     opt->gtol = ZR(1e-12);
 #endif

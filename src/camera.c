@@ -117,6 +117,7 @@ zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, c
                                 zcal_real uv[2], zcal_proj_jacobian *jac)
 {
     zcal_real R[9], dR[27], Xc[3], out[2], dX[2][3];
+    zcal_proj_jacobian J;
     zcal_status st;
     unsigned i, r;
     if (cam == 0 || pose == 0 || X == 0 || uv == 0) {
@@ -136,16 +137,22 @@ zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, c
     if (jac == 0) {
         return project_cam(cam, Xc, uv, 0, 0);
     }
-    st = project_cam(cam, Xc, out, jac->d_intr, dX);
+    st = project_cam(cam, Xc, out, J.d_intr, dX);
     if (st != ZCAL_OK) {
         return st;
     }
-    pose_jacobian(dX, dR, X, jac->d_pose);
+    pose_jacobian(dX, dR, X, J.d_pose);
     for (r = 0; r < 2; ++r) { /* dXc/dX = R */
         for (i = 0; i < 3; ++i) {
-            jac->d_point[r][i] = dX[r][0] * R[0 * 3 + i] + dX[r][1] * R[1 * 3 + i] + dX[r][2] * R[2 * 3 + i];
+            J.d_point[r][i] = dX[r][0] * R[0 * 3 + i] + dX[r][1] * R[1 * 3 + i] + dX[r][2] * R[2 * 3 + i];
         }
     }
+    /* a finite point can still overflow the derivatives (huge coefficients) */
+    if (!zcal_all_finite(&J.d_intr[0][0], 2u * ZCAL_NUM_INTRINSICS) ||
+        !zcal_all_finite(&J.d_pose[0][0], 12u) || !zcal_all_finite(&J.d_point[0][0], 6u)) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    *jac = J;
     uv[0] = out[0];
     uv[1] = out[1];
     return ZCAL_OK;
@@ -182,6 +189,66 @@ zcal_status zcal_project_board(const zcal_camera *cam, const zcal_view_geom *g, 
         pose_jacobian(dX, g->dR, P, Jp);
     }
     return st;
+}
+
+zcal_status zcal_project_board_jac(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,
+                                   zcal_real Y, zcal_real uv[2], zcal_board_jac *j)
+{
+    zcal_real Xc[3], iz, x, y, r2, r4, xy2, D[4], a00, a01, a10, a11, dX[2][3];
+    unsigned i, k;
+    for (i = 0; i < 3; ++i) {
+        Xc[i] = g->R[i * 3 + 0] * X + g->R[i * 3 + 1] * Y + g->t[i];
+    }
+    if (!(Xc[2] > ZR(0))) {
+        return zfinite(Xc[2]) ? ZCAL_ERR_BEHIND_CAMERA : ZCAL_ERR_NONFINITE;
+    }
+    iz = ZR(1) / Xc[2];
+    x = Xc[0] * iz;
+    y = Xc[1] * iz;
+    {
+        zcal_real d[2];
+        zcal_distort_normalized(cam->dist, x, y, d, D);
+        j->xd = d[0];
+        j->yd = d[1];
+    }
+    uv[0] = cam->fx * j->xd + cam->skew * j->yd + cam->cx;
+    uv[1] = cam->fy * j->yd + cam->cy;
+    if (!zfinite(uv[0]) || !zfinite(uv[1])) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    r2 = x * x + y * y;
+    r4 = r2 * r2;
+    xy2 = ZR(2) * x * y;
+    j->dxk[0] = x * r2;
+    j->dxk[1] = x * r4;
+    j->dxk[2] = xy2;
+    j->dxk[3] = r2 + ZR(2) * x * x;
+    j->dxk[4] = x * r4 * r2;
+    j->dyk[0] = y * r2;
+    j->dyk[1] = y * r4;
+    j->dyk[2] = r2 + ZR(2) * y * y;
+    j->dyk[3] = xy2;
+    j->dyk[4] = y * r4 * r2;
+    a00 = cam->fx * D[0] + cam->skew * D[2];
+    a01 = cam->fx * D[1] + cam->skew * D[3];
+    a10 = cam->fy * D[2];
+    a11 = cam->fy * D[3];
+    dX[0][0] = a00 * iz;
+    dX[0][1] = a01 * iz;
+    dX[0][2] = -(a00 * x + a01 * y) * iz;
+    dX[1][0] = a10 * iz;
+    dX[1][1] = a11 * iz;
+    dX[1][2] = -(a10 * x + a11 * y) * iz;
+    for (k = 0; k < 3; ++k) { /* dXc/drvec_k = dR/drvec_k (X, Y, 0); dXc/dt = I */
+        const zcal_real c0 = g->dR[0 * 3 + k] * X + g->dR[1 * 3 + k] * Y;
+        const zcal_real c1 = g->dR[3 * 3 + k] * X + g->dR[4 * 3 + k] * Y;
+        const zcal_real c2 = g->dR[6 * 3 + k] * X + g->dR[7 * 3 + k] * Y;
+        j->pu[k] = dX[0][0] * c0 + dX[0][1] * c1 + dX[0][2] * c2;
+        j->pv[k] = dX[1][0] * c0 + dX[1][1] * c1 + dX[1][2] * c2;
+        j->pu[3 + k] = dX[0][k];
+        j->pv[3 + k] = dX[1][k];
+    }
+    return ZCAL_OK;
 }
 
 zcal_status zcal_camera_distort(const zcal_camera *cam, const zcal_real xy[2], zcal_real uv[2])

@@ -20,6 +20,22 @@ zcal_status zcal_project_board(const zcal_camera *cam, const zcal_view_geom *g, 
                                zcal_real Y, zcal_real uv[2], zcal_real Ji[2][ZCAL_NUM_INTRINSICS],
                                zcal_real Jp[2][6]);
 
+/* The Jacobian of one board point in the structured form the LM
+ * accumulates (the intrinsics Jacobian has fixed zeros and ones:
+ * du/d(fx, cx, skew) = (xd, 1, yd), dv/d(fy, cy) = (yd, 1), and the
+ * distortion columns are fx dxk + skew dyk and fy dyk). */
+typedef struct zcal_board_jac {
+    zcal_real xd, yd;   /* distorted normalised coordinates */
+    zcal_real dxk[5];   /* dxd / d(k1 k2 p1 p2 k3) */
+    zcal_real dyk[5];   /* dyd / d(k1 k2 p1 p2 k3) */
+    zcal_real pu[6];    /* du / d(rvec, tvec) */
+    zcal_real pv[6];    /* dv / d(rvec, tvec) */
+} zcal_board_jac;
+
+/* Project the board point (X, Y, 0) and fill the structured Jacobian. */
+zcal_status zcal_project_board_jac(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,
+                                   zcal_real Y, zcal_real uv[2], zcal_board_jac *j);
+
 /* Lens map on normalised coordinates: (x, y) -> (xd, yd), and its 2x2
  * Jacobian D (row-major) when D is not NULL. */
 void zcal_distort_normalized(const zcal_real dist[5], zcal_real x, zcal_real y, zcal_real xd[2],

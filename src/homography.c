@@ -90,17 +90,20 @@ static zcal_real spread_ratio(const zcal_board_src *p, uint32_t n, const norm2 *
     return (l1 > ZR(0)) ? l2 / l1 : ZR(0);
 }
 
-/* Any two points closer than ZCAL_TOL_DUP (normalised units)? O(n^2), bounded by n. */
+/* Any two points closer than ZCAL_TOL_DUP (normalised units)? O(n^2),
+ * bounded by n, on the raw coordinates with the tolerance scaled back.
+ * Grid boards are distinct by construction (pitch > 0) and not checked. */
 static int has_duplicates(const zcal_board_src *p, uint32_t n, const norm2 *t)
 {
+    const zcal_real tol = ZCAL_TOL_DUP / t->s;
     uint32_t i, j;
+    if (p->pts == 0) {
+        return 0;
+    }
     for (i = 0; i < n; ++i) {
-        zcal_real xi, yi;
-        board_norm(t, p, i, &xi, &yi);
+        const zcal_real xi = p->pts[i].x, yi = p->pts[i].y;
         for (j = i + 1; j < n; ++j) {
-            zcal_real xj, yj;
-            board_norm(t, p, j, &xj, &yj);
-            if (zfabs(xi - xj) + zfabs(yi - yj) < ZCAL_TOL_DUP) {
+            if (zfabs(xi - p->pts[j].x) + zfabs(yi - p->pts[j].y) < tol) {
                 return 1;
             }
         }

@@ -85,26 +85,171 @@ void zcal_param_map_make(const zcal_options *opt, const zcal_camera *cam, param_
 typedef struct pass_out {
     zcal_real cost;   /* sum |e|^2 */
     zcal_real gcos2;  /* largest (g_j)^2 / (H_jj cost): squared gradient cosine */
-    zcal_real sum_s;  /* sum e_i^T g_i */
+    zcal_real sum_s;  /* sum g_i^T V*_i^-1 g_i */
     uint32_t npts;
     uint32_t nviews;
 } pass_out;
+
+/* Slots of the 10-vector, for the structured accumulation. */
+#define SFX ZCAL_P_FX
+#define SFY ZCAL_P_FY
+#define SCX ZCAL_P_CX
+#define SCY ZCAL_P_CY
+#define SSK ZCAL_P_SKEW
+#define SK1 ZCAL_P_K1
+#define NS ZCAL_NUM_INTRINSICS
+
+/* Add one point to the view's blocks. The intrinsics Jacobian has a fixed
+ * pattern (camera.h): u-row (xd, 0, 1, 0, yd, Du), v-row (0, yd, 0, 1, 0, Dv)
+ * with Du = fx dxk + skew dyk, Dv = fy dyk; written out it costs about 230
+ * multiply-adds per point instead of 300 for dense 2 x 16 rows. All 10
+ * slots are accumulated whatever is free; fixed ones are dropped when the
+ * small system is formed. M and W are lower / slot-major. */
+static void accumulate_point(zcal_real *restrict M, zcal_real *restrict Ud, zcal_real *restrict ga,
+                             zcal_real *restrict V, zcal_real *restrict W, zcal_real *restrict gb,
+                             const zcal_camera *restrict cam, const zcal_board_jac *restrict j,
+                             zcal_real eu, zcal_real ev)
+{
+    const zcal_real xd = j->xd, yd = j->yd;
+    zcal_real Du[5], Dv[5];
+    unsigned i, k, b;
+    for (i = 0; i < 5; ++i) {
+        Du[i] = cam->fx * j->dxk[i] + cam->skew * j->dyk[i];
+        Dv[i] = cam->fy * j->dyk[i];
+    }
+    M[SFX * NS + SFX] += xd * xd;
+    M[SFY * NS + SFY] += yd * yd;
+    M[SCX * NS + SFX] += xd;
+    M[SCX * NS + SCX] += ZR(1);
+    M[SCY * NS + SFY] += yd;
+    M[SCY * NS + SCY] += ZR(1);
+    M[SSK * NS + SFX] += xd * yd;
+    M[SSK * NS + SCX] += yd;
+    M[SSK * NS + SSK] += yd * yd;
+    Ud[SFX] += xd * xd;
+    Ud[SFY] += yd * yd;
+    Ud[SCX] += ZR(1);
+    Ud[SCY] += ZR(1);
+    Ud[SSK] += yd * yd;
+    ga[SFX] += xd * eu;
+    ga[SFY] += yd * ev;
+    ga[SCX] += eu;
+    ga[SCY] += ev;
+    ga[SSK] += yd * eu;
+    for (i = 0; i < 5; ++i) {
+        zcal_real *row = &M[(SK1 + i) * NS];
+        row[SFX] += Du[i] * xd;
+        row[SFY] += Dv[i] * yd;
+        row[SCX] += Du[i];
+        row[SCY] += Dv[i];
+        row[SSK] += Du[i] * yd;
+        for (b = 0; b <= i; ++b) {
+            row[SK1 + b] += Du[i] * Du[b] + Dv[i] * Dv[b];
+        }
+        Ud[SK1 + i] += Du[i] * Du[i] + Dv[i] * Dv[i];
+        ga[SK1 + i] += Du[i] * eu + Dv[i] * ev;
+    }
+    for (k = 0; k < 6; ++k) {
+        const zcal_real pu = j->pu[k], pv = j->pv[k];
+        W[SFX * 6 + k] += xd * pu;
+        W[SFY * 6 + k] += yd * pv;
+        W[SCX * 6 + k] += pu;
+        W[SCY * 6 + k] += pv;
+        W[SSK * 6 + k] += yd * pu;
+        for (i = 0; i < 5; ++i) {
+            W[(SK1 + i) * 6 + k] += Du[i] * pu + Dv[i] * pv;
+        }
+        for (b = 0; b <= k; ++b) {
+            V[k * 6 + b] += pu * j->pu[b] + pv * j->pv[b];
+        }
+        gb[k] += pu * eu + pv * ev;
+    }
+}
+
+/* Forward and backward substitution with the scaled factor of V*. */
+static void lower_solve(const zcal_real *L, const zcal_real *d, zcal_real *x)
+{
+    unsigned i, k;
+    for (i = 0; i < 6; ++i) {
+        zcal_real v = d[i] * x[i];
+        for (k = 0; k < i; ++k) {
+            v -= L[i * 6 + k] * x[k];
+        }
+        x[i] = v / L[i * 6 + i];
+    }
+}
+
+static void upper_solve(const zcal_real *L, const zcal_real *d, zcal_real *x)
+{
+    unsigned i, k;
+    for (i = 6; i-- > 0;) {
+        zcal_real v = x[i];
+        for (k = i + 1; k < 6; ++k) {
+            v -= L[k * 6 + i] * x[k];
+        }
+        x[i] = v / L[i * 6 + i];
+    }
+    for (i = 0; i < 6; ++i) {
+        x[i] *= d[i];
+    }
+}
+
+/* End of a view: eliminate its pose. With V* = D^-1 L L^T D^-1 (Jacobi-
+ * scaled Cholesky), G = L^-1 D W^T and h = L^-1 D g_b give
+ *   W V*^-1 W^T = G^T G,   W V*^-1 g_b = G^T h,   g_b^T V*^-1 g_b = h^T h,
+ * and then F = D L^-T G, e = D L^-T h, all in place in the view record. */
+static zcal_status eliminate_view(zcal_ws_global *g, zcal_real *F, zcal_real *E, zcal_real lambda,
+                                  zcal_real *sum_s)
+{
+    unsigned a, b, k;
+    for (k = 0; k < 6; ++k) {
+        g->V[k * 6 + k] += lambda * g->V[k * 6 + k];
+    }
+    if (zcal_spd_factor_scaled(g->V, 6, 6, g->d6) != ZCAL_OK) {
+        return ZCAL_ERR_DEGENERATE_VIEW; /* this view's pose is not determined */
+    }
+    for (a = 0; a < NS; ++a) {
+        lower_solve(g->V, g->d6, &F[a * 6]);
+    }
+    lower_solve(g->V, g->d6, E);
+    for (a = 0; a < NS; ++a) {
+        zcal_real gh = ZR(0);
+        for (b = 0; b <= a; ++b) {
+            zcal_real gg = ZR(0);
+            for (k = 0; k < 6; ++k) {
+                gg += F[a * 6 + k] * F[b * 6 + k];
+            }
+            g->M[a * NS + b] -= gg;
+        }
+        for (k = 0; k < 6; ++k) {
+            gh += F[a * 6 + k] * E[k];
+        }
+        g->rhs[a] -= gh;
+    }
+    for (k = 0; k < 6; ++k) {
+        *sum_s += E[k] * E[k];
+    }
+    for (a = 0; a < NS; ++a) {
+        upper_solve(g->V, g->d6, &F[a * 6]);
+    }
+    upper_solve(g->V, g->d6, E);
+    return ZCAL_OK;
+}
 
 /* Jacobian pass at the current state with damping lambda (see the top). */
 static zcal_status jacobian_pass(const zcal_calib *s, const param_map *pm, const zcal_camera *cam,
                                  zcal_real lambda, pass_out *o)
 {
     zcal_ws_global *g = zcal_global(s);
-    const unsigned p = pm->p;
     zcal_real gnum = ZR(0);
-    unsigned a, b, k;
+    unsigned a;
     uint32_t i, j;
 
-    for (a = 0; a < ZCAL_P_MAX * ZCAL_P_MAX; ++a) {
+    for (a = 0; a < NS * NS; ++a) {
         g->M[a] = ZR(0);
     }
-    for (a = 0; a < ZCAL_P_MAX; ++a) {
-        g->Udiag[a] = g->ga[a] = g->rhs[a] = g->tg[a] = ZR(0);
+    for (a = 0; a < NS; ++a) {
+        g->Udiag[a] = g->ga[a] = g->rhs[a] = ZR(0);
     }
     o->cost = o->sum_s = ZR(0);
     o->npts = o->nviews = 0;
@@ -112,12 +257,13 @@ static zcal_status jacobian_pass(const zcal_calib *s, const param_map *pm, const
     for (i = 0; i < s->priv.n_views; ++i) {
         view_hdr *h = zcal_view_hdr(s, i);
         zcal_real *r = zcal_view_reals(s, i);
+        zcal_real *F = r + VIEW_R_F, *E = r + VIEW_R_E;
         const zcal_point2 *img = zcal_view_image(s, i);
         const unsigned char *mask = zcal_view_mask(s, i);
         zcal_board_src bs;
         zcal_view_geom geom;
         zcal_pose pose;
-        zcal_real sse = ZR(0), d6[6], x6[6];
+        zcal_real sse = ZR(0);
         uint32_t used = 0;
         zcal_status st;
 
@@ -133,111 +279,57 @@ static zcal_status jacobian_pass(const zcal_calib *s, const param_map *pm, const
         for (a = 0; a < 36; ++a) {
             g->V[a] = ZR(0);
         }
-        for (a = 0; a < ZCAL_P_MAX * 6u; ++a) {
-            g->W[a] = ZR(0);
+        for (a = 0; a < 66; ++a) { /* F (as W) and e (as g_b) overwrite H: mark it gone */
+            F[a] = ZR(0);
         }
-        for (a = 0; a < 6; ++a) {
-            g->gb[a] = ZR(0);
-        }
+        h->flags &= ~VIEW_H_VALID;
         for (j = 0; j < h->n; ++j) {
-            zcal_real uv[2], Ji[2][ZCAL_NUM_INTRINSICS], Jp[2][6], Ja[2][ZCAL_P_MAX], e0, e1;
+            zcal_real uv[2], eu, ev;
+            zcal_board_jac jac;
             zcal_point2 bp;
             if (zcal_is_outlier(mask, j)) {
                 continue;
             }
             zcal_board_get(&bs, j, &bp);
-            st = zcal_project_board(cam, &geom, bp.x, bp.y, uv, Ji, Jp);
+            st = zcal_project_board_jac(cam, &geom, bp.x, bp.y, uv, &jac);
             if (st != ZCAL_OK) {
                 return st;
             }
-            e0 = img[j].x - uv[0];
-            e1 = img[j].y - uv[1];
-            for (a = 0; a < p; ++a) {
-                const unsigned c = pm->idx[a];
-                Ja[0][a] = Ji[0][c];
-                Ja[1][a] = Ji[1][c];
-                if (pm->fix_aspect && c == ZCAL_P_FY) {
-                    Ja[0][a] += pm->aspect * Ji[0][ZCAL_P_FX];
-                    Ja[1][a] += pm->aspect * Ji[1][ZCAL_P_FX];
-                }
-            }
-            for (a = 0; a < p; ++a) {
-                g->ga[a] += Ja[0][a] * e0 + Ja[1][a] * e1;
-                g->Udiag[a] += Ja[0][a] * Ja[0][a] + Ja[1][a] * Ja[1][a];
-                for (b = 0; b <= a; ++b) {
-                    g->M[a * ZCAL_P_MAX + b] += Ja[0][a] * Ja[0][b] + Ja[1][a] * Ja[1][b];
-                }
-                for (b = 0; b < 6; ++b) {
-                    g->W[a * 6 + b] += Ja[0][a] * Jp[0][b] + Ja[1][a] * Jp[1][b];
-                }
-            }
-            for (a = 0; a < 6; ++a) {
-                g->gb[a] += Jp[0][a] * e0 + Jp[1][a] * e1;
-                for (b = 0; b <= a; ++b) {
-                    g->V[a * 6 + b] += Jp[0][a] * Jp[0][b] + Jp[1][a] * Jp[1][b];
-                }
-            }
-            sse += e0 * e0 + e1 * e1;
+            eu = img[j].x - uv[0];
+            ev = img[j].y - uv[1];
+            accumulate_point(g->M, g->Udiag, g->ga, g->V, F, E, cam, &jac, eu, ev);
+            sse += eu * eu + ev * ev;
             ++used;
         }
         r[VIEW_R_SSE] = sse;
         h->used = used;
-        h->flags &= ~VIEW_H_VALID; /* F and e overwrite H below */
         o->cost += sse;
         o->npts += used;
         o->nviews += 1u;
         for (a = 0; a < 6; ++a) {
             const zcal_real vd = g->V[a * 6 + a];
             if (vd > ZR(0)) {
-                gnum = zmax(gnum, g->gb[a] * g->gb[a] / vd);
+                gnum = zmax(gnum, E[a] * E[a] / vd);
             }
-            g->V[a * 6 + a] = vd + lambda * vd;
         }
-        if (zcal_spd_factor_scaled(g->V, 6, 6, d6) != ZCAL_OK) {
-            return ZCAL_ERR_DEGENERATE_VIEW; /* this view's pose is not determined */
-        }
-        {
-            zcal_real *F = r + VIEW_R_F, *E = r + VIEW_R_E;
-            for (a = 0; a < p; ++a) { /* F = V*^-1 W^T, one column per intrinsic */
-                for (k = 0; k < 6; ++k) {
-                    x6[k] = g->W[a * 6 + k];
-                }
-                zcal_spd_solve_factored(g->V, 6, 6, d6, x6);
-                for (k = 0; k < 6; ++k) {
-                    F[k * ZCAL_P_MAX + a] = x6[k];
-                }
-            }
-            for (k = 0; k < 6; ++k) {
-                x6[k] = g->gb[k];
-            }
-            zcal_spd_solve_factored(g->V, 6, 6, d6, x6);
-            for (k = 0; k < 6; ++k) {
-                E[k] = x6[k];
-                o->sum_s += x6[k] * g->gb[k];
-            }
-            for (a = 0; a < p; ++a) {
-                zcal_real we = ZR(0), ft = ZR(0);
-                for (b = 0; b <= a; ++b) {
-                    zcal_real wf = ZR(0);
-                    for (k = 0; k < 6; ++k) {
-                        wf += g->W[a * 6 + k] * F[k * ZCAL_P_MAX + b];
-                    }
-                    g->M[a * ZCAL_P_MAX + b] -= wf;
-                }
-                for (k = 0; k < 6; ++k) {
-                    we += g->W[a * 6 + k] * E[k];
-                    ft += F[k * ZCAL_P_MAX + a] * g->gb[k];
-                }
-                g->rhs[a] -= we;
-                g->tg[a] += ft;
-            }
+        st = eliminate_view(g, F, E, lambda, &o->sum_s);
+        if (st != ZCAL_OK) {
+            return st;
         }
     }
-    for (a = 0; a < p; ++a) {
-        g->rhs[a] += g->ga[a];
-        if (g->Udiag[a] > ZR(0)) {
-            gnum = zmax(gnum, g->ga[a] * g->ga[a] / g->Udiag[a]);
+    for (a = 0; a < pm->p; ++a) {
+        const unsigned c = pm->idx[a];
+        zcal_real gf = g->ga[c], df = g->Udiag[c];
+        if (pm->fix_aspect && c == ZCAL_P_FY) {
+            gf += pm->aspect * g->ga[ZCAL_P_FX];
+            df += pm->aspect * pm->aspect * g->Udiag[ZCAL_P_FX];
         }
+        if (df > ZR(0)) {
+            gnum = zmax(gnum, gf * gf / df);
+        }
+    }
+    for (a = 0; a < NS; ++a) {
+        g->rhs[a] += g->ga[a];
     }
     o->gcos2 = (o->cost > ZR(0)) ? gnum / o->cost : ZR(0);
     if (!zfinite(o->cost)) {
@@ -246,33 +338,90 @@ static zcal_status jacobian_pass(const zcal_calib *s, const param_map *pm, const
     return ZCAL_OK;
 }
 
-/* Damped Schur system solved in place: da = (M + l diag(U))^-1 rhs. */
+/* Entry (i, j) of the symmetric 10 x 10 whose lower triangle is stored. */
+static zcal_real sym10(const zcal_real *M, unsigned i, unsigned j)
+{
+    return (i >= j) ? M[i * NS + j] : M[j * NS + i];
+}
+
+/* The small system on the free intrinsics: S = T^T M T, rhs_f = T^T rhs,
+ * T selecting the free slots (and, with a fixed aspect ratio a, the free fy
+ * carrying fx = a fy: column e_fy + a e_fx). udiag gets diag(T^T U T);
+ * U_fx,fy is structurally zero, so that diagonal is U_fyfy + a^2 U_fxfx. */
+static void reduce_free(zcal_ws_global *g, const param_map *pm, zcal_real *rhs_f, zcal_real *udiag)
+{
+    const unsigned p = pm->p;
+    unsigned a, b;
+    for (a = 0; a < p; ++a) {
+        const unsigned ca = pm->idx[a];
+        const int ma = pm->fix_aspect && ca == ZCAL_P_FY;
+        for (b = 0; b <= a; ++b) {
+            const unsigned cb = pm->idx[b];
+            const int mb = pm->fix_aspect && cb == ZCAL_P_FY;
+            zcal_real v = sym10(g->M, ca, cb);
+            if (ma) {
+                v += pm->aspect * sym10(g->M, ZCAL_P_FX, cb);
+            }
+            if (mb) {
+                v += pm->aspect * sym10(g->M, ca, ZCAL_P_FX);
+            }
+            if (ma && mb) {
+                v += pm->aspect * pm->aspect * sym10(g->M, ZCAL_P_FX, ZCAL_P_FX);
+            }
+            g->S[a * NS + b] = v;
+        }
+        rhs_f[a] = g->rhs[ca] + (ma ? pm->aspect * g->rhs[ZCAL_P_FX] : ZR(0));
+        udiag[a] = g->Udiag[ca] + (ma ? pm->aspect * pm->aspect * g->Udiag[ZCAL_P_FX] : ZR(0));
+    }
+}
+
+/* Damped Schur system: da (free) = (S + l diag(U_f))^-1 rhs_f, and its image
+ * in the 10 slots. */
 static zcal_status solve_step(const zcal_calib *s, const param_map *pm, zcal_real lambda,
-                              zcal_real da[ZCAL_P_MAX])
+                              zcal_real da[ZCAL_P_MAX], zcal_real da10[NS], zcal_real *pred)
 {
     zcal_ws_global *g = zcal_global(s);
-    zcal_real d[ZCAL_P_MAX], dmax = ZR(0);
+    zcal_real d[ZCAL_P_MAX], udiag[ZCAL_P_MAX], rhs_f[ZCAL_P_MAX], dmax = ZR(0);
     unsigned a;
+    zcal_status st;
+    reduce_free(g, pm, rhs_f, udiag);
     for (a = 0; a < pm->p; ++a) {
-        dmax = zmax(dmax, g->Udiag[a]);
+        dmax = zmax(dmax, udiag[a]);
     }
     for (a = 0; a < pm->p; ++a) {
         /* floor: a parameter without effect must not make the damped system singular */
-        g->M[a * ZCAL_P_MAX + a] += lambda * zmax(g->Udiag[a], ZCAL_REAL_EPS * dmax);
-        da[a] = g->rhs[a];
+        udiag[a] = zmax(udiag[a], ZCAL_REAL_EPS * dmax);
+        g->S[a * NS + a] += lambda * udiag[a];
+        da[a] = rhs_f[a];
     }
-    return zcal_spd_solve_scaled(g->M, pm->p, ZCAL_P_MAX, da, d);
+    st = zcal_spd_solve_scaled(g->S, pm->p, NS, da, d);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    /* predicted reduction delta^T g + l delta^T D delta, the pose part through sum_s */
+    *pred = ZR(0);
+    for (a = 0; a < NS; ++a) {
+        da10[a] = ZR(0);
+    }
+    for (a = 0; a < pm->p; ++a) {
+        *pred += da[a] * (rhs_f[a] + lambda * udiag[a] * da[a]);
+        da10[pm->idx[a]] = da[a];
+    }
+    if (pm->fix_aspect) {
+        da10[ZCAL_P_FX] = pm->aspect * da10[ZCAL_P_FY];
+    }
+    return ZCAL_OK;
 }
 
-/* Pose step of a view: db = e - F da (the same operations wherever used). */
-static void view_step(const zcal_real *r, const zcal_real *da, unsigned p, zcal_real db[6])
+/* Pose step of a view: db = e - F^T da10 (the same operations wherever used). */
+static void view_step(const zcal_real *r, const zcal_real *da10, zcal_real db[6])
 {
     const zcal_real *F = r + VIEW_R_F, *E = r + VIEW_R_E;
     unsigned k, a;
     for (k = 0; k < 6; ++k) {
         zcal_real v = E[k];
-        for (a = 0; a < p; ++a) {
-            v -= F[k * ZCAL_P_MAX + a] * da[a];
+        for (a = 0; a < NS; ++a) {
+            v -= F[a * 6 + k] * da10[a];
         }
         db[k] = v;
     }
@@ -295,8 +444,8 @@ static void apply_intrinsics(const param_map *pm, const zcal_camera *cam, const 
 
 /* Cost at the trial state (intrinsics ct, poses + db); *xrel gets the
  * largest relative pose step. Any point behind the camera rejects the trial. */
-static zcal_status trial_pass(const zcal_calib *s, const param_map *pm, const zcal_camera *ct,
-                              const zcal_real *da, zcal_real *cost, zcal_real *xrel)
+static zcal_status trial_pass(const zcal_calib *s, const zcal_camera *ct, const zcal_real *da10,
+                              zcal_real *cost, zcal_real *xrel)
 {
     zcal_real total = ZR(0), rel = ZR(0);
     uint32_t i, j;
@@ -314,7 +463,7 @@ static zcal_status trial_pass(const zcal_calib *s, const param_map *pm, const zc
         if ((h->flags & ZCAL_VIEW_REJECTED) != 0u) {
             continue;
         }
-        view_step(r, da, pm->p, db);
+        view_step(r, da10, db);
         zcal_pose_load(r, &pose);
         tn = zsqrt(zcal_dot3(pose.tvec, pose.tvec));
         for (k = 0; k < 3; ++k) {
@@ -352,7 +501,7 @@ static zcal_status trial_pass(const zcal_calib *s, const param_map *pm, const zc
     return ZCAL_OK;
 }
 
-static void accept_poses(const zcal_calib *s, const param_map *pm, const zcal_real *da)
+static void accept_poses(const zcal_calib *s, const zcal_real *da10)
 {
     uint32_t i;
     unsigned k;
@@ -362,7 +511,7 @@ static void accept_poses(const zcal_calib *s, const param_map *pm, const zcal_re
         if ((zcal_view_hdr(s, i)->flags & ZCAL_VIEW_REJECTED) != 0u) {
             continue;
         }
-        view_step(r, da, pm->p, db);
+        view_step(r, da10, db);
         for (k = 0; k < 6; ++k) {
             r[VIEW_R_POSE + k] += db[k];
         }
@@ -442,13 +591,14 @@ static zcal_status covariance(const zcal_calib *s, const param_map *pm, zcal_rea
 {
     zcal_ws_global *g = zcal_global(s);
     zcal_real d[ZCAL_P_MAX], sdiag[ZCAL_P_MAX], x[ZCAL_NUM_INTRINSICS], col[ZCAL_P_MAX];
-    zcal_real vif = ZR(0);
+    zcal_real rhs_f[ZCAL_P_MAX], udiag[ZCAL_P_MAX], vif = ZR(0);
     unsigned a, b;
     zcal_status st;
+    reduce_free(g, pm, rhs_f, udiag);
     for (a = 0; a < pm->p; ++a) {
-        sdiag[a] = g->M[a * ZCAL_P_MAX + a];
+        sdiag[a] = g->S[a * NS + a];
     }
-    st = zcal_spd_factor_scaled(g->M, pm->p, ZCAL_P_MAX, d);
+    st = zcal_spd_factor_scaled(g->S, pm->p, NS, d);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -460,7 +610,7 @@ static zcal_status covariance(const zcal_calib *s, const param_map *pm, zcal_rea
         for (b = 0; b < pm->p; ++b) {
             col[b] = (a == b) ? ZR(1) : ZR(0);
         }
-        zcal_spd_solve_factored(g->M, pm->p, ZCAL_P_MAX, d, col);
+        zcal_spd_solve_factored(g->S, pm->p, NS, d, col);
         var = col[a];
         if (!(var >= ZR(0)) || !zfinite(var)) {
             return ZCAL_ERR_SINGULAR;
@@ -492,7 +642,7 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
     rep->vif = ZR(0);
 
     while (stop == ZCAL_STOP_NONE) {
-        zcal_real da[ZCAL_P_MAX], cost_t = ZR(0), xrel = ZR(0);
+        zcal_real da[ZCAL_P_MAX], da10[ZCAL_NUM_INTRINSICS], cost_t = ZR(0), xrel = ZR(0), pred = ZR(0);
         zcal_camera ct;
         int ok;
         if (it >= opt->max_iterations) {
@@ -513,20 +663,22 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
             stop = ZCAL_STOP_GTOL;
             break;
         }
-        ok = solve_step(s, pm, lambda, da) == ZCAL_OK;
-        if (ok) {
-            apply_intrinsics(pm, &cur, da, &ct);
-            ok = trial_pass(s, pm, &ct, da, &cost_t, &xrel) == ZCAL_OK && cost_t < po.cost;
+        ok = solve_step(s, pm, lambda, da, da10, &pred) == ZCAL_OK;
+        if (ok && pred + po.sum_s <= opt->ftol * po.cost) {
+            /* the model promises less than ftol: nothing left to gain (a trial
+             * here would only meet the rounding floor and be rejected) */
+            stop = ZCAL_STOP_FTOL;
+            break;
         }
         if (ok) {
-            const zcal_ws_global *g = zcal_global(s);
-            zcal_real pred = po.sum_s, rho, t;
-            unsigned a;
-            for (a = 0; a < pm->p; ++a) {
-                pred += da[a] * (g->ga[a] - g->tg[a] + lambda * g->Udiag[a] * da[a]);
-            }
+            apply_intrinsics(pm, &cur, da, &ct);
+            ok = trial_pass(s, &ct, da10, &cost_t, &xrel) == ZCAL_OK && cost_t < po.cost;
+        }
+        if (ok) {
+            zcal_real rho, t;
+            pred += po.sum_s;
             xrel = zmax(xrel, intrinsics_xrel(pm, &cur, da));
-            accept_poses(s, pm, da);
+            accept_poses(s, da10);
             cur = ct;
             rho = (pred > ZR(0)) ? (po.cost - cost_t) / pred : ZR(1);
             t = ZR(2) * rho - ZR(1);

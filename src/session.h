@@ -7,7 +7,7 @@
  *     reals[ZCAL_WS_VIEW_REALS]:
  *       [0..5]   pose (rvec, tvec)
  *       [6]      sum of squared residuals of the last pass (over `used` points)
- *       [7..72]  LM blocks F (6 x 10) and e (6); before the first LM pass the
+ *       [7..72]  LM blocks F (10 x 6: slot-major) and e (6); before the first LM pass the
  *                homography H (9) lives at [7..15] (VIEW_H_VALID says so)
  *     image points  max_points zcal_point2
  *     board points  max_points zcal_point2 (sessions without a grid only)
@@ -27,7 +27,7 @@
 #define VIEW_R_POSE 0u
 #define VIEW_R_SSE 6u
 #define VIEW_R_LM 7u
-#define VIEW_R_F VIEW_R_LM            /* 6 x 10, row-major */
+#define VIEW_R_F VIEW_R_LM            /* 10 x 6: F[a * 6 + k], a the intrinsic slot */
 #define VIEW_R_E (VIEW_R_LM + 60u)    /* 6 */
 #define VIEW_R_H VIEW_R_LM            /* 9, overlays F until the first LM pass */
 
@@ -45,14 +45,13 @@ typedef struct view_hdr {
 } view_hdr;
 
 typedef struct zcal_ws_global {
-    zcal_real M[ZCAL_P_MAX * ZCAL_P_MAX]; /* U - sum W V*^-1 W^T (Schur complement), ld 10 */
-    zcal_real Udiag[ZCAL_P_MAX];          /* diag(U) for Marquardt damping */
-    zcal_real ga[ZCAL_P_MAX];             /* J_a^T r */
-    zcal_real rhs[ZCAL_P_MAX];            /* J_a^T r - sum W V*^-1 J_b^T r */
-    zcal_real tg[ZCAL_P_MAX];             /* sum F^T g_b (predicted reduction) */
-    zcal_real V[36];                      /* per-view J_b^T J_b (scratch) */
-    zcal_real W[ZCAL_P_MAX * 6];          /* per-view J_a^T J_b (scratch) */
-    zcal_real gb[6];                      /* per-view J_b^T r (scratch) */
+    zcal_real M[ZCAL_P_MAX * ZCAL_P_MAX]; /* U - sum W V*^-1 W^T over all 10 slots (lower triangle) */
+    zcal_real S[ZCAL_P_MAX * ZCAL_P_MAX]; /* the same on the free intrinsics, damped, then factored */
+    zcal_real Udiag[ZCAL_P_MAX];          /* diag(U), slots, for Marquardt damping */
+    zcal_real ga[ZCAL_P_MAX];             /* J_a^T r, slots */
+    zcal_real rhs[ZCAL_P_MAX];            /* J_a^T r - sum W V*^-1 J_b^T r, slots */
+    zcal_real V[36];                      /* per-view J_b^T J_b, then its scaled Cholesky factor */
+    zcal_real d6[6];                      /* per-view Jacobi scaling of V */
 } zcal_ws_global;
 
 /* Which intrinsics are free, and how the 10-vector follows from them. */

@@ -451,6 +451,9 @@ zcal_status zcal_zhang_extrinsics(const zcal_camera *cam, const zcal_real H[9], 
     if (st != ZCAL_OK) {
         return st;
     }
+    if (!zcal_all_finite(q[2], 3)) {
+        return ZCAL_ERR_NONFINITE; /* finite but extreme H overflowed */
+    }
     for (i = 0; i < 3; ++i) {
         pose->rvec[i] = rvec[i];
         pose->tvec[i] = q[2][i];
@@ -497,7 +500,9 @@ zcal_status zcal_radial_add_point(zcal_radial_acc *acc, const zcal_camera *cam,
     acc->atb[1] += du * r4 * eu + dv * r4 * ev;
     acc->cost += eu * eu + ev * ev;
     acc->n += 1u;
-    return zfinite(acc->ata[2]) && zfinite(acc->atb[1]) ? ZCAL_OK : ZCAL_ERR_NONFINITE;
+    return (zcal_all_finite(acc->ata, 3) && zcal_all_finite(acc->atb, 2) && zfinite(acc->cost))
+               ? ZCAL_OK
+               : ZCAL_ERR_NONFINITE;
 }
 
 zcal_status zcal_radial_add(zcal_radial_acc *acc, const zcal_camera *cam, const zcal_pose *pose,

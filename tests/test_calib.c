@@ -361,8 +361,8 @@ static void test_workspace_formula(void **state)
     zt_rng r;
     (void)state;
     /* the formula written out, against the macro and the run-time function */
-    assert_true(need == 8 + sizeof(zcal_real) * 242 + NV * rec);
-    assert_true(ZCAL_WORKSPACE_BYTES_GRID(NV, NP) == 8 + sizeof(zcal_real) * 242 + NV * recg);
+    assert_true(need == 8 + sizeof(zcal_real) * 272 + NV * rec);
+    assert_true(ZCAL_WORKSPACE_BYTES_GRID(NV, NP) == 8 + sizeof(zcal_real) * 272 + NV * recg);
     assert_true(zcal_workspace_bytes(NV, NP, 0) == need);
     assert_true(zcal_workspace_bytes(NV, NP, 1) == ZCAL_WORKSPACE_BYTES_GRID(NV, NP));
     assert_true(zcal_workspace_bytes(0, NP, 0) == 0);
