@@ -33,6 +33,9 @@
 
 #include "linalg.h"
 
+/* Marquardt parameter below which the pose blocks are solved undamped. */
+#define LAMBDA_UNDAMPED ZR(1e-6)
+
 void zcal_cam_to_vec(const zcal_camera *c, zcal_real x[ZCAL_NUM_INTRINSICS])
 {
     unsigned k;
@@ -637,6 +640,7 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
     zcal_stop_reason stop = ZCAL_STOP_NONE;
     pass_out po;
     uint32_t it = 0, rejects = 0, ptotal;
+    int fresh = 0;
     zcal_status st;
 
     rep->vif = ZR(0);
@@ -649,7 +653,11 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
             stop = ZCAL_STOP_MAX_ITER;
             break;
         }
-        st = jacobian_pass(s, pm, &cur, lambda, &po);
+        /* Near convergence lambda is negligible; the pose blocks are then left
+         * undamped, so that this pass is also the final one if the loop stops
+         * before moving (its Schur complement is the exact one). */
+        fresh = lambda < LAMBDA_UNDAMPED;
+        st = jacobian_pass(s, pm, &cur, fresh ? ZR(0) : lambda, &po);
         if (st != ZCAL_OK) {
             return st;
         }
@@ -680,6 +688,7 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
             xrel = zmax(xrel, intrinsics_xrel(pm, &cur, da));
             accept_poses(s, da10);
             cur = ct;
+            fresh = 0; /* moved: the last pass no longer describes the state */
             rho = (pred > ZR(0)) ? (po.cost - cost_t) / pred : ZR(1);
             t = ZR(2) * rho - ZR(1);
             lambda *= zmax(ZR(1) / ZR(3), ZR(1) - t * t * t);
@@ -701,10 +710,13 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
             }
         }
     }
-    /* Final undamped pass: cost, per-view sums, and the exact Schur complement. */
-    st = jacobian_pass(s, pm, &cur, ZR(0), &po);
-    if (st != ZCAL_OK) {
-        return st;
+    /* Final undamped pass: cost, per-view sums, and the exact Schur complement
+     * (unless the last pass of the loop already was exactly that). */
+    if (!fresh) {
+        st = jacobian_pass(s, pm, &cur, ZR(0), &po);
+        if (st != ZCAL_OK) {
+            return st;
+        }
     }
     ptotal = pm->p + 6u * po.nviews;
     rep->iterations = it;
