@@ -129,10 +129,8 @@ void add_common(CLI::App *c, Common *o) {
     c->add_flag("--json", o->json, "one JSON object on stdout instead of the table");
 }
 
-bool finish_common(Common *o) {
-    zc::dist_from_name(o->dist, &o->opt.dist);
-    return true;
-}
+// --dist was checked by CLI11 (IsMember), so the name is always known.
+void finish_common(Common *o) { zc::dist_from_name(o->dist, &o->opt.dist); }
 
 int cmd_calibrate(Common &o, const std::string &yml, const std::string &ros, const std::string &plots,
                   const std::string &images) {
@@ -206,6 +204,131 @@ int cmd_compare(Common &o, int cv_iter) {
         std::cerr << "zcal-cli: zcal and OpenCV disagree beyond the tolerances\n";
         return kExitDisagree;
     }
+    return kExitOk;
+}
+
+// Write a corner file to path, or to stdout when path is empty.
+int write_corner_output(const std::string &path, const zc::CornerSet &set, const std::vector<std::string> &comments,
+                        int decimals) {
+    if (path.empty()) {
+        zc::write_corners(std::cout, set, comments, decimals);
+        std::cout.flush();
+        return std::cout ? kExitOk : kExitBadInput;
+    }
+    std::ofstream f(path);
+    zc::write_corners(f, set, comments, decimals);
+    f.close();
+    if (!f) {
+        std::cerr << "zcal-cli: cannot write " << path << "\n";
+        return kExitBadInput;
+    }
+    return kExitOk;
+}
+
+int cmd_detect(const std::vector<std::string> &images, const std::string &pattern, const std::string &detector,
+               const std::string &draw_dir, const std::string &det_out, zc::DetectOptions dopt) {
+    if (!parse_pair(pattern, &dopt.cols, &dopt.rows, 2, 200)) {
+        std::cerr << "zcal-cli: --pattern must be CxR with 2..200 inner corners each, e.g. 9x6\n";
+        return kExitBadInput;
+    }
+    dopt.sector_based = detector == "sb";
+    dopt.draw_dir = draw_dir;
+    if (!draw_dir.empty()) {
+        ::mkdir(draw_dir.c_str(), 0777);
+    }
+    zc::DetectReport rep;
+    zc::CornerSet set = zc::detect_boards(images, dopt, &rep);
+    std::cerr << "detect: board found in " << set.views.size() << " of " << images.size() << " images\n";
+    for (const std::string &s : rep.skipped) std::cerr << "detect: no board in " << s << " (skipped)\n";
+    for (const std::string &s : rep.unreadable) std::cerr << "detect: cannot use " << s << "\n";
+    for (const std::string &s : rep.draw_failed) std::cerr << "detect: cannot write " << s << "\n";
+    if (!rep.unreadable.empty() || !rep.draw_failed.empty()) return kExitBadInput;
+    if (set.views.empty()) {
+        std::cerr << "zcal-cli: no board found in any image\n";
+        return kExitCalibFailed;
+    }
+    std::vector<std::string> comments = {
+        std::string("zcal-cli detect: ") + (dopt.sector_based ? "findChessboardCornersSB" : "findChessboardCorners + cornerSubPix") +
+            ", pattern " + pattern + ", square " + zc::format_shortest(dopt.square),
+        "<view> <X> <Y> <u> <v>"};
+    int rc = write_corner_output(det_out, set, comments, 6);
+    if (rc == kExitOk && !det_out.empty()) std::cerr << "detect: wrote " << det_out << "\n";
+    return rc;
+}
+
+int cmd_synth(zc::SynthOptions sopt, const std::string &board, const std::string &size, const std::string &lens,
+              const std::string &cam_s, const std::string &dist_s, const std::string &syn_out) {
+    if (!parse_pair(board, &sopt.cols, &sopt.rows, 2, 200) || !parse_pair(size, &sopt.width, &sopt.height, 16, 65535)) {
+        std::cerr << "zcal-cli: --board CxR (2..200) and --size WxH (16..65535)\n";
+        return kExitBadInput;
+    }
+    if (!zc::lens_preset(lens, sopt.width, sopt.height, &sopt.camera)) {
+        std::cerr << "zcal-cli: unknown --lens " << lens << " (" << zc::lens_preset_names() << ")\n";
+        return kExitBadInput;
+    }
+    std::vector<double> v;
+    if (!cam_s.empty()) {
+        if (!parse_list(cam_s, &v) || (v.size() != 4 && v.size() != 5) || !(v[0] > 0) || !(v[1] > 0)) {
+            std::cerr << "zcal-cli: --camera fx,fy,cx,cy[,skew] with positive focal lengths\n";
+            return kExitBadInput;
+        }
+        sopt.camera.fx = v[0];
+        sopt.camera.fy = v[1];
+        sopt.camera.cx = v[2];
+        sopt.camera.cy = v[3];
+        sopt.camera.skew = v.size() == 5 ? v[4] : 0.0;
+    }
+    if (!dist_s.empty()) {
+        if (!parse_list(dist_s, &v) || v.empty() || v.size() > 5) {
+            std::cerr << "zcal-cli: --dist k1[,k2[,p1,p2[,k3]]]\n";
+            return kExitBadInput;
+        }
+        sopt.camera.dist = {};
+        for (std::size_t i = 0; i < v.size(); ++i) sopt.camera.dist[i] = v[i];
+    }
+    zc::CornerSet set;
+    std::vector<zc::SynthView> poses;
+    std::string err;
+    if (!zc::synthesize(sopt, &set, &poses, &err)) {
+        std::cerr << "zcal-cli: synth: " << err << "\n";
+        return kExitBadInput;
+    }
+    const zc::Camera &c = sopt.camera;
+    std::vector<std::string> comments;
+    comments.push_back("zcal-cli synth: seed " + std::to_string(sopt.seed) + ", views " + std::to_string(sopt.views) +
+                       ", noise " + zc::format_shortest(sopt.noise) + " px, board " + board + ", square " +
+                       zc::format_shortest(sopt.square) + ", lens " + lens + ", outliers " + std::to_string(sopt.outliers));
+    std::string t = "truth fx fy cx cy skew k1 k2 p1 p2 k3:";
+    for (double d : {c.fx, c.fy, c.cx, c.cy, c.skew, c.dist[0], c.dist[1], c.dist[2], c.dist[3], c.dist[4]})
+        t += " " + zc::format_shortest(d);
+    comments.push_back(t);
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+        std::string p = "truth pose " + set.views[k].name + " rvec";
+        for (double d : poses[k].rvec) p += " " + zc::format_shortest(d);
+        p += " tvec";
+        for (double d : poses[k].tvec) p += " " + zc::format_shortest(d);
+        comments.push_back(p);
+    }
+    return write_corner_output(syn_out, set, comments, -1);
+}
+
+int cmd_undistort(const std::string &und_cam, const std::string &und_in, const std::string &und_out) {
+    zc::Camera cam;
+    int w = 0, h = 0;
+    std::string err;
+    if (!zc::read_opencv_yaml(und_cam, &cam, &w, &h, &err)) {
+        std::cerr << "zcal-cli: undistort: " << err << "\n";
+        return kExitBadInput;
+    }
+    std::cerr << "zcal-cli: camera from " << und_cam << ": fx fy cx cy skew k1 k2 p1 p2 k3 =";
+    for (double d : {cam.fx, cam.fy, cam.cx, cam.cy, cam.skew, cam.dist[0], cam.dist[1], cam.dist[2], cam.dist[3], cam.dist[4]})
+        std::cerr << " " << zc::format_shortest(d);
+    std::cerr << "\n";
+    if (!zc::undistort_image(und_in, und_out, cam, w, h, &err)) {
+        std::cerr << "zcal-cli: undistort: " << err << "\n";
+        return kExitBadInput;
+    }
+    std::cerr << "zcal-cli: wrote " << und_out << "\n";
     return kExitOk;
 }
 
@@ -290,130 +413,10 @@ int main(int argc, char **argv) {
         return kExitBadInput;
     }
 
-    if (*detect) {
-        if (!parse_pair(pattern, &dopt.cols, &dopt.rows, 2, 200)) {
-            std::cerr << "zcal-cli: --pattern must be CxR with 2..200 inner corners each, e.g. 9x6\n";
-            return kExitBadInput;
-        }
-        dopt.sector_based = detector == "sb";
-        dopt.draw_dir = draw_dir;
-        if (!draw_dir.empty()) {
-            ::mkdir(draw_dir.c_str(), 0777);
-        }
-        zc::DetectReport rep;
-        zc::CornerSet set = zc::detect_boards(images, dopt, &rep);
-        std::cerr << "detect: board found in " << set.views.size() << " of " << images.size() << " images\n";
-        for (const std::string &s : rep.skipped) std::cerr << "detect: no board in " << s << " (skipped)\n";
-        for (const std::string &s : rep.unreadable) std::cerr << "detect: cannot use " << s << "\n";
-        for (const std::string &s : rep.draw_failed) std::cerr << "detect: cannot write " << s << "\n";
-        if (!rep.unreadable.empty() || !rep.draw_failed.empty()) return kExitBadInput;
-        if (set.views.empty()) {
-            std::cerr << "zcal-cli: no board found in any image\n";
-            return kExitCalibFailed;
-        }
-        std::vector<std::string> comments = {
-            std::string("zcal-cli detect: ") + (dopt.sector_based ? "findChessboardCornersSB" : "findChessboardCorners + cornerSubPix") +
-                ", pattern " + pattern + ", square " + zc::format_shortest(dopt.square),
-            "<view> <X> <Y> <u> <v>"};
-        if (det_out.empty()) {
-            zc::write_corners(std::cout, set, comments);
-            return std::cout ? kExitOk : kExitBadInput;
-        }
-        std::ofstream f(det_out);
-        zc::write_corners(f, set, comments);
-        f.close();
-        if (!f) {
-            std::cerr << "zcal-cli: cannot write " << det_out << "\n";
-            return kExitBadInput;
-        }
-        std::cerr << "detect: wrote " << det_out << "\n";
-        return kExitOk;
-    }
+    if (*detect) return cmd_detect(images, pattern, detector, draw_dir, det_out, dopt);
     if (*calibrate) return cmd_calibrate(cal, yml, ros, plots, image_dir);
     if (*compare) return cmd_compare(cmp, cv_iter);
-    if (*synth) {
-        if (!parse_pair(board, &sopt.cols, &sopt.rows, 2, 200) || !parse_pair(size, &sopt.width, &sopt.height, 16, 65535)) {
-            std::cerr << "zcal-cli: --board CxR (2..200) and --size WxH (16..65535)\n";
-            return kExitBadInput;
-        }
-        if (!zc::lens_preset(lens, sopt.width, sopt.height, &sopt.camera)) {
-            std::cerr << "zcal-cli: unknown --lens " << lens << " (" << zc::lens_preset_names() << ")\n";
-            return kExitBadInput;
-        }
-        std::vector<double> v;
-        if (!cam_s.empty()) {
-            if (!parse_list(cam_s, &v) || (v.size() != 4 && v.size() != 5) || !(v[0] > 0) || !(v[1] > 0)) {
-                std::cerr << "zcal-cli: --camera fx,fy,cx,cy[,skew] with positive focal lengths\n";
-                return kExitBadInput;
-            }
-            sopt.camera.fx = v[0];
-            sopt.camera.fy = v[1];
-            sopt.camera.cx = v[2];
-            sopt.camera.cy = v[3];
-            sopt.camera.skew = v.size() == 5 ? v[4] : 0.0;
-        }
-        if (!dist_s.empty()) {
-            if (!parse_list(dist_s, &v) || v.empty() || v.size() > 5) {
-                std::cerr << "zcal-cli: --dist k1[,k2[,p1,p2[,k3]]]\n";
-                return kExitBadInput;
-            }
-            sopt.camera.dist = {};
-            for (std::size_t i = 0; i < v.size(); ++i) sopt.camera.dist[i] = v[i];
-        }
-        zc::CornerSet set;
-        std::vector<zc::SynthView> poses;
-        std::string err;
-        if (!zc::synthesize(sopt, &set, &poses, &err)) {
-            std::cerr << "zcal-cli: synth: " << err << "\n";
-            return kExitBadInput;
-        }
-        const zc::Camera &c = sopt.camera;
-        std::vector<std::string> comments;
-        comments.push_back("zcal-cli synth: seed " + std::to_string(sopt.seed) + ", views " + std::to_string(sopt.views) +
-                           ", noise " + zc::format_shortest(sopt.noise) + " px, board " + board + ", square " +
-                           zc::format_shortest(sopt.square) + ", lens " + lens + ", outliers " + std::to_string(sopt.outliers));
-        std::string t = "truth fx fy cx cy skew k1 k2 p1 p2 k3:";
-        for (double d : {c.fx, c.fy, c.cx, c.cy, c.skew, c.dist[0], c.dist[1], c.dist[2], c.dist[3], c.dist[4]})
-            t += " " + zc::format_shortest(d);
-        comments.push_back(t);
-        for (std::size_t k = 0; k < poses.size(); ++k) {
-            std::string p = "truth pose " + set.views[k].name + " rvec";
-            for (double d : poses[k].rvec) p += " " + zc::format_shortest(d);
-            p += " tvec";
-            for (double d : poses[k].tvec) p += " " + zc::format_shortest(d);
-            comments.push_back(p);
-        }
-        if (syn_out.empty()) {
-            zc::write_corners(std::cout, set, comments, -1);
-            return std::cout ? kExitOk : kExitBadInput;
-        }
-        std::ofstream f(syn_out);
-        zc::write_corners(f, set, comments, -1);
-        f.close();
-        if (!f) {
-            std::cerr << "zcal-cli: cannot write " << syn_out << "\n";
-            return kExitBadInput;
-        }
-        return kExitOk;
-    }
-    if (*undist) {
-        zc::Camera cam;
-        int w = 0, h = 0;
-        std::string err;
-        if (!zc::read_opencv_yaml(und_cam, &cam, &w, &h, &err)) {
-            std::cerr << "zcal-cli: undistort: " << err << "\n";
-            return kExitBadInput;
-        }
-        std::cerr << "zcal-cli: camera from " << und_cam << ": fx fy cx cy skew k1 k2 p1 p2 k3 =";
-        for (double d : {cam.fx, cam.fy, cam.cx, cam.cy, cam.skew, cam.dist[0], cam.dist[1], cam.dist[2], cam.dist[3], cam.dist[4]})
-            std::cerr << " " << zc::format_shortest(d);
-        std::cerr << "\n";
-        if (!zc::undistort_image(und_in, und_out, cam, w, h, &err)) {
-            std::cerr << "zcal-cli: undistort: " << err << "\n";
-            return kExitBadInput;
-        }
-        std::cerr << "zcal-cli: wrote " << und_out << "\n";
-        return kExitOk;
-    }
+    if (*synth) return cmd_synth(sopt, board, size, lens, cam_s, dist_s, syn_out);
+    if (*undist) return cmd_undistort(und_cam, und_in, und_out);
     return kExitBadInput;
 }
