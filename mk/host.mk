@@ -39,10 +39,16 @@ $(ZCAL_CLI32): $(HOST_OBJ32) $(LIB32)
 
 # ---- sample corner files (OpenCV's left*/right*.jpg, 9x6 inner corners) ------
 # build/data/left.corners is also the input of the Cortex-M end-to-end test.
-SAMPLES := $(BUILD)/data/opencv
-$(BUILD)/data/%.corners: | $(ZCAL_CLI)
+# One stamp for the extraction, so that a parallel make does not run
+# fetch_samples.sh twice at once (left and right) into the same folder.
+SAMPLES       := $(BUILD)/data/opencv
+SAMPLES_STAMP := $(BUILD)/data/.samples-extracted
+$(SAMPLES_STAMP):
 	@scripts/fetch_samples.sh $(SAMPLES)
-	$(ZCAL_CLI) detect --pattern 9x6 --quiet -o $@ $(SAMPLES)/$*[0-9]*.jpg
+	@touch $@
+$(BUILD)/data/%.corners: | $(ZCAL_CLI) $(SAMPLES_STAMP)
+	$(ZCAL_CLI) detect --pattern 9x6 --quiet -o $@.tmp $(SAMPLES)/$*[0-9]*.jpg
+	@mv $@.tmp $@
 .PRECIOUS: $(BUILD)/data/%.corners
 
 # ---- tests -------------------------------------------------------------------
