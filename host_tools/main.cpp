@@ -139,7 +139,7 @@ int cmd_calibrate(Common &o, const std::string &yml, const std::string &ros, con
     if (!load_corners(o.corners, &set)) return kExitBadInput;
     zc::RunInfo info{o.corners, &set, o.opt};
     zc::CalibResult r = zc::run_zcal(set, o.opt);
-    zc::print_refused(std::cerr, r);
+    if (o.json) zc::print_refused(std::cerr, r);  // the table lists them itself
     if (o.json)
         std::cout << zc::result_json(r, info, false).dump(2) << "\n";
     else
@@ -183,7 +183,7 @@ int cmd_compare(Common &o, int cv_iter) {
     c.tol = zc::tolerances_for_build();
     c.default_threads = cv::getNumThreads();
     c.zcal = zc::run_zcal(set, o.opt);
-    zc::print_refused(std::cerr, c.zcal);
+    if (o.json) zc::print_refused(std::cerr, c.zcal);  // the table lists them itself
     if (!c.zcal.ok && !c.zcal.used_index.empty()) {
         c.opencv = zc::run_opencv(set, c.zcal.used_index, o.opt, 1);  // for reference
     } else if (c.zcal.ok) {

@@ -173,12 +173,14 @@ else
   cat "$o.chk" >>"$o.err" 2>/dev/null
   bad "refused views" "$o.err"
 fi
+run 0 "$T/mixed.txt" "$CLI" calibrate "$T/mixed.corners"
 allnamed=yes
 for f in "$H"/views/*.corners; do
   set -- $(sed -n '1s/^# expect-refused: \([^ ]*\) \([^ ]*\).*/\1 \2/p' "$f")
   has "$o.err" "view $1 refused: $2 (" || allnamed="no ($1)"
 done
-if [ "$allnamed" = yes ]; then ok "each refused view named on stderr with zcal_status_str's name"
+has "$T/mixed.txt" "view fold refused: ZCAL_ERR_DEGENERATE_VIEW (" || allnamed="no (table)"
+if [ "$allnamed" = yes ]; then ok "each refused view named (stderr with --json, else the table) with zcal_status_str's name"
 else bad "refused views on stderr: $allnamed" "$o.err"; fi
 o=$T/mixed_cmp.json
 if run 0 "$o" "$CLI" compare --json "$T/mixed.corners" && [ "$("$CHK" get "$o" agree)" = true ]; then
