@@ -161,6 +161,7 @@ int cmd_calibrate(Common &o, const std::string &yml, const std::string &ros, con
     if (!yml.empty()) report(zc::write_opencv_yaml(yml, r, info, &err), yml);
     if (!ros.empty()) report(zc::write_ros_yaml(ros, r, info, "zcal", &err), ros);
     if (!plots.empty()) {
+        ::mkdir(plots.c_str(), 0777);  // an existing folder is fine; other failures show when writing
         std::string title = r.solver + ", " + zc::dist_name(o.opt.dist) + ": " + o.corners;
         std::string p1 = plots + "/rms_per_view.png", p2 = plots + "/residuals.png", p3 = plots + "/distortion.png";
         report(zc::plot_view_rms(p1, r, title, &err), p1);

@@ -95,7 +95,8 @@ bool plot_view_rms(const std::string &path, const CalibResult &r, const std::str
     const int plot_w = width - left - right;
     auto xpos = [&](double v) { return left + static_cast<int>(std::lround(plot_w * v / vmax)); };
     text(img, title, cv::Point(12, 24), 0.6, kBlack, 1);
-    text(img, "per-view RMS reprojection error, pixels (dashed: overall RMS " + fmt("%.4f", r.rms) + " px)",
+    text(img, "per-view RMS reprojection error, pixels (dashed: overall RMS " + fmt("%.4f", r.rms) +
+                  " px; red: above 1.5x that)",
          cv::Point(12, 46), 0.45, kGrey);
     for (int t = 0; t <= ticks; ++t) {  // grid and axis labels
         double v = tick * t;
