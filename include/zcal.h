@@ -212,7 +212,9 @@ typedef struct zcal_homography_info {
  * rotations (memory does not grow with n), its null vector comes from a
  * one-sided Jacobi SVD, and Levenberg-Marquardt then minimises the image
  * error. H maps (X, Y, 1) to (u, v, 1) up to scale and is scaled so that
- * H[8] = 1 (the board origin projects to a finite pixel).
+ * H[8] = 1, unless the board origin lies (nearly) on the vanishing line
+ * (w = H[6] X + H[7] Y + H[8] at the origin below 1e-3 of its largest
+ * value over the points): then |H| = 1.
  *
  * @param[in]  board  n board points (board units)
  * @param[in]  image  n pixel points
@@ -223,8 +225,9 @@ typedef struct zcal_homography_info {
  *         ZCAL_ERR_TOO_FEW_POINTS; ZCAL_ERR_NONFINITE;
  *         ZCAL_ERR_DUPLICATE_POINTS; ZCAL_ERR_COLLINEAR (board points);
  *         ZCAL_ERR_EDGE_ON (image points collinear);
- *         ZCAL_ERR_DEGENERATE_VIEW (H not determined, or maps a board point
- *         to infinity); ZCAL_ERR_NO_CONVERGENCE.
+ *         ZCAL_ERR_DEGENERATE_VIEW (H not determined: all points but one
+ *         collinear on either side, a rank-deficient DLT, or a board point
+ *         mapped to or beyond infinity); ZCAL_ERR_NO_CONVERGENCE.
  */
 ZCAL_NODISCARD zcal_status zcal_homography_estimate(const zcal_point2 *board,
                                                     const zcal_point2 *image, uint32_t n,
@@ -505,9 +508,10 @@ uint32_t zcal_calib_view_count(const zcal_calib *s);
  * @brief Initialise intrinsics, poses and k1, k2 (closed form), without LM.
  * @param[out] res  camera, init kind, init_rms, views_used, points_used (others zero)
  * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG;
- *         ZCAL_ERR_NONFINITE (guess); ZCAL_ERR_TOO_FEW_VIEWS;
+ *         ZCAL_ERR_NONFINITE (guess or options); ZCAL_ERR_TOO_FEW_VIEWS;
  *         ZCAL_ERR_PARALLEL_VIEWS; ZCAL_ERR_DEGENERATE_VIEW;
- *         ZCAL_ERR_NO_CONVERGENCE.
+ *         ZCAL_ERR_BEHIND_CAMERA (with a guess that puts board points
+ *         behind the camera); ZCAL_ERR_NO_CONVERGENCE.
  */
 ZCAL_NODISCARD zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_options *opt,
                                                  zcal_result *res);

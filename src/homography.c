@@ -90,6 +90,44 @@ static zcal_real spread_ratio(const zcal_board_src *p, uint32_t n, const norm2 *
     return (l1 > ZR(0)) ? l2 / l1 : ZR(0);
 }
 
+/* Is there a point whose removal leaves the others collinear? Then no four
+ * points are in general position (no three collinear) and no homography is
+ * determined, whatever the noise makes of the DLT's singular values. O(n):
+ * the second moments of the normalised points are formed once and each
+ * point's own contribution is taken out in turn. */
+static int all_but_one_collinear(const zcal_board_src *p, uint32_t n, const norm2 *t)
+{
+    zcal_real sx = ZR(0), sy = ZR(0), sxx = ZR(0), syy = ZR(0), sxy = ZR(0);
+    uint32_t i;
+    for (i = 0; i < n; ++i) {
+        zcal_real x, y;
+        board_norm(t, p, i, &x, &y);
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        syy += y * y;
+        sxy += x * y;
+    }
+    for (i = 0; i < n; ++i) {
+        const zcal_real m = (zcal_real)(n - 1u);
+        zcal_real x, y, mx, my, cxx, cyy, cxy, tr, det, disc, l1;
+        board_norm(t, p, i, &x, &y);
+        mx = (sx - x) / m;
+        my = (sy - y) / m;
+        cxx = (sxx - x * x) / m - mx * mx;
+        cyy = (syy - y * y) / m - my * my;
+        cxy = (sxy - x * y) / m - mx * my;
+        tr = cxx + cyy;
+        det = cxx * cyy - cxy * cxy;
+        disc = zsqrt(zmax(ZR(0), ZR(0.25) * (cxx - cyy) * (cxx - cyy) + cxy * cxy));
+        l1 = ZR(0.5) * tr + disc;
+        if (!(l1 > ZR(0)) || !(det / l1 > ZCAL_TOL_COLLINEAR * l1)) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
 /* Any two points closer than ZCAL_TOL_DUP (normalised units)? O(n^2),
  * bounded by n, on the raw coordinates with the tolerance scaled back.
  * Grid boards are distinct by construction (pitch > 0) and not checked. */
@@ -152,6 +190,9 @@ zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal
     }
     if (!(spread_ratio(&isrc, n, &ti) > ZCAL_TOL_COLLINEAR)) {
         return ZCAL_ERR_EDGE_ON;
+    }
+    if (all_but_one_collinear(board, n, &tb) || all_but_one_collinear(&isrc, n, &ti)) {
+        return ZCAL_ERR_DEGENERATE_VIEW;
     }
     return ZCAL_OK;
 }
@@ -403,9 +444,18 @@ zcal_status zcal_homography_estimate_src(const zcal_board_src *board, const zcal
         nrm += out[j] * out[j];
     }
     nrm = zsqrt(nrm);
-    /* Scale: H[8] = 1 when the board origin maps to a finite pixel, else unit norm. */
+    /* Scale: H[8] = 1 unless the board origin lies (nearly) on the vanishing
+     * line compared with the points: w = h7 X + h8 Y + h9 is positive at every
+     * point, and H[8] is w at the origin; below 1e-3 of the largest w over
+     * the points the origin's pixel is meaningless and H gets unit norm. */
     {
-        const zcal_real sc = (out[8] > zsqrt(ZCAL_REAL_EPS) * nrm) ? out[8] : nrm;
+        zcal_real wmax = ZR(0), sc;
+        for (i = 0; i < n; ++i) {
+            zcal_point2 p;
+            zcal_board_get(board, i, &p);
+            wmax = zmax(wmax, out[6] * p.x + out[7] * p.y + out[8]);
+        }
+        sc = (out[8] > ZR(1e-3) * wmax) ? out[8] : nrm;
         for (j = 0; j < 9; ++j) {
             out[j] /= sc;
         }

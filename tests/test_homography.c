@@ -214,6 +214,15 @@ static void test_named_failures(void **state)
     im[0].x = 10; im[0].y = 10; im[1].x = 20; im[1].y = 11; im[2].x = 30; im[2].y = 12;
     im[3].x = 11; im[3].y = 20;
     ZT_STATUS(zcal_homography_estimate(b, im, 4, H, NULL), ZCAL_ERR_DEGENERATE_VIEW);
+    /* five collinear points and one off the line: no four in general position
+     * (found by fuzzing: float accepted it on the noise) */
+    {
+        const zcal_point2 b6[6] = {{0, 0}, {1, 0}, {2, 0}, {3, 0}, {4, 0}, {0, 1}};
+        const zcal_point2 i6[6] = {{(zcal_real)100.0, (zcal_real)200.0}, {(zcal_real)150.2, (zcal_real)201.1},
+                                   {(zcal_real)199.7, (zcal_real)202.3}, {(zcal_real)250.4, (zcal_real)202.9},
+                                   {(zcal_real)299.9, (zcal_real)204.2}, {(zcal_real)101.3, (zcal_real)250.6}};
+        ZT_STATUS(zcal_homography_estimate(b6, i6, 6, H, NULL), ZCAL_ERR_DEGENERATE_VIEW);
+    }
     /* points on both sides of the vanishing line: a mirror image cannot be a view */
     make_grid(b, im, 16);
     for (i = 0; i < 16; ++i) {
@@ -233,6 +242,23 @@ static void test_named_failures(void **state)
     assert_memory_equal(H, H0, sizeof H);
 }
 
+/* H[8] = 1 also when the board origin projects far from pixel (0, 0) (4000-px
+ * sensors; found by fuzzing: float fell back to unit norm beyond ~2900 px). */
+static void test_scale_far_origin(void **state)
+{
+    zcal_point2 b[5] = {{0, 0}, {10, 0}, {0, 10}, {10, 10}, {5, 5}}, im[5];
+    zcal_real H[9];
+    unsigned i;
+    (void)state;
+    for (i = 0; i < 5; i++) {
+        im[i].x = (zcal_real)(1.5 * b[i].x + 0.1 * b[i].y + 3000);
+        im[i].y = (zcal_real)(1.4 * b[i].y + 1500);
+    }
+    ZT_STATUS(zcal_homography_estimate(b, im, 5, H, NULL), ZCAL_OK);
+    assert_true(H[8] == 1);
+    ZT_NEAR(H[2], 3000, 1e-2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -241,6 +267,7 @@ int main(void)
         cmocka_unit_test(test_ml_is_optimal_under_noise),
         cmocka_unit_test(test_many_points),
         cmocka_unit_test(test_named_failures),
+        cmocka_unit_test(test_scale_far_origin),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
