@@ -44,6 +44,7 @@ struct ViewResult {
     std::array<double, 3> rvec{}, tvec{};  // radians, board units
     std::uint32_t points = 0, outliers = 0;
     bool rejected = false;  // robust mode dropped the whole view
+    std::vector<char> outlier;  // robust mode: 1 for each point it rejected (empty otherwise)
 };
 
 struct RefusedView {
@@ -84,6 +85,10 @@ CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt);
 // use_lu: add CALIB_USE_LU (LU instead of SVD in OpenCV's LM; faster).
 CalibResult run_opencv(const CornerSet &set, const std::vector<std::size_t> &views,
                        const SolveOptions &opt, int threads, bool use_lu = false);
+
+// The points zcal kept in a robust solve (views not rejected, inlier points
+// only), as a corner set of their own, so OpenCV can be run on the same data.
+CornerSet kept_points(const CornerSet &set, const CalibResult &zcal);
 
 // "double" or "float": the precision of zcal_real this program was built with.
 const char *zcal_precision();

@@ -7,7 +7,8 @@
 //   --dist k1k2p1p2    CALIB_FIX_K3
 //   --fix-aspect       CALIB_FIX_ASPECT_RATIO (ratio 1: the start matrix is the identity)
 //   --fix-principal-point  CALIB_FIX_PRINCIPAL_POINT (OpenCV's start: the image centre)
-//   --skew, --robust   no equivalent: OpenCV runs without them, and the tools say so.
+//   --skew             no equivalent: OpenCV runs without skew, and the tools say so.
+//   --robust           no equivalent: compare gives OpenCV only the points zcal kept.
 // OpenCV's own stop rule is TermCriteria(COUNT + EPS, 30, DBL_EPSILON); we pass
 // COUNT = opt.cv_max_iterations (default 100) so it is not cut short, and print it.
 #include <cfloat>

@@ -198,6 +198,17 @@ CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
         v.points = vr.points;
         v.outliers = vr.outliers;
         v.rejected = (vr.flags & ZCAL_VIEW_REJECTED) != 0;
+        if (opt.robust) {
+            for (uint32_t j = 0; j < vr.points; ++j) {
+                int out = 0;
+                if (zcal_calib_point_outlier(&s, static_cast<uint32_t>(k), j, &out) != ZCAL_OK) {
+                    set_status(&r, ZCAL_ERR_STATE);
+                    r.status_message = "zcal_calib_point_outlier failed after a successful solve";
+                    return r;
+                }
+                v.outlier.push_back(static_cast<char>(out != 0));
+            }
+        }
         r.views.push_back(v);
     }
     // "ok" promises finite numbers: check rather than trust.
@@ -211,6 +222,22 @@ CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
         r.status_message = "zcal returned ZCAL_OK with a non-finite result (library bug)";
     }
     return r;
+}
+
+CornerSet kept_points(const CornerSet &set, const CalibResult &zcal) {
+    CornerSet out;
+    out.width = set.width;
+    out.height = set.height;
+    for (std::size_t k = 0; k < zcal.views.size(); ++k) {
+        const ViewResult &v = zcal.views[k];
+        if (v.rejected) continue;
+        const CornerView &src = set.views[zcal.used_index[k]];
+        CornerView cv{src.name, src.first_line, {}};
+        for (std::size_t j = 0; j < src.points.size(); ++j)
+            if (j >= v.outlier.size() || !v.outlier[j]) cv.points.push_back(src.points[j]);
+        out.views.push_back(std::move(cv));
+    }
+    return out;
 }
 
 }  // namespace zc

@@ -185,12 +185,23 @@ int cmd_compare(Common &o, int cv_iter) {
     c.default_threads = cv::getNumThreads();
     c.zcal = zc::run_zcal(set, o.opt);
     if (o.json) zc::print_refused(std::cerr, c.zcal);  // the table lists them itself
-    if (!c.zcal.ok && !c.zcal.used_index.empty()) {
-        c.opencv = zc::run_opencv(set, c.zcal.used_index, o.opt, 1);  // for reference
-    } else if (c.zcal.ok) {
-        c.opencv = zc::run_opencv(set, c.zcal.used_index, o.opt, 1);
-        if (c.default_threads > 1) c.opencv_mt = zc::run_opencv(set, c.zcal.used_index, o.opt, c.default_threads);
-        c.opencv_lu = zc::run_opencv(set, c.zcal.used_index, o.opt, 1, true);
+    // OpenCV gets the views zcal accepted; after a robust solve, only the points
+    // zcal kept (OpenCV has no outlier rejection of its own).
+    zc::CornerSet cv_set;
+    std::vector<std::size_t> cv_views;
+    if (c.zcal.ok && o.opt.robust) {
+        cv_set = zc::kept_points(set, c.zcal);
+        for (std::size_t k = 0; k < cv_set.views.size(); ++k) cv_views.push_back(k);
+    } else {
+        cv_set = set;
+        cv_views = c.zcal.used_index;
+    }
+    if (!cv_views.empty()) {
+        c.opencv = zc::run_opencv(cv_set, cv_views, o.opt, 1);  // for reference only when zcal failed
+        if (c.zcal.ok) {
+            if (c.default_threads > 1) c.opencv_mt = zc::run_opencv(cv_set, cv_views, o.opt, c.default_threads);
+            c.opencv_lu = zc::run_opencv(cv_set, cv_views, o.opt, 1, true);
+        }
     }
     zc::judge(&c, o.opt);
     if (o.json)

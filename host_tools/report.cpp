@@ -2,6 +2,7 @@
 // calibration files are in calib_files.cpp.
 #include "report.hpp"
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <cstdarg>
@@ -188,9 +189,8 @@ void judge(Comparison *c, const SolveOptions &opt) {
     c->failures.clear();
     c->judged = false;
     c->agree = false;
-    if (opt.skew || opt.robust) {
-        c->not_judged_why = opt.skew ? "--skew has no OpenCV equivalent (OpenCV cannot estimate skew)"
-                                     : "--robust has no OpenCV equivalent (OpenCV used every point)";
+    if (opt.skew) {
+        c->not_judged_why = "--skew has no OpenCV equivalent (OpenCV cannot estimate skew)";
         return;
     }
     c->judged = true;
@@ -221,6 +221,11 @@ void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info
     os << "  " << model_text(info.opt) << "\n";
     os << "  same data for both: pixels rounded to float32 (cv::calibrateCamera does so internally);\n"
        << "  views zcal refused are left out of both\n";
+    if (info.opt.robust && z.ok)
+        os << fmt("  --robust: OpenCV (no outlier rejection of its own) gets the %u points zcal kept;", z.points_used)
+           << fmt(" %u outlier points and %zu rejected views left out\n", z.outliers,
+                  static_cast<std::size_t>(std::count_if(z.views.begin(), z.views.end(),
+                                                         [](const ViewResult &v) { return v.rejected; })));
     os << fmt("  OpenCV: TermCriteria(COUNT+EPS, %d, DBL_EPSILON) (its default count is 30; raised so that\n"
               "  it cannot stop early)\n",
               info.opt.cv_max_iterations);
@@ -292,9 +297,14 @@ void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info
     std::size_t wname = 4;
     for (const ViewResult &v : z.views) wname = std::max(wname, v.name.size());
     os << fmt("    %-*s %12s %12s %11s\n", static_cast<int>(wname), "view", "zcal", "OpenCV", "|diff|");
-    for (std::size_t k = 0; k < z.views.size() && k < o.views.size(); ++k)
-        os << fmt("    %-*s %12.6f %12.6f %11.2g\n", static_cast<int>(wname), z.views[k].name.c_str(),
-                  z.views[k].rms, o.views[k].rms, std::fabs(z.views[k].rms - o.views[k].rms));
+    for (const ViewResult &zv : z.views) {  // by name: a view rejected by robust mode has no OpenCV twin
+        auto ov = std::find_if(o.views.begin(), o.views.end(), [&](const ViewResult &v) { return v.name == zv.name; });
+        if (ov == o.views.end())
+            os << fmt("    %-*s %12.6f %12s\n", static_cast<int>(wname), zv.name.c_str(), zv.rms, "(rejected)");
+        else
+            os << fmt("    %-*s %12.6f %12.6f %11.2g\n", static_cast<int>(wname), zv.name.c_str(), zv.rms, ov->rms,
+                      std::fabs(zv.rms - ov->rms));
+    }
     os << "\n";
     if (!c.judged) {
         os << "  verdict: not judged: " << c.not_judged_why << "\n";

@@ -281,6 +281,11 @@ if run 0 "$o" "$CLI" calibrate --robust --dist k1k2 --json "$T/outl.corners" &&
    "$CHK" sigma "$T/outl.corners" "$o" 4 >"$o.chk" 2>&1; then
   ok "--robust: $("$CHK" get "$o" outliers) points rejected (12 planted), RMS $("$CHK" get "$o" rms | cut -c1-6) px (plain: $("$CHK" get "$T/outl_plain.json" rms | cut -c1-5)), truth within 4 std devs"
 else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "robust" "$o.err"; fi
+o=$T/outl_cmp.json
+if run 0 "$o" "$CLI" compare --robust --dist k1k2 --json "$T/outl.corners" && [ "$("$CHK" get "$o" judged)" = true ] &&
+   [ "$("$CHK" get "$o" agree)" = true ] && [ "$("$CHK" get "$o" opencv.points_used)" = "$("$CHK" get "$o" zcal.points_used)" ]; then
+  ok "compare --robust: OpenCV on the $("$CHK" get "$o" opencv.points_used) points zcal kept, they agree"
+else bad "compare --robust" "$o.err"; fi
 if run 2 "$T/synth_bad.txt" "$CLI" synth --board 9y6; then ok "synth --board 9y6: exit 2"
 else bad "synth bad board" "$T/synth_bad.txt.err"; fi
 if run 2 "$T/synth_fold.txt" "$CLI" synth --lens wide --dist -0.32,0.11,0,0,-0.017 && has "$T/synth_fold.txt.err" "folds inside the image"; then
