@@ -25,6 +25,8 @@ namespace zc {
 
 namespace {
 
+constexpr double kMaxDenseBytes = 1024.0 * 1024 * 1024;
+
 int cv_flags(const SolveOptions &opt) {
     int f = 0;
     switch (opt.dist) {
@@ -62,6 +64,14 @@ CalibResult run_opencv(const CornerSet &set, const std::vector<std::size_t> &vie
         r.status_message = "no views to calibrate";
         return r;
     }
+    // OpenCV 4.6 solves the normal equations densely: (6 views + 18)^2 doubles.
+    const double dense_bytes = 8.0 * (6.0 * obj.size() + 18) * (6.0 * obj.size() + 18);
+    if (dense_bytes > kMaxDenseBytes) {
+        r.status = "too_large_for_opencv";
+        r.status_message = "OpenCV's dense normal matrix for " + std::to_string(obj.size()) + " views would take " +
+                           std::to_string(static_cast<long long>(dense_bytes / (1 << 20))) + " MiB; not run";
+        return r;
+    }
     int old_threads = cv::getNumThreads();
     if (threads > 0) cv::setNumThreads(threads);
     r.threads = cv::getNumThreads();
@@ -81,7 +91,7 @@ CalibResult run_opencv(const CornerSet &set, const std::vector<std::size_t> &vie
             auto t1 = std::chrono::steady_clock::now();
             r.times_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
         }
-    } catch (const cv::Exception &e) {
+    } catch (const std::exception &e) {  // cv::Exception, or std::bad_alloc
         if (threads > 0) cv::setNumThreads(old_threads);
         r.status = "opencv_error";
         r.status_message = e.what();

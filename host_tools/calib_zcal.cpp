@@ -52,6 +52,8 @@ double median(std::vector<double> v) {
 
 namespace {
 
+constexpr std::size_t kMaxWorkspaceBytes = std::size_t(1) << 30;
+
 zcal_dist_model to_zcal(Dist d) {
     switch (d) {
     case Dist::None: return ZCAL_DIST_NONE;
@@ -116,6 +118,16 @@ CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
     std::size_t bytes = zcal_workspace_bytes(cfg.max_views, cfg.max_points, 0);
     if (bytes == 0) {
         set_status(&r, ZCAL_ERR_ARG);
+        return r;
+    }
+    // The workspace is views x the largest view: a small file with one huge
+    // view and many tiny ones could ask for more memory than the host has.
+    if (bytes > kMaxWorkspaceBytes) {
+        r.status = "workspace_too_large";
+        r.status_message = std::to_string(cfg.max_views) + " views x " + std::to_string(cfg.max_points) +
+                           " points (the largest view) need " + std::to_string(bytes >> 20) +
+                           " MiB of workspace, more than this tool allows (" +
+                           std::to_string(kMaxWorkspaceBytes >> 20) + " MiB)";
         return r;
     }
     std::vector<unsigned char> ws(bytes);

@@ -425,10 +425,20 @@ int main(int argc, char **argv) {
         return kExitBadInput;
     }
 
-    if (*detect) return cmd_detect(images, pattern, detector, draw_dir, det_out, dopt);
-    if (*calibrate) return cmd_calibrate(cal, yml, ros, plots, image_dir);
-    if (*compare) return cmd_compare(cmp, cv_iter);
-    if (*synth) return cmd_synth(sopt, board, size, lens, cam_s, dist_s, syn_out);
-    if (*undist) return cmd_undistort(und_cam, und_in, und_out);
+    // Nothing below should throw; if something does (out of memory, an OpenCV
+    // error), say so and exit with a status instead of aborting.
+    try {
+        if (*detect) return cmd_detect(images, pattern, detector, draw_dir, det_out, dopt);
+        if (*calibrate) return cmd_calibrate(cal, yml, ros, plots, image_dir);
+        if (*compare) return cmd_compare(cmp, cv_iter);
+        if (*synth) return cmd_synth(sopt, board, size, lens, cam_s, dist_s, syn_out);
+        if (*undist) return cmd_undistort(und_cam, und_in, und_out);
+    } catch (const std::bad_alloc &) {
+        std::cerr << "zcal-cli: out of memory\n";
+        return kExitCalibFailed;
+    } catch (const std::exception &e) {
+        std::cerr << "zcal-cli: " << e.what() << "\n";
+        return kExitBadInput;
+    }
     return kExitBadInput;
 }

@@ -198,6 +198,15 @@ o=$T/none.txt
 if run 3 "$o" "$CLI" calibrate "$T/none.corners" && has "$o" "ZCAL_ERR_TOO_FEW_VIEWS" && ! has "$o" "status ok"; then
   ok "every view refused: exit 3"
 else bad "every view refused" "$o.err"; fi
+# A small file asking for a huge workspace (one 65535-point view and 2000 one-point
+# views: 2001 x 65535 points of workspace, ~4 GiB): refused with a message, no crash.
+awk 'BEGIN { print "image_size 640 480"; for (i = 0; i < 65535; i++) printf "big %d %d 1 1\n", i % 256, int(i / 256);
+             for (v = 0; v < 2000; v++) printf "tiny%d 0 0 1 1\n", v }' >"$T/huge.corners"
+o=$T/huge.txt
+if run 3 "$o" "$CLI" calibrate "$T/huge.corners" && has "$o" "workspace_too_large" && has "$o.err" "calibration failed"; then
+  ok "a file asking for ~4 GiB of workspace: exit 3 with a message"
+else bad "huge workspace" "$o.err"; fi
+
 # A valid view of exactly 4 points (the documented minimum) is accepted.
 # (a 2x2 board seen by the same synthetic camera, so the view is consistent with the others)
 { cat "$S"; "$CLI" synth --board 2x2 --views 1 --seed 4 | sed -n 's/^view01 /quad /p'; } >"$T/quad.corners"
