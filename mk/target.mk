@@ -21,6 +21,10 @@ QEMU_ARM  ?= qemu-system-arm
 HOST_CC   ?= $(CC)
 TGT       := $(BUILD)/target
 TT        := tests/target
+# The guest's environment for the unit tests: ZCAL_TEST_QUICK skips the
+# multi-second host cases (n = ZCAL_MAX_POINTS_PER_VIEW homography: minutes
+# under emulation), visibly (SKIPPED); the host runs cover them.
+TGT_GUEST_ENV ?= ZCAL_TEST_QUICK=1
 # Seconds before a QEMU run counts as a hang.
 TGT_TIMEOUT ?= 300
 # Real corner data for the end-to-end run (made by mk/host.mk from OpenCV's
@@ -52,14 +56,20 @@ m0p_LD    := $(TT)/microbit.ld
 m0p_TDEFS := -DZCAL_TEST_SMALL
 m0p_DESC  := Cortex-M0+ (ARMv6-M), float, soft float (microbit, 16 KiB RAM)
 # 16 KiB of RAM: the end-to-end run uses a grid session (board points not
-# stored, half the workspace) and a smaller stack.
+# stored, half the workspace), a smaller stack and a small heap (only the C
+# library's FILE structures; its printf has no float support, and it checks
+# that the heap does not grow while zcal runs).
 m0p_E2E   := -DE2E_USE_GRID
-m0p_E2E_LDFLAGS := -Wl,--defsym=zt_stack_size_override=3584
+m0p_E2E_LDFLAGS := -Wl,--defsym=zt_stack_size_override=3584 -Wl,--defsym=zt_min_heap_override=448
 
-# Unit tests that cannot run on a board, with the reason, one per line in
-# tests/target/exclude-<board>.txt ("test_name reason..."); the run prints
-# each exclusion.
-tgt_excluded = $(shell sed -n 's/^\(test_[a-z0-9_]*\)[ \t].*/\1/p' $(TT)/exclude-$(1).txt 2>/dev/null)
+# Where each unit-test program runs: the first board of <target>_FIT whose
+# RAM holds it (tests/target/tools/link_fit.sh). The Cortex-M0+ build's
+# programs that do not fit the microbit's 16 KiB run on QEMU's lm3s6965evb
+# with -cpu cortex-m0 (an ARMv6-M core model with 64 KiB of SRAM), the same
+# objects; the run names each one so moved, and any that fits no board.
+m4f_FIT := $(m4f_BOARD)=$(m4f_LD)
+m7_FIT  := $(m7_BOARD)=$(m7_LD)
+m0p_FIT := $(m0p_BOARD)=$(m0p_LD) lm3s6965evb+cortex-m0=$(TT)/lm3s6965.ld
 
 # The library exactly as firmware would build it: -Os, strict warnings as
 # errors, -ffp-contract=off (same rounding as the host), one section per
@@ -67,10 +77,10 @@ tgt_excluded = $(shell sed -n 's/^\(test_[a-z0-9_]*\)[ \t].*/\1/p' $(TT)/exclude
 # -fstack-usage and -fcallgraph-info give each object's frames and calls.
 TGT_LIB_CFLAGS = $(WARN) -ffp-contract=off -Os -g -ffunction-sections -fdata-sections \
                  -fstack-usage -fcallgraph-info=su -Iinclude -Isrc
-TGT_TEST_CFLAGS = -std=c99 -Wall -Wextra -Werror -Wdouble-promotion -Wno-float-conversion \
-                  -ffp-contract=off -Os -g -ffunction-sections -fdata-sections \
-                  -Iinclude -Isrc -Itests -Itests/support -I$(TT)/cmocka -I$(TT) \
-                  -D_POSIX_C_SOURCE=200809L
+# The unit tests: the host's own test flags (TEST_CFLAGS of the Makefile),
+# with -Os instead of the host's optimisation and the target's cmocka.h.
+TGT_TEST_CFLAGS = $(filter-out -O% -g,$(TEST_CFLAGS)) -Os -g -ffunction-sections -fdata-sections \
+                  -I$(TT)/cmocka -I$(TT)
 # newlib-nano with semihosting; the unit tests print with %g/%e, so they get
 # nano's float printf (-u _printf_float); the end-to-end program formats
 # its reals itself (nano's float printf mallocs, and the 16 KiB board has
@@ -84,6 +94,11 @@ TGT_RT_HDRS := $(TT)/rt.h $(TT)/cmocka/cmocka.h
 tgt_lp := (
 TGT_PUBLIC = $(shell grep -h -E '^[A-Za-z].*[ *]zcal_[a-z0-9_]+[$(tgt_lp)]' include/*.h | \
                      sed 's/^.*[ *]\(zcal_[a-z0-9_]*\)[$(tgt_lp)].*$$/\1/' | sort -u)
+
+# Keep every public function in the end-to-end image (-u), called or not,
+# so that the disassembly bound covers them all.
+tgt_comma := ,
+TGT_KEEP_PUBLIC = $(foreach f,$(TGT_PUBLIC),-Wl$(tgt_comma)-u$(tgt_comma)$(f))
 
 TGT_TEST_NAMES := $(patsubst tests/%.c,%,$(sort $(wildcard tests/test_*.c)))
 TGT_SUPPORT    := $(sort $(wildcard tests/support/*.c))
@@ -103,7 +118,9 @@ $(1)_OBJS   := $$(patsubst src/%.c,$(TGT)/$(1)/lib/%.o,$(LIB_SRCS))
 $(1)_LIB    := $(TGT)/$(1)/libzcal.a
 $(1)_RT     := $(TGT)/$(1)/rt/startup.o $(TGT)/$(1)/rt/rt.o
 $(1)_CMOCKA := $(TGT)/$(1)/rt/cmocka.o
-$(1)_TESTS  := $$(addprefix $(TGT)/$(1)/tests/,$$(addsuffix .elf,$$(filter-out $$(call tgt_excluded,$$($(1)_BOARD)),$(TGT_TEST_NAMES))))
+$(1)_TOBJS  := $$(addprefix $(TGT)/$(1)/tests/,$$(addsuffix .o,$(TGT_TEST_NAMES))) $$(patsubst tests/support/%.c,$(TGT)/$(1)/tests/support/%.o,$(TGT_SUPPORT))
+.SECONDARY: $$($(1)_TOBJS)
+$(1)_TESTS  := $$(addprefix $(TGT)/$(1)/tests/,$$(addsuffix .elf,$(TGT_TEST_NAMES)))
 
 $(TGT)/$(1)/lib/%.o: src/%.c $(LIB_HDRS) mk/target.mk | target-deps
 	@mkdir -p $$(@D)
@@ -115,9 +132,9 @@ $$($(1)_LIB): $$($(1)_OBJS)
 $(TGT)/$(1)/rt/startup.o: $(TT)/startup.S | target-deps
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) -c $$< -o $$@
-$(TGT)/$(1)/rt/%.o: $(TT)/%.c $(TGT_RT_HDRS) | target-deps
+$(TGT)/$(1)/rt/%.o: $(TT)/%.c $(TGT_RT_HDRS) mk/target.mk | target-deps
 	@mkdir -p $$(@D)
-	$(ARM_CC) $$($(1)_CPU) -std=c99 -Wall -Wextra -Werror -Os -g -I$(TT) -c $$< -o $$@
+	$(ARM_CC) $$($(1)_CPU) -std=c99 -Wall -Wextra -Werror -Os -g -I$(TT) -DZT_ENV='"$(TGT_GUEST_ENV)"' -c $$< -o $$@
 $(TGT)/$(1)/rt/cmocka.o: $(TT)/cmocka/cmocka.c $(TT)/cmocka/cmocka.h | target-deps
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) -std=c99 -Wall -Wextra -Werror -Os -g -I$(TT)/cmocka -c $$< -o $$@
@@ -138,8 +155,8 @@ $(TGT)/$(1)/tests/%.o: tests/%.c $(wildcard tests/support/*.h) $(LIB_HDRS) $(TGT
 $(TGT)/$(1)/tests/support/%.o: tests/support/%.c $(wildcard tests/support/*.h) $(LIB_HDRS) $(TGT_RT_HDRS) | target-deps
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) $$($(1)_TDEFS) $(TGT_TEST_CFLAGS) -c $$< -o $$@
-$(TGT)/$(1)/tests/%.elf: $(TGT)/$(1)/tests/%.o $$(patsubst tests/support/%.c,$(TGT)/$(1)/tests/support/%.o,$(TGT_SUPPORT)) $$($(1)_RT) $$($(1)_CMOCKA) $$($(1)_LIB) $$($(1)_LD) $(TT)/sections.ld
-	$(ARM_CC) $$($(1)_CPU) $(TGT_TEST_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$($(1)_CMOCKA) $$< $$(patsubst tests/support/%.c,$(TGT)/$(1)/tests/support/%.o,$(TGT_SUPPORT)) $$($(1)_LIB) -lm -o $$@
+$(TGT)/$(1)/tests/%.elf: $(TGT)/$(1)/tests/%.o $$(patsubst tests/support/%.c,$(TGT)/$(1)/tests/support/%.o,$(TGT_SUPPORT)) $$($(1)_RT) $$($(1)_CMOCKA) $$($(1)_LIB) $(TT)/mps2.ld $(TT)/microbit.ld $(TT)/lm3s6965.ld $(TT)/sections.ld $(TT)/tools/link_fit.sh
+	$(TT)/tools/link_fit.sh $$@ $$($(1)_FIT) -- $(ARM_CC) $$($(1)_CPU) $(TGT_TEST_LDFLAGS) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$($(1)_CMOCKA) $$< $$(patsubst tests/support/%.c,$(TGT)/$(1)/tests/support/%.o,$(TGT_SUPPORT)) $$($(1)_LIB) -lm
 
 # End-to-end calibration on the corner data, checked against the host
 # double reference inside the guest.
@@ -147,7 +164,7 @@ $(TGT)/$(1)/e2e.elf: $(TT)/e2e/e2e_target.c $(TGT)/e2e/e2e_data.h $(TGT)/e2e/e2e
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) -std=c99 -Wall -Wextra -Werror -Wdouble-promotion -ffp-contract=off -Os -g \
 	  -Iinclude -I$(TT) -I$(TGT)/e2e -DZT_BOARD='"$$($(1)_BOARD)"' $$($(1)_E2E) -c $$< -o $$(@:.elf=.o)
-	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) $$($(1)_E2E_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$(@:.elf=.o) $$($(1)_LIB) -lm -o $$@
+	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) $$($(1)_E2E_LDFLAGS) $$(TGT_KEEP_PUBLIC) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$(@:.elf=.o) $$($(1)_LIB) -lm -o $$@
 # Worst-case stack from the disassembly of the linked program: covers the
 # libc, libm and libgcc routines the library calls. The assertion-failure
 # exit (__assert_func, which prints and aborts) is not followed.
@@ -161,8 +178,8 @@ $(TGT)/$(1)/desc.txt: mk/target.mk
 .PHONY: target-$(1) target-test-$(1) target-unit-$(1) target-e2e-$(1)
 target-$(1): $(TGT)/$(1)/lib-check.txt $(TGT)/$(1)/stack-graph.txt $(TGT)/$(1)/desc.txt
 
-target-unit-$(1): target-$(1) $$($(1)_TESTS)
-	@$(TT)/tools/run_all.sh $(1) $$($(1)_BOARD) $(TGT_TIMEOUT) $(TGT)/$(1)/unit-summary.txt $$($(1)_TESTS)
+target-unit-$(1): target-$(1) $$($(1)_TESTS) $(TGT)/icount.so
+	@ZT_ICOUNT_PLUGIN=$(TGT)/icount.so $(TT)/tools/run_all.sh $(1) $$($(1)_BOARD) $(TGT_TIMEOUT) $(TGT)/$(1)/unit-summary.txt $$($(1)_TESTS)
 
 target-e2e-$(1): target-$(1) $(TGT)/$(1)/e2e.elf $(TGT)/$(1)/stack-elf.txt $(TGT)/icount.so
 	@$(TT)/run.sh $$($(1)_BOARD) $(TGT)/$(1)/e2e.elf $(TGT)/$(1)/e2e.log $(TGT_TIMEOUT) \
@@ -173,6 +190,7 @@ endef
 $(foreach t,$(TARGETS),$(eval $(call TGT_RULES,$(t))))
 
 target: $(addprefix target-,$(TARGETS))
+
 
 # The QEMU plugin that counts executed instructions (host shared object).
 $(TGT)/icount.so: $(TT)/tools/icount.c

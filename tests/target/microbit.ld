@@ -6,5 +6,5 @@ MEMORY
     RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 16K
 }
 ZT_STACK_SIZE = DEFINED(zt_stack_size_override) ? zt_stack_size_override : 6K;
-ZT_MIN_HEAP = 512;
+ZT_MIN_HEAP = DEFINED(zt_min_heap_override) ? zt_min_heap_override : 512;
 INCLUDE sections.ld

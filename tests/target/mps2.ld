@@ -6,5 +6,5 @@ MEMORY
     RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 4M
 }
 ZT_STACK_SIZE = DEFINED(zt_stack_size_override) ? zt_stack_size_override : 256K;
-ZT_MIN_HEAP = 64K;
+ZT_MIN_HEAP = DEFINED(zt_min_heap_override) ? zt_min_heap_override : 64K;
 INCLUDE sections.ld

@@ -86,8 +86,9 @@ static void report_stack(void)
     uintptr_t low = zt_stack_low();
     unsigned long used = (unsigned long)((uintptr_t)__stack_top - low);
     fflush(stdout);
-    fprintf(stderr, "zt: stack high-water %lu of %lu bytes\n", used,
-            (unsigned long)zt_stack_size());
+    fprintf(stderr, "zt: stack high-water %lu of %lu bytes; heap used %lu of %lu bytes\n", used,
+            (unsigned long)zt_stack_size(), (unsigned long)zt_heap_used(),
+            (unsigned long)(__heap_end - __heap_start));
     fflush(stderr);
     if (low <= (uintptr_t)__stack_limit) {
         sh_puts("zt: STACK OVERFLOW: the paint is gone at the stack limit\n");
@@ -101,19 +102,27 @@ void zt_exit(int status)
 }
 
 /* ---- heap: a fixed region between .bss and the stack guard -------------- */
+static char *brk_now = NULL; /* the test program's heap (the library has none) */
+
+uintptr_t zt_heap_used(void)
+{
+    return brk_now == NULL ? 0u : (uintptr_t)(brk_now - __heap_start);
+}
+
 void *_sbrk(ptrdiff_t incr)
 {
-    static char *brk = NULL; /* the test program's heap (the library has none) */
     char *prev;
-    if (brk == NULL) {
-        brk = __heap_start;
+    if (brk_now == NULL) {
+        brk_now = __heap_start;
     }
-    if (incr < 0 ? (brk + incr < __heap_start) : ((size_t)incr > (size_t)(__heap_end - brk))) {
+    if (incr < 0 ? (brk_now + incr < __heap_start)
+                 : ((size_t)incr > (size_t)(__heap_end - brk_now))) {
+        sh_puts("zt: heap exhausted (an allocation failed)\n");
         errno = ENOMEM;
         return (void *)-1;
     }
-    prev = brk;
-    brk += incr;
+    prev = brk_now;
+    brk_now += incr;
     return prev;
 }
 
@@ -151,6 +160,14 @@ static void mpu_guard(void)
 static char out_buf[128];
 static char err_buf[128];
 
+/* The guest's environment (getenv), from the build: -DZT_ENV='"NAME=value"'.
+   The unit tests read a few knobs this way (ZCAL_TEST_QUICK). */
+extern char **environ;
+#ifdef ZT_ENV
+static char zt_env_0[] = ZT_ENV;
+static char *zt_env[] = {zt_env_0, NULL};
+#endif
+
 void zt_start(void)
 {
     const uint32_t *src = __data_load;
@@ -163,6 +180,9 @@ void zt_start(void)
     }
 #if defined(__ARM_ARCH_7M__) || defined(__ARM_ARCH_7EM__)
     mpu_guard();
+#endif
+#ifdef ZT_ENV
+    environ = zt_env;
 #endif
     initialise_monitor_handles();
     setvbuf(stdout, out_buf, _IOLBF, sizeof out_buf);

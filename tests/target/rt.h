@@ -23,6 +23,9 @@ uintptr_t zt_stack_sp(void);
 uintptr_t zt_stack_top(void);
 uintptr_t zt_stack_size(void);
 
+/** Bytes the test program's heap has handed out (malloc via _sbrk). */
+uintptr_t zt_heap_used(void);
+
 /**
  * Instruction-count marker: does nothing, but tests/target/tools/icount.c
  * (the QEMU plugin) records the running instruction count each time it

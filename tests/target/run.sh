@@ -3,6 +3,10 @@
 #
 #   tests/target/run.sh [-u] BOARD ELF LOG SECONDS [QEMU-ARGS...]
 #
+# BOARD is a QEMU machine, or MACHINE+CPU for a machine run with another
+# CPU model (lm3s6965evb+cortex-m0). With ZT_ICOUNT_PLUGIN set to the
+# instruction-count plugin (tools/icount.c), the run also counts its
+# instructions (into LOG's .icount) and the PASS line shows them.
 # -u: a CMocka-style unit test: besides exit status 0 the log must carry
 #     the runner's "[  PASSED  ]" summary and no "[  FAILED  ]" line.
 # The run is under `timeout`: a guest that does not exit within SECONDS is
@@ -20,7 +24,17 @@ QEMU=${QEMU_ARM:-qemu-system-arm}
 mkdir -p "$(dirname "$log")"
 name=$(basename "$elf" .elf)
 start=$(date +%s)
-timeout -k 5 "$secs" "$QEMU" -M "$board" -nographic -monitor none \
+icount=""
+if [ -n "${ZT_ICOUNT_PLUGIN:-}" ]; then
+  icount=${log%.log}.icount
+  rm -f "$icount"
+  set -- -plugin "$ZT_ICOUNT_PLUGIN,out=$icount" "$@"
+fi
+case $board in
+  *+*) machine=${board%%+*}; set -- -cpu "${board#*+}" "$@" ;;
+  *)   machine=$board ;;
+esac
+timeout -k 5 "$secs" "$QEMU" -M "$machine" -nographic -monitor none \
     -semihosting-config enable=on,target=native -kernel "$elf" "$@" </dev/null >"$log" 2>&1
 rc=$?
 el=$(( $(date +%s) - start ))
@@ -40,11 +54,15 @@ case $rc in
        fi ;;
 esac
 hw=$(sed -n 's/^zt: stack high-water \([0-9]*\) of.*/\1/p' "$log" | tail -n 1)
+ins=""
+if [ -n "$icount" ] && [ -s "$icount" ]; then
+  ins=$(awk '$1 == "total" { printf ", %.2f G instructions", $2 / 1e9 }' "$icount")
+fi
 if [ -z "$why" ]; then
-  printf '  PASS  %-9s %-28s (%ss, stack %s B)\n' "$board" "$name" "$el" "${hw:-?}"
+  printf '  PASS  %-9s %-28s (%ss%s, stack %s B)\n' "$board" "$name" "$el" "$ins" "${hw:-?}"
   exit 0
 fi
-printf '  FAIL  %-9s %-28s %s\n' "$board" "$name" "$why"
+printf '  FAIL  %-9s %-28s %s%s\n' "$board" "$name" "$why" "${ins:+ (${ins#, })}"
 if [ $unit = 1 ]; then
   last=$(grep '^\[ RUN      \]' "$log" | tail -n 1 | sed 's/^\[ RUN      \] //')
   [ -n "$last" ] && ! grep -q "^\[  *\(OK\|FAILED\|SKIPPED\)  *\] $last\$" "$log" && \

@@ -296,9 +296,16 @@ static void probe_session(void)
     zcal_proj_jacobian jac;
     zcal_real X[3], uv[2], xy[2], R[9], dR[27], rv[3], drdR[27];
     uint32_t u32 = 0;
+    int outlier = -1;
 
     STACK_OF("zcal_calib_view", st = zcal_calib_view(&ses, 0u, &view0));
     check_status("zcal_calib_view", st);
+    STACK_OF("zcal_calib_point_outlier", st = zcal_calib_point_outlier(&ses, 0u, 0u, &outlier));
+    check_status("zcal_calib_point_outlier", st);
+    if (outlier != 0) {
+        printf("e2e: point 0 of view 0 flagged an outlier without robust mode: FAIL\n");
+        ++failures;
+    }
     STACK_OF("zcal_calib_view_count", u32 = zcal_calib_view_count(&ses));
     if (u32 != E2E_REF_VIEWS_ADDED) {
         printf("e2e: zcal_calib_view_count %u, expected %u: FAIL\n", (unsigned)u32,
@@ -397,6 +404,7 @@ static void probe_scratch(void)
 int main(void)
 {
     int i;
+    uintptr_t heap_at_start;
     printf("e2e: %s, zcal_real = %s, %u views, %u points, image %ux%u%s\n", ZT_BOARD,
            sizeof(zcal_real) == 4 ? "float" : "double", (unsigned)E2E_VIEWS,
            (unsigned)E2E_POINTS, (unsigned)E2E_WIDTH, (unsigned)E2E_HEIGHT,
@@ -406,6 +414,7 @@ int main(void)
            ""
 #endif
     );
+    heap_at_start = zt_heap_used();
     pass_a();
     check_result(&res_a);
     probe_session();
@@ -434,6 +443,13 @@ int main(void)
     printf("zt-marks calib_begin views_added solved init_begin init_end refine_begin refine_end\n");
     for (i = 0; i < n_entries; ++i) {
         printf("zt-fig stack %s %lu\n", stack_name[i], stack_max[i]);
+    }
+    /* The C library allocates its FILE structures at the first printf;
+       after that, nothing here allocates, so any growth is the library's. */
+    if (zt_heap_used() != heap_at_start) {
+        printf("e2e: the heap grew by %lu bytes during the calibration: FAIL\n",
+               (unsigned long)(zt_heap_used() - heap_at_start));
+        ++failures;
     }
     printf("e2e: %s\n", failures == 0 ? "PASS" : "FAIL");
     return failures == 0 ? 0 : 1;

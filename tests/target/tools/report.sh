@@ -72,7 +72,7 @@ for t in "$@"; do
     echo "| Double-precision routines (__aeabi_d*, *2d, double libm) in the library | $( [ "$dbl" -ge 1 ] && echo none || echo '**present**') | none |"
   fi
   if [ -s "$d/unit-summary.txt" ]; then
-    echo "| Unit-test programs on the board | $(sed -n 's/^passed //p' "$d/unit-summary.txt") | all |"
+    echo "| Unit-test programs passed | $(sed -n 's/^passed //p' "$d/unit-summary.txt")$( [ -s "$d/unit-summary-64k.txt" ] && echo "; $(sed -n 's/^passed //p' "$d/unit-summary-64k.txt")") | all |"
   fi
   echo
   echo "<details><summary>Stack per public entry point, bytes ($t)</summary>"

@@ -1,28 +1,41 @@
 #!/bin/sh
 # Run a target's unit-test programs one after the other (tests/target/run.sh
-# -u for each), list the exclusions of the board, print a summary line and
-# fail if any run failed.
+# -u for each), print a summary line and fail if any run failed.
 #
 #   tests/target/tools/run_all.sh NAME BOARD SECONDS SUMMARY-FILE ELF...
-# (SUMMARY-FILE gets "passed N/M ..." for tools/report.sh.)
+#
+# An ELF with an ELF.board file (tools/link_fit.sh) runs on the board named
+# there, with its note printed; "board none" means no board's RAM holds it:
+# the program is listed as excluded, visibly, and not run. SUMMARY-FILE gets
+# one line for tools/report.sh.
 set -u
 name=$1 board=$2 secs=$3 summary=$4
 shift 4
 here=$(dirname "$0")/..
-n=0 fail=0
 [ $# -gt 0 ] || { echo "target-test $name ($board): no unit-test programs to run"; exit 1; }
+n=0 fail=0 moved=0 excluded=0 moved_names="" excl_names=""
 for elf in "$@"; do
+  b=$board
+  if [ -f "$elf.board" ]; then
+    b=$(sed -n 's/^board //p' "$elf.board")
+    why=$(sed -n 's/^note //p' "$elf.board")
+    t=$(basename "$elf" .elf)
+    if [ "$b" = none ]; then
+      printf '  EXCL  %-9s %-28s not run:%s\n' "$board" "$t" " $why"
+      excluded=$((excluded + 1)); excl_names="$excl_names $t"
+      continue
+    fi
+    if [ "$b" != "$board" ]; then
+      printf '  NOTE  %-9s %-28s runs on %s:%s\n' "$board" "$t" "$b" " $why"
+      moved=$((moved + 1)); moved_names="$moved_names $t"
+    fi
+  fi
   n=$((n + 1))
-  "$here/run.sh" -u "$board" "$elf" "${elf%.elf}.log" "$secs" || fail=$((fail + 1))
+  "$here/run.sh" -u "$b" "$elf" "${elf%.elf}.log" "$secs" || fail=$((fail + 1))
 done
-if [ -f "$here/exclude-$board.txt" ]; then
-  grep -v '^[ \t]*#' "$here/exclude-$board.txt" | grep . | while read -r t reason; do
-    printf '  EXCL  %-9s %-28s not run on %s: %s\n' "$board" "$t" "$board" "$reason"
-  done
-fi
-nx=0
-[ -f "$here/exclude-$board.txt" ] && nx=$(grep -v '^[ \t]*#' "$here/exclude-$board.txt" | grep -c .)
-echo "target-test $name ($board): $((n - fail))/$n unit-test programs passed"
-if [ "$nx" -gt 0 ]; then x=", $nx excluded (tests/target/exclude-$board.txt)"; else x=""; fi
+x=""
+[ $moved -gt 0 ] && x="$x; on a larger ARMv6-M board:$moved_names"
+[ $excluded -gt 0 ] && x="$x; excluded (fit no board):$excl_names"
+echo "target-test $name ($board): $((n - fail))/$n unit-test programs passed$x"
 echo "passed $((n - fail))/$n$x" > "$summary"
 [ $fail = 0 ]
