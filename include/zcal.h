@@ -239,8 +239,11 @@ ZCAL_NODISCARD zcal_status zcal_homography_estimate(const zcal_point2 *board,
 
 /** Option flags (zcal_options.flags and the closed-form calls). */
 #define ZCAL_FLAG_SKEW 0x01u                /**< estimate skew (Zhang's gamma) */
-#define ZCAL_FLAG_FIX_ASPECT 0x02u          /**< keep fx/fy at the guess's ratio (1 without a guess) */
-#define ZCAL_FLAG_FIX_PRINCIPAL_POINT 0x04u /**< keep cx, cy (guess, or the image centre) */
+/** Keep fx/fy fixed: at guess.fx / guess.fy when both are positive, else at 1 (USE_GUESS not needed). */
+#define ZCAL_FLAG_FIX_ASPECT 0x02u
+/** Keep cx, cy fixed: at guess.cx, guess.cy unless both are 0, else at the image centre
+ *  ((width - 1) / 2, (height - 1) / 2), as OpenCV does (USE_GUESS not needed). */
+#define ZCAL_FLAG_FIX_PRINCIPAL_POINT 0x04u
 #define ZCAL_FLAG_USE_GUESS 0x08u           /**< start from zcal_options.guess, skip the closed form */
 #define ZCAL_FLAG_ROBUST 0x10u              /**< reject outlier points and views, then re-solve */
 #define ZCAL_FLAG_NO_DIST_CHECK 0x20u       /**< skip the distortion-invertibility check */

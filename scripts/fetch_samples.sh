@@ -16,7 +16,7 @@ mkdir -p "$cache"
 deb=$(ls "$cache"/opencv-doc_*.deb 2>/dev/null | head -n 1 || true)
 if [ -z "$deb" ]; then
   echo "fetch_samples: downloading opencv-doc (~95 MB) for the sample images" >&2
-  (cd "$cache" && apt-get download opencv-doc >&2 2>"$cache/.apt.err") || {
+  (cd "$cache" && apt-get download opencv-doc >&2 2>.apt.err) || {
     apt-get update -qq >&2 || true
     (cd "$cache" && apt-get download opencv-doc >&2)
   }
