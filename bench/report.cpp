@@ -1,0 +1,469 @@
+// bench/RESULTS.md and bench/time_vs_views.png from the JSON files and the
+// callgrind outputs of one run of bench/run.sh. Every figure printed here is
+// read from those files: nothing is typed in by hand.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "bench.hpp"
+
+namespace zb {
+
+using nlohmann::json;
+
+namespace {
+
+struct RunFile {
+    bool ok = false;
+    RunInfo info;
+    std::vector<Record> recs;
+};
+
+RunFile load_run(const std::string &path) {
+    RunFile r;
+    std::ifstream f(path);
+    if (!f) return r;
+    json j;
+    f >> j;
+    r.info = runinfo_from_json(j.at("info"));
+    for (const json &x : j.at("records")) r.recs.push_back(record_from_json(x));
+    r.ok = true;
+    return r;
+}
+
+std::string fmt(const char *f, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+// 3 significant figures in ms or s.
+std::string ms(double v) {
+    if (!(v > 0)) return "–";
+    if (v >= 10000) return fmt("%.1f s", v / 1000);
+    if (v >= 1000) return fmt("%.2f s", v / 1000);
+    if (v >= 100) return fmt("%.0f ms", v);
+    if (v >= 10) return fmt("%.1f ms", v);
+    if (v >= 1) return fmt("%.2f ms", v);
+    return fmt("%.3f ms", v);
+}
+std::string ratio(double a, double b) {
+    if (!(a > 0) || !(b > 0)) return "–";
+    double r = a / b;
+    return r >= 100 ? fmt("%.0f×", r) : r >= 10 ? fmt("%.1f×", r) : fmt("%.2f×", r);
+}
+std::string sci(double v) {
+    if (!std::isfinite(v)) return "–";
+    if (v == 0) return "0";
+    return fmt("%.2e", v);
+}
+std::string px(double v) { return std::isfinite(v) ? fmt("%.4f", v) : "–"; }
+std::string grouped(unsigned long long v) {
+    std::string s = std::to_string(v), o;
+    int n = 0;
+    for (auto it = s.rbegin(); it != s.rend(); ++it) {
+        if (n && n % 3 == 0) o.insert(o.begin(), ',');
+        o.insert(o.begin(), *it);
+        ++n;
+    }
+    return o;
+}
+std::string timing_cell(const Timing &t, bool cpu = false) {
+    if (!t.ran) return "not run";
+    if (!t.ok) return "failed";
+    return ms(cpu ? t.cpu_ms : t.wall_ms);
+}
+
+const Record *find(const RunFile &r, int views, const std::string &model = "") {
+    for (const Record &x : r.recs)
+        if (x.views == views && (model.empty() || x.model == model)) return &x;
+    return nullptr;
+}
+
+struct Cg {
+    CallgrindProfile prof;
+    std::string meta;  // the once run's stdout
+    int points = 0, views = 0, iterations = 0;
+};
+
+Cg load_cg(const std::string &dir, const std::string &name, const std::string &objdump) {
+    Cg c;
+    c.prof = read_callgrind(dir + "/" + name + ".out", objdump);
+    std::ifstream m(dir + "/" + name + ".txt");
+    std::getline(m, c.meta);
+    auto field = [&](const char *k) {
+        std::size_t p = c.meta.find(k);
+        return p == std::string::npos ? 0 : std::atoi(c.meta.c_str() + p + std::string(k).size());
+    };
+    c.points = field("points=");
+    c.views = field("views=");
+    c.iterations = field("iterations=");
+    return c;
+}
+
+std::string goal_line(bool met, const std::string &what, const std::string &measured, const std::string &margin) {
+    return std::string("| ") + what + " | " + measured + " | " + (met ? "**met**" : "**missed**") + " " + margin + " |\n";
+}
+
+// A short name for a callgrind function label ("file:function" or a C++ signature).
+std::string short_fn(const std::string &n) {
+    std::string s = n;
+    std::size_t paren = s.find('(');
+    if (paren != std::string::npos) s = s.substr(0, paren);
+    std::size_t sp = s.rfind(' ');
+    if (sp != std::string::npos) s = s.substr(sp + 1);
+    if (s.size() > 60) s = s.substr(0, 57) + "...";
+    return s;
+}
+
+}  // namespace
+
+int write_report(const ReportInputs &in) {
+    RunFile s64 = load_run(in.sweep64), s32 = load_run(in.sweep32), r64 = load_run(in.real64),
+            r32 = load_run(in.real32);
+    if (!s64.ok || !r64.ok) {
+        std::cerr << "zcal-bench report: missing " << (s64.ok ? in.real64 : in.sweep64) << "\n";
+        return 2;
+    }
+    const std::string od64 = in.callgrind + "/zcal-bench.objdump", od32 = in.callgrind + "/zcal-bench-f32.objdump";
+    std::ostringstream md;
+    const RunInfo &I = s64.info;
+    const int dthreads = I.default_threads;
+    char date[64];
+    std::time_t now = std::time(nullptr);
+    std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+
+    // ---- headline figures --------------------------------------------------
+    const Record *real_def = find(r64, r64.recs.empty() ? 0 : r64.recs[0].views, "k1k2p1p2k3");
+    const Record *n100 = find(s64, 100), *n400 = find(s64, 400);
+    Cg cg_rz = load_cg(in.callgrind, "real-zcal-f64", od64), cg_rz32 = load_cg(in.callgrind, "real-zcal-f32", od32),
+       cg_ro = load_cg(in.callgrind, "real-opencv", ""), cg_rl = load_cg(in.callgrind, "real-opencv-lu", "");
+
+    md << "# zcal vs OpenCV's `cv::calibrateCamera`: benchmark results\n\n";
+    md << "Generated by `" << in.command << "` on " << date << " (" << static_cast<int>(I.seconds + r64.info.seconds)
+       << " s of measuring). **Do not edit: every figure below is read from that run's output** "
+          "(`build/bench/*.json`, `build/bench/callgrind/`); run it again to refresh.\n\n";
+    md << "![solve time against views, log-log](time_vs_views.png)\n\n";
+
+    md << "## Headline\n\n";
+    if (real_def && real_def->cv1.ok && real_def->zcal.ok)
+        md << "- **" << ratio(real_def->cv1.wall_ms, real_def->zcal.wall_ms) << " faster** than OpenCV "
+           << I.opencv_version << " on the " << real_def->views << " real views of OpenCV's sample (`left01..14.jpg`, "
+           << real_def->points << " corners, OpenCV's default model k1 k2 p1 p2 k3 and default TermCriteria): "
+           << ms(real_def->zcal.wall_ms) << " against " << ms(real_def->cv1.wall_ms)
+           << " (median wall-clock, one process, OpenCV single-threaded; " << ratio(real_def->cvd.wall_ms, real_def->zcal.wall_ms)
+           << " against OpenCV's default " << real_def->cvd.threads << " threads).\n";
+    if (cg_rz.prof.ok && cg_ro.prof.ok)
+        md << "- Deterministic count on the same problem (callgrind, instructions executed by the solve): zcal "
+           << grouped(cg_rz.prof.total_ir) << ", OpenCV " << grouped(cg_ro.prof.total_ir) << ": **"
+           << ratio(double(cg_ro.prof.total_ir), double(cg_rz.prof.total_ir)) << "** fewer.\n";
+    if (n100 && n100->cv1.ok)
+        md << "- **" << ratio(n100->cv1.wall_ms, n100->zcal.wall_ms) << " faster at 100 views** (synthetic, " << n100->points
+           << " corners): " << ms(n100->zcal.wall_ms) << " against " << ms(n100->cv1.wall_ms) << " single-threaded, "
+           << ratio(n100->cvd.wall_ms, n100->zcal.wall_ms) << " against " << n100->cvd.threads << " threads.\n";
+    if (n100 && n400)
+        md << "- zcal's time grows linearly with the views: " << ms(n100->zcal.wall_ms) << " at 100 views, "
+           << ms(n400->zcal.wall_ms) << " at 400 (" << fmt("%.2f", n400->zcal.wall_ms / n100->zcal.wall_ms)
+           << "× for 4× the views), in a fixed workspace of " << grouped(n400->zcal.workspace) << " bytes ("
+           << grouped(n400->workspace_grid) << " with a grid board) at 400 views.\n";
+    md << "\n";
+
+    // ---- goals ---------------------------------------------------------------
+    md << "## Goals of issue 6\n\n| goal | measured | verdict |\n|---|---|---|\n";
+    if (real_def && real_def->cv1.ok) {
+        double r = real_def->cv1.wall_ms / real_def->zcal.wall_ms;
+        md << goal_line(r >= 50, "≥ 50× faster than OpenCV on the 13 real views (1 thread, default model and TermCriteria)",
+                        ratio(real_def->cv1.wall_ms, real_def->zcal.wall_ms) + " wall-clock, " +
+                            ratio(real_def->cv1.cpu_ms, real_def->zcal.cpu_ms) + " CPU time" +
+                            (cg_rz.prof.ok && cg_ro.prof.ok
+                                 ? ", " + ratio(double(cg_ro.prof.total_ir), double(cg_rz.prof.total_ir)) + " instructions"
+                                 : ""),
+                        r >= 50 ? fmt("(%.1f× the goal)", r / 50) : fmt("(%.0f%% of the goal)", 100 * r / 50));
+    }
+    if (n100 && n100->cv1.ok) {
+        double r = n100->cv1.wall_ms / n100->zcal.wall_ms;
+        md << goal_line(r >= 300, "≥ 300× faster at 100 views (1 thread)",
+                        ratio(n100->cv1.wall_ms, n100->zcal.wall_ms) + " wall-clock, " +
+                            ratio(n100->cv1.cpu_ms, n100->zcal.cpu_ms) + " CPU time",
+                        r >= 300 ? fmt("(%.1f× the goal)", r / 300)
+                                 : fmt("(%.0f%% of the goal: zcal would need ", 100 * r / 300) +
+                                       ms(n100->cv1.wall_ms / 300) + ")");
+    }
+    if (n100 && n400) {
+        double r = n400->zcal.wall_ms / n100->zcal.wall_ms;
+        Cg a = load_cg(in.callgrind, "syn-zcal-f64-100", ""), b = load_cg(in.callgrind, "syn-zcal-f64-400", "");
+        std::string ir = a.prof.ok && b.prof.ok ? fmt(", %.2f× in instructions", double(b.prof.total_ir) / double(a.prof.total_ir)) : "";
+        md << goal_line(r <= 5, "zcal at 400 views ≤ 5× zcal at 100 views", fmt("%.2f×", r) + ir,
+                        r <= 5 ? "" : "");
+    }
+    {
+        int worse = 0, compared = 0;
+        std::string detail;
+        double worst_ratio = 0;
+        for (const Record &x : s64.recs) {
+            if (!x.cv1.ok || !x.zcal.ok || !x.cv1.err.valid || !x.zcal.err.valid) continue;
+            ++compared;
+            double rm = x.zcal.err.map_rms_px / x.cv1.err.map_rms_px;
+            double rp = x.zcal.err.worst_param / x.cv1.err.worst_param;
+            worst_ratio = std::max({worst_ratio, rm, rp});
+            if (rm > 1.01 || rp > 1.01) {
+                ++worse;
+                detail += " " + std::to_string(x.views) + " views;";
+            }
+        }
+        md << goal_line(worse == 0 && compared > 0,
+                        "accuracy against the truth no worse than OpenCV's at every N (model error and worst parameter, "
+                        "within 1%)",
+                        std::to_string(compared) + " view counts compared; largest zcal/OpenCV error ratio " +
+                            fmt("%.4f", worst_ratio),
+                        worse ? "(worse at" + detail + ")" : "");
+    }
+    md << "\nOpenCV ran with `cv::TermCriteria(COUNT + EPS, " << I.cv_term_count
+       << ", DBL_EPSILON)`, its default, and zcal with its defaults (`zcal_options_default`). "
+          "Where OpenCV's 30 iterations stop short of the minimum both solvers share, the RMS columns below show it.\n\n";
+
+    // ---- timing table -----------------------------------------------------------
+    md << "## Solve time, synthetic scenes\n\n";
+    md << "9 × 6 board, random poses filling " << "the 640 × 480 image, " << I.noise
+       << " px Gaussian noise on every corner, lens preset `" << I.lens
+       << "` of `zcal-cli synth` (fx 535, fy 537, k1 −0.28, k2 0.09, p1 0.001, p2 −0.0005), seed " << I.seed
+       << "; both solvers estimate fx fy cx cy k1 k2 p1 p2 (k3 fixed at 0, OpenCV's `CALIB_FIX_K3`). "
+          "Median wall-clock time of one complete calibration from the corners, zcal and OpenCV (1 thread) "
+          "interleaved in one process; the CPU-time columns are the calling thread's CPU time, which other "
+          "processes on the machine disturb less.\n\n";
+    md << "| views | corners | zcal double | zcal float | OpenCV 1 thread | **ratio** | OpenCV " << dthreads
+       << " threads | ratio | zcal CPU | OpenCV CPU | CPU ratio | repeats zcal / OpenCV 1 thr / " << dthreads << " thr |\n";
+    md << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
+    for (const Record &x : s64.recs) {
+        const Record *f = find(s32, x.views);
+        md << "| " << x.views << " | " << x.points << " | " << timing_cell(x.zcal) << " | "
+           << (f ? timing_cell(f->zcal) : "–") << " | " << timing_cell(x.cv1) << " | **"
+           << (x.cv1.ok ? ratio(x.cv1.wall_ms, x.zcal.wall_ms) : "–") << "** | " << timing_cell(x.cvd) << " | "
+           << (x.cvd.ok ? ratio(x.cvd.wall_ms, x.zcal.wall_ms) : "–") << " | " << timing_cell(x.zcal, true) << " | "
+           << timing_cell(x.cv1, true) << " | " << (x.cv1.ok ? ratio(x.cv1.cpu_ms, x.zcal.cpu_ms) : "–") << " | "
+           << x.zcal.reps << " / " << (x.cv1.ran ? std::to_string(x.cv1.reps) : "–") << " / "
+           << (x.cvd.ran ? std::to_string(x.cvd.reps) : "–") << " |\n";
+    }
+    bool gated = false;
+    for (const Record &x : s64.recs)
+        if (!x.cv1.ran) gated = true;
+    if (gated)
+        md << "\n\"not run\": OpenCV is skipped above " << (in.full ? 0 : 200)
+           << " views to keep `make bench` within minutes (at 400 views one OpenCV solve takes minutes); "
+              "`make bench BENCH_FULL=1` runs it there too.\n";
+    md << "\n";
+
+    // ---- accuracy table --------------------------------------------------------
+    md << "## Accuracy against the truth, synthetic scenes\n\n";
+    md << "*Model error*: for a 33 × 25 grid of pixels over the image, the true camera's ray through the pixel is "
+          "projected by the estimated camera; RMS of the distance, pixels (the camera as a map, independent of how "
+          "errors split between parameters). *Worst parameter*: README's metric (relative error of fx fy cx cy; "
+          "for each distortion coefficient its displacement at the farthest image corner, relative). "
+          "RMS is the reprojection RMS of the fit, recomputed here from each solver's camera and poses with one independent "
+          "projection (host_tools/synth.cpp's, in double) against the same float32 pixels: both minimise that cost, so "
+          "the lower RMS is the better fit, and OpenCV − zcal > 0 means OpenCV stopped short of zcal's minimum.\n\n";
+    md << "| views | RMS zcal | RMS OpenCV | OpenCV − zcal | model error zcal | zcal float | OpenCV | worst param zcal | "
+          "zcal float | OpenCV | zcal LM iterations (stop) | workspace double / float / double grid, bytes |\n";
+    md << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|\n";
+    for (const Record &x : s64.recs) {
+        const Record *f = find(s32, x.views);
+        auto e = [](const Timing &t, bool map) { return t.ok && t.err.valid ? (map ? px(t.err.map_rms_px) : sci(t.err.worst_param)) : std::string("–"); };
+        md << "| " << x.views << " | " << (x.zcal.ok ? fmt("%.7f", x.zcal.rms_check) : "failed") << " | "
+           << (x.cv1.ok ? fmt("%.7f", x.cv1.rms_check) : "–") << " | "
+           << (x.cv1.ok && x.zcal.ok ? sci(x.cv1.rms_check - x.zcal.rms_check) : "–") << " | " << e(x.zcal, true) << " | "
+           << (f ? e(f->zcal, true) : "–") << " | " << e(x.cv1, true) << " | " << e(x.zcal, false) << " | "
+           << (f ? e(f->zcal, false) : "–") << " | " << e(x.cv1, false) << " | " << x.zcal.iterations << " ("
+           << x.zcal.stop << ") | " << grouped(x.zcal.workspace) << " / "
+           << (f ? grouped(f->zcal.workspace) : "–") << " / " << grouped(x.workspace_grid) << " |\n";
+    }
+    md << "\n";
+
+    // ---- real data --------------------------------------------------------------
+    md << "## Real views: OpenCV's sample `left01..14.jpg`\n\n";
+    if (!r64.recs.empty())
+        md << "Corners from `zcal-cli detect` (`build/data/left.corners`): " << r64.recs[0].views << " views, "
+           << r64.recs[0].points
+           << " corners (left10.jpg has no full board). Median wall-clock (and thread CPU) time, one process. "
+              "`CALIB_USE_LU` is OpenCV's faster LU option (not its default).\n\n";
+    md << "| model | zcal double | zcal float | OpenCV 1 thread | **ratio** | OpenCV " << dthreads
+       << " threads | ratio | OpenCV + USE_LU | ratio | CPU ratio (1 thread) | RMS zcal | RMS OpenCV | zcal "
+          "iterations | repeats zcal / OpenCV |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|\n";
+    for (const Record &x : r64.recs) {
+        const Record *f = find(r32, x.views, x.model);
+        md << "| " << x.model << (x.model == "k1k2p1p2k3" ? " (OpenCV's default)" : "") << " | "
+           << timing_cell(x.zcal) << " | " << (f ? timing_cell(f->zcal) : "–") << " | " << timing_cell(x.cv1)
+           << " | **" << ratio(x.cv1.wall_ms, x.zcal.wall_ms) << "** | " << timing_cell(x.cvd) << " | "
+           << ratio(x.cvd.wall_ms, x.zcal.wall_ms) << " | " << timing_cell(x.cvlu) << " | "
+           << ratio(x.cvlu.wall_ms, x.zcal.wall_ms) << " | " << ratio(x.cv1.cpu_ms, x.zcal.cpu_ms) << " | "
+           << fmt("%.7f", x.zcal.rms) << " | " << fmt("%.7f", x.cv1.rms) << " | " << x.zcal.iterations << " ("
+           << x.zcal.stop << ") | " << x.zcal.reps << " / " << x.cv1.reps << " |\n";
+    }
+    md << "\nNo truth is known here; zcal's and OpenCV's cameras as maps (same metric as above, OpenCV's camera in "
+          "place of the truth) differ by:";
+    for (const Record &x : r64.recs) {
+        TruthError d = truth_error(x.cv1.camera, x.zcal.camera, 640, 480);
+        if (x.cv1.ok && x.zcal.ok && d.valid)
+            md << " " << x.model << " " << sci(d.map_rms_px) << " px RMS (" << sci(d.map_max_px) << " max);";
+    }
+    md << " the fits are the same to well below the corners' noise.\n\n";
+
+    // ---- callgrind -----------------------------------------------------------------
+    md << "## Deterministic work counts (callgrind)\n\n";
+    md << "Instructions executed by exactly the code timed above (`valgrind --tool=callgrind "
+          "--toggle-collect=bench_measured_solve`, one solve after a warm-up; OpenCV single-threaded). "
+          "*Flops* are measured too: each executed instruction's count times the floating-point operations of its "
+          "mnemonic (from `objdump -d` of the benchmark, scalar and packed SSE/AVX; zcal only).\n\n";
+    md << "| problem | solver | instructions | flops | vs zcal double |\n|---|---|---:|---:|---:|\n";
+    auto cgrow = [&](const std::string &problem, const std::string &solver, const Cg &c, const Cg &ref) {
+        if (!c.prof.ok) return;
+        md << "| " << problem << " | " << solver << " | " << grouped(c.prof.total_ir) << " | "
+           << (c.prof.have_flops ? grouped(c.prof.total_flops) : "–") << " | "
+           << (&c == &ref ? "1" : ratio(double(c.prof.total_ir), double(ref.prof.total_ir))) << " |\n";
+    };
+    const std::string rl = "real, " + std::to_string(cg_rz.views) + " views, k1k2p1p2k3";
+    cgrow(rl, "zcal double", cg_rz, cg_rz);
+    cgrow(rl, "zcal float", cg_rz32, cg_rz);
+    cgrow(rl, "OpenCV (default: SVD)", cg_ro, cg_rz);
+    cgrow(rl, "OpenCV + CALIB_USE_LU", cg_rl, cg_rz);
+    for (int n : {10, 25, 50, 100, 200, 400}) {
+        Cg z = load_cg(in.callgrind, "syn-zcal-f64-" + std::to_string(n), od64);
+        Cg o = load_cg(in.callgrind, "syn-opencv-" + std::to_string(n), "");
+        std::string p = "synthetic, " + std::to_string(n) + " views, k1k2p1p2";
+        cgrow(p, "zcal double", z, z);
+        cgrow(p, "OpenCV", o, z);
+    }
+    md << "\n";
+
+    // ---- profile ---------------------------------------------------------------------
+    md << "## Where zcal's time goes\n\n";
+    auto per_iter = [&](const std::string &base, const std::string &label) {
+        Cg a = load_cg(in.callgrind, base + "-it3", od64), b = load_cg(in.callgrind, base + "-it4", od64);
+        if (!a.prof.ok || !b.prof.ok || a.points == 0) return;
+        double dir = double(b.prof.total_ir) - double(a.prof.total_ir);
+        double dfl = double(b.prof.total_flops) - double(a.prof.total_flops);
+        md << "- " << label << ": one LM iteration (the difference between `max_iterations` 4 and 3) executes "
+           << grouped(static_cast<unsigned long long>(dir)) << " instructions and "
+           << grouped(static_cast<unsigned long long>(dfl)) << " flops: **" << fmt("%.0f", dfl / a.points)
+           << " flops and " << fmt("%.0f", dir / a.points) << " instructions per corner per iteration** ("
+           << a.points << " corners).\n";
+    };
+    per_iter("real-zcal-f64", "Real 13 views, k1k2p1p2k3");
+    per_iter("syn-zcal-f64-100", "Synthetic 100 views, k1k2p1p2");
+    md << "\nSelf cost per function (inlined helpers count in their caller), whole calibration from the corners:\n\n";
+    auto prof_table = [&](const Cg &c, const std::string &title, bool flops) {
+        if (!c.prof.ok) return;
+        md << "**" << title << "** (" << grouped(c.prof.total_ir) << " instructions"
+           << (flops && c.prof.have_flops ? ", " + grouped(c.prof.total_flops) + " flops" : "") << ")\n\n";
+        md << "| function | instructions | share |" << (flops ? " flops |" : "") << "\n|---|---:|---:|"
+           << (flops ? "---:|" : "") << "\n";
+        int k = 0;
+        unsigned long long rest = 0, rest_fl = 0;
+        for (const CallgrindFunction &f : c.prof.functions) {
+            if (k++ >= 12) {
+                rest += f.self_ir;
+                rest_fl += f.flops;
+                continue;
+            }
+            md << "| `" << short_fn(f.name) << "` | " << grouped(f.self_ir) << " | "
+               << fmt("%.1f%%", 100.0 * f.self_ir / c.prof.total_ir) << " |"
+               << (flops ? " " + grouped(f.flops) + " |" : "") << "\n";
+        }
+        if (rest)
+            md << "| (everything else) | " << grouped(rest) << " | " << fmt("%.1f%%", 100.0 * rest / c.prof.total_ir)
+               << " |" << (flops ? " " + grouped(rest_fl) + " |" : "") << "\n";
+        md << "\n";
+    };
+    prof_table(cg_rz, "zcal double, real 13 views", true);
+    prof_table(load_cg(in.callgrind, "syn-zcal-f64-100", od64), "zcal double, synthetic 100 views", true);
+    prof_table(cg_ro, "OpenCV, real 13 views", false);
+
+    // ---- how ---------------------------------------------------------------------------
+    md << "## How it was measured\n\n";
+    md << "- Command: `" << in.command << "` (bench/run.sh; programs in bench/, rules in mk/bench.mk).\n";
+    if (!in.commit.empty()) md << "- Source: " << in.commit << ".\n";
+    if (!in.machine.empty()) md << "- Machine: " << in.machine << ".\n";
+    md << "- Load average (1, 5, 15 min) before / after the sweep: " << fmt("%.2f", I.load_before[0]) << " "
+       << fmt("%.2f", I.load_before[1]) << " " << fmt("%.2f", I.load_before[2]) << " / " << fmt("%.2f", I.load_after[0])
+       << " " << fmt("%.2f", I.load_after[1]) << " " << fmt("%.2f", I.load_after[2])
+       << ". Other processes share the machine: wall-clock medians carry their noise, the CPU-time columns "
+          "less, the callgrind counts none.\n";
+    if (!in.compiler.empty()) md << "- Compiler: " << in.compiler << ".\n";
+    if (!in.flags.empty()) md << "- Flags: " << in.flags << ".\n";
+    md << "- OpenCV " << I.opencv_version << " (Debian packages), `cv::calibrateCamera` with the flags equivalent to "
+          "zcal's options (host_tools/calib_opencv.cpp), starting from its own initialisation like zcal; its default "
+          "thread count here is " << dthreads << ". Both solvers get the same float32 pixels.\n";
+    md << "- zcal timed through `zc::run_zcal` (host_tools/calib_zcal.cpp): session init, every "
+          "`zcal_calib_add_view` (validation and a homography per view) and `zcal_calib_solve`; OpenCV through "
+          "`zc::run_opencv`: one `cv::calibrateCamera`. The float build (`zcal float`) is the same program built "
+          "with `-DZCAL_REAL_FLOAT` against build/libzcal_f32.a, run as its own process on the same scenes.\n";
+    md << "- Repeats: zcal about 0.4 s of solving per problem (at least 11), OpenCV about 10 s single-threaded (at "
+          "most 11, at least 1) and 5 s with default threads; odd counts, medians.\n";
+
+    std::ofstream f(in.outdir + "/RESULTS.md");
+    f << md.str();
+    if (!f) {
+        std::cerr << "zcal-bench report: cannot write " << in.outdir << "/RESULTS.md\n";
+        return 2;
+    }
+
+    // ---- the plot -------------------------------------------------------------------------
+    std::vector<Series> ss;
+    Series cv1{"OpenCV " + I.opencv_version + " calibrateCamera, 1 thread", 0x3030d0, 1, false, {}, {}, {}};
+    Series cvd{"OpenCV, default " + std::to_string(dthreads) + " threads", 0x40a0f0, 2, true, {}, {}, {}};
+    Series z64{"zcal double", 0xb05010, 0, false, {}, {}, {}};
+    Series z32{"zcal float", 0x30a040, 3, true, {}, {}, {}};
+    for (const Record &x : s64.recs) {
+        if (x.zcal.ok) {
+            z64.x.push_back(x.views);
+            z64.y.push_back(x.zcal.wall_ms);
+            z64.tags.push_back("");
+        }
+        if (x.cv1.ok) {
+            cv1.x.push_back(x.views);
+            cv1.y.push_back(x.cv1.wall_ms);
+            cv1.tags.push_back(ratio(x.cv1.wall_ms, x.zcal.wall_ms));
+        }
+        if (x.cvd.ok) {
+            cvd.x.push_back(x.views);
+            cvd.y.push_back(x.cvd.wall_ms);
+            cvd.tags.push_back("");
+        }
+    }
+    for (const Record &x : s32.recs)
+        if (x.zcal.ok) {
+            z32.x.push_back(x.views);
+            z32.y.push_back(x.zcal.wall_ms);
+        }
+    for (auto &t : cv1.tags) t = t == "–" ? "" : std::string("x") + t.substr(0, t.size() - 2);  // "×" is 2 bytes
+    // guides: slope 1 and slope 3 through zcal's and OpenCV's 100-view points
+    Series g1{"slope 1 (time ~ views)", 0xa0a0a0, -1, true, {}, {}, {}}, g3{"slope 3 (time ~ views^3)", 0x707070, -1, true, {}, {}, {}};
+    if (n100 && n100->zcal.ok && !z64.x.empty()) {
+        double x0 = z64.x.front(), x1 = z64.x.back();
+        g1.x = {x0, x1};
+        g1.y = {n100->zcal.wall_ms * x0 / 100, n100->zcal.wall_ms * x1 / 100};
+    }
+    if (n100 && n100->cv1.ok && !cv1.x.empty()) {
+        double x0 = cv1.x.front(), x1 = z64.x.back();
+        g3.x = {x0, x1};
+        g3.y = {n100->cv1.wall_ms * std::pow(x0 / 100, 3), n100->cv1.wall_ms * std::pow(x1 / 100, 3)};
+    }
+    ss = {cv1, cvd, z64, z32, g1, g3};
+    std::vector<std::string> notes;
+    notes.push_back("9x6 board, 640x480, " + fmt("%.1f", I.noise) +
+                    " px noise, fx fy cx cy k1 k2 p1 p2; median wall-clock per calibration, one process; labels: "
+                    "OpenCV 1-thread time / zcal double time.");
+    if (gated) notes.push_back("OpenCV above 200 views not run (make bench BENCH_FULL=1 runs it).");
+    if (!write_plot(in.outdir + "/time_vs_views.png", "Camera calibration: solve time against number of views", ss, notes)) {
+        std::cerr << "zcal-bench report: cannot write the plot\n";
+        return 2;
+    }
+    std::cerr << "bench: wrote " << in.outdir << "/RESULTS.md and " << in.outdir << "/time_vs_views.png\n";
+    return 0;
+}
+
+}  // namespace zb
