@@ -74,7 +74,8 @@ typedef enum zcal_status {
  */
 const char *zcal_status_str(zcal_status st);
 
-/** @brief One-line English description of a status code (static string). */
+/** @brief One-line English description of a status code (static string); the
+ *  name instead when built with ZCAL_STATUS_MESSAGES 0. */
 const char *zcal_status_message(zcal_status st);
 
 /* ========================================================================== */

@@ -71,6 +71,14 @@ typedef double zcal_real;
 #define ZCAL_MAX_VIEWS 65535u
 #endif
 
+/* ---- Status messages -------------------------------------------------------
+ * ZCAL_STATUS_MESSAGES 1: zcal_status_message() returns an English sentence
+ * per status (about 1.3 KB of .rodata); 0: it returns the status name, as
+ * zcal_status_str() does, and the sentences are not compiled in. */
+#ifndef ZCAL_STATUS_MESSAGES
+#define ZCAL_STATUS_MESSAGES 1
+#endif
+
 /* ---- Assertions -------------------------------------------------------------
  * ZCAL_ASSERT(x) guards internal invariants only (never caller mistakes:
  * those return a status). Default: the C library's assert(). Define
@@ -95,6 +103,9 @@ typedef double zcal_real;
 #endif
 #if ZCAL_MAX_VIEWS < 1 || ZCAL_MAX_VIEWS > 65535
 #error "ZCAL_MAX_VIEWS must be in 1..65535"
+#endif
+#if ZCAL_STATUS_MESSAGES != 0 && ZCAL_STATUS_MESSAGES != 1
+#error "ZCAL_STATUS_MESSAGES must be 0 or 1"
 #endif
 #if defined(ZCAL_REAL_FLOAT) && defined(ZCAL_REAL_DOUBLE)
 #error "define at most one of ZCAL_REAL_FLOAT and ZCAL_REAL_DOUBLE"

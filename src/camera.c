@@ -36,55 +36,57 @@ void zcal_distort_normalized(const zcal_real dist[5], zcal_real x, zcal_real y, 
     }
 }
 
-/* From camera coordinates Xc: pixels, d(u,v)/d(intrinsics), d(u,v)/dXc. */
-static zcal_status project_cam(const zcal_camera *cam, const zcal_real Xc[3], zcal_real uv[2],
-                               zcal_real Ji[2][ZCAL_NUM_INTRINSICS], zcal_real dX[2][3])
+/* Derivatives of one projection from camera coordinates. */
+typedef struct cam_deriv {
+    zcal_real xd, yd;  /* distorted normalised coordinates */
+    zcal_real dxk[5];  /* dxd / d(k1 k2 p1 p2 k3) */
+    zcal_real dyk[5];  /* dyd / d(k1 k2 p1 p2 k3) */
+    zcal_real dX[2][3];/* d(u, v) / dXc */
+} cam_deriv;
+
+/* From camera coordinates Xc: pixels, and when d is not NULL the
+ * derivatives every Jacobian of this file is built from. */
+static zcal_status project_core(const zcal_camera *cam, const zcal_real Xc[3], zcal_real uv[2],
+                                cam_deriv *d)
 {
-    zcal_real iz, x, y, d[2], D[4];
+    zcal_real iz, x, y, p[2], D[4];
     if (!(Xc[2] > ZR(0))) {
         return zfinite(Xc[2]) ? ZCAL_ERR_BEHIND_CAMERA : ZCAL_ERR_NONFINITE;
     }
     iz = ZR(1) / Xc[2];
     x = Xc[0] * iz;
     y = Xc[1] * iz;
-    zcal_distort_normalized(cam->dist, x, y, d, (Ji != 0 || dX != 0) ? D : 0);
-    uv[0] = cam->fx * d[0] + cam->skew * d[1] + cam->cx;
-    uv[1] = cam->fy * d[1] + cam->cy;
+    zcal_distort_normalized(cam->dist, x, y, p, d != 0 ? D : 0);
+    uv[0] = cam->fx * p[0] + cam->skew * p[1] + cam->cx;
+    uv[1] = cam->fy * p[1] + cam->cy;
     if (!zfinite(uv[0]) || !zfinite(uv[1])) {
         return ZCAL_ERR_NONFINITE;
     }
-    if (Ji != 0) {
-        const zcal_real r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2, xy2 = ZR(2) * x * y;
-        const zcal_real dxk[5] = {x * r2, x * r4, xy2, r2 + ZR(2) * x * x, x * r6};
-        const zcal_real dyk[5] = {y * r2, y * r4, r2 + ZR(2) * y * y, xy2, y * r6};
-        unsigned k;
-        Ji[0][ZCAL_P_FX] = d[0];
-        Ji[0][ZCAL_P_FY] = ZR(0);
-        Ji[0][ZCAL_P_CX] = ZR(1);
-        Ji[0][ZCAL_P_CY] = ZR(0);
-        Ji[0][ZCAL_P_SKEW] = d[1];
-        Ji[1][ZCAL_P_FX] = ZR(0);
-        Ji[1][ZCAL_P_FY] = d[1];
-        Ji[1][ZCAL_P_CX] = ZR(0);
-        Ji[1][ZCAL_P_CY] = ZR(1);
-        Ji[1][ZCAL_P_SKEW] = ZR(0);
-        for (k = 0; k < 5; ++k) {
-            Ji[0][ZCAL_P_K1 + k] = cam->fx * dxk[k] + cam->skew * dyk[k];
-            Ji[1][ZCAL_P_K1 + k] = cam->fy * dyk[k];
-        }
-    }
-    if (dX != 0) {
+    if (d != 0) {
+        const zcal_real r2 = x * x + y * y, r4 = r2 * r2, xy2 = ZR(2) * x * y;
         /* d(u,v)/d(x,y) = [[fx, s], [0, fy]] D, then d(x,y)/dXc = iz [[1, 0, -x], [0, 1, -y]]. */
         const zcal_real a00 = cam->fx * D[0] + cam->skew * D[2];
         const zcal_real a01 = cam->fx * D[1] + cam->skew * D[3];
         const zcal_real a10 = cam->fy * D[2];
         const zcal_real a11 = cam->fy * D[3];
-        dX[0][0] = a00 * iz;
-        dX[0][1] = a01 * iz;
-        dX[0][2] = -(a00 * x + a01 * y) * iz;
-        dX[1][0] = a10 * iz;
-        dX[1][1] = a11 * iz;
-        dX[1][2] = -(a10 * x + a11 * y) * iz;
+        d->xd = p[0];
+        d->yd = p[1];
+        d->dxk[0] = x * r2;
+        d->dxk[1] = x * r4;
+        d->dxk[2] = xy2;
+        d->dxk[3] = r2 + ZR(2) * x * x;
+        d->dxk[4] = x * r4 * r2;
+        d->dyk[0] = y * r2;
+        d->dyk[1] = y * r4;
+        d->dyk[2] = r2 + ZR(2) * y * y;
+        d->dyk[3] = xy2;
+        d->dyk[4] = y * r4 * r2;
+        d->dX[0][0] = a00 * iz;
+        d->dX[0][1] = a01 * iz;
+        d->dX[0][2] = -(a00 * x + a01 * y) * iz;
+        d->dX[1][0] = a10 * iz;
+        d->dX[1][1] = a11 * iz;
+        d->dX[1][2] = -(a10 * x + a11 * y) * iz;
     }
     return ZCAL_OK;
 }
@@ -116,8 +118,9 @@ static void pose_jacobian(zcal_real dX[2][3], const zcal_real dR[27], const zcal
 zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, const zcal_real X[3],
                                 zcal_real uv[2], zcal_proj_jacobian *jac)
 {
-    zcal_real R[9], dR[27], Xc[3], out[2], dX[2][3];
+    zcal_real R[9], dR[27], Xc[3], out[2];
     zcal_proj_jacobian J;
+    cam_deriv d;
     zcal_status st;
     unsigned i, r;
     if (cam == 0 || pose == 0 || X == 0 || uv == 0) {
@@ -135,16 +138,31 @@ zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, c
         Xc[i] += pose->tvec[i];
     }
     if (jac == 0) {
-        return project_cam(cam, Xc, uv, 0, 0);
+        return project_core(cam, Xc, uv, 0);
     }
-    st = project_cam(cam, Xc, out, J.d_intr, dX);
+    st = project_core(cam, Xc, out, &d);
     if (st != ZCAL_OK) {
         return st;
     }
-    pose_jacobian(dX, dR, X, J.d_pose);
+    for (r = 0; r < 2; ++r) {
+        for (i = 0; i < ZCAL_NUM_INTRINSICS; ++i) {
+            J.d_intr[r][i] = ZR(0);
+        }
+    }
+    J.d_intr[0][ZCAL_P_FX] = d.xd;
+    J.d_intr[0][ZCAL_P_CX] = ZR(1);
+    J.d_intr[0][ZCAL_P_SKEW] = d.yd;
+    J.d_intr[1][ZCAL_P_FY] = d.yd;
+    J.d_intr[1][ZCAL_P_CY] = ZR(1);
+    for (i = 0; i < 5; ++i) {
+        J.d_intr[0][ZCAL_P_K1 + i] = cam->fx * d.dxk[i] + cam->skew * d.dyk[i];
+        J.d_intr[1][ZCAL_P_K1 + i] = cam->fy * d.dyk[i];
+    }
+    pose_jacobian(d.dX, dR, X, J.d_pose);
     for (r = 0; r < 2; ++r) { /* dXc/dX = R */
         for (i = 0; i < 3; ++i) {
-            J.d_point[r][i] = dX[r][0] * R[0 * 3 + i] + dX[r][1] * R[1 * 3 + i] + dX[r][2] * R[2 * 3 + i];
+            J.d_point[r][i] = d.dX[r][0] * R[0 * 3 + i] + d.dX[r][1] * R[1 * 3 + i] +
+                              d.dX[r][2] * R[2 * 3 + i];
         }
     }
     /* a finite point can still overflow the derivatives (huge coefficients) */
@@ -171,82 +189,44 @@ zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g, int wi
 }
 
 zcal_status zcal_project_board(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,
-                               zcal_real Y, zcal_real uv[2], zcal_real Ji[2][ZCAL_NUM_INTRINSICS],
-                               zcal_real Jp[2][6])
+                               zcal_real Y, zcal_real uv[2])
 {
-    zcal_real Xc[3], dX[2][3];
-    zcal_status st;
+    zcal_real Xc[3];
     unsigned i;
     for (i = 0; i < 3; ++i) {
         Xc[i] = g->R[i * 3 + 0] * X + g->R[i * 3 + 1] * Y + g->t[i];
     }
-    if (Ji == 0) {
-        return project_cam(cam, Xc, uv, 0, 0);
-    }
-    st = project_cam(cam, Xc, uv, Ji, dX);
-    if (st == ZCAL_OK) {
-        const zcal_real P[3] = {X, Y, ZR(0)};
-        pose_jacobian(dX, g->dR, P, Jp);
-    }
-    return st;
+    return project_core(cam, Xc, uv, 0);
 }
 
 zcal_status zcal_project_board_jac(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,
                                    zcal_real Y, zcal_real uv[2], zcal_board_jac *j)
 {
-    zcal_real Xc[3], iz, x, y, r2, r4, xy2, D[4], a00, a01, a10, a11, dX[2][3];
+    zcal_real Xc[3];
+    cam_deriv d;
+    zcal_status st;
     unsigned i, k;
     for (i = 0; i < 3; ++i) {
         Xc[i] = g->R[i * 3 + 0] * X + g->R[i * 3 + 1] * Y + g->t[i];
     }
-    if (!(Xc[2] > ZR(0))) {
-        return zfinite(Xc[2]) ? ZCAL_ERR_BEHIND_CAMERA : ZCAL_ERR_NONFINITE;
+    st = project_core(cam, Xc, uv, &d);
+    if (st != ZCAL_OK) {
+        return st;
     }
-    iz = ZR(1) / Xc[2];
-    x = Xc[0] * iz;
-    y = Xc[1] * iz;
-    {
-        zcal_real d[2];
-        zcal_distort_normalized(cam->dist, x, y, d, D);
-        j->xd = d[0];
-        j->yd = d[1];
+    j->xd = d.xd;
+    j->yd = d.yd;
+    for (k = 0; k < 5; ++k) {
+        j->dxk[k] = d.dxk[k];
+        j->dyk[k] = d.dyk[k];
     }
-    uv[0] = cam->fx * j->xd + cam->skew * j->yd + cam->cx;
-    uv[1] = cam->fy * j->yd + cam->cy;
-    if (!zfinite(uv[0]) || !zfinite(uv[1])) {
-        return ZCAL_ERR_NONFINITE;
-    }
-    r2 = x * x + y * y;
-    r4 = r2 * r2;
-    xy2 = ZR(2) * x * y;
-    j->dxk[0] = x * r2;
-    j->dxk[1] = x * r4;
-    j->dxk[2] = xy2;
-    j->dxk[3] = r2 + ZR(2) * x * x;
-    j->dxk[4] = x * r4 * r2;
-    j->dyk[0] = y * r2;
-    j->dyk[1] = y * r4;
-    j->dyk[2] = r2 + ZR(2) * y * y;
-    j->dyk[3] = xy2;
-    j->dyk[4] = y * r4 * r2;
-    a00 = cam->fx * D[0] + cam->skew * D[2];
-    a01 = cam->fx * D[1] + cam->skew * D[3];
-    a10 = cam->fy * D[2];
-    a11 = cam->fy * D[3];
-    dX[0][0] = a00 * iz;
-    dX[0][1] = a01 * iz;
-    dX[0][2] = -(a00 * x + a01 * y) * iz;
-    dX[1][0] = a10 * iz;
-    dX[1][1] = a11 * iz;
-    dX[1][2] = -(a10 * x + a11 * y) * iz;
     for (k = 0; k < 3; ++k) { /* dXc/drvec_k = dR/drvec_k (X, Y, 0); dXc/dt = I */
         const zcal_real c0 = g->dR[0 * 3 + k] * X + g->dR[1 * 3 + k] * Y;
         const zcal_real c1 = g->dR[3 * 3 + k] * X + g->dR[4 * 3 + k] * Y;
         const zcal_real c2 = g->dR[6 * 3 + k] * X + g->dR[7 * 3 + k] * Y;
-        j->pu[k] = dX[0][0] * c0 + dX[0][1] * c1 + dX[0][2] * c2;
-        j->pv[k] = dX[1][0] * c0 + dX[1][1] * c1 + dX[1][2] * c2;
-        j->pu[3 + k] = dX[0][k];
-        j->pv[3 + k] = dX[1][k];
+        j->pu[k] = d.dX[0][0] * c0 + d.dX[0][1] * c1 + d.dX[0][2] * c2;
+        j->pv[k] = d.dX[1][0] * c0 + d.dX[1][1] * c1 + d.dX[1][2] * c2;
+        j->pu[3 + k] = d.dX[0][k];
+        j->pv[3 + k] = d.dX[1][k];
     }
     return ZCAL_OK;
 }

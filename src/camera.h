@@ -13,12 +13,10 @@ typedef struct zcal_view_geom {
 
 zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g, int with_jacobian);
 
-/* Project the board point (X, Y, 0): uv, and when Ji is not NULL the
- * Jacobians d(u,v)/d(intrinsics) (2 x 10) and d(u,v)/d(rvec, tvec) (2 x 6).
- * ZCAL_ERR_BEHIND_CAMERA when Zc <= 0, ZCAL_ERR_NONFINITE on overflow. */
+/* Project the board point (X, Y, 0) to uv. ZCAL_ERR_BEHIND_CAMERA when
+ * Zc <= 0, ZCAL_ERR_NONFINITE on overflow. */
 zcal_status zcal_project_board(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,
-                               zcal_real Y, zcal_real uv[2], zcal_real Ji[2][ZCAL_NUM_INTRINSICS],
-                               zcal_real Jp[2][6]);
+                               zcal_real Y, zcal_real uv[2]);
 
 /* The Jacobian of one board point in the structured form the LM
  * accumulates (the intrinsics Jacobian has fixed zeros and ones:

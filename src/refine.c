@@ -451,19 +451,15 @@ static zcal_status trial_pass(const zcal_calib *s, const zcal_camera *ct, const 
                               zcal_real *cost, zcal_real *xrel)
 {
     zcal_real total = ZR(0), rel = ZR(0);
-    uint32_t i, j;
+    uint32_t i;
     unsigned k;
     for (i = 0; i < s->priv.n_views; ++i) {
-        const view_hdr *h = zcal_view_hdr(s, i);
         const zcal_real *r = zcal_view_reals(s, i);
-        const zcal_point2 *img = zcal_view_image(s, i);
-        const unsigned char *mask = zcal_view_mask(s, i);
-        zcal_board_src bs;
-        zcal_view_geom geom;
         zcal_pose pose;
-        zcal_real db[6], tn;
+        zcal_real db[6], tn, sse;
+        uint32_t used;
         zcal_status st;
-        if ((h->flags & ZCAL_VIEW_REJECTED) != 0u) {
+        if ((zcal_view_hdr(s, i)->flags & ZCAL_VIEW_REJECTED) != 0u) {
             continue;
         }
         view_step(r, da10, db);
@@ -475,26 +471,11 @@ static zcal_status trial_pass(const zcal_calib *s, const zcal_camera *ct, const 
             pose.rvec[k] += db[k];
             pose.tvec[k] += db[3 + k];
         }
-        st = zcal_view_geom_init(&pose, &geom, 0);
+        st = zcal_view_sse(s, i, ct, &pose, &sse, &used);
         if (st != ZCAL_OK) {
             return st;
         }
-        zcal_view_board_src(s, i, &bs);
-        for (j = 0; j < h->n; ++j) {
-            zcal_real uv[2], e0, e1;
-            zcal_point2 bp;
-            if (zcal_is_outlier(mask, j)) {
-                continue;
-            }
-            zcal_board_get(&bs, j, &bp);
-            st = zcal_project_board(ct, &geom, bp.x, bp.y, uv, 0, 0);
-            if (st != ZCAL_OK) {
-                return st;
-            }
-            e0 = img[j].x - uv[0];
-            e1 = img[j].y - uv[1];
-            total += e0 * e0 + e1 * e1;
-        }
+        total += sse;
     }
     if (!zfinite(total)) {
         return ZCAL_ERR_NONFINITE;
@@ -521,46 +502,73 @@ static void accept_poses(const zcal_calib *s, const zcal_real *da10)
     }
 }
 
+zcal_status zcal_point_residual(const zcal_calib *s, uint32_t i, uint32_t j, const zcal_camera *cam,
+                                const zcal_view_geom *geom, zcal_real e[2])
+{
+    const zcal_point2 *img = zcal_view_image(s, i);
+    zcal_board_src bs;
+    zcal_point2 bp;
+    zcal_real uv[2];
+    zcal_status st;
+    zcal_view_board_src(s, i, &bs);
+    zcal_board_get(&bs, j, &bp);
+    st = zcal_project_board(cam, geom, bp.x, bp.y, uv);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    e[0] = img[j].x - uv[0];
+    e[1] = img[j].y - uv[1];
+    return ZCAL_OK;
+}
+
+zcal_status zcal_view_sse(const zcal_calib *s, uint32_t i, const zcal_camera *cam,
+                          const zcal_pose *pose, zcal_real *sse, uint32_t *used)
+{
+    const view_hdr *h = zcal_view_hdr(s, i);
+    const unsigned char *mask = zcal_view_mask(s, i);
+    zcal_view_geom geom;
+    zcal_real total = ZR(0);
+    uint32_t j, n = 0;
+    zcal_status st = zcal_view_geom_init(pose, &geom, 0);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    for (j = 0; j < h->n; ++j) {
+        zcal_real e[2];
+        if (zcal_is_outlier(mask, j)) {
+            continue;
+        }
+        st = zcal_point_residual(s, i, j, cam, &geom, e);
+        if (st != ZCAL_OK) {
+            return st;
+        }
+        total += e[0] * e[0] + e[1] * e[1];
+        ++n;
+    }
+    *sse = total;
+    *used = n;
+    return ZCAL_OK;
+}
+
 zcal_status zcal_residual_pass(const zcal_calib *s, const zcal_camera *cam, zcal_real *cost,
                                uint32_t *npts)
 {
     zcal_real total = ZR(0);
-    uint32_t i, j, n = 0;
+    uint32_t i, n = 0;
     for (i = 0; i < s->priv.n_views; ++i) {
         view_hdr *h = zcal_view_hdr(s, i);
         zcal_real *r = zcal_view_reals(s, i);
-        const zcal_point2 *img = zcal_view_image(s, i);
-        const unsigned char *mask = zcal_view_mask(s, i);
-        zcal_board_src bs;
-        zcal_view_geom geom;
         zcal_pose pose;
-        zcal_real sse = ZR(0);
-        uint32_t used = 0;
+        zcal_real sse;
+        uint32_t used;
         zcal_status st;
         if ((h->flags & ZCAL_VIEW_REJECTED) != 0u) {
             continue;
         }
         zcal_pose_load(r, &pose);
-        st = zcal_view_geom_init(&pose, &geom, 0);
+        st = zcal_view_sse(s, i, cam, &pose, &sse, &used);
         if (st != ZCAL_OK) {
             return st;
-        }
-        zcal_view_board_src(s, i, &bs);
-        for (j = 0; j < h->n; ++j) {
-            zcal_real uv[2], e0, e1;
-            zcal_point2 bp;
-            if (zcal_is_outlier(mask, j)) {
-                continue;
-            }
-            zcal_board_get(&bs, j, &bp);
-            st = zcal_project_board(cam, &geom, bp.x, bp.y, uv, 0, 0);
-            if (st != ZCAL_OK) {
-                return st;
-            }
-            e0 = img[j].x - uv[0];
-            e1 = img[j].y - uv[1];
-            sse += e0 * e0 + e1 * e1;
-            ++used;
         }
         r[VIEW_R_SSE] = sse;
         h->used = used;

@@ -70,9 +70,7 @@ static zcal_status run_pass(zcal_calib *s, const zcal_camera *cam, robust_pass *
     rp->n = 0;
     for (i = 0; i < s->priv.n_views; ++i) {
         view_hdr *h = zcal_view_hdr(s, i);
-        const zcal_point2 *img = zcal_view_image(s, i);
         unsigned char *mask = zcal_view_mask(s, i);
-        zcal_board_src bs;
         zcal_view_geom geom;
         zcal_pose pose;
         uint32_t nout = 0;
@@ -85,18 +83,13 @@ static zcal_status run_pass(zcal_calib *s, const zcal_camera *cam, robust_pass *
         if (st != ZCAL_OK) {
             return st;
         }
-        zcal_view_board_src(s, i, &bs);
         for (j = 0; j < h->n; ++j) {
-            zcal_real uv[2], e0, e1;
-            zcal_point2 bp;
-            zcal_board_get(&bs, j, &bp);
-            st = zcal_project_board(cam, &geom, bp.x, bp.y, uv, 0, 0);
+            zcal_real e[2];
+            st = zcal_point_residual(s, i, j, cam, &geom, e);
             if (st != ZCAL_OK) {
                 return st;
             }
-            e0 = img[j].x - uv[0];
-            e1 = img[j].y - uv[1];
-            visit(rp, zsqrt(e0 * e0 + e1 * e1), mask, j, &nout);
+            visit(rp, zsqrt(e[0] * e[0] + e[1] * e[1]), mask, j, &nout);
         }
         if (rp->kind == PASS_MARK) {
             h->outliers = nout;

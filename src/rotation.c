@@ -110,6 +110,59 @@ static int is_rotation(const zcal_real R[9])
 #else
 #define GP_SERIES_ANGLE ZR(0.01)
 #endif
+/* The angle-axis of R (a rotation): theta = atan2(|w|/2, c), and the vector. */
+static void rotation_log(const zcal_real R[9], zcal_real out[3], zcal_real w[3], zcal_real *c,
+                         zcal_real *s, zcal_real *th)
+{
+    unsigned i, k;
+    w[0] = R[7] - R[5];
+    w[1] = R[2] - R[6];
+    w[2] = R[3] - R[1];
+    *c = zmax(ZR(-1), zmin(ZR(1), ZR(0.5) * (R[0] + R[4] + R[8] - ZR(1))));
+    *s = ZR(0.5) * zsqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    *th = zatan2(*s, *c);
+    if (*c >= ZR(0)) {
+        /* 0/0 at theta = 0: g = 1/2 + theta^2/12 + O(theta^4) */
+        const zcal_real g = (*th < ZR(1e-6)) ? ZR(0.5) + *th * *th / ZR(12) : *th / (ZR(2) * *s);
+        for (k = 0; k < 3; ++k) {
+            out[k] = g * w[k];
+        }
+    } else {
+        /* Axis from the largest diagonal of (1 - c) k k^T; sign from w. */
+        zcal_real S[9], kv[3], nrm;
+        unsigned best = 0;
+        for (i = 0; i < 3; ++i) {
+            for (k = 0; k < 3; ++k) {
+                S[i * 3 + k] = ZR(0.5) * (R[i * 3 + k] + R[k * 3 + i]);
+            }
+            S[i * 3 + i] -= *c;
+        }
+        for (i = 1; i < 3; ++i) {
+            if (S[i * 3 + i] > S[best * 3 + best]) {
+                best = i;
+            }
+        }
+        for (k = 0; k < 3; ++k) {
+            kv[k] = S[k * 3 + best];
+        }
+        /* c < 0 gives 1 - c > 1: the largest diagonal of (1 - c) k k^T is >= (1 - c) / 3 */
+        nrm = zsqrt(kv[0] * kv[0] + kv[1] * kv[1] + kv[2] * kv[2]);
+        if (zcal_dot3(kv, w) < ZR(0)) {
+            nrm = -nrm;
+        }
+        for (k = 0; k < 3; ++k) {
+            out[k] = *th * kv[k] / nrm;
+        }
+    }
+}
+
+zcal_status zcal_rotation_to_rvec(const zcal_real R[9], zcal_real rvec[3])
+{
+    zcal_real w[3], c, sn, th;
+    rotation_log(R, rvec, w, &c, &sn, &th);
+    return zcal_all_finite(rvec, 3) ? ZCAL_OK : ZCAL_ERR_ARG;
+}
+
 zcal_status zcal_rodrigues_from_matrix(const zcal_real R[9], zcal_real rvec[3], zcal_real drdR[27])
 {
     zcal_real w[3], c, s, th, g, gp, out[3];
@@ -124,58 +177,12 @@ zcal_status zcal_rodrigues_from_matrix(const zcal_real R[9], zcal_real rvec[3], 
     if (!is_rotation(R)) {
         return ZCAL_ERR_ARG;
     }
-    w[0] = R[7] - R[5];
-    w[1] = R[2] - R[6];
-    w[2] = R[3] - R[1];
-    c = ZR(0.5) * (R[0] + R[4] + R[8] - ZR(1));
-    c = zmax(ZR(-1), zmin(ZR(1), c));
-    s = ZR(0.5) * zsqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-    th = zatan2(s, c);
-
-    if (c >= ZR(0)) {
-        if (th < ZR(1e-6)) { /* 0/0: g = 1/2 + theta^2/12 + O(theta^4) */
-            g = ZR(0.5) + th * th / ZR(12);
-        } else {
-            g = th / (ZR(2) * s);
-        }
-        for (k = 0; k < 3; ++k) {
-            out[k] = g * w[k];
-        }
-    } else {
-        /* Axis from the largest diagonal of (1 - c) k k^T; sign from w. */
-        zcal_real S[9], kv[3], nrm;
-        unsigned best = 0;
-        for (i = 0; i < 3; ++i) {
-            for (k = 0; k < 3; ++k) {
-                S[i * 3 + k] = ZR(0.5) * (R[i * 3 + k] + R[k * 3 + i]);
-            }
-            S[i * 3 + i] -= c;
-        }
-        for (i = 1; i < 3; ++i) {
-            if (S[i * 3 + i] > S[best * 3 + best]) {
-                best = i;
-            }
-        }
-        for (k = 0; k < 3; ++k) {
-            kv[k] = S[k * 3 + best];
-        }
-        nrm = zsqrt(kv[0] * kv[0] + kv[1] * kv[1] + kv[2] * kv[2]);
-        if (!(nrm > ZR(0))) {
-            return ZCAL_ERR_ARG;
-        }
-        if (zcal_dot3(kv, w) < ZR(0)) {
-            nrm = -nrm;
-        }
-        for (k = 0; k < 3; ++k) {
-            out[k] = th * kv[k] / nrm;
-        }
-        g = (s > ZR(0)) ? th / (ZR(2) * s) : ZR(0);
-    }
-
+    rotation_log(R, out, w, &c, &s, &th);
     if (drdR != 0) {
         if (c < ZR(0) && !(s > ZR(1e-3))) {
             return ZCAL_ERR_SINGULAR; /* within ~1e-3 rad of pi: unbounded */
         }
+        g = (th < ZR(1e-6)) ? ZR(0.5) + th * th / ZR(12) : th / (ZR(2) * s);
         if (th < GP_SERIES_ANGLE) {
             const zcal_real t2 = th * th;
             gp = ZR(-1) / ZR(6) - t2 / ZR(15) - t2 * t2 / ZR(63);

@@ -154,6 +154,14 @@ typedef struct lm_report {
 zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map *pm,
                         zcal_camera *cam, lm_report *rep);
 
+/* Residual (observed - projected, pixels) of point j of view i at geom. */
+zcal_status zcal_point_residual(const zcal_calib *s, uint32_t i, uint32_t j, const zcal_camera *cam,
+                                const zcal_view_geom *geom, zcal_real e[2]);
+
+/* Sum of squared residuals over the inliers of view i at pose. */
+zcal_status zcal_view_sse(const zcal_calib *s, uint32_t i, const zcal_camera *cam,
+                          const zcal_pose *pose, zcal_real *sse, uint32_t *used);
+
 /* Residual pass at the current state: sum of squares per view (into the
  * view's SSE slot) and in total; points behind the camera fail. */
 zcal_status zcal_residual_pass(const zcal_calib *s, const zcal_camera *cam, zcal_real *cost,

@@ -447,7 +447,7 @@ zcal_status zcal_zhang_extrinsics(const zcal_camera *cam, const zcal_real H[9], 
     if (st != ZCAL_OK) {
         return st;
     }
-    st = zcal_rodrigues_from_matrix(Rm, rvec, 0);
+    st = zcal_rotation_to_rvec(Rm, rvec); /* Rm is a rotation by construction */
     if (st != ZCAL_OK) {
         return st;
     }
