@@ -139,6 +139,17 @@ $(TGT)/$(1)/rt/cmocka.o: $(TT)/cmocka/cmocka.c $(TT)/cmocka/cmocka.h | target-de
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) -std=c99 -Wall -Wextra -Werror -Os -g -I$(TT)/cmocka -c $$< -o $$@
 
+# The same objects with -DNDEBUG (ZCAL_ASSERT compiled out), for the size
+# figure only: what a release firmware build would carry.
+$(1)_NDEBUG_OBJS := $$(patsubst src/%.c,$(TGT)/$(1)/lib-ndebug/%.o,$(LIB_SRCS))
+$(TGT)/$(1)/lib-ndebug/%.o: src/%.c $(LIB_HDRS) mk/target.mk | target-deps
+	@mkdir -p $$(@D)
+	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) $(TGT_LIB_CFLAGS) -DNDEBUG -c $$< -o $$@
+$(TGT)/$(1)/lib-check-ndebug.txt: $$($(1)_NDEBUG_OBJS) $(TT)/tools/libcheck.sh
+	$(TT)/tools/libcheck.sh $(1) "$$($(1)_PREC)" $$($(1)_NDEBUG_OBJS) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	@mv $$@.tmp $$@
+	@grep TOTAL $$@ | sed 's/^/-DNDEBUG: /'
+
 # Library hygiene on the target objects, and the size report.
 $(TGT)/$(1)/lib-check.txt: $$($(1)_OBJS) $(TT)/tools/libcheck.sh
 	$(TT)/tools/libcheck.sh $(1) "$$($(1)_PREC)" $$($(1)_OBJS) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
@@ -176,7 +187,7 @@ $(TGT)/$(1)/desc.txt: mk/target.mk
 	@printf 'desc %s\nprec %s\n' "$$($(1)_DESC)" "$$(if $$($(1)_PREC),float,double)" > $$@
 
 .PHONY: target-$(1) target-test-$(1) target-unit-$(1) target-e2e-$(1)
-target-$(1): $(TGT)/$(1)/lib-check.txt $(TGT)/$(1)/stack-graph.txt $(TGT)/$(1)/desc.txt
+target-$(1): $(TGT)/$(1)/lib-check.txt $(TGT)/$(1)/lib-check-ndebug.txt $(TGT)/$(1)/stack-graph.txt $(TGT)/$(1)/desc.txt
 
 target-unit-$(1): target-$(1) $$($(1)_TESTS) $(TGT)/icount.so
 	@ZT_ICOUNT_PLUGIN=$(TGT)/icount.so $(TT)/tools/run_all.sh $(1) $$($(1)_BOARD) $(TGT_TIMEOUT) $(TGT)/$(1)/unit-summary.txt $$($(1)_TESTS)
@@ -184,6 +195,12 @@ target-unit-$(1): target-$(1) $$($(1)_TESTS) $(TGT)/icount.so
 target-e2e-$(1): target-$(1) $(TGT)/$(1)/e2e.elf $(TGT)/$(1)/stack-elf.txt $(TGT)/icount.so
 	@$(TT)/run.sh $$($(1)_BOARD) $(TGT)/$(1)/e2e.elf $(TGT)/$(1)/e2e.log $(TGT_TIMEOUT) \
 	  -plugin $(TGT)/icount.so,out=$(TGT)/$(1)/e2e.icount,mark=$$$$($(ARM_NM) $(TGT)/$(1)/e2e.elf | awk '$$$$3 == "zt_mark" {print $$$$1}')
+	@# Where the calibration's instructions go (between the 1st and 3rd marks).
+	@$(ARM_NM) -n --defined-only $(TGT)/$(1)/e2e.elf > $(TGT)/$(1)/e2e.syms
+	@timeout -k 5 $(TGT_TIMEOUT) $(QEMU_ARM) -M $$($(1)_BOARD) -nographic -monitor none \
+	  -semihosting-config enable=on,target=native -kernel $(TGT)/$(1)/e2e.elf </dev/null >/dev/null 2>&1 \
+	  -plugin $(TGT)/icount.so,out=$(TGT)/$(1)/e2e.prof.raw,mark=$$$$($(ARM_NM) $(TGT)/$(1)/e2e.elf | awk '$$$$3 == "zt_mark" {print $$$$1}'),profile=1-3
+	@awk -f $(TT)/tools/profile.awk $(TGT)/$(1)/e2e.syms $(TGT)/$(1)/e2e.prof.raw > $(TGT)/$(1)/e2e.profile
 
 target-test-$(1): target-unit-$(1) target-e2e-$(1)
 endef

@@ -32,6 +32,10 @@ for t in "$@"; do
   set -- $(sed -n "s/^size $t TOTAL //p" "$d/lib-check.txt")
   text=$1 rodata=$2 data=$3 bss=$4
   flash=$((text + rodata))
+  ndebug=""
+  if [ -s "$d/lib-check-ndebug.txt" ]; then
+    ndebug=$(awk -v t="$t" '$1 == "size" && $3 == "TOTAL" { print $4 + $5 }' "$d/lib-check-ndebug.txt")
+  fi
   ws=$(fig workspace_20x54 "$d/e2e.log")
   wsg=$(fig workspace_20x54_grid "$d/e2e.log")
   sess=$(fig session_bytes "$d/e2e.log")
@@ -54,26 +58,42 @@ for t in "$@"; do
   echo
   echo "### $desc"
   echo
-  echo "| Figure | Measured | Goal |"
-  echo "|---|---|---|"
-  echo "| Library flash, .text + .rodata | $(num $flash) B ($(kib $flash)): $(num $text) + $(num $rodata) | $( [ "$t" = m4f ] && echo "≤ 24 KiB: $(goal $flash 24576 B)" || echo "—") |"
-  echo "| Library RAM, .data + .bss | $((data + bss)) B | 0: $( [ $((data + bss)) = 0 ] && echo met || echo '**missed**') |"
-  echo "| Workspace, 20 views × 54 points | $(num $ws) B board points stored; $(num $wsg) B grid session | $( [ "$prec" = float ] && echo "≤ 16 KiB: stored $(goal $ws 16384 B); grid $(goal $wsg 16384 B)" || echo "— (double)") |"
-  echo "| Session struct (zcal_calib, caller's) | $sess B | — |"
-  echo "| Worst-case stack, any entry point: call graph (library frames) | $(num ${wc_graph% *}) B (${wc_graph#* }) | ≤ 2 KiB: $(goal ${wc_graph% *} 2048 B) |"
-  echo "| Worst-case stack, any entry point: disassembly, with libc/libm/libgcc | $(num ${wc_elf% *}) B (${wc_elf#* }) | ≤ 2 KiB: $(goal ${wc_elf% *} 2048 B) |"
-  echo "| Stack high-water measured on the run | $(num ${hw% *}) B (${hw#* }) | ≤ 2 KiB: $(goal ${hw% *} 2048 B) |"
-  echo "| Instructions, $views-view calibration (init + add_view × $views + solve) | $(num $i_calib) | $( [ "$t" = m4f ] && echo "≤ 20 M: $(goal $i_calib 20000000 instructions)" || echo "—") |"
-  echo "| … of which add_view × $views (homographies) / solve | $(num $i_views) / $(num $i_solve) | — |"
-  echo "| … solve = initialize + refine | $(num $i_init) + $(num $i_refine) | — |"
-  echo "| Instructions per point per LM iteration (refine ÷ ($iters iterations × $pts points)) | $ipp | — |"
+  L="build/target/$t"
+  echo "| Figure | Measured | Goal | Reproduce |"
+  echo "|---|---|---|---|"
+  echo "| Library flash, .text + .rodata | $(num $flash) B ($(kib $flash)): $(num $text) + $(num $rodata) | $( [ "$t" = m4f ] && echo "≤ 24 KiB: $(goal $flash 24576 B)" || echo "—") | \`make target-$t\` → \`size $t TOTAL\` in $L/lib-check.txt |"
+  if [ -n "$ndebug" ]; then
+    echo "| … the same built with -DNDEBUG (ZCAL_ASSERT off) | $(num $ndebug) B | | \`make target-$t\` → $L/lib-check-ndebug.txt |"
+  fi
+  echo "| Library RAM, .data + .bss | $((data + bss)) B | 0: $( [ $((data + bss)) = 0 ] && echo met || echo '**missed**') | same; \`arm-none-eabi-nm -u\`: no allocator symbol |"
+  echo "| Workspace, 20 views × 54 points | $(num $ws) B board points stored; $(num $wsg) B grid session | $( [ "$prec" = float ] && echo "≤ 16 KiB: stored $(goal $ws 16384 B); grid $(goal $wsg 16384 B)" || echo "— (double)") | \`make target-e2e-$t\` → \`zt-fig workspace_20x54*\` in $L/e2e.log (ZCAL_WORKSPACE_BYTES as compiled for the target) |"
+  echo "| Session struct (zcal_calib, caller's) | $sess B | — | same, \`zt-fig session_bytes\` |"
+  echo "| Worst-case stack, any entry point: call graph of the library (-fstack-usage frames) | $(num ${wc_graph% *}) B (${wc_graph#* }) | ≤ 2 KiB: $(goal ${wc_graph% *} 2048 B) | \`make target-$t\` → $L/stack-graph.txt |"
+  echo "| Worst-case stack, any entry point: disassembly, libc/libm/libgcc included | $(num ${wc_elf% *}) B (${wc_elf#* }) | ≤ 2 KiB: $(goal ${wc_elf% *} 2048 B) | \`make target-e2e-$t\` → $L/stack-elf.txt |"
+  echo "| Stack high-water measured on the emulated run (painted) | $(num ${hw% *}) B (${hw#* }) | ≤ 2 KiB: $(goal ${hw% *} 2048 B) | \`make target-e2e-$t\` → \`zt-fig stack\` in $L/e2e.log |"
+  echo "| Instructions, $views-view calibration (init + add_view × $views + solve) | $(num $i_calib) | $( [ "$t" = m4f ] && echo "≤ 20 M: $(goal $i_calib 20000000 instructions)" || echo "—") | \`make target-e2e-$t\` → marks 1→3 in $L/e2e.icount |"
+  echo "| … add_view × $views (homographies) / solve | $(num $i_views) / $(num $i_solve) | — | marks 1→2, 2→3 |"
+  echo "| … solve as initialize + refine (second session) | $(num $i_init) + $(num $i_refine) | — | marks 4→5, 6→7 |"
+  echo "| Instructions per point per LM iteration: refine ÷ ($iters iterations × $pts points) | $(num $ipp) | — | same |"
+  if [ -s "$d/e2e.profile" ]; then
+    top=$(awk '$1 != "sum" && n < 5 { printf "%s%s %s%%", (n ? ", " : ""), $1, $3; n++ }' "$d/e2e.profile")
+    echo "| Where the calibration's instructions go (top 5 functions) | $top | — | $L/e2e.profile (QEMU profile, marks 1→3) |"
+  fi
+  acc=$(awk '$1 == "e2e:" && ($2 == "fx" || $2 == "cx" || $2 == "rms") { printf "%s%s %s %s", (n++ ? "; " : ""), $2, $8, $9 }' "$d/e2e.log")
+  echo "| End-to-end result vs host double (OpenCV left*.jpg corners) | $acc | $( [ "$prec" = float ] && echo "1e-4 rel, 0.05 px, 1e-4 px" || echo "1e-9 rel") | \`make target-e2e-$t\` → $L/e2e.log |"
   if [ "$prec" = float ]; then
     dbl=$(grep -c 'no double-precision routine' "$d/lib-check.txt")
-    echo "| Double-precision routines (__aeabi_d*, *2d, double libm) in the library | $( [ "$dbl" -ge 1 ] && echo none || echo '**present**') | none |"
+    echo "| Double-precision routines (__aeabi_d*, *2d, double libm) in the library | $( [ "$dbl" -ge 1 ] && echo none || echo '**present**') | none | \`make target-$t\` (\`arm-none-eabi-nm -u\` on every object) |"
   fi
   if [ -s "$d/unit-summary.txt" ]; then
-    echo "| Unit-test programs passed | $(sed -n 's/^passed //p' "$d/unit-summary.txt")$( [ -s "$d/unit-summary-64k.txt" ] && echo "; $(sed -n 's/^passed //p' "$d/unit-summary-64k.txt")") | all |"
+    echo "| Unit-test programs passed | $(sed -n 's/^passed //p' "$d/unit-summary.txt") | all | \`make target-unit-$t\` |"
   fi
+  echo
+  echo "What dominates ($t):"
+  echo
+  big=$(${ARM_NM:-arm-none-eabi-nm} -S "$d"/lib/*.o 2>/dev/null | awk 'NF == 4 && $3 ~ /^[tT]$/ { v = 0; h = tolower($2); for (i = 1; i <= length(h); i++) v = v * 16 + index("0123456789abcdef", substr(h, i, 1)) - 1; print v, $4 }' | sort -n | tail -n 6 | awk '{ l[++n] = $2 " " $1 " B" } END { for (i = n; i >= 1; i--) printf "%s%s", l[i], (i > 1 ? ", " : "") }')
+  echo "- flash, largest functions: $big; per object (text + rodata): $(awk -v t="$t" '$1 == "size" && $3 != "TOTAL" { printf "%s%s %d", (n++ ? ", " : ""), $3, $4 + $5 }' "$d/lib-check.txt")"
+  echo "- deepest stack path (disassembly, bytes per frame): $(awk -v w="${wc_elf#* }" '$1 == "entry" && $2 == w { $1 = $2 = $3 = ""; sub(/^ +/, ""); print }' "$d/stack-elf.txt")"
   echo
   echo "<details><summary>Stack per public entry point, bytes ($t)</summary>"
   echo
