@@ -73,22 +73,31 @@ test-asan: $(ASAN_BINS64) $(ASAN_BINS32) $(SHORT_ENUM_BINS)
 # minutes under valgrind); the plain and ASan runs still cover it.
 VALGRIND       ?= valgrind
 VALGRIND_FLAGS := --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect,possible \
-                  --track-origins=yes --quiet
+                  --quiet
 
-test-valgrind: $(TEST_BINS64) $(TEST_BINS32)
+# VALGRIND_JOBS executables at a time (valgrind itself is single-threaded).
+VALGRIND_JOBS ?= 2
+VALGRIND_RUN  := $(BUILD)/check/valgrind-run.sh
+
+$(VALGRIND_RUN): mk/check.mk
+	@mkdir -p $(@D)
+	@printf '%s\n' '#!/bin/sh' \
+	  '# one test executable under valgrind: prints PASS/FAIL, log in $(BUILD)/test-logs' \
+	  't=$$1; log=$(BUILD)/test-logs/valgrind-$$(basename $$(dirname $$t))-$$(basename $$t).log' \
+	  'start=$$(date +%s)' \
+	  'if ZCAL_TEST_QUICK=1 $(VALGRIND) $(VALGRIND_FLAGS) $$t >$$log 2>&1; then' \
+	  '  printf "  PASS  valgrind %-40s (%ss)\n" $$t $$(( $$(date +%s) - start ))' \
+	  'else' \
+	  '  printf "  FAIL  valgrind %-40s\n" $$t; grep -E "^==[0-9]+== [A-Z].*|FAILED|^==[0-9]+==    (at|by) " $$log | head -20 | sed "s/^/        /"; exit 1' \
+	  'fi' >$@
+	@chmod +x $@
+
+test-valgrind: $(TEST_BINS64) $(TEST_BINS32) $(VALGRIND_RUN)
 	@mkdir -p $(BUILD)/test-logs
-	@echo "test-valgrind: $(words $^) executables under valgrind"
-	@fail=0; n=0; for t in $^; do \
-	  n=$$((n + 1)); \
-	  log=$(BUILD)/test-logs/valgrind-$$(basename $$(dirname $$t))-$$(basename $$t).log; \
-	  start=$$(date +%s); \
-	  if ZCAL_TEST_QUICK=1 $(VALGRIND) $(VALGRIND_FLAGS) $$t >$$log 2>&1; then \
-	    printf '  PASS  valgrind %-40s (%ss)\n' $$t $$(( $$(date +%s) - start )); \
-	  else \
-	    printf '  FAIL  valgrind %-40s\n' $$t; sed 's/^/        /' $$log; fail=$$((fail + 1)); \
-	  fi; \
-	done; \
-	echo "valgrind: $$((n - fail))/$$n executables clean"; [ $$fail = 0 ]
+	@echo "test-valgrind: $(words $(TEST_BINS64) $(TEST_BINS32)) executables under valgrind, $(VALGRIND_JOBS) at a time"
+	@n=$(words $(TEST_BINS64) $(TEST_BINS32)); \
+	fails=$$(printf '%s\n' $(TEST_BINS64) $(TEST_BINS32) | xargs -n1 -P$(VALGRIND_JOBS) $(VALGRIND_RUN) | tee /dev/stderr | grep -c '^  FAIL'); \
+	echo "valgrind: $$((n - fails))/$$n executables clean"; [ $$fails = 0 ]
 
 # ---- cppcheck + MISRA C:2012 -------------------------------------------------
 # Rule texts are not shipped with cppcheck: findings carry the rule number
