@@ -142,7 +142,7 @@ struct Budget {
 // OpenCV 1-thread repeats are interleaved so that load from other processes
 // falls on both alike.
 void measure(zb::Record *rec, const zc::CornerSet &set, const zc::SolveOptions &opt, bool run_cv,
-             bool run_lu, const Budget &b, const zc::Camera *truth, const std::string &tag) {
+             bool run_cvd, bool run_lu, const Budget &b, const zc::Camera *truth, const std::string &tag) {
     const zc::Camera none;
     const bool ht = truth != nullptr;
     const zc::Camera &tc = ht ? *truth : none;
@@ -167,6 +167,8 @@ void measure(zb::Record *rec, const zc::CornerSet &set, const zc::SolveOptions &
     az.finish(&rec->zcal, set, ht, tc);
     if (run_cv) {
         a1.finish(&rec->cv1, set, ht, tc);
+    }
+    if (run_cvd) {
         Sample s = solve_cv(set, views, opt, 0, false);
         ad.add(s);
         int rd = odd_reps(b.cvd_ms, s.wall_ms, 1, b.cv_max);
@@ -174,6 +176,8 @@ void measure(zb::Record *rec, const zc::CornerSet &set, const zc::SolveOptions &
                      s.res.threads, fmt_ms(s.wall_ms).c_str(), rd);
         for (int k = 1; k < rd; ++k) ad.add(solve_cv(set, views, opt, 0, false));
         ad.finish(&rec->cvd, set, ht, tc);
+    }
+    if (run_cv) {
         if (run_lu) {
             Sample l = solve_cv(set, views, opt, 1, true);
             al.add(l);
@@ -190,8 +194,11 @@ void measure(zb::Record *rec, const zc::CornerSet &set, const zc::SolveOptions &
                  zc::zcal_precision(), fmt_ms(rec->zcal.wall_ms).c_str(), rec->zcal.reps, rec->zcal.iterations,
                  rec->zcal.rms, rec->zcal.ok ? "" : (" FAILED " + rec->zcal.note).c_str());
     if (run_cv)
-        std::fprintf(stderr, "bench: %s: OpenCV 1 thread %s (x%.0f), default threads %s (x%.0f)\n", tag.c_str(),
+        std::fprintf(stderr, "bench: %s: OpenCV 1 thread %s: x%.0f (CPU time x%.0f)\n", tag.c_str(),
                      fmt_ms(rec->cv1.wall_ms).c_str(), rec->cv1.wall_ms / rec->zcal.wall_ms,
+                     rec->cv1.cpu_ms / rec->zcal.cpu_ms);
+    if (run_cvd)
+        std::fprintf(stderr, "bench: %s: OpenCV default threads %s: x%.0f\n", tag.c_str(),
                      fmt_ms(rec->cvd.wall_ms).c_str(), rec->cvd.wall_ms / rec->zcal.wall_ms);
 }
 
@@ -234,9 +241,57 @@ struct SweepArgs {
     double noise = 0.1;
     unsigned long long seed = 1;
     std::string lens = "opencv", dist = "k1k2p1p2", out;
-    int cv_max_views = 200, cv_iter = 30;
+    int cv_max_views = 200, cvd_max_views = 100, cv_iter = 30;
+    std::vector<int> scaling{100, 400};  // zcal alone, interleaved: the 400-vs-100 goal
     bool zcal_only = false;
 };
+
+bool make_scene(const SweepArgs &a, int n, zc::CornerSet *set, zc::Camera *truth) {
+    zc::SynthOptions so;
+    so.views = n;
+    so.noise = a.noise;
+    so.seed = a.seed;
+    if (!zc::lens_preset(a.lens, so.width, so.height, &so.camera)) {
+        std::cerr << "zcal-bench: unknown lens " << a.lens << "\n";
+        return false;
+    }
+    std::vector<zc::SynthView> poses;
+    std::string err;
+    if (!zc::synthesize(so, set, &poses, &err)) {
+        std::cerr << "zcal-bench: synth: " << err << "\n";
+        return false;
+    }
+    zb::round_to_float32(set);
+    *truth = so.camera;
+    return true;
+}
+
+// zcal alone on the scenes of a.scaling, solves alternating between them so
+// that the machine's load drifts over all alike: the growth from one view
+// count to the next, without the drift between sweep steps.
+json scaling_block(const SweepArgs &a, const zc::SolveOptions &opt) {
+    json out = json::array();
+    if (a.scaling.size() < 2) return out;
+    std::vector<zc::CornerSet> sets(a.scaling.size());
+    zc::Camera truth;
+    for (std::size_t k = 0; k < sets.size(); ++k)
+        if (!make_scene(a, a.scaling[k], &sets[k], &truth)) return out;
+    std::vector<Acc> acc(sets.size());
+    const int reps = 41;
+    std::fprintf(stderr, "bench: scaling: zcal on %zu scenes, %d interleaved solves each\n", sets.size(), reps);
+    for (std::size_t k = 0; k < sets.size(); ++k) solve_zcal(sets[k], opt);  // warm-up
+    for (int r = 0; r < reps; ++r)
+        for (std::size_t k = 0; k < sets.size(); ++k) acc[k].add(solve_zcal(sets[k], opt));
+    for (std::size_t k = 0; k < sets.size(); ++k) {
+        zb::Timing t;
+        acc[k].finish(&t, sets[k], false, truth);
+        out.push_back(json{{"views", a.scaling[k]}, {"wall_ms", t.wall_ms}, {"cpu_ms", t.cpu_ms}, {"reps", t.reps},
+                           {"min_wall_ms", t.min_wall_ms}});
+        std::fprintf(stderr, "bench: scaling: %d views: zcal %s (CPU %s)\n", a.scaling[k], fmt_ms(t.wall_ms).c_str(),
+                     fmt_ms(t.cpu_ms).c_str());
+    }
+    return out;
+}
 
 int cmd_sweep(const SweepArgs &a) {
     zb::RunInfo ri = run_info();
@@ -249,43 +304,30 @@ int cmd_sweep(const SweepArgs &a) {
     zc::SolveOptions opt = solve_options(a.dist, a.cv_iter);
     bool warmed = false;
     for (int n : a.views) {
-        zc::SynthOptions so;
-        so.views = n;
-        so.noise = a.noise;
-        so.seed = a.seed;
-        if (!zc::lens_preset(a.lens, so.width, so.height, &so.camera)) {
-            std::cerr << "zcal-bench: unknown lens " << a.lens << "\n";
-            return 2;
-        }
         zc::CornerSet set;
-        std::vector<zc::SynthView> poses;
-        std::string err;
-        if (!zc::synthesize(so, &set, &poses, &err)) {
-            std::cerr << "zcal-bench: synth: " << err << "\n";
-            return 2;
-        }
-        zb::round_to_float32(&set);
+        zc::Camera truth;
+        if (!make_scene(a, n, &set, &truth)) return 2;
         zb::Record rec;
         rec.label = "synthetic";
         rec.model = a.dist;
         rec.views = n;
         rec.have_truth = true;
-        bool cv = !a.zcal_only && n <= a.cv_max_views;
+        bool cv = !a.zcal_only && n <= a.cv_max_views, cvd = !a.zcal_only && n <= a.cvd_max_views;
         if (cv && !warmed) {  // OpenCV's first call in a process sets up its thread pool
             zc::run_opencv(set, used_views(set, zc::CalibResult()), opt, 0, false);
             warmed = true;
         }
         char tag[64];
         std::snprintf(tag, sizeof tag, "%d views", n);
-        measure(&rec, set, opt, cv, false, Budget(), &so.camera, tag);
-        if (!cv && !a.zcal_only) {
-            rec.cv1.note = rec.cvd.note = "not run: above --cv-max-views " + std::to_string(a.cv_max_views);
-        }
+        measure(&rec, set, opt, cv, cvd, false, Budget(), &truth, tag);
+        if (!cv && !a.zcal_only) rec.cv1.note = "not run: above " + std::to_string(a.cv_max_views) + " views";
+        if (!cvd && !a.zcal_only) rec.cvd.note = "not run: above " + std::to_string(a.cvd_max_views) + " views";
         recs.push_back(zb::to_json(rec));
     }
+    json scaling = a.zcal_only ? json::array() : scaling_block(a, opt);
     loadavg(ri.load_after);
     ri.seconds = now_s() - t0;
-    json out{{"info", zb::to_json(ri)}, {"records", recs}};
+    json out{{"info", zb::to_json(ri)}, {"records", recs}, {"scaling", scaling}};
     return write_json(a.out, out) ? 0 : 2;
 }
 
@@ -316,7 +358,7 @@ int cmd_real(const std::string &corners, const std::vector<std::string> &models,
         b.cv1_ms = 3000;
         b.cvd_ms = 1500;
         b.cv_max = 31;
-        measure(&rec, set, solve_options(m, cv_iter), !zcal_only, true, b, nullptr, label + " " + m);
+        measure(&rec, set, solve_options(m, cv_iter), !zcal_only, !zcal_only, true, b, nullptr, label + " " + m);
         recs.push_back(zb::to_json(rec));
     }
     loadavg(ri.load_after);
@@ -398,7 +440,9 @@ int main(int argc, char **argv) {
     sw->add_option("--seed", sa.seed, "scene seed");
     sw->add_option("--lens", sa.lens, "lens preset of zcal-cli synth");
     sw->add_option("--dist", sa.dist, "distortion model of both solvers");
-    sw->add_option("--cv-max-views", sa.cv_max_views, "run OpenCV up to this many views");
+    sw->add_option("--cv-max-views", sa.cv_max_views, "run OpenCV (1 thread) up to this many views");
+    sw->add_option("--cvd-max-views", sa.cvd_max_views, "run OpenCV (default threads) up to this many views");
+    sw->add_option("--scaling", sa.scaling, "view counts timed interleaved, zcal alone")->delimiter(',');
     sw->add_option("--cv-iter", sa.cv_iter, "OpenCV TermCriteria COUNT (default 30: OpenCV's own)");
     sw->add_flag("--zcal-only", sa.zcal_only, "zcal alone (the float build)");
     sw->add_option("--out", sa.out, "JSON output")->required();

@@ -14,7 +14,7 @@ namespace zb {
 namespace {
 
 const int kW = 1200, kH = 800;
-const int kLeft = 120, kRight = 40, kTop = 78, kBottom = 118;
+const int kLeft = 120, kRight = 40, kTop = 78, kBottom = 150;
 const int kFont = cv::FONT_HERSHEY_DUPLEX;
 
 cv::Scalar bgr(unsigned c) { return cv::Scalar(c >> 16 & 255, c >> 8 & 255, c & 255); }
@@ -143,7 +143,7 @@ bool write_plot(const std::string &path, const std::string &title, const std::ve
             cv::Point p = ax.map(s.x[i], s.y[i]);
             if (s.marker >= 0) marker(img, p, s.marker, bgr(s.bgr));
             if (i < s.tags.size() && !s.tags[i].empty())
-                text(img, s.tags[i], p + cv::Point(10, 0), 0.5, bgr(s.bgr), 1, 0, true);
+                text(img, s.tags[i], p + cv::Point(13, -12), 0.55, bgr(s.bgr), 1, 0, true);
         }
 
     // legend, top left inside the frame
@@ -180,7 +180,7 @@ bool write_plot(const std::string &path, const std::string &title, const std::ve
         int x = 18, y = frame.y + frame.height / 2 - r.rows / 2;
         if (y >= 0 && y + r.rows <= kH) r.copyTo(img(cv::Rect(x, y, r.cols, r.rows)));
     }
-    int fy = kH - 28;
+    int fy = kH - 18;
     for (auto it = footnotes.rbegin(); it != footnotes.rend(); ++it) {
         text(img, *it, cv::Point(16, fy), 0.45, cv::Scalar(90, 90, 90));
         fy -= 20;

@@ -18,10 +18,16 @@ using nlohmann::json;
 
 namespace {
 
+struct Scale {
+    int views = 0, reps = 0;
+    double wall_ms = 0, cpu_ms = 0;
+};
+
 struct RunFile {
     bool ok = false;
     RunInfo info;
     std::vector<Record> recs;
+    std::vector<Scale> scaling;
 };
 
 RunFile load_run(const std::string &path) {
@@ -32,6 +38,9 @@ RunFile load_run(const std::string &path) {
     f >> j;
     r.info = runinfo_from_json(j.at("info"));
     for (const json &x : j.at("records")) r.recs.push_back(record_from_json(x));
+    if (j.contains("scaling"))
+        for (const json &x : j.at("scaling"))
+            r.scaling.push_back(Scale{x.at("views"), x.at("reps"), x.at("wall_ms"), x.at("cpu_ms")});
     r.ok = true;
     return r;
 }
@@ -106,10 +115,6 @@ Cg load_cg(const std::string &dir, const std::string &name, const std::string &o
     return c;
 }
 
-std::string goal_line(bool met, const std::string &what, const std::string &measured, const std::string &margin) {
-    return std::string("| ") + what + " | " + measured + " | " + (met ? "**met**" : "**missed**") + " " + margin + " |\n";
-}
-
 // A short name for a callgrind function label ("file:function" or a C++ signature).
 std::string short_fn(const std::string &n) {
     std::string s = n;
@@ -174,32 +179,59 @@ int write_report(const ReportInputs &in) {
     md << "\n";
 
     // ---- goals ---------------------------------------------------------------
-    md << "## Goals of issue 6\n\n| goal | measured | verdict |\n|---|---|---|\n";
-    if (real_def && real_def->cv1.ok) {
-        double r = real_def->cv1.wall_ms / real_def->zcal.wall_ms;
-        md << goal_line(r >= 50, "≥ 50× faster than OpenCV on the 13 real views (1 thread, default model and TermCriteria)",
-                        ratio(real_def->cv1.wall_ms, real_def->zcal.wall_ms) + " wall-clock, " +
-                            ratio(real_def->cv1.cpu_ms, real_def->zcal.cpu_ms) + " CPU time" +
-                            (cg_rz.prof.ok && cg_ro.prof.ok
-                                 ? ", " + ratio(double(cg_ro.prof.total_ir), double(cg_rz.prof.total_ir)) + " instructions"
-                                 : ""),
-                        r >= 50 ? fmt("(%.1f× the goal)", r / 50) : fmt("(%.0f%% of the goal)", 100 * r / 50));
-    }
-    if (n100 && n100->cv1.ok) {
-        double r = n100->cv1.wall_ms / n100->zcal.wall_ms;
-        md << goal_line(r >= 300, "≥ 300× faster at 100 views (1 thread)",
-                        ratio(n100->cv1.wall_ms, n100->zcal.wall_ms) + " wall-clock, " +
-                            ratio(n100->cv1.cpu_ms, n100->zcal.cpu_ms) + " CPU time",
-                        r >= 300 ? fmt("(%.1f× the goal)", r / 300)
-                                 : fmt("(%.0f%% of the goal: zcal would need ", 100 * r / 300) +
-                                       ms(n100->cv1.wall_ms / 300) + ")");
-    }
-    if (n100 && n400) {
-        double r = n400->zcal.wall_ms / n100->zcal.wall_ms;
-        Cg a = load_cg(in.callgrind, "syn-zcal-f64-100", ""), b = load_cg(in.callgrind, "syn-zcal-f64-400", "");
-        std::string ir = a.prof.ok && b.prof.ok ? fmt(", %.2f× in instructions", double(b.prof.total_ir) / double(a.prof.total_ir)) : "";
-        md << goal_line(r <= 5, "zcal at 400 views ≤ 5× zcal at 100 views", fmt("%.2f×", r) + ir,
-                        r <= 5 ? "" : "");
+    // Each speed goal is judged on three measures: the wall-clock medians (what
+    // the issue asks for), the thread CPU-time medians (less disturbed by other
+    // processes) and callgrind's instruction counts (not disturbed at all).
+    md << "## Goals of issue 6\n\n";
+    md << "Each speed goal on three measures of the same run: wall-clock medians (what a user sees), the calling "
+          "thread's CPU-time medians (less disturbed by other processes on this shared machine) and callgrind's "
+          "instruction counts (not disturbed at all).\n\n";
+    md << "| goal | wall-clock | CPU time | instructions | verdict |\n|---|---:|---:|---:|---|\n";
+    auto verdict = [](int met, int of) {
+        if (of == 0) return std::string("not measured");
+        if (met == of) return std::string("**met**");
+        if (met == 0) return std::string("**missed**");
+        return "**met on " + std::to_string(met) + " of " + std::to_string(of) + " measures**";
+    };
+    auto speed_goal = [&](const std::string &what, double goal, double w, double c, double ins) {
+        int met = 0, of = 0;
+        auto cell = [&](double v) {
+            if (!(v > 0)) return std::string("–");
+            ++of;
+            if (v >= goal) ++met;
+            return fmt(v >= 100 ? "%.0f×" : "%.1f×", v);
+        };
+        std::string a = cell(w), b = cell(c), d = cell(ins);
+        md << "| " << what << " | " << a << " | " << b << " | " << d << " | " << verdict(met, of) << " |\n";
+    };
+    if (real_def && real_def->cv1.ok)
+        speed_goal("≥ 50× faster than OpenCV on the " + std::to_string(real_def->views) +
+                       " real views (OpenCV 1 thread, its default model and TermCriteria)",
+                   50, real_def->cv1.wall_ms / real_def->zcal.wall_ms, real_def->cv1.cpu_ms / real_def->zcal.cpu_ms,
+                   cg_rz.prof.ok && cg_ro.prof.ok ? double(cg_ro.prof.total_ir) / double(cg_rz.prof.total_ir) : 0);
+    if (n100 && n100->cv1.ok)
+        speed_goal("≥ 300× faster at 100 views (OpenCV 1 thread)", 300, n100->cv1.wall_ms / n100->zcal.wall_ms,
+                   n100->cv1.cpu_ms / n100->zcal.cpu_ms, 0);
+    {
+        const Scale *a = nullptr, *b = nullptr;
+        for (const Scale &x : s64.scaling) {
+            if (x.views == 100) a = &x;
+            if (x.views == 400) b = &x;
+        }
+        Cg c100 = load_cg(in.callgrind, "syn-zcal-f64-100", ""), c400 = load_cg(in.callgrind, "syn-zcal-f64-400", "");
+        double w = a && b ? b->wall_ms / a->wall_ms : (n100 && n400 ? n400->zcal.wall_ms / n100->zcal.wall_ms : 0);
+        double c = a && b ? b->cpu_ms / a->cpu_ms : (n100 && n400 ? n400->zcal.cpu_ms / n100->zcal.cpu_ms : 0);
+        double ins = c100.prof.ok && c400.prof.ok ? double(c400.prof.total_ir) / double(c100.prof.total_ir) : 0;
+        int met = 0, of = 0;
+        auto cell = [&](double v) {
+            if (!(v > 0)) return std::string("–");
+            ++of;
+            if (v <= 5) ++met;
+            return fmt("%.2f×", v);
+        };
+        std::string cw = cell(w), cc = cell(c), ci = cell(ins);
+        md << "| zcal's time at 400 views ≤ 5× its time at 100 views" << (a && b ? " (solves of the two interleaved)" : "")
+           << " | " << cw << " | " << cc << " | " << ci << " | " << verdict(met, of) << " |\n";
     }
     {
         int worse = 0, compared = 0;
@@ -216,12 +248,9 @@ int write_report(const ReportInputs &in) {
                 detail += " " + std::to_string(x.views) + " views;";
             }
         }
-        md << goal_line(worse == 0 && compared > 0,
-                        "accuracy against the truth no worse than OpenCV's at every N (model error and worst parameter, "
-                        "within 1%)",
-                        std::to_string(compared) + " view counts compared; largest zcal/OpenCV error ratio " +
-                            fmt("%.4f", worst_ratio),
-                        worse ? "(worse at" + detail + ")" : "");
+        md << "| accuracy against the truth no worse than OpenCV's at every N where both ran (model error and worst "
+              "parameter, within 1%) | " << compared << " view counts: largest zcal / OpenCV error " << fmt("%.4f", worst_ratio)
+           << " | | | " << (compared == 0 ? "not measured" : worse ? "**missed** at" + detail : "**met**") << " |\n";
     }
     md << "\nOpenCV ran with `cv::TermCriteria(COUNT + EPS, " << I.cv_term_count
        << ", DBL_EPSILON)`, its default, and zcal with its defaults (`zcal_options_default`). "
@@ -250,12 +279,26 @@ int write_report(const ReportInputs &in) {
            << (x.cvd.ran ? std::to_string(x.cvd.reps) : "–") << " |\n";
     }
     bool gated = false;
-    for (const Record &x : s64.recs)
-        if (!x.cv1.ran) gated = true;
-    if (gated)
-        md << "\n\"not run\": OpenCV is skipped above " << (in.full ? 0 : 200)
-           << " views to keep `make bench` within minutes (at 400 views one OpenCV solve takes minutes); "
-              "`make bench BENCH_FULL=1` runs it there too.\n";
+    std::string gate1, gated_d;
+    for (const Record &x : s64.recs) {
+        if (!x.cv1.ran) {
+            gated = true;
+            gate1 = x.cv1.note;
+        }
+        if (!x.cvd.ran) gated_d = x.cvd.note;
+    }
+    if (gated || !gated_d.empty())
+        md << "\n\"not run\" (OpenCV 1 thread: " << (gate1.empty() ? "ran everywhere" : gate1) << "; default threads: "
+           << (gated_d.empty() ? "ran everywhere" : gated_d)
+           << "): skipped to keep `make bench` within minutes, since OpenCV's time grows with the cube of the views; "
+              "`make bench BENCH_FULL=1` runs everything.\n";
+    if (!s64.scaling.empty()) {
+        md << "\nzcal alone, solves of these scenes interleaved (one after the other, " << s64.scaling[0].reps
+           << " rounds) so that the machine's load falls on all alike:";
+        for (const Scale &x : s64.scaling)
+            md << " " << x.views << " views " << ms(x.wall_ms) << " (CPU " << ms(x.cpu_ms) << ");";
+        md << "\n";
+    }
     md << "\n";
 
     // ---- accuracy table --------------------------------------------------------
@@ -448,16 +491,17 @@ int write_report(const ReportInputs &in) {
         g1.y = {n100->zcal.wall_ms * x0 / 100, n100->zcal.wall_ms * x1 / 100};
     }
     if (n100 && n100->cv1.ok && !cv1.x.empty()) {
-        double x0 = cv1.x.front(), x1 = z64.x.back();
+        double x0 = cv1.x.front(), x1 = std::max(cv1.x.back(), 200.0);
         g3.x = {x0, x1};
         g3.y = {n100->cv1.wall_ms * std::pow(x0 / 100, 3), n100->cv1.wall_ms * std::pow(x1 / 100, 3)};
     }
     ss = {cv1, cvd, z64, z32, g1, g3};
     std::vector<std::string> notes;
-    notes.push_back("9x6 board, 640x480, " + fmt("%.1f", I.noise) +
-                    " px noise, fx fy cx cy k1 k2 p1 p2; median wall-clock per calibration, one process; labels: "
-                    "OpenCV 1-thread time / zcal double time.");
-    if (gated) notes.push_back("OpenCV above 200 views not run (make bench BENCH_FULL=1 runs it).");
+    notes.push_back("Synthetic 9x6 board, 640x480, " + fmt("%.1f", I.noise) +
+                    " px noise, both estimating fx fy cx cy k1 k2 p1 p2. Median wall-clock per calibration, "
+                    "one process. Labels: OpenCV 1 thread / zcal double.");
+    if (gated) notes.push_back("OpenCV 1 thread " + gate1 + (gated_d.empty() ? "" : ", default threads " + gated_d) +
+                               " (make bench BENCH_FULL=1 runs them). Generated by " + in.command + ".");
     if (!write_plot(in.outdir + "/time_vs_views.png", "Camera calibration: solve time against number of views", ss, notes)) {
         std::cerr << "zcal-bench report: cannot write the plot\n";
         return 2;

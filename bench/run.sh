@@ -14,8 +14,11 @@ CG=$D/callgrind
 CORNERS=$B/data/left.corners
 FULL=${BENCH_FULL:-0}
 VIEWS=${BENCH_VIEWS:-5,10,25,50,100,200,400}
+# OpenCV's time grows with the cube of the views (here ~10 s at 100, ~1.5 min
+# at 200): single-threaded up to 200 views, with its default threads up to 100.
 CVMAX=200
-[ "$FULL" = 1 ] && CVMAX=100000
+CVDMAX=100
+if [ "$FULL" = 1 ]; then CVMAX=100000; CVDMAX=100000; fi
 start=$(date +%s)
 say() { echo "bench: $*" >&2; }
 
@@ -25,8 +28,8 @@ done
 rm -rf "$CG"
 mkdir -p "$D" "$CG"
 
-say "1/5 synthetic sweep, double build and OpenCV in one process (views $VIEWS; OpenCV up to $CVMAX)"
-"$BIN" sweep --views "$VIEWS" --cv-max-views "$CVMAX" --out "$D/sweep-f64.json"
+say "1/5 synthetic sweep, double build and OpenCV in one process (views $VIEWS)"
+"$BIN" sweep --views "$VIEWS" --cv-max-views "$CVMAX" --cvd-max-views "$CVDMAX" --out "$D/sweep-f64.json"
 say "2/5 synthetic sweep, float build"
 "$BIN32" sweep --views "$VIEWS" --zcal-only --out "$D/sweep-f32.json"
 
