@@ -186,7 +186,15 @@ $(TGT)/$(1)/desc.txt: mk/target.mk
 	@mkdir -p $$(@D)
 	@printf 'desc %s\nprec %s\n' "$$($(1)_DESC)" "$$(if $$($(1)_PREC),float,double)" > $$@
 
-.PHONY: target-$(1) target-test-$(1) target-unit-$(1) target-e2e-$(1)
+# The harness's own test: programs that must fail, each its own way.
+$(TGT)/$(1)/selftest/selftest-%.elf: $(TT)/selftest/selftest.c $$($(1)_RT) $$($(1)_CMOCKA) $$($(1)_LD) $(TT)/sections.ld $(TGT_RT_HDRS)
+	@mkdir -p $$(@D)
+	$(ARM_CC) $$($(1)_CPU) -std=c99 -Wall -Wextra -Werror -Os -I$(TT)/cmocka -DZT_MODE=$$* -c $$< -o $$(@:.elf=.o)
+	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) -T$$($(1)_LD) $$($(1)_RT) $$($(1)_CMOCKA) $$(@:.elf=.o) -o $$@
+target-selftest-$(1): $$(foreach m,0 1 2 3 4 5 6,$(TGT)/$(1)/selftest/selftest-$$(m).elf)
+	@$(TT)/tools/selftest.sh $$($(1)_BOARD) $(TGT)/$(1)/selftest
+
+.PHONY: target-$(1) target-test-$(1) target-unit-$(1) target-e2e-$(1) target-selftest-$(1)
 target-$(1): $(TGT)/$(1)/lib-check.txt $(TGT)/$(1)/lib-check-ndebug.txt $(TGT)/$(1)/stack-graph.txt $(TGT)/$(1)/desc.txt
 
 target-unit-$(1): target-$(1) $$($(1)_TESTS) $(TGT)/icount.so
@@ -202,7 +210,7 @@ target-e2e-$(1): target-$(1) $(TGT)/$(1)/e2e.elf $(TGT)/$(1)/stack-elf.txt $(TGT
 	  -plugin $(TGT)/icount.so,out=$(TGT)/$(1)/e2e.prof.raw,mark=$$$$($(ARM_NM) $(TGT)/$(1)/e2e.elf | awk '$$$$3 == "zt_mark" {print $$$$1}'),profile=1-3
 	@awk -f $(TT)/tools/profile.awk $(TGT)/$(1)/e2e.syms $(TGT)/$(1)/e2e.prof.raw > $(TGT)/$(1)/e2e.profile
 
-target-test-$(1): target-unit-$(1) target-e2e-$(1)
+target-test-$(1): target-selftest-$(1) target-unit-$(1) target-e2e-$(1)
 endef
 $(foreach t,$(TARGETS),$(eval $(call TGT_RULES,$(t))))
 
