@@ -17,6 +17,8 @@
 ARM_CC    ?= arm-none-eabi-gcc
 ARM_SIZE  ?= arm-none-eabi-size
 ARM_NM    ?= arm-none-eabi-nm
+ARM_AR    ?= arm-none-eabi-ar
+ARM_OBJDUMP ?= arm-none-eabi-objdump
 QEMU_ARM  ?= qemu-system-arm
 HOST_CC   ?= $(CC)
 TGT       := $(BUILD)/target
@@ -87,7 +89,6 @@ TGT_TEST_CFLAGS = $(filter-out -O% -g,$(TEST_CFLAGS)) -Os -g -ffunction-sections
 # no room for it).
 TGT_LDFLAGS = -nostartfiles --specs=nano.specs --specs=rdimon.specs -L$(TT) -Wl,--gc-sections
 TGT_TEST_LDFLAGS = $(TGT_LDFLAGS) -u _printf_float
-TGT_RT_SRCS := $(TT)/startup.S $(TT)/rt.c $(TT)/cmocka/cmocka.c
 TGT_RT_HDRS := $(TT)/rt.h $(TT)/cmocka/cmocka.h
 # Public entry points: every function declared in the public headers.
 # ($(tgt_lp) is a literal "(": make would count a bare one as a paren.)
@@ -112,6 +113,10 @@ TEST_SUITES += target-test callgraph-check
 target-deps:
 	@scripts/deps.sh host target
 
+# The smallest configuration: ZCAL_ASSERT compiled out, status names without
+# the English sentences (size figure only).
+TGT_MIN_DEFS := -DNDEBUG -DZCAL_STATUS_MESSAGES=0
+
 # ---- per-target rules ------------------------------------------------------
 define TGT_RULES
 $(1)_OBJS   := $$(patsubst src/%.c,$(TGT)/$(1)/lib/%.o,$(LIB_SRCS))
@@ -127,7 +132,7 @@ $(TGT)/$(1)/lib/%.o: src/%.c $(LIB_HDRS) mk/target.mk | target-deps
 	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) $(TGT_LIB_CFLAGS) -c $$< -o $$@
 $$($(1)_LIB): $$($(1)_OBJS)
 	@rm -f $$@
-	arm-none-eabi-ar rcs $$@ $$^
+	$(ARM_AR) rcs $$@ $$^
 
 $(TGT)/$(1)/rt/startup.o: $(TT)/startup.S | target-deps
 	@mkdir -p $$(@D)
@@ -139,16 +144,16 @@ $(TGT)/$(1)/rt/cmocka.o: $(TT)/cmocka/cmocka.c $(TT)/cmocka/cmocka.h | target-de
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) -std=c99 -Wall -Wextra -Werror -Os -g -I$(TT)/cmocka -c $$< -o $$@
 
-# The same objects with -DNDEBUG (ZCAL_ASSERT compiled out), for the size
-# figure only: what a release firmware build would carry.
-$(1)_NDEBUG_OBJS := $$(patsubst src/%.c,$(TGT)/$(1)/lib-ndebug/%.o,$(LIB_SRCS))
-$(TGT)/$(1)/lib-ndebug/%.o: src/%.c $(LIB_HDRS) mk/target.mk | target-deps
+# The same objects in the smallest configuration zcal offers (TGT_MIN_DEFS),
+# for the size figure only: what a release firmware build would carry.
+$(1)_MIN_OBJS := $$(patsubst src/%.c,$(TGT)/$(1)/lib-min/%.o,$(LIB_SRCS))
+$(TGT)/$(1)/lib-min/%.o: src/%.c $(LIB_HDRS) mk/target.mk | target-deps
 	@mkdir -p $$(@D)
-	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) $(TGT_LIB_CFLAGS) -DNDEBUG -c $$< -o $$@
-$(TGT)/$(1)/lib-check-ndebug.txt: $$($(1)_NDEBUG_OBJS) $(TT)/tools/libcheck.sh
-	$(TT)/tools/libcheck.sh $(1) "$$($(1)_PREC)" $$($(1)_NDEBUG_OBJS) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) $(TGT_LIB_CFLAGS) $(TGT_MIN_DEFS) -c $$< -o $$@
+$(TGT)/$(1)/lib-check-min.txt: $$($(1)_MIN_OBJS) $(TT)/tools/libcheck.sh
+	$(TT)/tools/libcheck.sh $(1) "$$($(1)_PREC)" $$($(1)_MIN_OBJS) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
 	@mv $$@.tmp $$@
-	@grep TOTAL $$@ | sed 's/^/-DNDEBUG: /'
+	@grep TOTAL $$@ | sed 's/^/$(TGT_MIN_DEFS): /'
 
 # Library hygiene on the target objects, and the size report.
 $(TGT)/$(1)/lib-check.txt: $$($(1)_OBJS) $(TT)/tools/libcheck.sh
@@ -180,7 +185,7 @@ $(TGT)/$(1)/e2e.elf: $(TT)/e2e/e2e_target.c $(TGT)/e2e/e2e_data.h $(TGT)/e2e/e2e
 # libc, libm and libgcc routines the library calls. The assertion-failure
 # exit (__assert_func, which prints and aborts) is not followed.
 $(TGT)/$(1)/stack-elf.txt: $(TGT)/$(1)/e2e.elf $(TT)/tools/elfstack.awk
-	arm-none-eabi-objdump -d --no-show-raw-insn $$< | awk -f $(TT)/tools/elfstack.awk -v entries="$$(TGT_PUBLIC)" -v stop="__assert_func" > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	$(ARM_OBJDUMP) -d --no-show-raw-insn $$< | awk -f $(TT)/tools/elfstack.awk -v entries="$$(TGT_PUBLIC)" -v stop="__assert_func" > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
 	@mv $$@.tmp $$@
 $(TGT)/$(1)/desc.txt: mk/target.mk
 	@mkdir -p $$(@D)
@@ -195,7 +200,7 @@ target-selftest-$(1): $$(foreach m,0 1 2 3 4 5 6,$(TGT)/$(1)/selftest/selftest-$
 	@$(TT)/tools/selftest.sh $$($(1)_BOARD) $(TGT)/$(1)/selftest
 
 .PHONY: target-$(1) target-test-$(1) target-unit-$(1) target-e2e-$(1) target-selftest-$(1)
-target-$(1): $(TGT)/$(1)/lib-check.txt $(TGT)/$(1)/lib-check-ndebug.txt $(TGT)/$(1)/stack-graph.txt $(TGT)/$(1)/desc.txt
+target-$(1): $(TGT)/$(1)/lib-check.txt $(TGT)/$(1)/lib-check-min.txt $(TGT)/$(1)/stack-graph.txt $(TGT)/$(1)/desc.txt
 
 target-unit-$(1): target-$(1) $$($(1)_TESTS) $(TGT)/icount.so
 	@ZT_ICOUNT_PLUGIN=$(TGT)/icount.so $(TT)/tools/run_all.sh $(1) $$($(1)_BOARD) $(TGT_TIMEOUT) $(TGT)/$(1)/unit-summary.txt $$($(1)_TESTS)
@@ -215,7 +220,6 @@ endef
 $(foreach t,$(TARGETS),$(eval $(call TGT_RULES,$(t))))
 
 target: $(addprefix target-,$(TARGETS))
-
 
 # The QEMU plugin that counts executed instructions (host shared object).
 $(TGT)/icount.so: $(TT)/tools/icount.c

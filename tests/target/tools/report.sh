@@ -56,8 +56,8 @@ for t in "$@"; do
   text=$1 rodata=$2 data=$3 bss=$4
   flash=$((text + rodata))
   ndebug=""
-  if [ -s "$d/lib-check-ndebug.txt" ]; then
-    ndebug=$(awk -v t="$t" '$1 == "size" && $3 == "TOTAL" { print $4 + $5 }' "$d/lib-check-ndebug.txt")
+  if [ -s "$d/lib-check-min.txt" ]; then
+    ndebug=$(awk -v t="$t" '$1 == "size" && $3 == "TOTAL" { print $4 + $5 }' "$d/lib-check-min.txt")
   fi
   ws=$(fig workspace_20x54 "$d/e2e.log")
   wsg=$(fig workspace_20x54_grid "$d/e2e.log")
@@ -86,7 +86,7 @@ for t in "$@"; do
   echo "|---|---|---|---|"
   echo "| Library flash, .text + .rodata | $(num $flash) B ($(kib $flash)): $(num $text) + $(num $rodata) | $( [ "$t" = m4f ] && echo "≤ 24 KiB: $(goal $flash 24576 B)" || echo "—") | \`make target-$t\` → \`size $t TOTAL\` in $L/lib-check.txt |"
   if [ -n "$ndebug" ]; then
-    echo "| … the same built with -DNDEBUG (ZCAL_ASSERT off) | $(num $ndebug) B | | \`make target-$t\` → $L/lib-check-ndebug.txt |"
+    echo "| … built with -DNDEBUG -DZCAL_STATUS_MESSAGES=0 (no asserts, no status sentences) | $(num $ndebug) B ($(kib $ndebug)) | $( [ "$t" = m4f ] && echo "≤ 24 KiB: $(goal $ndebug 24576 B)") | \`make target-$t\` → $L/lib-check-min.txt |"
   fi
   echo "| Library RAM, .data + .bss | $((data + bss)) B | 0: $( [ $((data + bss)) = 0 ] && echo met || echo '**missed**') | same; \`arm-none-eabi-nm -u\`: no allocator symbol |"
   echo "| Workspace, 20 views × 54 points | $(num $ws) B board points stored; $(num $wsg) B grid session | $( [ "$prec" = float ] && echo "≤ 16 KiB: stored $(goal $ws 16384 B); grid $(goal $wsg 16384 B)" || echo "— (double)") | \`make target-e2e-$t\` → \`zt-fig workspace_20x54*\` in $L/e2e.log (ZCAL_WORKSPACE_BYTES as compiled for the target) |"
