@@ -434,7 +434,7 @@ zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_options *opt, zcal_r
     s->priv.stage = 1;
     {
         zcal_result out;
-        memset(&out, 0, sizeof out); /* padding too: results can be compared bytewise */
+        (void)memset(&out, 0, sizeof out); /* padding too: results can be compared bytewise */
         out.camera = cam;
         zero_camera(&out.std);
         out.rms = s->priv.init_rms;
@@ -520,7 +520,7 @@ static void fill_result(const zcal_calib *s, const zcal_camera *cam, const lm_re
 {
     zcal_result out;
     uint32_t i;
-    memset(&out, 0, sizeof out); /* padding too: results can be compared bytewise */
+    (void)memset(&out, 0, sizeof out); /* padding too: results can be compared bytewise */
     out.camera = *cam;
     out.std = rep->std;
     out.rms = zsqrt(rep->cost / (zcal_real)rep->npts);
@@ -640,7 +640,7 @@ zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i, zcal_view_result *o
     }
     h = zcal_view_hdr(s, i);
     r = zcal_view_reals(s, i);
-    memset(&v, 0, sizeof v);
+    (void)memset(&v, 0, sizeof v);
     zcal_pose_load(r, &v.pose);
     v.rms = (h->used > 0u) ? zsqrt(r[VIEW_R_SSE] / (zcal_real)h->used) : ZR(0);
     v.points = h->n;

@@ -280,6 +280,10 @@ static void normalize9(zcal_real h[9])
     }
 }
 
+/* Rejected LM steps in a row after which the ML refinement has converged
+ * (lambda has grown by 10^12: no step lowers the cost). */
+#define ML_MAX_REJECTS 12u
+
 /* Levenberg-Marquardt on h. M and F are 81-real scratch buffers. */
 static zcal_status ml_refine(zcal_real h[9], const zcal_board_src *board, const zcal_point2 *image,
                              uint32_t n, const norm2 *tb, const norm2 *ti, zcal_real *M,
@@ -341,8 +345,10 @@ static zcal_status ml_refine(zcal_real h[9], const zcal_board_src *board, const 
                 }
                 break;
             }
-            /* Rejected: at the rounding floor the step is tiny; that is convergence. */
-            if (step <= zsq(ZCAL_TOL_STEP) * hn || ++rejects > 12u) {
+            /* Rejected: at the rounding floor the step is tiny, or no step lowers
+             * the cost any more; either is convergence. */
+            ++rejects;
+            if (step <= zsq(ZCAL_TOL_STEP) * hn || rejects > ML_MAX_REJECTS) {
                 *iters = it + 1;
                 return ZCAL_OK;
             }

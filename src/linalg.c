@@ -211,7 +211,7 @@ zcal_status zcal_cholesky(zcal_real *A, unsigned n, unsigned ld)
     return ZCAL_OK;
 }
 
-void zcal_cholesky_solve(const zcal_real *L, unsigned n, unsigned ld, zcal_real *b)
+static void cholesky_solve(const zcal_real *L, unsigned n, unsigned ld, zcal_real *b)
 {
     unsigned i, k;
     for (i = 0; i < n; ++i) { /* L y = b */
@@ -255,7 +255,7 @@ void zcal_spd_solve_factored(const zcal_real *L, unsigned n, unsigned ld, const 
     for (i = 0; i < n; ++i) {
         b[i] *= d[i];
     }
-    zcal_cholesky_solve(L, n, ld, b);
+    cholesky_solve(L, n, ld, b);
     for (i = 0; i < n; ++i) {
         b[i] *= d[i];
     }

@@ -33,8 +33,6 @@ zcal_status zcal_svd_jacobi(zcal_real *A, unsigned m, unsigned n, zcal_real *V, 
  * diagonal (or not positive) gives ZCAL_ERR_SINGULAR. */
 zcal_status zcal_cholesky(zcal_real *A, unsigned n, unsigned ld);
 
-/* Solve L L^T x = b in place (b overwritten by x). */
-void zcal_cholesky_solve(const zcal_real *L, unsigned n, unsigned ld, zcal_real *b);
 
 /* Solve the symmetric positive definite system A x = b with Jacobi scaling
  * (D A D) y = D b, x = D y, D = diag(A)^-1/2: the scaled system has a unit

@@ -36,7 +36,7 @@
 /* Marquardt parameter below which the pose blocks are solved undamped. */
 #define LAMBDA_UNDAMPED ZR(1e-6)
 
-void zcal_cam_to_vec(const zcal_camera *c, zcal_real x[ZCAL_NUM_INTRINSICS])
+static void cam_to_vec(const zcal_camera *c, zcal_real x[ZCAL_NUM_INTRINSICS])
 {
     unsigned k;
     x[ZCAL_P_FX] = c->fx;
@@ -435,7 +435,7 @@ static void apply_intrinsics(const param_map *pm, const zcal_camera *cam, const 
 {
     zcal_real x[ZCAL_NUM_INTRINSICS];
     unsigned a;
-    zcal_cam_to_vec(cam, x);
+    cam_to_vec(cam, x);
     for (a = 0; a < pm->p; ++a) {
         x[pm->idx[a]] += da[a];
     }
@@ -709,6 +709,8 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
                 stop = ZCAL_STOP_FTOL;
             } else if (xrel <= opt->xtol) {
                 stop = ZCAL_STOP_XTOL;
+            } else {
+                /* keep iterating */
             }
         } else {
             lambda *= nu;

@@ -49,6 +49,8 @@ static void visit(robust_pass *rp, zcal_real e, unsigned char *mask, uint32_t j,
                 b = HIST_BINS - 1u;
             }
             rp->bins[b] += 1u;
+        } else {
+            /* above the interval: not counted */
         }
     } else {
         const int out = e > rp->thr;

@@ -131,8 +131,7 @@ static inline void zcal_pose_store(zcal_real *r, const zcal_pose *p)
     }
 }
 
-/* Camera <-> the 10-vector fx fy cx cy skew k1 k2 p1 p2 k3. */
-void zcal_cam_to_vec(const zcal_camera *c, zcal_real x[ZCAL_NUM_INTRINSICS]);
+/* The 10-vector fx fy cx cy skew k1 k2 p1 p2 k3 -> camera. */
 void zcal_vec_to_cam(const zcal_real x[ZCAL_NUM_INTRINSICS], zcal_camera *c);
 
 /* Free parameters for the options. */

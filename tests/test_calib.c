@@ -77,7 +77,7 @@ static void test_recovery_noise_free(void **state)
 static void test_noise_and_uncertainty(void **state)
 {
     static const double sigmas[] = {0.1, 0.5, 1.0};
-    const unsigned nviews[] = {5, 10, NV};
+    const unsigned nviews[] = {5, NV >= 12 ? 10 : 6, NV};
     const zt_camera cam = {800, 810, 330, 235, 0, {-0.25, 0.08, 1e-3, -5e-4, 0}, 640, 480};
     unsigned si, vi, t, k;
     (void)state;
@@ -119,7 +119,11 @@ static void test_noise_and_uncertainty(void **state)
                           sqrt(z2[3] / ZCAL_TEST_NOISE_TRIALS), sqrt(z2[4] / ZCAL_TEST_NOISE_TRIALS),
                           sqrt(z2[5] / ZCAL_TEST_NOISE_TRIALS), sqrt(z2[6] / ZCAL_TEST_NOISE_TRIALS),
                           sqrt(z2[7] / ZCAL_TEST_NOISE_TRIALS));
-            assert_true(e2 < prev);
+            /* a statistical property: asserted only with enough trials (not in the
+             * ZCAL_TEST_SMALL smoke build for 16 KiB targets) */
+            if (ZCAL_TEST_NOISE_TRIALS >= 10) {
+                assert_true(e2 < prev);
+            }
             prev = e2;
             for (k = 0; k < 8; ++k) {
                 /* chi-square with N trials: RMS z is 1 +- ~1/sqrt(2N); 0.6..1.5 is > 4 sigma for N = 20 */
@@ -269,7 +273,7 @@ static void test_add_view_refusals(void **state)
     zcal_options_default(&o);
     o.dist = ZCAL_DIST_K1K2;
     ZT_STATUS(zcal_calib_solve(&s, &o, &r1), ZCAL_OK);
-    copy = s;
+    memcpy(&copy, &s, sizeof s); /* bytewise, padding included (a struct copy need not copy it) */
     assert_true(zt_random_pose(&r, &cam, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 1.0, 2.0, &p));
     assert_true(zt_make_view(&cam, &p, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 1.0, 0.0, NULL, b, im));
     ZT_STATUS(zcal_calib_add_view(&s, b, im, 3, NULL), ZCAL_ERR_TOO_FEW_POINTS);
@@ -409,35 +413,44 @@ static void test_workspace_formula(void **state)
     assert_true(need - 1 - last_touched < 16);
 }
 
-/* A grid session stores no board points and gives bit-identical results. */
+/* A grid session stores no board points and gives bit-identical results.
+ * The two sessions run one after the other in the same workspace. */
 static void test_grid_session(void **state)
 {
-    static unsigned char wsg[ZCAL_WORKSPACE_BYTES_GRID(6, NP)];
     const zt_camera cam = {900, 905, 318, 244, 0, {-0.3, 0.1, 0, 0, 0}, 640, 480};
     const zcal_grid grid = {ZCAL_TEST_COLS, ZCAL_TEST_ROWS, (zcal_real)1};
     const zcal_calib_config cfg = {6, NP, 640, 480, &grid};
+    static zcal_point2 im[6][NP];
+    zcal_point2 b[NP];
     zcal_calib s, g;
     zcal_options o;
     zcal_result r1, r2;
     zt_rng r;
     unsigned v;
     (void)state;
-    init_session(&s, &cam, 6);
-    ZT_STATUS(zcal_calib_init(&g, &cfg, wsg, sizeof wsg), ZCAL_OK);
+    assert_true(ZCAL_WORKSPACE_BYTES_GRID(6, NP) <= sizeof ws);
     zt_seed(&r, 56);
+    init_session(&s, &cam, 6);
     for (v = 0; v < 6; ++v) {
-        zcal_point2 b[NP], im[NP];
         zt_pose p;
         assert_true(zt_random_pose(&r, &cam, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 1.0, 2.0, &p));
-        assert_true(zt_make_view(&cam, &p, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 1.0, 0.3, &r, b, im));
-        ZT_STATUS(zcal_calib_add_view(&s, b, im, NP, NULL), ZCAL_OK);
-        ZT_STATUS(zcal_calib_add_view(&g, b, im, NP, NULL), ZCAL_ERR_ARG); /* no board in a grid session */
-        ZT_STATUS(zcal_calib_add_view(&g, NULL, im, NP - 1, NULL), ZCAL_ERR_ARG);
-        ZT_STATUS(zcal_calib_add_view(&g, NULL, im, NP, NULL), ZCAL_OK);
+        assert_true(zt_make_view(&cam, &p, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 1.0, 0.3, &r, b, im[v]));
+        ZT_STATUS(zcal_calib_add_view(&s, b, im[v], NP, NULL), ZCAL_OK);
     }
     zcal_options_default(&o);
     o.dist = ZCAL_DIST_K1K2;
     ZT_STATUS(zcal_calib_solve(&s, &o, &r1), ZCAL_OK);
+    ZT_STATUS(zcal_calib_init(&g, &cfg, ws, ZCAL_WORKSPACE_BYTES_GRID(6, NP)), ZCAL_OK);
+    for (v = 0; v < 6; ++v) {
+        ZT_STATUS(zcal_calib_add_view(&g, b, im[v], NP, NULL), ZCAL_ERR_ARG); /* no board in a grid session */
+        ZT_STATUS(zcal_calib_add_view(&g, NULL, im[v], NP - 1, NULL), ZCAL_ERR_ARG);
+    }
+    ZT_STATUS(zcal_calib_init(&g, &cfg, ws, ZCAL_WORKSPACE_BYTES_GRID(6, NP) - 1),
+              ZCAL_ERR_WORKSPACE_TOO_SMALL);
+    ZT_STATUS(zcal_calib_init(&g, &cfg, ws, ZCAL_WORKSPACE_BYTES_GRID(6, NP)), ZCAL_OK);
+    for (v = 0; v < 6; ++v) {
+        ZT_STATUS(zcal_calib_add_view(&g, NULL, im[v], NP, NULL), ZCAL_OK);
+    }
     ZT_STATUS(zcal_calib_solve(&g, &o, &r2), ZCAL_OK);
     assert_memory_equal(&r1, &r2, sizeof r1);
 }

@@ -1,7 +1,7 @@
 /* test_homography.c - normalised DLT + ML refinement, and its named failures. */
 #include "ztest.h"
 
-#define BIG_N 20000
+#define BIG_N ZCAL_TEST_BIG_POINTS
 
 /* True H of a pinhole camera and pose: A [r1 r2 t]. */
 static void true_h(const zt_camera *c, const zt_pose *p, double H[9])
@@ -80,7 +80,7 @@ static void test_exact_on_random_cameras(void **state)
     unsigned k;
     (void)state;
     zt_seed(&r, 30);
-    for (k = 0; k < 30; ++k) {
+    for (k = 0; k < (ZCAL_TEST_H_TRIALS * 3 + 3) / 4; ++k) {
         zt_camera c;
         zt_random_camera(&r, ZT_SKEW, &c);
         check_exact(&c, &r, 5, ZT_TOL_H_PX * c.width / 4000.0 + ZT_TOL_H_PX * 0.1);
@@ -96,7 +96,7 @@ static void test_float_accuracy_4000px(void **state)
     zt_rng r;
     (void)state;
     zt_seed(&r, 31);
-    check_exact(&c, &r, 40, ZT_TOL_H_PX);
+    check_exact(&c, &r, ZCAL_TEST_H_TRIALS, ZT_TOL_H_PX);
 }
 
 /* With noise the ML estimate minimises the image error: its RMS can be no
@@ -108,7 +108,7 @@ static void test_ml_is_optimal_under_noise(void **state)
     unsigned t;
     (void)state;
     zt_seed(&r, 32);
-    for (t = 0; t < 40; ++t) {
+    for (t = 0; t < ZCAL_TEST_H_TRIALS; ++t) {
         zcal_point2 b[ZCAL_TEST_POINTS], im[ZCAL_TEST_POINTS];
         zcal_homography_info info;
         zcal_real H[9];

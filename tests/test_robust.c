@@ -4,7 +4,7 @@
 #include <string.h>
 
 #ifdef ZCAL_TEST_SMALL
-#define RB_VIEWS 8
+#define RB_VIEWS 5
 #define RB_COLS 9
 #define RB_ROWS 6
 #else

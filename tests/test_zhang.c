@@ -200,7 +200,7 @@ static void test_radial_exact(void **state)
 static void test_closed_form_noise(void **state)
 {
     static unsigned char ws[ZCAL_WORKSPACE_BYTES(ZCAL_TEST_MAX_VIEWS, ZCAL_TEST_POINTS)];
-    const unsigned nviews[] = {5, 10, ZCAL_TEST_MAX_VIEWS};
+    const unsigned nviews[] = {5, ZCAL_TEST_MAX_VIEWS >= 12 ? 10 : 6, ZCAL_TEST_MAX_VIEWS};
     const zt_camera c = {800, 810, 330, 235, 0, {0, 0, 0, 0, 0}, 640, 480};
     double prev = 1.0;
     unsigned k;
@@ -230,7 +230,9 @@ static void test_closed_form_noise(void **state)
         print_message("closed form, %u views, 0.2 px: RMS of the worst relative error %.4f\n",
                       nviews[k], sum2);
         assert_true(sum2 <= 0.01);
-        assert_true(sum2 < prev);
+        if (ZCAL_TEST_NOISE_TRIALS >= 10) { /* statistical: needs enough trials */
+            assert_true(sum2 < prev);
+        }
         prev = sum2;
     }
 }

@@ -14,6 +14,12 @@
 #ifndef ZCAL_TEST_NOISE_TRIALS
 #define ZCAL_TEST_NOISE_TRIALS 3
 #endif
+#ifndef ZCAL_TEST_BIG_POINTS
+#define ZCAL_TEST_BIG_POINTS 1000
+#endif
+#ifndef ZCAL_TEST_H_TRIALS
+#define ZCAL_TEST_H_TRIALS 6
+#endif
 #endif
 
 /* Random cameras for the noise-free recovery test (acceptance: >= 100). */
@@ -27,6 +33,14 @@
 /* Repetitions of noisy trials per configuration. */
 #ifndef ZCAL_TEST_NOISE_TRIALS
 #define ZCAL_TEST_NOISE_TRIALS 20
+#endif
+/* Points of the many-points homography test. */
+#ifndef ZCAL_TEST_BIG_POINTS
+#define ZCAL_TEST_BIG_POINTS 20000
+#endif
+/* Repetitions of the homography accuracy loops. */
+#ifndef ZCAL_TEST_H_TRIALS
+#define ZCAL_TEST_H_TRIALS 40
 #endif
 /* Board of the synthetic tests: 9 x 6 inner corners, like OpenCV's sample. */
 #ifndef ZCAL_TEST_COLS
