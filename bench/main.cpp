@@ -472,6 +472,13 @@ int main(int argc, char **argv) {
     on->add_option("--cv-iter", ocv, "OpenCV TermCriteria COUNT");
     on->add_option("--max-iter", omax, "zcal LM iteration bound (0: the library's default)");
 
+    std::string cg_out, cg_obj;
+    int cg_top = 15;
+    auto *cgc = app.add_subcommand("callgrind", "summarise a callgrind output: instructions, flops, top functions");
+    cgc->add_option("out", cg_out, "callgrind output file")->required();
+    cgc->add_option("--objdump", cg_obj, "objdump -d of the program (with --dump-instr=yes runs: flops)");
+    cgc->add_option("--top", cg_top, "functions to list");
+
     zb::ReportInputs ri;
     auto *rp = app.add_subcommand("report", "bench/RESULTS.md and the plot from a run's JSON files");
     rp->add_option("--sweep", ri.sweep64)->required();
@@ -493,6 +500,19 @@ int main(int argc, char **argv) {
         if (*re) return cmd_real(rc, rmodels, rzo, rcv, rout);
         if (*on) return cmd_once(osolver, ocorners, oviews, onoise, oseed, odist, ocv, omax);
         if (*rp) return zb::write_report(ri);
+        if (*cgc) {
+            zb::CallgrindProfile p = zb::read_callgrind(cg_out, cg_obj);
+            if (!p.ok) {
+                std::cerr << "zcal-bench: cannot read " << cg_out << "\n";
+                return 2;
+            }
+            std::printf("%llu instructions, %llu flops\n", p.total_ir, p.total_flops);
+            for (int k = 0; k < cg_top && k < static_cast<int>(p.functions.size()); ++k)
+                std::printf("%12llu %5.1f%% %12llu  %s\n", p.functions[k].self_ir,
+                            100.0 * p.functions[k].self_ir / p.total_ir, p.functions[k].flops,
+                            p.functions[k].name.c_str());
+            return 0;
+        }
     } catch (const std::exception &e) {
         std::cerr << "zcal-bench: " << e.what() << "\n";
         return 2;

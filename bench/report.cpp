@@ -326,6 +326,26 @@ int write_report(const ReportInputs &in) {
     }
     md << "\n";
 
+    {
+        // Did OpenCV's default 30 iterations reach the minimum? Same data, same cost: compare the fits' RMS.
+        std::string short_of;
+        double worst = 0;
+        int n = 0;
+        for (const Record &x : s64.recs) {
+            if (!x.cv1.ok || !x.zcal.ok || !(x.zcal.rms_check > 0)) continue;
+            ++n;
+            double d = (x.cv1.rms_check - x.zcal.rms_check) / x.zcal.rms_check;
+            worst = std::max(worst, std::fabs(d));
+            if (d > 1e-9) short_of += " " + std::to_string(x.views) + " views (RMS higher by " + sci(d) + " relative);";
+        }
+        if (n)
+            md << (short_of.empty()
+                       ? "At every view count where it ran, OpenCV's default 30 iterations reached the same minimum as "
+                         "zcal (RMS equal to " + sci(worst) + " relative or better)."
+                       : "OpenCV's default 30 iterations stopped short of the minimum at" + short_of)
+               << "\n\n";
+    }
+
     // ---- real data --------------------------------------------------------------
     md << "## Real views: OpenCV's sample `left01..14.jpg`\n\n";
     if (!r64.recs.empty())
@@ -397,6 +417,34 @@ int write_report(const ReportInputs &in) {
     };
     per_iter("real-zcal-f64", "Real 13 views, k1k2p1p2k3");
     per_iter("syn-zcal-f64-100", "Synthetic 100 views, k1k2p1p2");
+    {
+        // The same difference function by function: what one LM iteration costs, per corner.
+        Cg a = load_cg(in.callgrind, "real-zcal-f64-it3", od64), b = load_cg(in.callgrind, "real-zcal-f64-it4", od64);
+        if (a.prof.ok && b.prof.ok && a.points > 0) {
+            std::map<std::string, std::pair<double, double>> d;  // name -> (instructions, flops)
+            for (const CallgrindFunction &f : b.prof.functions) {
+                d[f.name].first += double(f.self_ir);
+                d[f.name].second += double(f.flops);
+            }
+            for (const CallgrindFunction &f : a.prof.functions) {
+                d[f.name].first -= double(f.self_ir);
+                d[f.name].second -= double(f.flops);
+            }
+            std::vector<std::pair<std::string, std::pair<double, double>>> v(d.begin(), d.end());
+            std::sort(v.begin(), v.end(), [](const auto &x, const auto &y) { return x.second.second > y.second.second; });
+            md << "\nOne LM iteration on the real views, by function (the same difference), per corner:\n\n"
+                  "| function | flops per corner | instructions per corner |\n|---|---:|---:|\n";
+            double tf = 0, ti = 0;
+            for (const auto &x : v) {
+                if (std::fabs(x.second.first) / a.points < 1) continue;
+                md << "| `" << short_fn(x.first) << "` | " << fmt("%.1f", x.second.second / a.points) << " | "
+                   << fmt("%.1f", x.second.first / a.points) << " |\n";
+                tf += x.second.second;
+                ti += x.second.first;
+            }
+            md << "| total | " << fmt("%.1f", tf / a.points) << " | " << fmt("%.1f", ti / a.points) << " |\n";
+        }
+    }
     md << "\nSelf cost per function (inlined helpers count in their caller), whole calibration from the corners:\n\n";
     auto prof_table = [&](const Cg &c, const std::string &title, bool flops) {
         if (!c.prof.ok) return;
@@ -424,6 +472,19 @@ int write_report(const ReportInputs &in) {
     prof_table(cg_rz, "zcal double, real 13 views", true);
     prof_table(load_cg(in.callgrind, "syn-zcal-f64-100", od64), "zcal double, synthetic 100 views", true);
     prof_table(cg_ro, "OpenCV, real 13 views", false);
+    if (cg_ro.prof.ok) {
+        // Fortran-named symbols (dgemm_, dlasd4_, ...): reference BLAS / LAPACK, which cv::SVD calls
+        unsigned long long lap = 0;
+        for (const CallgrindFunction &f : cg_ro.prof.functions) {
+            std::string n = short_fn(f.name);
+            if (n.size() > 2 && n.back() == '_' && n.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") == std::string::npos)
+                lap += f.self_ir;
+        }
+        md << "OpenCV spends " << fmt("%.0f%%", 100.0 * lap / cg_ro.prof.total_ir)
+           << " of its instructions in BLAS/LAPACK routines (the functions named like `dgemm_`, `dlasd4_`: the "
+              "dense SVD of its whole normal matrix, done every iteration), the rest in its projections, "
+              "Jacobians and bookkeeping.\n\n";
+    }
 
     // ---- how ---------------------------------------------------------------------------
     md << "## How it was measured\n\n";
@@ -439,7 +500,10 @@ int write_report(const ReportInputs &in) {
     if (!in.flags.empty()) md << "- Flags: " << in.flags << ".\n";
     md << "- OpenCV " << I.opencv_version << " (Debian packages), `cv::calibrateCamera` with the flags equivalent to "
           "zcal's options (host_tools/calib_opencv.cpp), starting from its own initialisation like zcal; its default "
-          "thread count here is " << dthreads << ". Both solvers get the same float32 pixels.\n";
+          "thread count here is " << dthreads << ". Both solvers get the same float32 pixels: the benchmark rounds "
+          "them itself before either sees them, through a volatile float (g++ 12 at -O2 folds "
+          "`(double)(float)x` back to `x` when it vectorises two such casts, which is what happens to "
+          "`SolveOptions::round_to_float` in host_tools/calib_zcal.cpp).\n";
     md << "- zcal timed through `zc::run_zcal` (host_tools/calib_zcal.cpp): session init, every "
           "`zcal_calib_add_view` (validation and a homography per view) and `zcal_calib_solve`; OpenCV through "
           "`zc::run_opencv`: one `cv::calibrateCamera`. The float build (`zcal float`) is the same program built "
