@@ -320,8 +320,8 @@ int cmd_sweep(const SweepArgs &a) {
         char tag[64];
         std::snprintf(tag, sizeof tag, "%d views", n);
         measure(&rec, set, opt, cv, cvd, false, Budget(), &truth, tag);
-        if (!cv && !a.zcal_only) rec.cv1.note = "not run: above " + std::to_string(a.cv_max_views) + " views";
-        if (!cvd && !a.zcal_only) rec.cvd.note = "not run: above " + std::to_string(a.cvd_max_views) + " views";
+        if (!cv && !a.zcal_only) rec.cv1.note = "not run above " + std::to_string(a.cv_max_views) + " views";
+        if (!cvd && !a.zcal_only) rec.cvd.note = "not run above " + std::to_string(a.cvd_max_views) + " views";
         recs.push_back(zb::to_json(rec));
     }
     json scaling = a.zcal_only ? json::array() : scaling_block(a, opt);

@@ -14,7 +14,7 @@ namespace zb {
 namespace {
 
 const int kW = 1200, kH = 800;
-const int kLeft = 120, kRight = 40, kTop = 78, kBottom = 150;
+const int kLeft = 120, kRight = 40, kTop = 78, kBottom = 160;
 const int kFont = cv::FONT_HERSHEY_DUPLEX;
 
 cv::Scalar bgr(unsigned c) { return cv::Scalar(c >> 16 & 255, c >> 8 & 255, c & 255); }
@@ -142,8 +142,14 @@ bool write_plot(const std::string &path, const std::string &title, const std::ve
             if (!(s.y[i] > 0)) continue;
             cv::Point p = ax.map(s.x[i], s.y[i]);
             if (s.marker >= 0) marker(img, p, s.marker, bgr(s.bgr));
-            if (i < s.tags.size() && !s.tags[i].empty())
-                text(img, s.tags[i], p + cv::Point(13, -12), 0.55, bgr(s.bgr), 1, 0, true);
+            if (i < s.tags.size() && !s.tags[i].empty()) {
+                int base = 0;
+                cv::Size sz = cv::getTextSize(s.tags[i], kFont, 0.55, 1, &base);
+                cv::Point o = p + cv::Point(12, 16 + sz.height / 2);
+                cv::rectangle(img, cv::Rect(o.x - 3, o.y - sz.height - 3, sz.width + 6, sz.height + base + 4),
+                              cv::Scalar(255, 255, 255), cv::FILLED);
+                text(img, s.tags[i], o, 0.55, bgr(s.bgr));
+            }
         }
 
     // legend, top left inside the frame
