@@ -892,26 +892,8 @@ static void expect_opt_refused(solve_fn fn, const char *name, zcal_calib *s, con
     assert_memory_equal(s, &s0, sizeof *s);
 }
 
-static void expect_opt_refused2(solve_fn fn, const char *name, zcal_calib *s, const zcal_options *opt,
-                                zcal_status want1, zcal_status want2, const char *what)
-{
-    zcal_result res, res0;
-    zcal_calib s0;
-    zcal_status st;
-    memset(&res, PAT, sizeof res);
-    memcpy(&res0, &res, sizeof res);
-    memcpy(&s0, s, sizeof *s);
-    st = fn(s, opt, &res);
-    if (st != want1 && st != want2) {
-        fail_msg("%s with %s: %s, documented %s or %s", name, what, zcal_status_str(st),
-                 zcal_status_str(want1), zcal_status_str(want2));
-    }
-    UNCHANGED(res, res0);
-    assert_memory_equal(s, &s0, sizeof *s);
-}
-
-/* refine after a good initialize: its own option checks. Its @return list
- * has no NONFINITE, so a NaN tolerance must be ARG there. */
+/* refine after a good initialize: its own option checks (a tolerance that
+ * is not finite: NONFINITE, "an option or the guess is not finite"). */
 static void test_refine_options_contract(void **state)
 {
     zcal_calib s;
@@ -933,9 +915,9 @@ static void test_refine_options_contract(void **state)
     o = opt; o.xtol = -(zcal_real)1;
     expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "xtol < 0");
     o = opt; o.ftol = zero / zero;
-    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "ftol NaN");
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_NONFINITE, "ftol NaN");
     o = opt; o.gtol = (zcal_real)1 / zero;
-    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "gtol +Inf");
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_NONFINITE, "gtol +Inf");
     CHECK_ST(zcal_calib_refine(&s, &opt, &res), ZCAL_OK);
 }
 
@@ -983,12 +965,11 @@ static void test_solve_contract(void **state)
         expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "xtol < 0");
         o = opt; o.gtol = -(zcal_real)1e-3;
         expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "gtol < 0");
-        /* a NaN tolerance is outside "ftol >= 0" (ARG); zcal.h lists
-         * NONFINITE for initialize (for the guess) and so for solve: either */
+        /* a tolerance that is not finite: NONFINITE ("guess or options") */
         o = opt; o.ftol = zero / zero;
-        expect_opt_refused2(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, ZCAL_ERR_NONFINITE, "ftol NaN");
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "ftol NaN");
         o = opt; o.gtol = (zcal_real)1 / zero;
-        expect_opt_refused2(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, ZCAL_ERR_NONFINITE, "gtol +Inf");
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "gtol +Inf");
         /* USE_GUESS with a guess that is not a camera */
         o = opt; o.flags = ZCAL_FLAG_USE_GUESS; tc_camera(&o.guess); o.guess.fx = zero / zero;
         expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "guess fx NaN");
@@ -1044,6 +1025,37 @@ static void test_calib_view_contract(void **state)
     CHECK_ST(zcal_calib_view(&s, TC_NV - 1u, &out), ZCAL_OK);
     assert_int_equal(out.points, TC_NP);
     assert_int_equal(zcal_calib_view_count(&s), TC_NV);
+}
+
+static void test_point_outlier_contract(void **state)
+{
+    zcal_calib s;
+    zcal_options opt;
+    zcal_result res;
+    int out = 77;
+    uint32_t v, j;
+    (void)state;
+    zcal_options_default(&opt);
+    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, TC_NV), ZCAL_OK);
+    CHECK_ST(zcal_calib_point_outlier(&s, 0, 0, &out), ZCAL_ERR_STATE); /* no solve yet */
+    opt.flags = ZCAL_FLAG_ROBUST;
+    CHECK_ST(zcal_calib_solve(&s, &opt, &res), ZCAL_OK);
+    CHECK_ST(zcal_calib_point_outlier(NULL, 0, 0, &out), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_calib_point_outlier(&s, 0, 0, NULL), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_calib_point_outlier(&s, TC_NV, 0, &out), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_point_outlier(&s, UINT32_MAX, 0, &out), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_point_outlier(&s, 0, TC_NP, &out), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_point_outlier(&s, TC_NV - 1u, UINT32_MAX, &out), ZCAL_ERR_ARG);
+    assert_int_equal(out, 77);
+    /* noise-free data: nothing rejected */
+    for (v = 0; v < TC_NV; v++) {
+        for (j = 0; j < TC_NP; j++) {
+            out = 77;
+            CHECK_ST(zcal_calib_point_outlier(&s, v, j, &out), ZCAL_OK);
+            assert_int_equal(out, 0);
+        }
+    }
+    assert_int_equal(res.outliers, 0);
 }
 
 /* ==== Guard bytes and a session left as it was ========================================================== */
@@ -1175,6 +1187,7 @@ int main(void)
         cmocka_unit_test(test_solve_contract),
         cmocka_unit_test(test_refine_options_contract),
         cmocka_unit_test(test_calib_view_contract),
+        cmocka_unit_test(test_point_outlier_contract),
         cmocka_unit_test(test_workspace_guards_and_alignment),
         cmocka_unit_test(test_refusals_leave_session_intact),
     };

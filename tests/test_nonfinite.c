@@ -400,7 +400,8 @@ static int camera_finite(const zcal_camera *c)
 static void test_nonfinite_zhang(void **state)
 {
     static const zcal_status doc_in[] = {ZCAL_ERR_NULL, ZCAL_ERR_ARG, ZCAL_ERR_NONFINITE, ZCAL_ERR_TOO_FEW_VIEWS,
-                                         ZCAL_ERR_PARALLEL_VIEWS, ZCAL_ERR_NO_CONVERGENCE};
+                                         ZCAL_ERR_PARALLEL_VIEWS, ZCAL_ERR_DEGENERATE_VIEW,
+                                         ZCAL_ERR_NO_CONVERGENCE};
     static const zcal_status doc_ex[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG, ZCAL_ERR_DEGENERATE_VIEW,
                                          ZCAL_ERR_NO_CONVERGENCE};
     const uint32_t fix = ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT;

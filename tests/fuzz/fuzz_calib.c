@@ -87,10 +87,11 @@ static const zcal_status add_documented[] = {
 };
 static const zcal_status initialize_documented[] = {
     ZCAL_ERR_NULL, ZCAL_ERR_STATE, ZCAL_ERR_ARG, ZCAL_ERR_NONFINITE, ZCAL_ERR_TOO_FEW_VIEWS,
-    ZCAL_ERR_PARALLEL_VIEWS, ZCAL_ERR_DEGENERATE_VIEW, ZCAL_ERR_NO_CONVERGENCE,
+    ZCAL_ERR_PARALLEL_VIEWS, ZCAL_ERR_DEGENERATE_VIEW, ZCAL_ERR_BEHIND_CAMERA, ZCAL_ERR_NO_CONVERGENCE,
 };
 static const zcal_status refine_documented[] = {
-    ZCAL_ERR_NULL, ZCAL_ERR_STATE, ZCAL_ERR_ARG, ZCAL_ERR_TOO_FEW_VIEWS, ZCAL_ERR_NO_CONVERGENCE,
+    ZCAL_ERR_NULL, ZCAL_ERR_STATE, ZCAL_ERR_ARG, ZCAL_ERR_NONFINITE, ZCAL_ERR_DEGENERATE_VIEW,
+    ZCAL_ERR_TOO_FEW_VIEWS, ZCAL_ERR_NO_CONVERGENCE,
     ZCAL_ERR_SINGULAR, ZCAL_ERR_PARALLEL_VIEWS, ZCAL_ERR_PURE_TRANSLATION, ZCAL_ERR_BEHIND_CAMERA,
     ZCAL_ERR_DISTORTION_NOT_INVERTIBLE, ZCAL_ERR_TOO_MANY_OUTLIERS,
 };
@@ -168,6 +169,24 @@ static void check_result(const zcal_calib *s, const zcal_options *opt, const zca
         if ((v.flags & ZCAL_VIEW_REJECTED) == 0u) {
             used++;
             pts += v.points - v.outliers;
+        }
+        {
+            /* per point: 1 for an outlier or any point of a rejected view */
+            uint32_t j, nout = 0;
+            int o = 5;
+            for (j = 0; j < v.points; j++) {
+                st = zcal_calib_point_outlier(s, i, j, &o);
+                fuzz_check(st == ZCAL_OK && (o == 0 || o == 1), "point_outlier(%u, %u): %s, %d", i, j,
+                           zcal_status_str(st), o);
+                nout += (uint32_t)o;
+            }
+            fuzz_check(zcal_calib_point_outlier(s, i, v.points, &o) == ZCAL_ERR_ARG,
+                       "point_outlier(%u, points) not ARG", i);
+            if ((v.flags & ZCAL_VIEW_REJECTED) != 0u) {
+                fuzz_check(nout == v.points, "view %u rejected, %u of %u points flagged", i, nout, v.points);
+            } else {
+                fuzz_check(nout == v.outliers, "view %u: %u points flagged, %u outliers", i, nout, v.outliers);
+            }
         }
     }
     fuzz_check(used == r->views_used, "views_used %u, %u views not rejected", r->views_used, used);

@@ -11,8 +11,9 @@
  * Contract checked (include/zcal.h): the status is one of the documented
  * ones; n < 4 gives ZCAL_ERR_TOO_FEW_POINTS and n > ZCAL_MAX_POINTS_PER_VIEW
  * ZCAL_ERR_ARG; a non-finite input point is never ok; on success H is
- * finite with H[8] = 1, maps every board point to a finite pixel, and the
- * diagnostics are in range; on failure H and info are untouched.
+ * finite and scaled as documented (H[8] = 1, or |H| = 1 when the origin is
+ * near the vanishing line), maps every board point to a finite pixel, and
+ * the diagnostics are in range; on failure H and info are untouched.
  */
 #include "fuzz_common.h"
 
@@ -147,6 +148,36 @@ static int inputs_finite(uint32_t n)
     return 1;
 }
 
+/* zcal.h: H[8] = 1, unless the board origin lies (nearly) on the vanishing
+ * line (w = H[6] X + H[7] Y + H[8] at the origin below 1e-3 of its largest
+ * value over the points): then |H| = 1. Recomputed here in double, with a
+ * little slack around the 1e-3 boundary for the library's own rounding. */
+static void check_scale(const zcal_real H[9], uint32_t n)
+{
+#ifdef ZCAL_REAL_FLOAT
+    const double tol = 1e-5;
+#else
+    const double tol = 1e-12;
+#endif
+    double wmax = 0.0, nrm = 0.0, ratio;
+    uint32_t i;
+    for (i = 0; i < n; i++) {
+        double w = (double)H[6] * (double)board[i].x + (double)H[7] * (double)board[i].y + (double)H[8];
+        if (w > wmax) wmax = w;
+    }
+    for (i = 0; i < 9; i++) nrm += (double)H[i] * (double)H[i];
+    nrm = sqrt(nrm);
+    fuzz_check(wmax > 0.0, "ok, but w <= 0 at every point");
+    ratio = (double)H[8] / wmax;
+    if (H[8] == (zcal_real)1) {
+        fuzz_check(ratio > 0.999e-3, "H[8] = 1 although w(origin) / max w = %g < 1e-3", ratio);
+    } else {
+        fuzz_check(ratio <= 1.001e-3, "ok with H[8] = %g, documented 1 (w(origin) / max w = %g)",
+                   (double)H[8], ratio);
+        fuzz_check(fabs(nrm - 1.0) <= tol, "H[8] = %g and |H| = %.17g, documented 1", (double)H[8], nrm);
+    }
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -207,7 +238,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     }
     for (i = 0; i < 9; i++) fuzz_check(fz_finite(H[i]), "ok with H[%u] not finite", i);
-    fuzz_check(H[8] == (zcal_real)1, "ok with H[8] = %g, documented 1", (double)H[8]);
+    check_scale(H, n);
     for (i = 0; i < n; i++) {
         double X = (double)board[i].x, Y = (double)board[i].y;
         double w = (double)H[6] * X + (double)H[7] * Y + (double)H[8];
