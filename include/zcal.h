@@ -61,7 +61,9 @@ typedef enum zcal_status {
     ZCAL_ERR_BLOB_MAGIC = -22,        /**< stored calibration: not a zcal blob */
     ZCAL_ERR_BLOB_VERSION = -23,      /**< stored calibration: unknown format version */
     ZCAL_ERR_BLOB_CRC = -24,          /**< stored calibration: checksum mismatch */
-    ZCAL_ERR_BLOB_CONTENT = -25       /**< stored calibration: checksum fine, fields invalid */
+    ZCAL_ERR_BLOB_CONTENT = -25,      /**< stored calibration: checksum fine, fields invalid */
+    ZCAL_STATUS_FORCE_INT32 = 0x7FFFFFFF /**< not a status: keeps the enum int-sized under
+                                              -fshort-enums (arm-none-eabi's default ABI) */
 } zcal_status;
 
 /** Number of distinct status codes (0 down to the last error). */
@@ -88,7 +90,8 @@ typedef enum zcal_dist_model {
     ZCAL_DIST_K1 = 1,         /**< k1 */
     ZCAL_DIST_K1K2 = 2,       /**< k1 k2 */
     ZCAL_DIST_K1K2P1P2 = 4,   /**< k1 k2 p1 p2 */
-    ZCAL_DIST_K1K2P1P2K3 = 5  /**< k1 k2 p1 p2 k3 (OpenCV's default) */
+    ZCAL_DIST_K1K2P1P2K3 = 5, /**< k1 k2 p1 p2 k3 (OpenCV's default) */
+    ZCAL_DIST_FORCE_INT32 = 0x7FFFFFFF /**< not a model: int-sized enum on every ABI */
 } zcal_dist_model;
 
 /** Pinhole camera with skew and Brown-Conrady distortion. */
@@ -254,7 +257,8 @@ typedef enum zcal_init_kind {
     ZCAL_INIT_NONE = 0,      /**< not initialised */
     ZCAL_INIT_ZHANG = 1,     /**< Zhang's closed form */
     ZCAL_INIT_FALLBACK = 2,  /**< principal point at the image centre (or fixed), focal from the same constraints */
-    ZCAL_INIT_GUESS = 3      /**< caller's guess */
+    ZCAL_INIT_GUESS = 3,     /**< caller's guess */
+    ZCAL_INIT_FORCE_INT32 = 0x7FFFFFFF /**< not a kind: int-sized enum on every ABI */
 } zcal_init_kind;
 
 /** @brief Name of an init kind ("zhang", "fallback", "guess", "none"). */
@@ -403,7 +407,8 @@ typedef enum zcal_stop_reason {
     ZCAL_STOP_FTOL = 3,       /**< relative cost reduction below ftol */
     ZCAL_STOP_XTOL = 4,       /**< relative step below xtol */
     ZCAL_STOP_NO_PROGRESS = 5,/**< no step lowers the cost any more (rounding floor) */
-    ZCAL_STOP_MAX_ITER = 6    /**< iteration limit reached (the call returns ZCAL_ERR_NO_CONVERGENCE) */
+    ZCAL_STOP_MAX_ITER = 6,   /**< iteration limit reached (the call returns ZCAL_ERR_NO_CONVERGENCE) */
+    ZCAL_STOP_FORCE_INT32 = 0x7FFFFFFF /**< not a reason: int-sized enum on every ABI */
 } zcal_stop_reason;
 
 /** @brief Name of a stop reason ("small_cost", "gtol", ...). */
