@@ -102,6 +102,7 @@ void round_to_float32(zc::CornerSet *set);
 struct CallgrindFunction {
     std::string name;
     unsigned long long self_ir = 0, flops = 0;
+    unsigned long long call_ir = 0;  // instructions in the calls it makes (inclusive = self_ir + call_ir)
 };
 struct CallgrindProfile {
     bool ok = false, instr_level = false, have_flops = false;

@@ -162,8 +162,10 @@ CallgrindProfile read_callgrind(const std::string &out_path, const std::string &
         if (static_cast<int>(tok.size()) < npos) continue;
         for (int i = 0; i < npos; ++i) parse_pos(tok[i], &cur[i]);
         unsigned long long ir = static_cast<int>(tok.size()) > npos ? std::strtoull(tok[npos].c_str(), nullptr, 10) : 0;
-        if (skip_next) {
+        if (skip_next) {  // inclusive cost of a call made by fn
             skip_next = false;
+            fns[fn].name = fn;
+            fns[fn].call_ir += ir;
             continue;
         }
         CallgrindFunction &cf = fns[fn];

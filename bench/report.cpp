@@ -162,7 +162,14 @@ int write_report(const ReportInputs &in) {
            << real_def->points << " corners, OpenCV's default model k1 k2 p1 p2 k3 and default TermCriteria): "
            << ms(real_def->zcal.wall_ms) << " against " << ms(real_def->cv1.wall_ms)
            << " (median wall-clock, one process, OpenCV single-threaded; " << ratio(real_def->cvd.wall_ms, real_def->zcal.wall_ms)
-           << " against OpenCV's default " << real_def->cvd.threads << " threads).\n";
+           << " against OpenCV's default " << real_def->cvd.threads << " threads). In the calling thread's CPU time "
+           << ratio(real_def->cv1.cpu_ms, real_def->zcal.cpu_ms)
+           << (real_def->cv1.wall_ms / real_def->cv1.cpu_ms > 1.1 * real_def->zcal.wall_ms / real_def->zcal.cpu_ms
+                   ? fmt(" (OpenCV's wall-clock exceeds its CPU time by %.0f%%: its long solves are interrupted by other "
+                         "processes on this shared machine more than zcal's short ones)",
+                         100 * (real_def->cv1.wall_ms / real_def->cv1.cpu_ms - 1))
+                   : std::string(""))
+           << ".\n";
     if (cg_rz.prof.ok && cg_ro.prof.ok)
         md << "- Deterministic count on the same problem (callgrind, instructions executed by the solve): zcal "
            << grouped(cg_rz.prof.total_ir) << ", OpenCV " << grouped(cg_ro.prof.total_ir) << ": **"
@@ -170,12 +177,21 @@ int write_report(const ReportInputs &in) {
     if (n100 && n100->cv1.ok)
         md << "- **" << ratio(n100->cv1.wall_ms, n100->zcal.wall_ms) << " faster at 100 views** (synthetic, " << n100->points
            << " corners): " << ms(n100->zcal.wall_ms) << " against " << ms(n100->cv1.wall_ms) << " single-threaded, "
-           << ratio(n100->cvd.wall_ms, n100->zcal.wall_ms) << " against " << n100->cvd.threads << " threads.\n";
-    if (n100 && n400)
-        md << "- zcal's time grows linearly with the views: " << ms(n100->zcal.wall_ms) << " at 100 views, "
-           << ms(n400->zcal.wall_ms) << " at 400 (" << fmt("%.2f", n400->zcal.wall_ms / n100->zcal.wall_ms)
-           << "× for 4× the views), in a fixed workspace of " << grouped(n400->zcal.workspace) << " bytes ("
-           << grouped(n400->workspace_grid) << " with a grid board) at 400 views.\n";
+           << ratio(n100->cvd.wall_ms, n100->zcal.wall_ms) << " against " << n100->cvd.threads << " threads; "
+           << ratio(n100->cv1.cpu_ms, n100->zcal.cpu_ms) << " in CPU time.\n";
+    {
+        const Scale *a = nullptr, *b = nullptr;
+        for (const Scale &x : s64.scaling) {
+            if (x.views == 100) a = &x;
+            if (x.views == 400) b = &x;
+        }
+        if (a && b && n400)
+            md << "- zcal's time grows linearly with the views: " << ms(a->wall_ms) << " at 100 views, " << ms(b->wall_ms)
+               << " at 400 (" << fmt("%.2f", b->wall_ms / a->wall_ms)
+               << "× for 4× the views; the two timed interleaved), in a workspace of "
+               << grouped(n400->zcal.workspace) << " bytes (" << grouped(n400->workspace_grid)
+               << " with a grid board) at 400 views, sized at compile time.\n";
+    }
     md << "\n";
 
     // ---- goals ---------------------------------------------------------------
@@ -480,10 +496,20 @@ int write_report(const ReportInputs &in) {
             if (n.size() > 2 && n.back() == '_' && n.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") == std::string::npos)
                 lap += f.self_ir;
         }
+        unsigned long long svd = 0, lm = 0;
+        for (const CallgrindFunction &f : cg_ro.prof.functions) {
+            std::string n = short_fn(f.name);
+            if (n == "dgesdd_") svd = f.self_ir + f.call_ir;
+            if (n == "CvLevMarq::step") lm = f.self_ir + f.call_ir;
+        }
         md << "OpenCV spends " << fmt("%.0f%%", 100.0 * lap / cg_ro.prof.total_ir)
-           << " of its instructions in BLAS/LAPACK routines (the functions named like `dgemm_`, `dlasd4_`: the "
-              "dense SVD of its whole normal matrix, done every iteration), the rest in its projections, "
-              "Jacobians and bookkeeping.\n\n";
+           << " of its instructions in reference BLAS/LAPACK routines (named like `dgemm_`, `dlasd4_`)";
+        if (svd)
+            md << "; " << fmt("%.0f%%", 100.0 * svd / cg_ro.prof.total_ir)
+               << " is inside LAPACK's SVD `dgesdd_` (inclusive), which `cv::solve(..., DECOMP_SVD)` calls on its whole "
+                  "dense normal matrix (intrinsics + 6 per view) in every iteration of `CvLevMarq`";
+        if (lm) md << " (`CvLevMarq::step`, inclusive: " << fmt("%.0f%%", 100.0 * lm / cg_ro.prof.total_ir) << ")";
+        md << ".\n\n";
     }
 
     // ---- how ---------------------------------------------------------------------------
