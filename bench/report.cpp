@@ -46,7 +46,7 @@ RunFile load_run(const std::string &path) {
 }
 
 std::string fmt(const char *f, double v) {
-    char b[64];
+    char b[512];
     std::snprintf(b, sizeof b, f, v);
     return b;
 }
