@@ -81,32 +81,36 @@ fuzz-build: $(FUZZ_BINS)
 # Replay: a binary given files runs each once and fails on the first crash.
 # Regression inputs run one by one, so that every failing one is named.
 fuzz-replay: $(FUZZ_BINS)
-	@mkdir -p $(FUZZ_DIR)/logs
+	@mkdir -p $(FUZZ_DIR)/logs/replay
 	@fail=0; for b in $(FUZZ_BINS); do \
 	  name=$$(basename $$b); t=$${name%%-*}; \
 	  seeds=$$(find tests/fuzz/corpus/$$t -type f 2>/dev/null | sort); \
 	  regs=$$(find tests/fuzz/regress/$$t -type f ! -name '*.md' 2>/dev/null | sort); \
 	  bad=0; \
 	  for r in $$regs; do \
-	    log=$(FUZZ_DIR)/logs/replay-$$name-$$(basename $$r).log; \
+	    log=$(FUZZ_DIR)/logs/replay/$$name-$$(basename $$r).log; \
 	    if ! $$b $$r >$$log 2>&1; then \
 	      echo "  FAIL  fuzz replay $$name: $$r"; \
 	      grep -E 'violation|ERROR: |runtime error|SUMMARY' $$log | head -4 | sed 's/^/        /'; bad=1; \
 	    fi; \
 	  done; \
-	  if [ -n "$$seeds" ] && ! $$b $$seeds >$(FUZZ_DIR)/logs/replay-$$name-seeds.log 2>&1; then \
-	    echo "  FAIL  fuzz replay $$name: a seed (log $(FUZZ_DIR)/logs/replay-$$name-seeds.log)"; \
-	    grep -E 'Running:|violation|ERROR: |runtime error' $(FUZZ_DIR)/logs/replay-$$name-seeds.log | tail -3 | sed 's/^/        /'; bad=1; \
+	  if [ -n "$$seeds" ] && ! $$b $$seeds >$(FUZZ_DIR)/logs/replay/$$name-seeds.log 2>&1; then \
+	    echo "  FAIL  fuzz replay $$name: a seed (log $(FUZZ_DIR)/logs/replay/$$name-seeds.log)"; \
+	    grep -E 'Running:|violation|ERROR: |runtime error' $(FUZZ_DIR)/logs/replay/$$name-seeds.log | tail -3 | sed 's/^/        /'; bad=1; \
 	  fi; \
 	  [ $$bad = 0 ] && echo "  PASS  fuzz replay $$name: $$(echo $$regs | wc -w) regression inputs, $$(echo $$seeds | wc -w) seeds"; \
 	  [ $$bad = 0 ] || fail=1; \
 	done; [ $$fail = 0 ]
 
 # One bounded libFuzzer run per binary, from a fresh copy of the seeds (the
-# committed corpus is never written). $(1) = runs, $(2) = seconds (0 = none),
-# $(3) = corpus root.
+# committed corpus is never written). $(1) = runs ("" = FUZZ_RUNS_<target>),
+# $(2) = seconds (0 = no limit), $(3) = corpus root, $(4) = extra options,
+# $(5) = name of the log directory under build/fuzz/logs/.
+# With -fork=1 -ignore_crashes=1 (the long run) libFuzzer goes on after a
+# crash and the count of crashes comes from its last status line; without
+# (the smoke) the first crash ends the run.
 define fuzz_run_all
-	@mkdir -p $(FUZZ_DIR)/artifacts $(FUZZ_DIR)/logs
+	@mkdir -p $(FUZZ_DIR)/artifacts $(FUZZ_DIR)/logs/$(5)
 	@fail=0; for b in $(FUZZ_BINS); do \
 	  name=$$(basename $$b); t=$${name%%-*}; \
 	  case $$t in \
@@ -118,29 +122,41 @@ define fuzz_run_all
 	  [ -n "$(1)" ] && runs=$(1); \
 	  corpus=$(3)/$$name; mkdir -p $$corpus; \
 	  [ -d tests/fuzz/corpus/$$t ] && cp -n tests/fuzz/corpus/$$t/* $$corpus/ 2>/dev/null; \
-	  log=$(FUZZ_DIR)/logs/$$name.log; \
+	  log=$(FUZZ_DIR)/logs/$(5)/$$name.log; \
 	  start=$$(date +%s); \
-	  if $$b $(FUZZ_OPTS) -runs=$$runs -max_total_time=$(2) -max_len=$$ml \
-	       -artifact_prefix=$(FUZZ_DIR)/artifacts/$$name- $$corpus >$$log 2>&1; then \
-	    execs=$$(sed -n 's/^stat::number_of_executed_units: *//p' $$log | tail -1); \
-	    cov=$$(grep -o 'cov: [0-9]*' $$log | tail -1); \
-	    echo "  PASS  fuzz $$name: $$execs executions in $$(( $$(date +%s) - start ))s, $$cov, corpus $$(ls $$corpus | wc -l)"; \
+	  $$b $(FUZZ_OPTS) $(4) -runs=$$runs -max_total_time=$(2) -max_len=$$ml \
+	      -artifact_prefix=$(FUZZ_DIR)/artifacts/$$name- $$corpus >$$log 2>&1; rc=$$?; \
+	  secs=$$(( $$(date +%s) - start )); \
+	  execs=$$(sed -n 's/^stat::number_of_executed_units: *//p' $$log | tail -1); \
+	  [ -n "$$execs" ] || execs=$$(grep -o '^#[0-9]*' $$log | tail -1 | tr -d '#'); \
+	  crashes=$$(grep -o 'oom/timeout/crash: [0-9]*/[0-9]*/[0-9]*' $$log | tail -1 | sed 's|.*/||'); \
+	  [ -n "$$crashes" ] || crashes=0; \
+	  [ $$rc = 0 ] || [ $$crashes != 0 ] || crashes=1; \
+	  cov=$$(grep -o 'cov: [0-9]*' $$log | tail -1); \
+	  if [ $$crashes = 0 ]; then \
+	    echo "  PASS  fuzz $$name: $$execs executions in $${secs}s, $$cov, corpus $$(ls $$corpus | wc -l)"; \
 	  else \
-	    echo "  FAIL  fuzz $$name (log $$log):"; grep -E 'ERROR|SUMMARY|violation|Test unit written' $$log | head -10 | sed 's/^/        /'; \
-	    echo "        triage, then copy the artifact into tests/fuzz/regress/$$t/"; fail=1; \
+	    echo "  FAIL  fuzz $$name: $$crashes crash(es) in $$execs executions, $${secs}s (log $$log):"; \
+	    grep -E 'violation|ERROR: AddressSanitizer|runtime error|ERROR: libFuzzer' $$log | sed 's/==[0-9]*==//' | sort | uniq -c | sort -rn | head -6 | sed 's/^/        /'; \
+	    echo "        inputs: $(FUZZ_DIR)/artifacts/$$name-*; triage, then copy into tests/fuzz/regress/$$t/"; fail=1; \
 	  fi; \
 	done; [ $$fail = 0 ]
 endef
 
 # The smoke starts from the seeds each time, so it is reproducible.
-.PHONY: fuzz-short
+.PHONY: fuzz-short fuzz-campaign
 fuzz-smoke: fuzz-replay fuzz-short
 fuzz-short: $(FUZZ_BINS)
 	@rm -rf $(FUZZ_DIR)/smoke
-	$(call fuzz_run_all,$(FUZZ_SMOKE_RUNS),$(FUZZ_SMOKE_SECONDS),$(FUZZ_DIR)/smoke)
+	$(call fuzz_run_all,$(FUZZ_SMOKE_RUNS),$(FUZZ_SMOKE_SECONDS),$(FUZZ_DIR)/smoke,,smoke)
 
-# The long run keeps its corpus between runs (build/fuzz/corpus/<binary>).
-fuzz: fuzz-replay
-	$(call fuzz_run_all,,0,$(FUZZ_DIR)/corpus)
+# The long run keeps its corpus between runs (build/fuzz/corpus/<binary>),
+# goes on after crashes, and then replays the regression inputs.
+FUZZ_CAMPAIGN_OPTS ?= -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1
+fuzz-campaign: $(FUZZ_BINS)
+	$(call fuzz_run_all,,0,$(FUZZ_DIR)/corpus,$(FUZZ_CAMPAIGN_OPTS),campaign)
+fuzz: $(FUZZ_BINS)
+	@st=0; $(MAKE) --no-print-directory fuzz-campaign || st=1; \
+	$(MAKE) --no-print-directory fuzz-replay || st=1; exit $$st
 
 TEST_SUITES += fuzz-smoke
