@@ -97,6 +97,7 @@ zcal_status zcal_calib_init(zcal_calib *s, const zcal_calib_config *cfg, void *w
         return ZCAL_ERR_WORKSPACE_TOO_SMALL;
     }
     base = ((uintptr_t)ws + (ZCAL_WS_ALIGN - 1u)) & ~(uintptr_t)(ZCAL_WS_ALIGN - 1u);
+    (void)memset(&t, 0, sizeof t); /* padding too: the session compares bytewise */
     t.priv.magic = ZCAL_SESSION_MAGIC;
     t.priv.max_views = cfg->max_views;
     t.priv.max_points = cfg->max_points;
@@ -114,7 +115,7 @@ zcal_status zcal_calib_init(zcal_calib *s, const zcal_calib_config *cfg, void *w
     zero_camera(&t.priv.camera);
     t.priv.init = ZCAL_INIT_NONE;
     t.priv.init_rms = ZR(0);
-    *s = t;
+    (void)memcpy(s, &t, sizeof t); /* bytewise: padding included */
     return ZCAL_OK;
 }
 
@@ -448,7 +449,7 @@ zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_options *opt, zcal_r
         out.stop = ZCAL_STOP_NONE;
         out.init = kind;
         out.init_rms = s->priv.init_rms;
-        *res = out;
+        (void)memcpy(res, &out, sizeof out);
     }
     return ZCAL_OK;
 }
@@ -543,7 +544,7 @@ static void fill_result(const zcal_calib *s, const zcal_camera *cam, const lm_re
     out.stop = rep->stop;
     out.init = s->priv.init;
     out.init_rms = s->priv.init_rms;
-    *res = out;
+    (void)memcpy(res, &out, sizeof out);
 }
 
 zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_result *res)
@@ -620,7 +621,7 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
     if (st != ZCAL_OK) {
         return st;
     }
-    *res = tmp;
+    (void)memcpy(res, &tmp, sizeof tmp);
     return ZCAL_OK;
 }
 
@@ -646,7 +647,7 @@ zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i, zcal_view_result *o
     v.points = h->n;
     v.outliers = h->outliers;
     v.flags = h->flags & ZCAL_VIEW_REJECTED;
-    *out = v;
+    (void)memcpy(out, &v, sizeof v);
     return ZCAL_OK;
 }
 

@@ -25,6 +25,8 @@
  */
 #include "zhang_priv.h"
 
+#include <string.h>
+
 #include "camera.h"
 #include "linalg.h"
 
@@ -466,6 +468,7 @@ zcal_status zcal_radial_init(zcal_radial_acc *acc)
     if (acc == 0) {
         return ZCAL_ERR_NULL;
     }
+    (void)memset(acc, 0, sizeof *acc); /* padding too: the accumulator compares bytewise */
     acc->ata[0] = acc->ata[1] = acc->ata[2] = ZR(0);
     acc->atb[0] = acc->atb[1] = ZR(0);
     acc->cost = ZR(0);
@@ -523,7 +526,7 @@ zcal_status zcal_radial_add(zcal_radial_acc *acc, const zcal_camera *cam, const 
     if (st != ZCAL_OK) {
         return st;
     }
-    tmp = *acc; /* the accumulator changes only if the whole view is good */
+    (void)memcpy(&tmp, acc, sizeof tmp); /* the accumulator changes only if the whole view is good */
     for (i = 0; i < n; ++i) {
         if (!zfinite(board[i].x) || !zfinite(board[i].y) || !zfinite(image[i].x) ||
             !zfinite(image[i].y)) {
@@ -534,7 +537,7 @@ zcal_status zcal_radial_add(zcal_radial_acc *acc, const zcal_camera *cam, const 
             return st;
         }
     }
-    *acc = tmp;
+    (void)memcpy(acc, &tmp, sizeof tmp); /* bytewise: padding included */
     return ZCAL_OK;
 }
 
