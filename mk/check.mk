@@ -52,9 +52,10 @@ $(ASAN_DIR)/tests/asan-f32/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/support
 	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) -DZCAL_REAL_FLOAT $< $(TEST_SUPPORT) $(ASAN_LIB32) $(TEST_LIBS) -o $@
 
 # The blob test once more with -fshort-enums, library and test alike: the
-# enum layout of arm-none-eabi (AAPCS), where these enums are one byte, so
-# that a reader converting a stored u32 to an enum before checking it fails
-# here as it would on the target.
+# enum layout of arm-none-eabi (AAPCS). The public enums are int-sized on
+# every ABI now (their *_FORCE_INT32 members, 82c0782); this build keeps the
+# blob reader honest if that ever changes (a reader that converted a stored
+# u32 to a one-byte enum before checking it accepted 0x80000005 as model 5).
 SHORT_ENUM_BINS := $(ASAN_DIR)/tests/asan-short-enums-f64/test_blob $(ASAN_DIR)/tests/asan-short-enums-f32/test_blob
 $(ASAN_DIR)/tests/asan-short-enums-f64/test_blob: tests/test_blob.c $(LIB_SRCS) $(LIB_HDRS)
 	@mkdir -p $(@D)
@@ -77,7 +78,7 @@ VALGRIND_FLAGS := --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=d
 
 # VALGRIND_JOBS executables at a time (valgrind itself is single-threaded).
 VALGRIND_JOBS ?= 2
-VALGRIND_RUN  := $(BUILD)/check/valgrind-run.sh
+VALGRIND_RUN  := $(BUILD)/valgrind/run-one.sh
 
 $(VALGRIND_RUN): mk/check.mk
 	@mkdir -p $(@D)

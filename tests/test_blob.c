@@ -846,6 +846,9 @@ static void test_integer_fields_checked(void **state)
         expect_patched(fmt, T_OFF_STOP, 0xFFFFFFFFu, 4u, C);
         expect_patched(fmt, T_OFF_ITER, ZCAL_LM_HARD_MAX_ITER + 1u, 4u, C);
         expect_patched(fmt, T_OFF_ITER, 0xFFFFFFFFu, 4u, C);
+        expect_patched(fmt, T_OFF_DIST, 0x7FFFFFFFu, 4u, C); /* the *_FORCE_INT32 members */
+        expect_patched(fmt, T_OFF_INIT, 0x7FFFFFFFu, 4u, C);
+        expect_patched(fmt, T_OFF_STOP, 0x7FFFFFFFu, 4u, C);
         /* golden has all five terms: a smaller model leaves nonzero terms it does not estimate */
         expect_patched(fmt, T_OFF_DIST, 4u, 4u, C);
         expect_patched(fmt, T_OFF_DIST, 0u, 4u, C);
@@ -1030,6 +1033,10 @@ static void test_write_content_rules(void **state)
     golden_calib(&c); c.init = (zcal_init_kind)4; expect_write_refused(&c, ZCAL_ERR_ARG);
     golden_calib(&c); c.stop = (zcal_stop_reason)7; expect_write_refused(&c, ZCAL_ERR_ARG);
     golden_calib(&c); c.iterations = ZCAL_LM_HARD_MAX_ITER + 1u; expect_write_refused(&c, ZCAL_ERR_ARG);
+    /* the members that only keep the enums int-sized are not values */
+    golden_calib(&c); c.dist = ZCAL_DIST_FORCE_INT32; expect_write_refused(&c, ZCAL_ERR_ARG);
+    golden_calib(&c); c.init = ZCAL_INIT_FORCE_INT32; expect_write_refused(&c, ZCAL_ERR_ARG);
+    golden_calib(&c); c.stop = ZCAL_STOP_FORCE_INT32; expect_write_refused(&c, ZCAL_ERR_ARG);
     golden_calib(&c); c.camera.fx = 0; expect_write_refused(&c, ZCAL_ERR_ARG);
     golden_calib(&c); c.camera.fy = -(zcal_real)1; expect_write_refused(&c, ZCAL_ERR_ARG);
     for (i = T_R_STD; i < T_NUM_REALS; i++) {

@@ -193,8 +193,12 @@ static void test_status_names(void **state)
         "ZCAL_ERR_STATE", "ZCAL_ERR_TOO_MANY_OUTLIERS", "ZCAL_ERR_BLOB_SIZE",
         "ZCAL_ERR_BLOB_MAGIC", "ZCAL_ERR_BLOB_VERSION", "ZCAL_ERR_BLOB_CRC",
         "ZCAL_ERR_BLOB_CONTENT"};
-    static const int outside[] = {1, 2, -ZCAL_STATUS_COUNT, -ZCAL_STATUS_COUNT - 1, 1000, -1000,
-                                  INT32_MAX, INT32_MIN};
+    /* Values outside the enum that every ABI can hold: arm-none-eabi (AAPCS)
+     * makes zcal_status one signed byte, so 1000 would not survive the
+     * conversion there. The int extremes are tried only where the enum is an
+     * int ("any value", zcal.h). */
+    static const int outside[] = {1, 2, 100, 127, -ZCAL_STATUS_COUNT, -ZCAL_STATUS_COUNT - 1, -100, -128};
+    static const int outside_int[] = {1000, -1000, INT32_MAX, INT32_MIN, INT32_MIN + 1};
     int i;
     (void)state;
     for (i = 0; i < ZCAL_STATUS_COUNT; i++) {
@@ -208,6 +212,12 @@ static void test_status_names(void **state)
     for (i = 0; i < (int)(sizeof outside / sizeof outside[0]); i++) {
         assert_string_equal(zcal_status_str((zcal_status)outside[i]), "ZCAL_ERR_UNKNOWN");
         assert_non_null(zcal_status_message((zcal_status)outside[i]));
+    }
+    if (sizeof(zcal_status) == sizeof(int)) {
+        for (i = 0; i < (int)(sizeof outside_int / sizeof outside_int[0]); i++) {
+            assert_string_equal(zcal_status_str((zcal_status)outside_int[i]), "ZCAL_ERR_UNKNOWN");
+            assert_non_null(zcal_status_message((zcal_status)outside_int[i]));
+        }
     }
     assert_string_equal(zcal_init_str(ZCAL_INIT_NONE), "none");
     assert_string_equal(zcal_init_str(ZCAL_INIT_ZHANG), "zhang");
