@@ -96,8 +96,9 @@ $(VALGRIND_RUN): mk/check.mk
 test-valgrind: $(TEST_BINS64) $(TEST_BINS32) $(VALGRIND_RUN)
 	@mkdir -p $(BUILD)/test-logs
 	@echo "test-valgrind: $(words $(TEST_BINS64) $(TEST_BINS32)) executables under valgrind, $(VALGRIND_JOBS) at a time"
-	@n=$(words $(TEST_BINS64) $(TEST_BINS32)); \
-	fails=$$(printf '%s\n' $(TEST_BINS64) $(TEST_BINS32) | xargs -n1 -P$(VALGRIND_JOBS) $(VALGRIND_RUN) | tee /dev/stderr | grep -c '^  FAIL'); \
+	@n=$(words $(TEST_BINS64) $(TEST_BINS32)); sum=$(BUILD)/valgrind/summary.txt; \
+	printf '%s\n' $(TEST_BINS64) $(TEST_BINS32) | xargs -n1 -P$(VALGRIND_JOBS) $(VALGRIND_RUN) >$$sum; \
+	cat $$sum; fails=$$(grep -c '^  FAIL' $$sum); \
 	echo "valgrind: $$((n - fails))/$$n executables clean"; [ $$fails = 0 ]
 
 # ---- cppcheck + MISRA C:2012 -------------------------------------------------
