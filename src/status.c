@@ -77,8 +77,9 @@ typedef char zcal_check_status_messages[(sizeof status_messages == 1128) ? 1 : -
 
 static int status_index(zcal_status st)
 {
-    const int v = -(int)st;
-    return (v < 0 || v >= ZCAL_STATUS_COUNT) ? -1 : v;
+    const int v = (int)st;
+    /* range first: negating INT_MIN would overflow */
+    return (v > 0 || v <= -ZCAL_STATUS_COUNT) ? -1 : -v;
 }
 
 const char *zcal_status_str(zcal_status st)

@@ -1,6 +1,7 @@
 /* test_status.c - every status, stop reason and init kind has a distinct name. */
 #include "ztest.h"
 
+#include <limits.h>
 #include <string.h>
 
 static void test_status_names_unique(void **state)
@@ -23,6 +24,8 @@ static void test_status_names_unique(void **state)
     assert_string_equal(zcal_status_str((zcal_status)1), "ZCAL_ERR_UNKNOWN");
     assert_string_equal(zcal_status_str((zcal_status)-ZCAL_STATUS_COUNT), "ZCAL_ERR_UNKNOWN");
     assert_string_equal(zcal_status_message((zcal_status)-1000), "unknown status code");
+    assert_string_equal(zcal_status_str((zcal_status)INT_MIN), "ZCAL_ERR_UNKNOWN"); /* no overflow */
+    assert_string_equal(zcal_status_str((zcal_status)INT_MAX), "ZCAL_ERR_UNKNOWN");
 }
 
 static void test_other_names(void **state)
