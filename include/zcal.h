@@ -405,7 +405,7 @@ typedef enum zcal_stop_reason {
     ZCAL_STOP_SMALL_COST = 1, /**< residuals at rounding level (noise-free data) */
     ZCAL_STOP_GTOL = 2,       /**< gradient orthogonal to the residual within gtol */
     ZCAL_STOP_FTOL = 3,       /**< relative cost reduction below ftol */
-    ZCAL_STOP_XTOL = 4,       /**< relative step below xtol */
+    ZCAL_STOP_XTOL = 4,       /**< relative step below xtol, or below ZCAL_LM_SIGMA_STEP standard deviations */
     ZCAL_STOP_NO_PROGRESS = 5,/**< no step lowers the cost any more (rounding floor) */
     ZCAL_STOP_MAX_ITER = 6,   /**< iteration limit reached (the call returns ZCAL_ERR_NO_CONVERGENCE) */
     ZCAL_STOP_FORCE_INT32 = 0x7FFFFFFF /**< not a reason: int-sized enum on every ABI */

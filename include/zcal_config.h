@@ -56,6 +56,13 @@ typedef double zcal_real;
 #define ZCAL_LM_HARD_MAX_ITER 1000
 #endif
 
+/** LM also stops (ZCAL_STOP_XTOL) when every intrinsic's step is below this
+ *  many standard deviations of it: the remaining change is far below what
+ *  the data can resolve. 0 disables the rule. */
+#ifndef ZCAL_LM_SIGMA_STEP
+#define ZCAL_LM_SIGMA_STEP 1e-3
+#endif
+
 /** LM: how many rejected steps in a row before it stops (no progress). */
 #ifndef ZCAL_LM_MAX_REJECTS
 #define ZCAL_LM_MAX_REJECTS 40

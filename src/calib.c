@@ -171,7 +171,7 @@ zcal_status zcal_calib_add_view(zcal_calib *s, const zcal_point2 *board, const z
             return ZCAL_ERR_OUTSIDE_IMAGE;
         }
     }
-    st = zcal_homography_estimate_src(&bs, image, n, H, &hi);
+    st = zcal_homography_fit(&bs, image, n, H, &hi); /* points checked above */
     if (st != ZCAL_OK) {
         return st;
     }
@@ -285,7 +285,7 @@ static zcal_status ensure_homographies(const zcal_calib *s)
             unsigned j;
             zcal_status st;
             zcal_view_board_src(s, i, &bs);
-            st = zcal_homography_estimate_src(&bs, zcal_view_image(s, i), h->n, H, 0);
+            st = zcal_homography_fit(&bs, zcal_view_image(s, i), h->n, H, 0); /* checked at add_view */
             if (st != ZCAL_OK) {
                 return st;
             }

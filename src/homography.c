@@ -375,12 +375,7 @@ zcal_status zcal_homography_estimate(const zcal_point2 *board, const zcal_point2
 zcal_status zcal_homography_estimate_src(const zcal_board_src *board, const zcal_point2 *image,
                                          uint32_t n, zcal_real H[9], zcal_homography_info *info)
 {
-    norm2 tb, ti;
-    zcal_real M[81], F[81], sv[9], h[9], Hn[9], T[9], tmp[9], out[9], nrm;
     zcal_status st;
-    unsigned sweeps = 0, j;
-    uint32_t i, iters = 0;
-
     if (H == 0) {
         return ZCAL_ERR_NULL;
     }
@@ -388,6 +383,18 @@ zcal_status zcal_homography_estimate_src(const zcal_board_src *board, const zcal
     if (st != ZCAL_OK) {
         return st;
     }
+    return zcal_homography_fit(board, image, n, H, info);
+}
+
+zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
+                                zcal_real H[9], zcal_homography_info *info)
+{
+    norm2 tb, ti;
+    zcal_real M[81], F[81], sv[9], h[9], Hn[9], T[9], tmp[9], out[9], nrm;
+    zcal_status st;
+    unsigned sweeps = 0, j;
+    uint32_t i, iters = 0;
+
     {
         zcal_board_src isrc;
         isrc.pts = image;

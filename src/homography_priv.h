@@ -28,7 +28,11 @@ static inline void zcal_board_get(const zcal_board_src *b, uint32_t i, zcal_poin
 zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal_point2 *image,
                                          uint32_t n);
 
-/* zcal_homography_estimate() over a board source. */
+/* The estimate proper, on points zcal_homography_check_points() accepted. */
+zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
+                                zcal_real H[9], zcal_homography_info *info);
+
+/* zcal_homography_estimate() over a board source: the checks, then the fit. */
 zcal_status zcal_homography_estimate_src(const zcal_board_src *board, const zcal_point2 *image,
                                          uint32_t n, zcal_real H[9], zcal_homography_info *info);
 
