@@ -100,8 +100,11 @@ CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
         for (const CornerPoint &p : v.points) {
             double u = p.u, w = p.v;
             if (opt.round_to_float) {
-                u = static_cast<float>(u);
-                w = static_cast<float>(w);
+                // Through a volatile float: g++ 12 at -O2 was seen folding
+                // (double)(float)x back to x when it vectorised the u/v pair.
+                volatile float fu = static_cast<float>(u), fw = static_cast<float>(w);
+                u = fu;
+                w = fw;
             }
             data[i].board.push_back(zcal_point2{static_cast<zcal_real>(p.X), static_cast<zcal_real>(p.Y)});
             data[i].image.push_back(zcal_point2{static_cast<zcal_real>(u), static_cast<zcal_real>(w)});
