@@ -363,27 +363,18 @@ zcal_status zcal_homography_estimate(const zcal_point2 *board, const zcal_point2
                                      zcal_real H[9], zcal_homography_info *info)
 {
     zcal_board_src b;
-    if (board == 0) {
+    zcal_status st;
+    if (board == 0 || H == 0) {
         return ZCAL_ERR_NULL;
     }
     b.pts = board;
     b.cols = 0;
     b.pitch = ZR(0);
-    return zcal_homography_estimate_src(&b, image, n, H, info);
-}
-
-zcal_status zcal_homography_estimate_src(const zcal_board_src *board, const zcal_point2 *image,
-                                         uint32_t n, zcal_real H[9], zcal_homography_info *info)
-{
-    zcal_status st;
-    if (H == 0) {
-        return ZCAL_ERR_NULL;
-    }
-    st = zcal_homography_check_points(board, image, n);
+    st = zcal_homography_check_points(&b, image, n);
     if (st != ZCAL_OK) {
         return st;
     }
-    return zcal_homography_fit(board, image, n, H, info);
+    return zcal_homography_fit(&b, image, n, H, info);
 }
 
 zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,

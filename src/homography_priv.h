@@ -32,8 +32,4 @@ zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal
 zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
                                 zcal_real H[9], zcal_homography_info *info);
 
-/* zcal_homography_estimate() over a board source: the checks, then the fit. */
-zcal_status zcal_homography_estimate_src(const zcal_board_src *board, const zcal_point2 *image,
-                                         uint32_t n, zcal_real H[9], zcal_homography_info *info);
-
 #endif /* ZCAL_HOMOGRAPHY_PRIV_H */
