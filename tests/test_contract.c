@@ -28,102 +28,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "scene4.h"
 #include "zcal.h"
 
-/* ==== Synthetic data ===================================================== */
-
-#define TC_COLS 5u
-#define TC_ROWS 4u
-#define TC_NP (TC_COLS * TC_ROWS) /* 20 points per view */
-#define TC_NV 4u                  /* views */
-#define TC_PITCH 20.0
-#define TC_W 640u
-#define TC_H 480u
-
-/* The true camera: fx fy cx cy, k1. */
-static const double tc_fx = 600.0, tc_fy = 590.0, tc_cx = 322.0, tc_cy = 238.0, tc_k1 = -0.12;
-/* Rodrigues vectors of the views (radians): well spread for Zhang. */
-static const double tc_rvec[TC_NV][3] = {
-    {0.35, -0.20, 0.05}, {-0.30, 0.32, -0.10}, {0.12, 0.40, 0.30}, {-0.38, -0.28, -0.02}};
-
-static void tc_rodrigues(const double r[3], double R[9])
-{
-    double th = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-    double k0 = r[0] / th, k1 = r[1] / th, k2 = r[2] / th;
-    double c = cos(th), s = sin(th), v = 1.0 - c;
-    R[0] = c + k0 * k0 * v;      R[1] = k0 * k1 * v - k2 * s; R[2] = k0 * k2 * v + k1 * s;
-    R[3] = k1 * k0 * v + k2 * s; R[4] = c + k1 * k1 * v;      R[5] = k1 * k2 * v - k0 * s;
-    R[6] = k2 * k0 * v - k1 * s; R[7] = k2 * k1 * v + k0 * s; R[8] = c + k2 * k2 * v;
-}
-
-/* Pose of view v: the board centre 300 + 30 v board units in front. */
-static void tc_pose(unsigned v, double R[9], double t[3])
-{
-    const double c0 = 0.5 * TC_PITCH * (TC_COLS - 1u), c1 = 0.5 * TC_PITCH * (TC_ROWS - 1u);
-    int i;
-    tc_rodrigues(tc_rvec[v], R);
-    for (i = 0; i < 3; i++) t[i] = -(R[3 * i] * c0 + R[3 * i + 1] * c1);
-    t[2] += 300.0 + 30.0 * v;
-}
-
-/* Board points and noise-free pixels of view v. */
-static void tc_view(unsigned v, zcal_point2 *board, zcal_point2 *image)
-{
-    double R[9], t[3];
-    unsigned i;
-    tc_pose(v, R, t);
-    for (i = 0; i < TC_NP; i++) {
-        double X = (i % TC_COLS) * TC_PITCH, Y = (i / TC_COLS) * TC_PITCH;
-        double xc = R[0] * X + R[1] * Y + t[0], yc = R[3] * X + R[4] * Y + t[1];
-        double zc = R[6] * X + R[7] * Y + t[2];
-        double x = xc / zc, y = yc / zc, d = 1.0 + tc_k1 * (x * x + y * y);
-        board[i].x = (zcal_real)X;
-        board[i].y = (zcal_real)Y;
-        image[i].x = (zcal_real)(tc_fx * x * d + tc_cx);
-        image[i].y = (zcal_real)(tc_fy * y * d + tc_cy);
-    }
-}
-
-/* The homography of view v without distortion, H[8] = 1: K [r1 r2 t]. */
-static void tc_homography(unsigned v, zcal_real H[9])
-{
-    double R[9], t[3], M[9];
-    int i;
-    tc_pose(v, R, t);
-    for (i = 0; i < 3; i++) {
-        double a = R[3 * i], b = R[3 * i + 1], c = t[i];
-        M[3 * i] = a;
-        M[3 * i + 1] = b;
-        M[3 * i + 2] = c;
-    }
-    for (i = 0; i < 3; i++) { /* rows 0, 1 get K */
-        double m0 = M[i], m1 = M[3 + i], m2 = M[6 + i];
-        M[i] = tc_fx * m0 + tc_cx * m2;
-        M[3 + i] = tc_fy * m1 + tc_cy * m2;
-    }
-    for (i = 0; i < 9; i++) H[i] = (zcal_real)(M[i] / M[8]);
-}
-
-static void tc_camera(zcal_camera *c)
-{
-    memset(c, 0, sizeof *c);
-    c->fx = (zcal_real)tc_fx;
-    c->fy = (zcal_real)tc_fy;
-    c->cx = (zcal_real)tc_cx;
-    c->cy = (zcal_real)tc_cy;
-    c->dist[0] = (zcal_real)tc_k1;
-}
-
-static void tc_pose_of(unsigned v, zcal_pose *p)
-{
-    int i;
-    for (i = 0; i < 3; i++) p->rvec[i] = (zcal_real)tc_rvec[v][i];
-    {
-        double R[9], t[3];
-        tc_pose(v, R, t);
-        for (i = 0; i < 3; i++) p->tvec[i] = (zcal_real)t[i];
-    }
-}
+/* ==== The scene: tests/support/scene4.c =================================== */
 
 /* ==== Helpers ================================================================ */
 
@@ -164,18 +72,18 @@ static int all_bytes(const void *p, size_t n, unsigned char v)
 /* A session of nv views (board points given), workspace at ws. */
 static zcal_status tc_session(zcal_calib *s, unsigned char *ws, size_t bytes, unsigned nv)
 {
-    const zcal_calib_config cfg = {TC_NV, TC_NP, TC_W, TC_H, NULL};
-    zcal_point2 b[TC_NP], im[TC_NP];
+    const zcal_calib_config cfg = {ZS_NV, ZS_NP, ZS_W, ZS_H, NULL};
+    zcal_point2 b[ZS_NP], im[ZS_NP];
     zcal_status st = zcal_calib_init(s, &cfg, ws, bytes);
     unsigned v;
     for (v = 0; v < nv && st == ZCAL_OK; v++) {
-        tc_view(v, b, im);
-        st = zcal_calib_add_view(s, b, im, TC_NP, NULL);
+        zs_view(v, b, im);
+        st = zcal_calib_add_view(s, b, im, ZS_NP, NULL);
     }
     return st;
 }
 
-#define TC_WS_BYTES ZCAL_WORKSPACE_BYTES(TC_NV, TC_NP)
+#define TC_WS_BYTES ZCAL_WORKSPACE_BYTES(ZS_NV, ZS_NP)
 static unsigned char tc_ws[TC_WS_BYTES + 64];
 static unsigned char tc_ws2[TC_WS_BYTES + 64];
 
@@ -247,8 +155,8 @@ static void test_camera_project_contract(void **state)
     zcal_real X[3] = {10, 20, 0}, uv[2], uv0[2], uv2[2];
     zcal_proj_jacobian jac, jac0;
     (void)state;
-    tc_camera(&cam);
-    tc_pose_of(0, &pose);
+    zs_camera(&cam);
+    zs_pose(0, &pose);
     memset(uv, PAT, sizeof uv);
     memset(&jac, PAT, sizeof jac);
     memcpy(uv0, uv, sizeof uv);
@@ -284,7 +192,7 @@ static void test_camera_distort_undistort_contract(void **state)
     zcal_camera cam;
     zcal_real xy[2] = {0.1, -0.05}, uv[2], uv0[2], back[2], back0[2];
     (void)state;
-    tc_camera(&cam);
+    zs_camera(&cam);
     memset(uv, PAT, sizeof uv);
     memcpy(uv0, uv, sizeof uv);
     CHECK_ST(zcal_camera_distort(NULL, xy, uv), ZCAL_ERR_NULL);
@@ -375,19 +283,19 @@ static int quick_mode(void)
 
 static void test_homography_contract(void **state)
 {
-    zcal_point2 b[TC_NP], im[TC_NP];
+    zcal_point2 b[ZS_NP], im[ZS_NP];
     zcal_real H[9], H0[9];
     zcal_homography_info info, info0;
     uint32_t n;
     (void)state;
-    tc_view(0, b, im);
+    zs_view(0, b, im);
     memset(H, PAT, sizeof H);
     memset(&info, PAT, sizeof info);
     memcpy(H0, H, sizeof H);
     memcpy(&info0, &info, sizeof info);
-    CHECK_ST(zcal_homography_estimate(NULL, im, TC_NP, H, &info), ZCAL_ERR_NULL);
-    CHECK_ST(zcal_homography_estimate(b, NULL, TC_NP, H, &info), ZCAL_ERR_NULL);
-    CHECK_ST(zcal_homography_estimate(b, im, TC_NP, NULL, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_homography_estimate(NULL, im, ZS_NP, H, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_homography_estimate(b, NULL, ZS_NP, H, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_homography_estimate(b, im, ZS_NP, NULL, &info), ZCAL_ERR_NULL);
     UNCHANGED(info, info0);
     /* counts 0, 1, 2, 3 (min - 1) */
     for (n = 0; n < 4u; n++) {
@@ -401,7 +309,7 @@ static void test_homography_contract(void **state)
     /* min: 4 points of the grid's corners; info optional */
     {
         zcal_point2 b4[4], i4[4];
-        static const unsigned corner[4] = {0, TC_COLS - 1u, TC_NP - TC_COLS, TC_NP - 1u};
+        static const unsigned corner[4] = {0, ZS_COLS - 1u, ZS_NP - ZS_COLS, ZS_NP - 1u};
         int k;
         for (k = 0; k < 4; k++) {
             b4[k] = b[corner[k]];
@@ -410,7 +318,7 @@ static void test_homography_contract(void **state)
         CHECK_ST(zcal_homography_estimate(b4, i4, 4, H, &info), ZCAL_OK);
         CHECK_ST(zcal_homography_estimate(b4, i4, 4, H, NULL), ZCAL_OK);
     }
-    CHECK_ST(zcal_homography_estimate(b, im, TC_NP, H, NULL), ZCAL_OK);
+    CHECK_ST(zcal_homography_estimate(b, im, ZS_NP, H, NULL), ZCAL_OK);
 }
 
 /* max: ZCAL_MAX_POINTS_PER_VIEW points, a 256-column grid under a mild homography. */
@@ -453,51 +361,51 @@ static void test_homography_max_points(void **state)
 
 static void test_zhang_intrinsics_contract(void **state)
 {
-    zcal_real H[TC_NV][9];
+    zcal_real H[ZS_NV][9];
     zcal_camera cam, cam0, guess;
     zcal_init_kind kind, kind0;
     unsigned v;
     (void)state;
-    for (v = 0; v < TC_NV; v++) tc_homography(v, H[v]);
-    tc_camera(&guess);
+    for (v = 0; v < ZS_NV; v++) zs_homography(v, H[v]);
+    zs_camera(&guess);
     memset(&cam, PAT, sizeof cam);
     memset(&kind, PAT, sizeof kind);
     memcpy(&cam0, &cam, sizeof cam);
     memcpy(&kind0, &kind, sizeof kind);
-    CHECK_ST(zcal_zhang_intrinsics(NULL, TC_NV, TC_W, TC_H, 0, NULL, &cam, &kind), ZCAL_ERR_NULL);
-    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H, 0, NULL, NULL, &kind),
+    CHECK_ST(zcal_zhang_intrinsics(NULL, ZS_NV, ZS_W, ZS_H, 0, NULL, &cam, &kind), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, ZS_NV, ZS_W, ZS_H, 0, NULL, NULL, &kind),
              ZCAL_ERR_NULL);
     /* n = 0 is below the documented range (n >= 1): ARG by the letter of
      * ZCAL_ERR_ARG, TOO_FEW_VIEWS by its name; zcal.h lists both */
-    CHECK_ST2(zcal_zhang_intrinsics((const zcal_real(*)[9])H, 0, TC_W, TC_H, 0, NULL, &cam, &kind),
+    CHECK_ST2(zcal_zhang_intrinsics((const zcal_real(*)[9])H, 0, ZS_W, ZS_H, 0, NULL, &cam, &kind),
               ZCAL_ERR_ARG, ZCAL_ERR_TOO_FEW_VIEWS);
-    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, 0, TC_H, 0, NULL, &cam, &kind),
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, ZS_NV, 0, ZS_H, 0, NULL, &cam, &kind),
              ZCAL_ERR_ARG);
-    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, 0, 0, NULL, &cam, &kind),
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, ZS_NV, ZS_W, 0, 0, NULL, &cam, &kind),
              ZCAL_ERR_ARG);
     /* flags other than SKEW | FIX_ASPECT | FIX_PRINCIPAL_POINT */
-    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H, 0x40u, NULL, &cam, &kind),
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, ZS_NV, ZS_W, ZS_H, 0x40u, NULL, &cam, &kind),
              ZCAL_ERR_ARG);
-    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H, 0x80000000u, NULL, &cam,
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, ZS_NV, ZS_W, ZS_H, 0x80000000u, NULL, &cam,
                                    &kind),
              ZCAL_ERR_ARG);
     UNCHANGED(cam, cam0);
     UNCHANGED(kind, kind0);
     /* valid: kind optional; guess optional even with the FIX flags (then 1 and the centre) */
-    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H, 0, NULL, &cam, NULL),
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, ZS_NV, ZS_W, ZS_H, 0, NULL, &cam, NULL),
              ZCAL_OK);
-    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H, 0, NULL, &cam, &kind),
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, ZS_NV, ZS_W, ZS_H, 0, NULL, &cam, &kind),
              ZCAL_OK);
     assert_true(kind == ZCAL_INIT_ZHANG || kind == ZCAL_INIT_FALLBACK);
-    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H,
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, ZS_NV, ZS_W, ZS_H,
                                    ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT, NULL, &cam, &kind),
              ZCAL_OK);
-    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, TC_NV, TC_W, TC_H,
+    CHECK_ST(zcal_zhang_intrinsics((const zcal_real(*)[9])H, ZS_NV, ZS_W, ZS_H,
                                    ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT, &guess, &cam, &kind),
              ZCAL_OK);
     /* n = 1 (the minimum): a result or one of its documented refusals */
     {
-        zcal_status st = zcal_zhang_intrinsics((const zcal_real(*)[9])H, 1, TC_W, TC_H, 0, NULL, &cam, &kind);
+        zcal_status st = zcal_zhang_intrinsics((const zcal_real(*)[9])H, 1, ZS_W, ZS_H, 0, NULL, &cam, &kind);
         if (st != ZCAL_OK && st != ZCAL_ERR_TOO_FEW_VIEWS && st != ZCAL_ERR_PARALLEL_VIEWS) {
             fail_msg("n = 1: %s", zcal_status_str(st));
         }
@@ -510,8 +418,8 @@ static void test_zhang_extrinsics_contract(void **state)
     zcal_real H[9];
     zcal_pose pose, pose0;
     (void)state;
-    tc_camera(&cam);
-    tc_homography(1, H);
+    zs_camera(&cam);
+    zs_homography(1, H);
     memset(&pose, PAT, sizeof pose);
     memcpy(&pose0, &pose, sizeof pose);
     CHECK_ST(zcal_zhang_extrinsics(NULL, H, &pose), ZCAL_ERR_NULL);
@@ -540,27 +448,27 @@ static void test_radial_contract(void **state)
     zcal_radial_acc acc, acc0;
     zcal_camera cam;
     zcal_pose pose;
-    zcal_point2 b[TC_NP], im[TC_NP];
+    zcal_point2 b[ZS_NP], im[ZS_NP];
     zcal_real k[2], k0[2];
     (void)state;
-    tc_camera(&cam);
+    zs_camera(&cam);
     cam.dist[0] = 0;
-    tc_pose_of(2, &pose);
-    tc_view(2, b, im);
+    zs_pose(2, &pose);
+    zs_view(2, b, im);
     CHECK_ST(zcal_radial_init(NULL), ZCAL_ERR_NULL);
     CHECK_ST(zcal_radial_init(&acc), ZCAL_OK);
     memcpy(&acc0, &acc, sizeof acc);
-    CHECK_ST(zcal_radial_add(NULL, &cam, &pose, b, im, TC_NP), ZCAL_ERR_NULL);
-    CHECK_ST(zcal_radial_add(&acc, NULL, &pose, b, im, TC_NP), ZCAL_ERR_NULL);
-    CHECK_ST(zcal_radial_add(&acc, &cam, NULL, b, im, TC_NP), ZCAL_ERR_NULL);
-    CHECK_ST(zcal_radial_add(&acc, &cam, &pose, NULL, im, TC_NP), ZCAL_ERR_NULL);
-    CHECK_ST(zcal_radial_add(&acc, &cam, &pose, b, NULL, TC_NP), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_radial_add(NULL, &cam, &pose, b, im, ZS_NP), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_radial_add(&acc, NULL, &pose, b, im, ZS_NP), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_radial_add(&acc, &cam, NULL, b, im, ZS_NP), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_radial_add(&acc, &cam, &pose, NULL, im, ZS_NP), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_radial_add(&acc, &cam, &pose, b, NULL, ZS_NP), ZCAL_ERR_NULL);
     UNCHANGED(acc, acc0);
     /* behind the camera: refused, accumulator untouched */
     {
         zcal_pose p = pose;
         p.tvec[2] = -p.tvec[2];
-        CHECK_ST(zcal_radial_add(&acc, &cam, &p, b, im, TC_NP), ZCAL_ERR_BEHIND_CAMERA);
+        CHECK_ST(zcal_radial_add(&acc, &cam, &p, b, im, ZS_NP), ZCAL_ERR_BEHIND_CAMERA);
         UNCHANGED(acc, acc0);
     }
     /* nothing accumulated yet: k1, k2 not determined */
@@ -572,7 +480,7 @@ static void test_radial_contract(void **state)
     /* n = 0 adds nothing */
     CHECK_ST(zcal_radial_add(&acc, &cam, &pose, b, im, 0), ZCAL_OK);
     CHECK_ST(zcal_radial_solve(&acc, 2, k), ZCAL_ERR_SINGULAR);
-    CHECK_ST(zcal_radial_add(&acc, &cam, &pose, b, im, TC_NP), ZCAL_OK);
+    CHECK_ST(zcal_radial_add(&acc, &cam, &pose, b, im, ZS_NP), ZCAL_OK);
     CHECK_ST(zcal_radial_solve(NULL, 2, k), ZCAL_ERR_NULL);
     CHECK_ST(zcal_radial_solve(&acc, 2, NULL), ZCAL_ERR_NULL);
     CHECK_ST(zcal_radial_solve(&acc, 0, k), ZCAL_ERR_ARG);
@@ -654,8 +562,8 @@ static void init_expect(const zcal_calib_config *cfg, void *ws, size_t bytes, zc
 
 static void test_calib_init_contract(void **state)
 {
-    zcal_calib_config cfg = {TC_NV, TC_NP, TC_W, TC_H, NULL};
-    const size_t need = zcal_workspace_bytes(TC_NV, TC_NP, 0);
+    zcal_calib_config cfg = {ZS_NV, ZS_NP, ZS_W, ZS_H, NULL};
+    const size_t need = zcal_workspace_bytes(ZS_NV, ZS_NP, 0);
     zcal_calib s;
     size_t off;
     (void)state;
@@ -685,44 +593,44 @@ static void test_calib_init_contract(void **state)
     cfg.max_views = 0;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
     cfg.max_views = 1;
-    init_expect(&cfg, tc_ws, zcal_workspace_bytes(1, TC_NP, 0), ZCAL_OK);
+    init_expect(&cfg, tc_ws, zcal_workspace_bytes(1, ZS_NP, 0), ZCAL_OK);
     cfg.max_views = ZCAL_MAX_VIEWS;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_WORKSPACE_TOO_SMALL);
     cfg.max_views = ZCAL_MAX_VIEWS + 1u;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
     cfg.max_views = UINT32_MAX;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
-    cfg.max_views = TC_NV;
+    cfg.max_views = ZS_NV;
     /* max_points: 3, 4, max, max + 1 */
     cfg.max_points = 3;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
     cfg.max_points = 0;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
     cfg.max_points = 4;
-    init_expect(&cfg, tc_ws, zcal_workspace_bytes(TC_NV, 4, 0), ZCAL_OK);
+    init_expect(&cfg, tc_ws, zcal_workspace_bytes(ZS_NV, 4, 0), ZCAL_OK);
     cfg.max_points = ZCAL_MAX_POINTS_PER_VIEW;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_WORKSPACE_TOO_SMALL);
     cfg.max_points = ZCAL_MAX_POINTS_PER_VIEW + 1u;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
-    cfg.max_points = TC_NP;
+    cfg.max_points = ZS_NP;
     /* image size */
     cfg.image_width = 0;
     init_expect(&cfg, tc_ws, need, ZCAL_ERR_ARG);
-    cfg.image_width = TC_W;
+    cfg.image_width = ZS_W;
     cfg.image_height = 0;
     init_expect(&cfg, tc_ws, need, ZCAL_ERR_ARG);
-    cfg.image_height = TC_H;
+    cfg.image_height = ZS_H;
     cfg.image_width = 1;
     cfg.image_height = 1;
     init_expect(&cfg, tc_ws, need, ZCAL_OK);
-    cfg.image_width = TC_W;
-    cfg.image_height = TC_H;
+    cfg.image_width = ZS_W;
+    cfg.image_height = ZS_H;
 }
 
 /* The largest sessions, where memory allows (host): max views of 4 points, 1 view of max points. */
 static void test_calib_init_max(void **state)
 {
-    zcal_calib_config cfg = {ZCAL_MAX_VIEWS, 4u, TC_W, TC_H, NULL};
+    zcal_calib_config cfg = {ZCAL_MAX_VIEWS, 4u, ZS_W, ZS_H, NULL};
     size_t need;
     unsigned char *ws;
     int i;
@@ -750,20 +658,20 @@ static void test_calib_init_max(void **state)
 
 static void test_calib_init_grid(void **state)
 {
-    zcal_grid grid = {TC_COLS, TC_ROWS, (zcal_real)TC_PITCH};
-    zcal_calib_config cfg = {TC_NV, TC_NP, TC_W, TC_H, &grid};
-    const size_t need = zcal_workspace_bytes(TC_NV, TC_NP, 1);
+    zcal_grid grid = {ZS_COLS, ZS_ROWS, (zcal_real)ZS_PITCH};
+    zcal_calib_config cfg = {ZS_NV, ZS_NP, ZS_W, ZS_H, &grid};
+    const size_t need = zcal_workspace_bytes(ZS_NV, ZS_NP, 1);
     volatile zcal_real zero = 0;
     (void)state;
-    assert_int_equal(need, ZCAL_WORKSPACE_BYTES_GRID(TC_NV, TC_NP));
+    assert_int_equal(need, ZCAL_WORKSPACE_BYTES_GRID(ZS_NV, ZS_NP));
     init_expect(&cfg, tc_ws, need - 1u, ZCAL_ERR_WORKSPACE_TOO_SMALL);
     init_expect(&cfg, tc_ws, need, ZCAL_OK);
     /* the grid must fit max_points and hold at least 4 points */
-    grid.cols = TC_COLS + 1u;
+    grid.cols = ZS_COLS + 1u;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
     grid.cols = 0;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
-    grid.cols = TC_COLS;
+    grid.cols = ZS_COLS;
     grid.rows = 0;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
     grid.cols = 1;
@@ -780,9 +688,9 @@ static void test_calib_init_grid(void **state)
     grid.rows = 65535u;
     cfg.max_points = ZCAL_MAX_POINTS_PER_VIEW;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
-    cfg.max_points = TC_NP;
-    grid.cols = TC_COLS;
-    grid.rows = TC_ROWS;
+    cfg.max_points = ZS_NP;
+    grid.cols = ZS_COLS;
+    grid.rows = ZS_ROWS;
     /* pitch: not finite is NONFINITE; zero or negative is outside its range */
     grid.pitch = zero / zero;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_NONFINITE);
@@ -790,7 +698,7 @@ static void test_calib_init_grid(void **state)
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_NONFINITE);
     grid.pitch = 0;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
-    grid.pitch = -(zcal_real)TC_PITCH;
+    grid.pitch = -(zcal_real)ZS_PITCH;
     init_expect(&cfg, tc_ws, sizeof tc_ws, ZCAL_ERR_ARG);
 }
 
@@ -799,47 +707,47 @@ static void test_calib_init_grid(void **state)
 static void test_add_view_contract(void **state)
 {
     zcal_calib s, s0, blank;
-    zcal_point2 b[TC_NP + 1], im[TC_NP + 1];
+    zcal_point2 b[ZS_NP + 1], im[ZS_NP + 1];
     zcal_homography_info info, info0;
     unsigned v;
     (void)state;
-    tc_view(0, b, im);
-    b[TC_NP] = b[0];
-    im[TC_NP] = im[0];
+    zs_view(0, b, im);
+    b[ZS_NP] = b[0];
+    im[ZS_NP] = im[0];
     CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, 0), ZCAL_OK);
     memset(&info, PAT, sizeof info);
     memcpy(&info0, &info, sizeof info);
     memcpy(&s0, &s, sizeof s);
-    CHECK_ST(zcal_calib_add_view(NULL, b, im, TC_NP, &info), ZCAL_ERR_NULL);
-    CHECK_ST(zcal_calib_add_view(&s, NULL, im, TC_NP, &info), ZCAL_ERR_NULL);
-    CHECK_ST(zcal_calib_add_view(&s, b, NULL, TC_NP, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_calib_add_view(NULL, b, im, ZS_NP, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_calib_add_view(&s, NULL, im, ZS_NP, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_calib_add_view(&s, b, NULL, ZS_NP, &info), ZCAL_ERR_NULL);
     /* counts: 0 .. 3 too few, max_points + 1 */
     CHECK_ST(zcal_calib_add_view(&s, b, im, 0, &info), ZCAL_ERR_TOO_FEW_POINTS);
     CHECK_ST(zcal_calib_add_view(&s, b, im, 3, &info), ZCAL_ERR_TOO_FEW_POINTS);
-    CHECK_ST(zcal_calib_add_view(&s, b, im, TC_NP + 1u, &info), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_add_view(&s, b, im, ZS_NP + 1u, &info), ZCAL_ERR_ARG);
     CHECK_ST(zcal_calib_add_view(&s, b, im, UINT32_MAX, &info), ZCAL_ERR_ARG);
     /* a point outside the image */
     {
-        zcal_point2 bad[TC_NP];
+        zcal_point2 bad[ZS_NP];
         memcpy(bad, im, sizeof bad);
-        bad[7].x = (zcal_real)(TC_W + 10u);
-        CHECK_ST(zcal_calib_add_view(&s, b, bad, TC_NP, &info), ZCAL_ERR_OUTSIDE_IMAGE);
+        bad[7].x = (zcal_real)(ZS_W + 10u);
+        CHECK_ST(zcal_calib_add_view(&s, b, bad, ZS_NP, &info), ZCAL_ERR_OUTSIDE_IMAGE);
         memcpy(bad, im, sizeof bad);
         bad[3].y = -(zcal_real)20;
-        CHECK_ST(zcal_calib_add_view(&s, b, bad, TC_NP, &info), ZCAL_ERR_OUTSIDE_IMAGE);
+        CHECK_ST(zcal_calib_add_view(&s, b, bad, ZS_NP, &info), ZCAL_ERR_OUTSIDE_IMAGE);
     }
     UNCHANGED(info, info0);
     UNCHANGED(s, s0);
     assert_int_equal(zcal_calib_view_count(&s), 0u);
     /* an uninitialised session */
     memset(&blank, 0, sizeof blank);
-    CHECK_ST(zcal_calib_add_view(&blank, b, im, TC_NP, &info), ZCAL_ERR_STATE);
+    CHECK_ST(zcal_calib_add_view(&blank, b, im, ZS_NP, &info), ZCAL_ERR_STATE);
     memset(&blank, PAT, sizeof blank);
-    CHECK_ST(zcal_calib_add_view(&blank, b, im, TC_NP, &info), ZCAL_ERR_STATE);
-    /* min (4: the board's corners) and max_points (TC_NP) accepted, info optional */
+    CHECK_ST(zcal_calib_add_view(&blank, b, im, ZS_NP, &info), ZCAL_ERR_STATE);
+    /* min (4: the board's corners) and max_points (ZS_NP) accepted, info optional */
     {
         zcal_point2 b4[4], i4[4];
-        static const unsigned corner[4] = {0, TC_COLS - 1u, TC_NP - TC_COLS, TC_NP - 1u};
+        static const unsigned corner[4] = {0, ZS_COLS - 1u, ZS_NP - ZS_COLS, ZS_NP - 1u};
         int k;
         for (k = 0; k < 4; k++) {
             b4[k] = b[corner[k]];
@@ -847,38 +755,38 @@ static void test_add_view_contract(void **state)
         }
         CHECK_ST(zcal_calib_add_view(&s, b4, i4, 4u, NULL), ZCAL_OK);
     }
-    CHECK_ST(zcal_calib_add_view(&s, b, im, TC_NP, &info), ZCAL_OK);
+    CHECK_ST(zcal_calib_add_view(&s, b, im, ZS_NP, &info), ZCAL_OK);
     assert_int_equal(zcal_calib_view_count(&s), 2u);
     /* full: TOO_MANY_VIEWS, and nothing changes */
-    for (v = 2; v < TC_NV; v++) {
-        tc_view(v, b, im);
-        CHECK_ST(zcal_calib_add_view(&s, b, im, TC_NP, NULL), ZCAL_OK);
+    for (v = 2; v < ZS_NV; v++) {
+        zs_view(v, b, im);
+        CHECK_ST(zcal_calib_add_view(&s, b, im, ZS_NP, NULL), ZCAL_OK);
     }
     memcpy(&s0, &s, sizeof s);
     memcpy(&info0, &info, sizeof info);
-    CHECK_ST(zcal_calib_add_view(&s, b, im, TC_NP, &info), ZCAL_ERR_TOO_MANY_VIEWS);
+    CHECK_ST(zcal_calib_add_view(&s, b, im, ZS_NP, &info), ZCAL_ERR_TOO_MANY_VIEWS);
     UNCHANGED(s, s0);
     UNCHANGED(info, info0);
-    assert_int_equal(zcal_calib_view_count(&s), TC_NV);
+    assert_int_equal(zcal_calib_view_count(&s), ZS_NV);
 }
 
 static void test_add_view_grid_contract(void **state)
 {
-    zcal_grid grid = {TC_COLS, TC_ROWS, (zcal_real)TC_PITCH};
-    const zcal_calib_config cfg = {TC_NV, TC_NP, TC_W, TC_H, &grid};
+    zcal_grid grid = {ZS_COLS, ZS_ROWS, (zcal_real)ZS_PITCH};
+    const zcal_calib_config cfg = {ZS_NV, ZS_NP, ZS_W, ZS_H, &grid};
     zcal_calib s, s0;
-    zcal_point2 b[TC_NP], im[TC_NP];
+    zcal_point2 b[ZS_NP], im[ZS_NP];
     (void)state;
-    tc_view(0, b, im);
+    zs_view(0, b, im);
     CHECK_ST(zcal_calib_init(&s, &cfg, tc_ws, sizeof tc_ws), ZCAL_OK);
     memcpy(&s0, &s, sizeof s);
     /* board points given to a grid session, and n other than cols * rows */
-    CHECK_ST(zcal_calib_add_view(&s, b, im, TC_NP, NULL), ZCAL_ERR_ARG);
-    CHECK_ST(zcal_calib_add_view(&s, NULL, im, TC_NP - 1u, NULL), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_add_view(&s, b, im, ZS_NP, NULL), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_add_view(&s, NULL, im, ZS_NP - 1u, NULL), ZCAL_ERR_ARG);
     CHECK_ST(zcal_calib_add_view(&s, NULL, im, 4u, NULL), ZCAL_ERR_ARG);
-    CHECK_ST(zcal_calib_add_view(&s, NULL, NULL, TC_NP, NULL), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_calib_add_view(&s, NULL, NULL, ZS_NP, NULL), ZCAL_ERR_NULL);
     UNCHANGED(s, s0);
-    CHECK_ST(zcal_calib_add_view(&s, NULL, im, TC_NP, NULL), ZCAL_OK);
+    CHECK_ST(zcal_calib_add_view(&s, NULL, im, ZS_NP, NULL), ZCAL_OK);
     assert_int_equal(zcal_calib_view_count(&s), 1u);
 }
 
@@ -912,7 +820,7 @@ static void test_refine_options_contract(void **state)
     volatile zcal_real zero = 0;
     (void)state;
     zcal_options_default(&opt);
-    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, TC_NV), ZCAL_OK);
+    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, ZS_NV), ZCAL_OK);
     CHECK_ST(zcal_calib_initialize(&s, &opt, &res), ZCAL_OK);
     o = opt; o.dist = (zcal_dist_model)3;
     expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "dist 3");
@@ -946,7 +854,7 @@ static void test_solve_contract(void **state)
     zcal_options_default(&opt);
     memset(&res, PAT, sizeof res);
     memcpy(&res0, &res, sizeof res);
-    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, TC_NV), ZCAL_OK);
+    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, ZS_NV), ZCAL_OK);
     memset(&blank, 0, sizeof blank);
     for (f = 0; f < 3; f++) {
         solve_fn fn = fns[f].fn;
@@ -981,15 +889,15 @@ static void test_solve_contract(void **state)
         o = opt; o.gtol = (zcal_real)1 / zero;
         expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "gtol +Inf");
         /* USE_GUESS with a guess that is not a camera */
-        o = opt; o.flags = ZCAL_FLAG_USE_GUESS; tc_camera(&o.guess); o.guess.fx = zero / zero;
+        o = opt; o.flags = ZCAL_FLAG_USE_GUESS; zs_camera(&o.guess); o.guess.fx = zero / zero;
         expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "guess fx NaN");
-        o = opt; o.flags = ZCAL_FLAG_USE_GUESS; tc_camera(&o.guess); o.guess.fx = 0;
+        o = opt; o.flags = ZCAL_FLAG_USE_GUESS; zs_camera(&o.guess); o.guess.fx = 0;
         expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "guess fx 0");
     }
     /* refine before initialize: out of order */
     {
         zcal_calib fresh;
-        CHECK_ST(tc_session(&fresh, tc_ws2, TC_WS_BYTES, TC_NV), ZCAL_OK);
+        CHECK_ST(tc_session(&fresh, tc_ws2, TC_WS_BYTES, ZS_NV), ZCAL_OK);
         expect_opt_refused(zcal_calib_refine, "refine", &fresh, &opt, ZCAL_ERR_STATE, "no initialize");
     }
     /* no views, then one view fewer than Zhang needs is the model's business: TOO_FEW_VIEWS */
@@ -1021,20 +929,20 @@ static void test_calib_view_contract(void **state)
     zcal_view_result out, out0;
     (void)state;
     zcal_options_default(&opt);
-    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, TC_NV), ZCAL_OK);
+    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, ZS_NV), ZCAL_OK);
     memset(&out, PAT, sizeof out);
     memcpy(&out0, &out, sizeof out);
     CHECK_ST(zcal_calib_view(&s, 0, &out), ZCAL_ERR_STATE); /* before any solve */
     CHECK_ST(zcal_calib_solve(&s, &opt, &res), ZCAL_OK);
     CHECK_ST(zcal_calib_view(NULL, 0, &out), ZCAL_ERR_NULL);
     CHECK_ST(zcal_calib_view(&s, 0, NULL), ZCAL_ERR_NULL);
-    CHECK_ST(zcal_calib_view(&s, TC_NV, &out), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_view(&s, ZS_NV, &out), ZCAL_ERR_ARG);
     CHECK_ST(zcal_calib_view(&s, UINT32_MAX, &out), ZCAL_ERR_ARG);
     UNCHANGED(out, out0);
     CHECK_ST(zcal_calib_view(&s, 0, &out), ZCAL_OK);
-    CHECK_ST(zcal_calib_view(&s, TC_NV - 1u, &out), ZCAL_OK);
-    assert_int_equal(out.points, TC_NP);
-    assert_int_equal(zcal_calib_view_count(&s), TC_NV);
+    CHECK_ST(zcal_calib_view(&s, ZS_NV - 1u, &out), ZCAL_OK);
+    assert_int_equal(out.points, ZS_NP);
+    assert_int_equal(zcal_calib_view_count(&s), ZS_NV);
 }
 
 static void test_point_outlier_contract(void **state)
@@ -1046,20 +954,20 @@ static void test_point_outlier_contract(void **state)
     uint32_t v, j;
     (void)state;
     zcal_options_default(&opt);
-    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, TC_NV), ZCAL_OK);
+    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, ZS_NV), ZCAL_OK);
     CHECK_ST(zcal_calib_point_outlier(&s, 0, 0, &out), ZCAL_ERR_STATE); /* no solve yet */
     opt.flags = ZCAL_FLAG_ROBUST;
     CHECK_ST(zcal_calib_solve(&s, &opt, &res), ZCAL_OK);
     CHECK_ST(zcal_calib_point_outlier(NULL, 0, 0, &out), ZCAL_ERR_NULL);
     CHECK_ST(zcal_calib_point_outlier(&s, 0, 0, NULL), ZCAL_ERR_NULL);
-    CHECK_ST(zcal_calib_point_outlier(&s, TC_NV, 0, &out), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_point_outlier(&s, ZS_NV, 0, &out), ZCAL_ERR_ARG);
     CHECK_ST(zcal_calib_point_outlier(&s, UINT32_MAX, 0, &out), ZCAL_ERR_ARG);
-    CHECK_ST(zcal_calib_point_outlier(&s, 0, TC_NP, &out), ZCAL_ERR_ARG);
-    CHECK_ST(zcal_calib_point_outlier(&s, TC_NV - 1u, UINT32_MAX, &out), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_point_outlier(&s, 0, ZS_NP, &out), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_calib_point_outlier(&s, ZS_NV - 1u, UINT32_MAX, &out), ZCAL_ERR_ARG);
     assert_int_equal(out, 77);
     /* noise-free data: nothing rejected */
-    for (v = 0; v < TC_NV; v++) {
-        for (j = 0; j < TC_NP; j++) {
+    for (v = 0; v < ZS_NV; v++) {
+        for (j = 0; j < ZS_NP; j++) {
             out = 77;
             CHECK_ST(zcal_calib_point_outlier(&s, v, j, &out), ZCAL_OK);
             assert_int_equal(out, 0);
@@ -1094,7 +1002,7 @@ static void solve_at(size_t off, unsigned char fill, zcal_result *out, zcal_view
     memset(&gr, 0xE3, sizeof gr);
     memset(&gv, 0xE4, sizeof gv);
     zcal_options_default(&opt);
-    CHECK_ST(tc_session(&s, tc_ws + off, need, TC_NV), ZCAL_OK);
+    CHECK_ST(tc_session(&s, tc_ws + off, need, ZS_NV), ZCAL_OK);
     CHECK_ST(zcal_calib_solve(&s, &opt, &gr.r), ZCAL_OK);
     CHECK_ST(zcal_calib_view(&s, 0, &gv.v), ZCAL_OK);
     if (!all_bytes(tc_ws, off, 0xE1)) fail_msg("offset %u: bytes before the workspace written", (unsigned)off);
@@ -1139,34 +1047,34 @@ static void test_refusals_leave_session_intact(void **state)
     zcal_calib a, b;
     zcal_options opt, bad;
     zcal_result ra, rb;
-    zcal_point2 pb[TC_NP], pi[TC_NP];
+    zcal_point2 pb[ZS_NP], pi[ZS_NP];
     unsigned v;
     (void)state;
     zcal_options_default(&opt);
-    CHECK_ST(tc_session(&a, tc_ws, TC_WS_BYTES, TC_NV), ZCAL_OK);
+    CHECK_ST(tc_session(&a, tc_ws, TC_WS_BYTES, ZS_NV), ZCAL_OK);
     CHECK_ST(zcal_calib_solve(&a, &opt, &ra), ZCAL_OK);
 
     {
-        const zcal_calib_config cfg = {TC_NV, TC_NP, TC_W, TC_H, NULL};
+        const zcal_calib_config cfg = {ZS_NV, ZS_NP, ZS_W, ZS_H, NULL};
         CHECK_ST(zcal_calib_init(&b, &cfg, tc_ws2, TC_WS_BYTES), ZCAL_OK);
     }
-    for (v = 0; v < TC_NV; v++) {
-        tc_view(v, pb, pi);
+    for (v = 0; v < ZS_NV; v++) {
+        zs_view(v, pb, pi);
         if (v == 1) {
             /* refused views in between: collinear board, a point outside, too few */
-            zcal_point2 lb[TC_NP], li[TC_NP];
+            zcal_point2 lb[ZS_NP], li[ZS_NP];
             unsigned i;
-            for (i = 0; i < TC_NP; i++) {
+            for (i = 0; i < ZS_NP; i++) {
                 lb[i].x = (zcal_real)i;
                 lb[i].y = 0;
                 li[i] = pi[i];
             }
-            CHECK_ST(zcal_calib_add_view(&b, lb, li, TC_NP, NULL), ZCAL_ERR_COLLINEAR);
+            CHECK_ST(zcal_calib_add_view(&b, lb, li, ZS_NP, NULL), ZCAL_ERR_COLLINEAR);
             li[0].x = (zcal_real)-50;
-            CHECK_ST(zcal_calib_add_view(&b, pb, li, TC_NP, NULL), ZCAL_ERR_OUTSIDE_IMAGE);
+            CHECK_ST(zcal_calib_add_view(&b, pb, li, ZS_NP, NULL), ZCAL_ERR_OUTSIDE_IMAGE);
             CHECK_ST(zcal_calib_add_view(&b, pb, pi, 3, NULL), ZCAL_ERR_TOO_FEW_POINTS);
         }
-        CHECK_ST(zcal_calib_add_view(&b, pb, pi, TC_NP, NULL), ZCAL_OK);
+        CHECK_ST(zcal_calib_add_view(&b, pb, pi, ZS_NP, NULL), ZCAL_OK);
     }
     /* a refused solve first */
     bad = opt;

@@ -26,99 +26,18 @@
 #include <math.h>
 #include <string.h>
 
+#include "scene4.h"
 #include "zcal.h"
 
-/* ==== Synthetic data (same scene as test_contract.c) ======================== */
-
-#define TN_COLS 5u
-#define TN_ROWS 4u
-#define TN_NP (TN_COLS * TN_ROWS)
-#define TN_NV 4u
-#define TN_PITCH 20.0
-#define TN_W 640u
-#define TN_H 480u
-
-static const double tn_fx = 600.0, tn_fy = 590.0, tn_cx = 322.0, tn_cy = 238.0, tn_k1 = -0.12;
-static const double tn_rvec[TN_NV][3] = {
-    {0.35, -0.20, 0.05}, {-0.30, 0.32, -0.10}, {0.12, 0.40, 0.30}, {-0.38, -0.28, -0.02}};
-
-static void tn_rodrigues(const double r[3], double R[9])
-{
-    double th = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-    double k0 = r[0] / th, k1 = r[1] / th, k2 = r[2] / th;
-    double c = cos(th), s = sin(th), v = 1.0 - c;
-    R[0] = c + k0 * k0 * v;      R[1] = k0 * k1 * v - k2 * s; R[2] = k0 * k2 * v + k1 * s;
-    R[3] = k1 * k0 * v + k2 * s; R[4] = c + k1 * k1 * v;      R[5] = k1 * k2 * v - k0 * s;
-    R[6] = k2 * k0 * v - k1 * s; R[7] = k2 * k1 * v + k0 * s; R[8] = c + k2 * k2 * v;
-}
-
-static void tn_posemat(unsigned v, double R[9], double t[3])
-{
-    const double c0 = 0.5 * TN_PITCH * (TN_COLS - 1u), c1 = 0.5 * TN_PITCH * (TN_ROWS - 1u);
-    int i;
-    tn_rodrigues(tn_rvec[v], R);
-    for (i = 0; i < 3; i++) t[i] = -(R[3 * i] * c0 + R[3 * i + 1] * c1);
-    t[2] += 300.0 + 30.0 * v;
-}
-
-static void tn_view(unsigned v, zcal_point2 *board, zcal_point2 *image)
-{
-    double R[9], t[3];
-    unsigned i;
-    tn_posemat(v, R, t);
-    for (i = 0; i < TN_NP; i++) {
-        double X = (i % TN_COLS) * TN_PITCH, Y = (i / TN_COLS) * TN_PITCH;
-        double xc = R[0] * X + R[1] * Y + t[0], yc = R[3] * X + R[4] * Y + t[1];
-        double zc = R[6] * X + R[7] * Y + t[2];
-        double x = xc / zc, y = yc / zc, d = 1.0 + tn_k1 * (x * x + y * y);
-        board[i].x = (zcal_real)X;
-        board[i].y = (zcal_real)Y;
-        image[i].x = (zcal_real)(tn_fx * x * d + tn_cx);
-        image[i].y = (zcal_real)(tn_fy * y * d + tn_cy);
-    }
-}
-
-static void tn_homography(unsigned v, zcal_real H[9])
-{
-    double R[9], t[3], M[9];
-    int i;
-    tn_posemat(v, R, t);
-    for (i = 0; i < 3; i++) {
-        M[3 * i] = R[3 * i];
-        M[3 * i + 1] = R[3 * i + 1];
-        M[3 * i + 2] = t[i];
-    }
-    for (i = 0; i < 3; i++) {
-        double m0 = M[i], m1 = M[3 + i], m2 = M[6 + i];
-        M[i] = tn_fx * m0 + tn_cx * m2;
-        M[3 + i] = tn_fy * m1 + tn_cy * m2;
-    }
-    for (i = 0; i < 9; i++) H[i] = (zcal_real)(M[i] / M[8]);
-}
+/* ==== The scene (tests/support/scene4.c), with a full lens for projection ==== */
 
 static void tn_camera(zcal_camera *c)
 {
-    memset(c, 0, sizeof *c);
-    c->fx = (zcal_real)tn_fx;
-    c->fy = (zcal_real)tn_fy;
-    c->cx = (zcal_real)tn_cx;
-    c->cy = (zcal_real)tn_cy;
-    c->dist[0] = (zcal_real)tn_k1;
+    zs_camera(c);
     c->dist[1] = (zcal_real)0.03;
     c->dist[2] = (zcal_real)0.001;
     c->dist[3] = (zcal_real)-0.0005;
     c->dist[4] = (zcal_real)0.002;
-}
-
-static void tn_pose(unsigned v, zcal_pose *p)
-{
-    double R[9], t[3];
-    int i;
-    tn_posemat(v, R, t);
-    for (i = 0; i < 3; i++) {
-        p->rvec[i] = (zcal_real)tn_rvec[v][i];
-        p->tvec[i] = (zcal_real)t[i];
-    }
 }
 
 /* ==== The injected values ================================================== */
@@ -244,7 +163,7 @@ static void test_nonfinite_camera(void **state)
             const char *what;
             char buf[16];
             tn_camera(&cam);
-            tn_pose(1, &pose);
+            zs_pose(1, &pose);
             camera_slots(&cam, cs);
             if (i < 10) {
                 *cs[i] = val(k);
@@ -361,15 +280,15 @@ static void test_nonfinite_homography(void **state)
     (void)state;
     begin();
     for (k = 0; k < NVALS; k++) {
-        for (i = 0; i < 4u * TN_NP; i++) {
-            zcal_point2 b[TN_NP], im[TN_NP];
+        for (i = 0; i < 4u * ZS_NP; i++) {
+            zcal_point2 b[ZS_NP], im[ZS_NP];
             zcal_real H[9], H0[9];
             zcal_homography_info info, info0;
             zcal_status st;
             char what[32];
             unsigned p = i / 4u, c = i % 4u;
             zcal_real *slot = c == 0 ? &b[p].x : c == 1 ? &b[p].y : c == 2 ? &im[p].x : &im[p].y;
-            tn_view(2, b, im);
+            zs_view(2, b, im);
             *slot = val(k);
             what[0] = c < 2 ? 'b' : 'i';
             what[1] = (char)('0' + p / 10u);
@@ -380,7 +299,7 @@ static void test_nonfinite_homography(void **state)
             memset(&info, PAT, sizeof info);
             memcpy(H0, H, sizeof H);
             memcpy(&info0, &info, sizeof info);
-            st = zcal_homography_estimate(b, im, TN_NP, H, &info);
+            st = zcal_homography_estimate(b, im, ZS_NP, H, &info);
             verdict("zcal_homography_estimate", what, k, 1, st, doc, NLIST(doc),
                     all_finite(H, 9) && finite_r(info.rcond) && finite_r(info.rms),
                     memcmp(H, H0, sizeof H) == 0 && memcmp(&info, &info0, sizeof info) == 0);
@@ -411,13 +330,13 @@ static void test_nonfinite_zhang(void **state)
     begin();
     for (k = 0; k < NVALS; k++) {
         /* intrinsics: every entry of every homography */
-        for (i = 0; i < 9u * TN_NV; i++) {
-            zcal_real H[TN_NV][9];
+        for (i = 0; i < 9u * ZS_NV; i++) {
+            zcal_real H[ZS_NV][9];
             zcal_camera cam, cam0;
             zcal_init_kind kind, kind0;
             zcal_status st;
             char what[8];
-            for (v = 0; v < TN_NV; v++) tn_homography(v, H[v]);
+            for (v = 0; v < ZS_NV; v++) zs_homography(v, H[v]);
             H[i / 9u][i % 9u] = val(k);
             what[0] = 'H';
             what[1] = (char)('0' + i / 9u);
@@ -429,23 +348,23 @@ static void test_nonfinite_zhang(void **state)
             memset(&kind, PAT, sizeof kind);
             memcpy(&cam0, &cam, sizeof cam);
             memcpy(&kind0, &kind, sizeof kind);
-            st = zcal_zhang_intrinsics((const zcal_real(*)[9])H, TN_NV, TN_W, TN_H, 0, NULL, &cam, &kind);
+            st = zcal_zhang_intrinsics((const zcal_real(*)[9])H, ZS_NV, ZS_W, ZS_H, 0, NULL, &cam, &kind);
             verdict("zcal_zhang_intrinsics", what, k, 1, st, doc_in, NLIST(doc_in), camera_finite(&cam),
                     memcmp(&cam, &cam0, sizeof cam) == 0 && memcmp(&kind, &kind0, sizeof kind) == 0);
         }
         /* intrinsics: the guess's fx, fy, cx, cy, with both FIX flags (it is used) */
         for (i = 0; i < 4u; i++) {
-            zcal_real H[TN_NV][9];
+            zcal_real H[ZS_NV][9];
             zcal_camera guess, cam, cam0;
             zcal_real *gs[10];
             zcal_status st;
-            for (v = 0; v < TN_NV; v++) tn_homography(v, H[v]);
+            for (v = 0; v < ZS_NV; v++) zs_homography(v, H[v]);
             tn_camera(&guess);
             camera_slots(&guess, gs);
             *gs[i] = val(k);
             memset(&cam, PAT, sizeof cam);
             memcpy(&cam0, &cam, sizeof cam);
-            st = zcal_zhang_intrinsics((const zcal_real(*)[9])H, TN_NV, TN_W, TN_H, fix, &guess, &cam, NULL);
+            st = zcal_zhang_intrinsics((const zcal_real(*)[9])H, ZS_NV, ZS_W, ZS_H, fix, &guess, &cam, NULL);
             verdict("zcal_zhang_intrinsics (fixed aspect and centre)", cam_name[i], k, 1, st, doc_in, NLIST(doc_in),
                     camera_finite(&cam), memcmp(&cam, &cam0, sizeof cam) == 0);
         }
@@ -458,7 +377,7 @@ static void test_nonfinite_zhang(void **state)
             const char *what;
             static const char *const hn[9] = {"H0", "H1", "H2", "H3", "H4", "H5", "H6", "H7", "H8"};
             tn_camera(&cam);
-            tn_homography(3, H);
+            zs_homography(3, H);
             camera_slots(&cam, cs);
             if (i < 10u) {
                 *cs[i] = val(k);
@@ -488,18 +407,18 @@ static void test_nonfinite_radial(void **state)
     begin();
     for (k = 0; k < NVALS; k++) {
         /* add: camera (distortion ignored), pose, board and image coordinates */
-        for (i = 0; i < 16u + 4u * TN_NP; i++) {
+        for (i = 0; i < 16u + 4u * ZS_NP; i++) {
             zcal_radial_acc acc, acc0;
             zcal_camera cam;
             zcal_pose pose;
-            zcal_point2 b[TN_NP], im[TN_NP];
+            zcal_point2 b[ZS_NP], im[ZS_NP];
             zcal_real *cs[10], kk[2], kk0[2];
             zcal_status st;
             const char *what = "?";
             int used = 1;
             tn_camera(&cam);
-            tn_pose(2, &pose);
-            tn_view(2, b, im);
+            zs_pose(2, &pose);
+            zs_view(2, b, im);
             camera_slots(&cam, cs);
             if (i < 10u) {
                 *cs[i] = val(k);
@@ -515,7 +434,7 @@ static void test_nonfinite_radial(void **state)
             }
             assert_int_equal(zcal_radial_init(&acc), ZCAL_OK);
             memcpy(&acc0, &acc, sizeof acc);
-            st = zcal_radial_add(&acc, &cam, &pose, b, im, TN_NP);
+            st = zcal_radial_add(&acc, &cam, &pose, b, im, ZS_NP);
             verdict("zcal_radial_add", what, k, used, st, doc_add, NLIST(doc_add),
                     all_finite(acc.ata, 3) && all_finite(acc.atb, 2) && finite_r(acc.cost),
                     memcmp(&acc, &acc0, sizeof acc) == 0);
@@ -532,15 +451,15 @@ static void test_nonfinite_radial(void **state)
             zcal_radial_acc acc;
             zcal_camera cam;
             zcal_pose pose;
-            zcal_point2 b[TN_NP], im[TN_NP];
+            zcal_point2 b[ZS_NP], im[ZS_NP];
             zcal_real kk[2], kk0[2];
             zcal_status st;
             static const char *const an[6] = {"ata0", "ata1", "ata2", "atb0", "atb1", "cost"};
             tn_camera(&cam);
-            tn_pose(2, &pose);
-            tn_view(2, b, im);
+            zs_pose(2, &pose);
+            zs_view(2, b, im);
             assert_int_equal(zcal_radial_init(&acc), ZCAL_OK);
-            assert_int_equal(zcal_radial_add(&acc, &cam, &pose, b, im, TN_NP), ZCAL_OK);
+            assert_int_equal(zcal_radial_add(&acc, &cam, &pose, b, im, ZS_NP), ZCAL_OK);
             if (i < 3u) acc.ata[i] = val(k);
             else if (i < 5u) acc.atb[i - 3u] = val(k);
             else acc.cost = val(k);
@@ -573,7 +492,7 @@ static const zcal_status doc_solve[] = {ZCAL_ERR_NULL, ZCAL_ERR_STATE, ZCAL_ERR_
                                         ZCAL_ERR_BEHIND_CAMERA, ZCAL_ERR_DISTORTION_NOT_INVERTIBLE,
                                         ZCAL_ERR_TOO_MANY_OUTLIERS};
 
-static unsigned char tn_ws[ZCAL_WORKSPACE_BYTES(TN_NV, TN_NP)];
+static unsigned char tn_ws[ZCAL_WORKSPACE_BYTES(ZS_NV, ZS_NP)];
 
 static int result_finite(const zcal_result *r)
 {
@@ -605,9 +524,9 @@ static void solve_and_check(zcal_calib *s, const zcal_options *opt, const char *
 /* Board and image coordinates: points 0, 10 and 19 of views 0 and 3. */
 static void test_nonfinite_session_points(void **state)
 {
-    static const unsigned pts[3] = {0u, 10u, TN_NP - 1u};
-    static const unsigned views[2] = {0u, TN_NV - 1u};
-    const zcal_calib_config cfg = {TN_NV, TN_NP, TN_W, TN_H, NULL};
+    static const unsigned pts[3] = {0u, 10u, ZS_NP - 1u};
+    static const unsigned views[2] = {0u, ZS_NV - 1u};
+    const zcal_calib_config cfg = {ZS_NV, ZS_NP, ZS_W, ZS_H, NULL};
     zcal_options opt;
     int k;
     unsigned vi, pi, c;
@@ -619,22 +538,22 @@ static void test_nonfinite_session_points(void **state)
             for (pi = 0; pi < 3u; pi++) {
                 for (c = 0; c < 4u; c++) {
                     zcal_calib s;
-                    zcal_point2 b[TN_NP], im[TN_NP];
+                    zcal_point2 b[ZS_NP], im[ZS_NP];
                     zcal_homography_info info, info0;
                     unsigned v;
                     const char *what = c == 0 ? "board x" : c == 1 ? "board y" : c == 2 ? "image x" : "image y";
                     assert_int_equal(zcal_calib_init(&s, &cfg, tn_ws, sizeof tn_ws), ZCAL_OK);
-                    for (v = 0; v < TN_NV; v++) {
+                    for (v = 0; v < ZS_NV; v++) {
                         zcal_status st;
                         uint32_t before = zcal_calib_view_count(&s);
-                        tn_view(v, b, im);
+                        zs_view(v, b, im);
                         if (v == views[vi]) {
                             unsigned p = pts[pi];
                             *(c == 0 ? &b[p].x : c == 1 ? &b[p].y : c == 2 ? &im[p].x : &im[p].y) = val(k);
                         }
                         memset(&info, PAT, sizeof info);
                         memcpy(&info0, &info, sizeof info);
-                        st = zcal_calib_add_view(&s, b, im, TN_NP, &info);
+                        st = zcal_calib_add_view(&s, b, im, ZS_NP, &info);
                         verdict("zcal_calib_add_view", what, k, v == views[vi], st, doc_add, NLIST(doc_add),
                                 finite_r(info.rcond) && finite_r(info.rms),
                                 memcmp(&info, &info0, sizeof info) == 0);
@@ -655,8 +574,8 @@ static void test_nonfinite_session_pitch(void **state)
     (void)state;
     begin();
     for (k = 0; k < NVALS; k++) {
-        zcal_grid grid = {TN_COLS, TN_ROWS, 0};
-        const zcal_calib_config cfg = {TN_NV, TN_NP, TN_W, TN_H, &grid};
+        zcal_grid grid = {ZS_COLS, ZS_ROWS, 0};
+        const zcal_calib_config cfg = {ZS_NV, ZS_NP, ZS_W, ZS_H, &grid};
         zcal_calib s, s0;
         zcal_status st;
         grid.pitch = val(k);
@@ -667,13 +586,13 @@ static void test_nonfinite_session_pitch(void **state)
                 memcmp(&s, &s0, sizeof s) == 0);
         if (st == ZCAL_OK) {
             /* accepted (huge, subnormal): the views of a pitch-20 board, the session must cope */
-            zcal_point2 b[TN_NP], im[TN_NP];
+            zcal_point2 b[ZS_NP], im[ZS_NP];
             zcal_options opt;
             unsigned v;
             zcal_options_default(&opt);
-            for (v = 0; v < TN_NV; v++) {
-                tn_view(v, b, im);
-                st = zcal_calib_add_view(&s, NULL, im, TN_NP, NULL);
+            for (v = 0; v < ZS_NV; v++) {
+                zs_view(v, b, im);
+                st = zcal_calib_add_view(&s, NULL, im, ZS_NP, NULL);
                 verdict("zcal_calib_add_view (grid)", "grid pitch", k, 0, st, doc_add, NLIST(doc_add), 1, 1);
             }
             solve_and_check(&s, &opt, "grid pitch", k, 0);
@@ -690,15 +609,15 @@ static void test_nonfinite_session_options(void **state)
     int k, i;
     (void)state;
     begin();
-    assert_int_equal(zcal_calib_init(&s, &(const zcal_calib_config){TN_NV, TN_NP, TN_W, TN_H, NULL}, tn_ws,
+    assert_int_equal(zcal_calib_init(&s, &(const zcal_calib_config){ZS_NV, ZS_NP, ZS_W, ZS_H, NULL}, tn_ws,
                                      sizeof tn_ws),
                      ZCAL_OK);
     {
-        zcal_point2 b[TN_NP], im[TN_NP];
+        zcal_point2 b[ZS_NP], im[ZS_NP];
         unsigned v;
-        for (v = 0; v < TN_NV; v++) {
-            tn_view(v, b, im);
-            assert_int_equal(zcal_calib_add_view(&s, b, im, TN_NP, NULL), ZCAL_OK);
+        for (v = 0; v < ZS_NV; v++) {
+            zs_view(v, b, im);
+            assert_int_equal(zcal_calib_add_view(&s, b, im, ZS_NP, NULL), ZCAL_OK);
         }
     }
     for (k = 0; k < NVALS; k++) {
