@@ -65,12 +65,13 @@ $(FUZZ_DIR)/obj/f32/%.o: src/%.c $(LIB_HDRS)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -DZCAL_REAL_FLOAT -c $< -o $@
 
-$(FUZZ_DIR)/bin/%-f64: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(FUZZ_OBJ64)
+# The harnesses' reference rotation comes from the unit tests' tests/support/synth.c.
+$(FUZZ_DIR)/bin/%-f64: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h tests/support/synth.c tests/support/synth.h $(FUZZ_OBJ64)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $< $(FUZZ_OBJ64) -lm -o $@
-$(FUZZ_DIR)/bin/%-f32: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(FUZZ_OBJ32)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -Itests/support -fsanitize=fuzzer $< tests/support/synth.c $(FUZZ_OBJ64) -lm -o $@
+$(FUZZ_DIR)/bin/%-f32: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h tests/support/synth.c tests/support/synth.h $(FUZZ_OBJ32)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer -DZCAL_REAL_FLOAT $< $(FUZZ_OBJ32) -lm -o $@
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -Itests/support -fsanitize=fuzzer -DZCAL_REAL_FLOAT $< tests/support/synth.c $(FUZZ_OBJ32) -lm -o $@
 $(FUZZ_DIR)/bin/corners-host: tests/fuzz/fuzz_corners.cpp host_tools/corners.cpp host_tools/corners.hpp
 	@mkdir -p $(@D)
 	$(FUZZ_CXX) $(FUZZ_CXXFLAGS) -fsanitize=fuzzer tests/fuzz/fuzz_corners.cpp host_tools/corners.cpp -o $@

@@ -46,7 +46,7 @@
 #define ZCAL_TOL_DEGENERATE ZR(5e-5) /* the same: good view sets stay below 1e4 (3 views, k3), degenerate ones reach 1e5 in float and 1e16 in double */
 #endif
 
-/* Non-finite test that survives any optimisation level (no -ffast-math is
+/* Non-finite test that survives any optimisation level (no fast-math flag is
  * ever used; see the Makefile). */
 #define zfinite(x) (isfinite(x) != 0)
 

@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "zcal.h"
+#include "synth.h"
 
 typedef struct fz_in {
     const uint8_t *p;
@@ -157,30 +158,6 @@ typedef struct fz_cam {
     double fx, fy, cx, cy, skew, k[5]; /* k1 k2 p1 p2 k3 */
 } fz_cam;
 
-/* Rodrigues vector to matrix (row-major). */
-static inline void fz_rodrigues(const double r[3], double R[9])
-{
-    double th = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-    double k[3] = {0, 0, 1}, c, s, v;
-    if (th > 1e-12) {
-        k[0] = r[0] / th;
-        k[1] = r[1] / th;
-        k[2] = r[2] / th;
-    }
-    c = cos(th);
-    s = sin(th);
-    v = 1.0 - c;
-    R[0] = c + k[0] * k[0] * v;
-    R[1] = k[0] * k[1] * v - k[2] * s;
-    R[2] = k[0] * k[2] * v + k[1] * s;
-    R[3] = k[1] * k[0] * v + k[2] * s;
-    R[4] = c + k[1] * k[1] * v;
-    R[5] = k[1] * k[2] * v - k[0] * s;
-    R[6] = k[2] * k[0] * v - k[1] * s;
-    R[7] = k[2] * k[1] * v + k[0] * s;
-    R[8] = c + k[2] * k[2] * v;
-}
-
 /* Project board point (X, Y, 0) with pose (R, t); returns 0 when behind the camera. */
 static inline int fz_project(const fz_cam *c, const double R[9], const double t[3], double X,
                              double Y, double *u, double *v)
@@ -226,7 +203,7 @@ static inline void fz_pose(fz_in *in, double bw, double bh, double R[9], double 
     r[0] = fz_range(in, -0.8, 0.8);
     r[1] = fz_range(in, -0.8, 0.8);
     r[2] = fz_range(in, -3.2, 3.2);
-    fz_rodrigues(r, R);
+    zt_rodrigues(r, R); /* tests/support/synth.c */
     c[0] = 0.5 * bw;
     c[1] = 0.5 * bh;
     c[2] = 0.0;
