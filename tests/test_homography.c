@@ -3,25 +3,7 @@
 
 #define BIG_N ZCAL_TEST_BIG_POINTS
 
-/* True H of a pinhole camera and pose: A [r1 r2 t]. */
-static void true_h(const zt_camera *c, const zt_pose *p, double H[9])
-{
-    double R[9], M[9];
-    const double A[9] = {c->fx, c->skew, c->cx, 0, c->fy, c->cy, 0, 0, 1};
-    unsigned i, j;
-    zt_rodrigues(p->rvec, R);
-    for (i = 0; i < 3; ++i) {
-        M[i * 3 + 0] = R[i * 3 + 0];
-        M[i * 3 + 1] = R[i * 3 + 1];
-        M[i * 3 + 2] = p->tvec[i];
-    }
-    for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            H[i * 3 + j] = A[i * 3] * M[j] + A[i * 3 + 1] * M[3 + j] + A[i * 3 + 2] * M[6 + j];
-        }
-    }
-}
-
+/* Where H maps the board point (X, Y). */
 static void map_h(const double H[9], double X, double Y, double *u, double *v)
 {
     const double w = H[6] * X + H[7] * Y + H[8];
@@ -61,7 +43,7 @@ static void check_exact(const zt_camera *c, zt_rng *r, unsigned trials, double t
         assert_true(zt_random_pose(r, c, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 1.0, 2.0, &p));
         assert_true(zt_make_view(c, &p, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 1.0, 0.0, r, b, im));
         ZT_STATUS(zcal_homography_estimate(b, im, ZCAL_TEST_POINTS, H, &info), ZCAL_OK);
-        true_h(c, &p, Ht);
+        zt_homography(c, &p, Ht);
         d = h_distance(H, Ht, ZCAL_TEST_COLS, ZCAL_TEST_ROWS);
         if (!(d <= tol)) {
             fail_msg("%s: homography off by %.3g px (tol %.3g), image %ux%u", ZT_PREC, d, tol,
@@ -118,7 +100,7 @@ static void test_ml_is_optimal_under_noise(void **state)
         assert_true(zt_random_pose(&r, &c, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 1.0, 2.0, &p));
         assert_true(zt_make_view(&c, &p, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 1.0, 0.5, &r, b, im));
         ZT_STATUS(zcal_homography_estimate(b, im, ZCAL_TEST_POINTS, H, &info), ZCAL_OK);
-        true_h(&c, &p, Ht);
+        zt_homography(&c, &p, Ht);
         for (i = 0; i < ZCAL_TEST_POINTS; ++i) {
             double u, v;
             map_h(Ht, b[i].x, b[i].y, &u, &v);
@@ -153,7 +135,7 @@ static void test_many_points(void **state)
         big_i[i].y = (zcal_real)v;
     }
     ZT_STATUS(zcal_homography_estimate(big_b, big_i, BIG_N, H, NULL), ZCAL_OK);
-    true_h(&c, &p, Ht);
+    zt_homography(&c, &p, Ht);
     assert_true(h_distance(H, Ht, 120, 80) < ZT_TOL_H_PX * 20);
 }
 

@@ -9,22 +9,12 @@
 #define TOL_RADIAL 1e-11
 #endif
 
+/* The true H (tests/support/synth.c) scaled to H[8] = 1, as zcal_real. */
 static void true_h(const zt_camera *c, const zt_pose *p, zcal_real H[9])
 {
-    double R[9], M[9], Hd[9];
-    const double A[9] = {c->fx, c->skew, c->cx, 0, c->fy, c->cy, 0, 0, 1};
-    unsigned i, j;
-    zt_rodrigues(p->rvec, R);
-    for (i = 0; i < 3; ++i) {
-        M[i * 3 + 0] = R[i * 3 + 0];
-        M[i * 3 + 1] = R[i * 3 + 1];
-        M[i * 3 + 2] = p->tvec[i];
-    }
-    for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            Hd[i * 3 + j] = A[i * 3] * M[j] + A[i * 3 + 1] * M[3 + j] + A[i * 3 + 2] * M[6 + j];
-        }
-    }
+    double Hd[9];
+    unsigned i;
+    zt_homography(c, p, Hd);
     for (i = 0; i < 9; ++i) {
         H[i] = (zcal_real)(Hd[i] / Hd[8]);
     }

@@ -48,23 +48,12 @@ void zs_view(unsigned v, zcal_point2 *board, zcal_point2 *image)
 
 void zs_homography(unsigned v, zcal_real H[9])
 {
-    double R[9], M[9];
+    double Hd[9];
     zt_pose p;
     unsigned i;
     zs_pose_d(v, &p);
-    zt_rodrigues(p.rvec, R);
-    for (i = 0; i < 3; i++) { /* K [r1 r2 t], K without skew */
-        const double a = R[3 * i], b = R[3 * i + 1], c = p.tvec[i];
-        M[3 * i] = a;
-        M[3 * i + 1] = b;
-        M[3 * i + 2] = c;
-    }
-    for (i = 0; i < 3; i++) {
-        const double m0 = M[i], m1 = M[3 + i], m2 = M[6 + i];
-        M[i] = zs_truth.fx * m0 + zs_truth.cx * m2;
-        M[3 + i] = zs_truth.fy * m1 + zs_truth.cy * m2;
-    }
+    zt_homography(&zs_truth, &p, Hd);
     for (i = 0; i < 9; i++) {
-        H[i] = (zcal_real)(M[i] / M[8]);
+        H[i] = (zcal_real)(Hd[i] / Hd[8]);
     }
 }

@@ -122,6 +122,24 @@ void zt_rodrigues(const double rv[3], double R[9])
     R[8] = c + k[2] * k[2] * C;
 }
 
+void zt_homography(const zt_camera *c, const zt_pose *p, double H[9])
+{
+    double Rm[9], M[9];
+    const double A[9] = {c->fx, c->skew, c->cx, 0, c->fy, c->cy, 0, 0, 1};
+    unsigned i, j;
+    zt_rodrigues(p->rvec, Rm);
+    for (i = 0; i < 3; ++i) {
+        M[i * 3 + 0] = Rm[i * 3 + 0];
+        M[i * 3 + 1] = Rm[i * 3 + 1];
+        M[i * 3 + 2] = p->tvec[i];
+    }
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < 3; ++j) {
+            H[i * 3 + j] = A[i * 3] * M[j] + A[i * 3 + 1] * M[3 + j] + A[i * 3 + 2] * M[6 + j];
+        }
+    }
+}
+
 int zt_project(const zt_camera *cam, const zt_pose *pose, double X, double Y, double *u, double *v)
 {
     double R[9], Xc[3], xd, yd;

@@ -44,6 +44,9 @@ void zt_random_camera(zt_rng *r, unsigned what, zt_camera *cam);
 /* Reference projection of the board point (X, Y, 0). Returns 0 if behind. */
 int zt_project(const zt_camera *cam, const zt_pose *pose, double X, double Y, double *u, double *v);
 
+/* The true homography of the (distortion-free) camera and pose: A [r1 r2 t]. */
+void zt_homography(const zt_camera *cam, const zt_pose *pose, double H[9]);
+
 /* Rotation matrix of a Rodrigues vector (reference, double). */
 void zt_rodrigues(const double rvec[3], double R[9]);
 
