@@ -94,6 +94,7 @@ TEST_SUITES := test-unit $(TEST_SUITES)
 -include mk/target.mk
 -include mk/fuzz.mk
 -include mk/bench.mk
+-include mk/stress.mk
 -include mk/check.mk
 
 # test: deps first (serially), then every suite (in parallel with -j).

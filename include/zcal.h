@@ -62,12 +62,14 @@ typedef enum zcal_status {
     ZCAL_ERR_BLOB_VERSION = -23,      /**< stored calibration: unknown format version */
     ZCAL_ERR_BLOB_CRC = -24,          /**< stored calibration: checksum mismatch */
     ZCAL_ERR_BLOB_CONTENT = -25,      /**< stored calibration: checksum fine, fields invalid */
+    ZCAL_ERR_BEYOND_VALID_RADIUS = -26, /**< a point lies beyond the camera's valid_radius, where
+                                             the lens model folds and gives no true answer */
     ZCAL_STATUS_FORCE_INT32 = 0x7FFFFFFF /**< not a status: keeps the enum int-sized under
                                               -fshort-enums (arm-none-eabi's default ABI) */
 } zcal_status;
 
 /** Number of distinct status codes (0 down to the last error). */
-#define ZCAL_STATUS_COUNT 26
+#define ZCAL_STATUS_COUNT 27
 
 /**
  * @brief Name of a status code ("ZCAL_OK", "ZCAL_ERR_COLLINEAR", ...).
@@ -94,7 +96,21 @@ typedef enum zcal_dist_model {
     ZCAL_DIST_FORCE_INT32 = 0x7FFFFFFF /**< not a model: int-sized enum on every ABI */
 } zcal_dist_model;
 
-/** Pinhole camera with skew and Brown-Conrady distortion. */
+/**
+ * Pinhole camera with skew and Brown-Conrady distortion.
+ *
+ * valid_radius bounds the domain of the lens model. A polynomial lens fitted
+ * to data is only trustworthy where r (1 + k1 r^2 + k2 r^4 + k3 r^6) still
+ * increases with the undistorted radius r: beyond its first maximum (the
+ * fold) two different rays map to the same pixel, and projection or
+ * undistortion there gives a plausible but wrong answer. The solver sets
+ * valid_radius to that fold radius (at most ZCAL_VALID_RADIUS_MAX);
+ * zcal_camera_project(), zcal_camera_distort() and zcal_camera_undistort()
+ * refuse a point beyond it with ZCAL_ERR_BEYOND_VALID_RADIUS. 0 means "not
+ * limited", which is what a camera written by hand (trailing member left out
+ * of an initialiser) gets. The radius is judged on the radial terms; the
+ * tangential terms are small enough in practice not to move the fold.
+ */
 typedef struct zcal_camera {
     zcal_real fx;      /**< focal length along u, pixels */
     zcal_real fy;      /**< focal length along v, pixels */
@@ -102,6 +118,8 @@ typedef struct zcal_camera {
     zcal_real cy;      /**< principal point v, pixels */
     zcal_real skew;    /**< Zhang's gamma, pixels (0 unless estimated) */
     zcal_real dist[5]; /**< k1 k2 p1 p2 k3 (dimensionless) */
+    zcal_real valid_radius; /**< undistorted normalised radius |(Xc/Zc, Yc/Zc)| within which the
+                                 lens model holds; 0 = not limited; >= 0 */
 } zcal_camera;
 
 /** Index of each intrinsic parameter in the 10-vector (fx fy cx cy skew k1 k2 p1 p2 k3). */
@@ -138,7 +156,10 @@ typedef struct zcal_proj_jacobian {
  * @param[out] uv    pixel coordinates
  * @param[out] jac   analytic Jacobian, or NULL
  * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE (input or result not
- *         finite); ZCAL_ERR_BEHIND_CAMERA (Zc not positive).
+ *         finite); ZCAL_ERR_ARG (cam->valid_radius negative);
+ *         ZCAL_ERR_BEHIND_CAMERA (Zc not positive);
+ *         ZCAL_ERR_BEYOND_VALID_RADIUS (the point's undistorted radius
+ *         exceeds cam->valid_radius).
  */
 ZCAL_NODISCARD zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose,
                                                const zcal_real X[3], zcal_real uv[2],
@@ -149,7 +170,9 @@ ZCAL_NODISCARD zcal_status zcal_camera_project(const zcal_camera *cam, const zca
  * @param[in]  cam camera
  * @param[in]  xy  undistorted normalised coordinates (Xc/Zc, Yc/Zc)
  * @param[out] uv  pixels
- * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE.
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE; ZCAL_ERR_ARG
+ *         (cam->valid_radius negative); ZCAL_ERR_BEYOND_VALID_RADIUS (|xy|
+ *         exceeds cam->valid_radius).
  */
 ZCAL_NODISCARD zcal_status zcal_camera_distort(const zcal_camera *cam, const zcal_real xy[2],
                                                zcal_real uv[2]);
@@ -158,16 +181,35 @@ ZCAL_NODISCARD zcal_status zcal_camera_distort(const zcal_camera *cam, const zca
  * @brief Invert the lens model: pixels -> undistorted normalised coordinates.
  *
  * Newton's method on the 2x2 distortion map, started at the distorted
- * coordinates, at most ZCAL_UNDISTORT_MAX_ITER iterations.
+ * coordinates, at most ZCAL_UNDISTORT_MAX_ITER iterations. With a valid
+ * radius set, a pixel whose distorted radius lies beyond the one the lens
+ * reaches at valid_radius, or whose solution lies beyond valid_radius, is
+ * refused: there the model has no unique inverse.
  * @param[in]  cam camera (fx, fy must be non-zero)
  * @param[in]  uv  pixels
  * @param[out] xy  normalised coordinates (x, y) with distortion removed
  * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE; ZCAL_ERR_ARG (fx or
- *         fy zero); ZCAL_ERR_SINGULAR (the map folds at this point);
- *         ZCAL_ERR_NO_CONVERGENCE.
+ *         fy zero, or valid_radius negative); ZCAL_ERR_SINGULAR (the map
+ *         folds at this point); ZCAL_ERR_NO_CONVERGENCE;
+ *         ZCAL_ERR_BEYOND_VALID_RADIUS.
  */
 ZCAL_NODISCARD zcal_status zcal_camera_undistort(const zcal_camera *cam, const zcal_real uv[2],
                                                  zcal_real xy[2]);
+
+/**
+ * @brief Valid radius of a lens: where r (1 + k1 r^2 + k2 r^4 + k3 r^6) stops increasing.
+ *
+ * The smallest r > 0 with 1 + 3 k1 r^2 + 5 k2 r^4 + 7 k3 r^6 <= 0, found by a
+ * scan in steps of ZCAL_VALID_RADIUS_MAX / 1024 and bisection; when there is
+ * none up to ZCAL_VALID_RADIUS_MAX, that bound. The solver stores this in
+ * zcal_camera.valid_radius; call it to give a hand-made camera the same guard.
+ * @param[in]  cam    camera (only dist[0], dist[1], dist[4] are used)
+ * @param[out] r      undistorted normalised radius, in (0, ZCAL_VALID_RADIUS_MAX]
+ * @param[out] rd     distorted normalised radius it maps to, r L(r), or NULL
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE.
+ */
+ZCAL_NODISCARD zcal_status zcal_camera_valid_radius(const zcal_camera *cam, zcal_real *r,
+                                                    zcal_real *rd);
 
 /* ========================================================================== */
 /* Rotations                                                                   */
@@ -258,10 +300,16 @@ typedef enum zcal_init_kind {
     ZCAL_INIT_ZHANG = 1,     /**< Zhang's closed form */
     ZCAL_INIT_FALLBACK = 2,  /**< principal point at the image centre (or fixed), focal from the same constraints */
     ZCAL_INIT_GUESS = 3,     /**< caller's guess */
+    ZCAL_INIT_SEARCH = 4,    /**< focal-length search (principal point at the image centre or
+                                  fixed, k1 k2 linear per candidate), when the closed form and its
+                                  fallback fail or lead nowhere */
+    ZCAL_INIT_RADIAL = 5,    /**< radial camera: principal point, poses and focal length from the
+                                  directions of the points about the centre, which radial
+                                  distortion does not change (for strongly distorted lenses) */
     ZCAL_INIT_FORCE_INT32 = 0x7FFFFFFF /**< not a kind: int-sized enum on every ABI */
 } zcal_init_kind;
 
-/** @brief Name of an init kind ("zhang", "fallback", "guess", "none"). */
+/** @brief Name of an init kind ("zhang", "fallback", "guess", "search", "radial", "none"). */
 const char *zcal_init_str(zcal_init_kind k);
 
 /**
@@ -425,10 +473,33 @@ typedef struct zcal_options {
     zcal_real gtol;           /**< gradient stop (cosine), >= 0 */
     zcal_real robust_k;       /**< robust: reject |e| > robust_k * sigma (sigma from the median) */
     uint32_t robust_rounds;   /**< robust: re-solve at most this many times */
+    zcal_real weak_focal;     /**< ZCAL_RESULT_WEAK when std(fx)/fx or std(fy)/fy exceeds this
+                                   (default 0.01); >= 0 */
+    zcal_real weak_center;    /**< ZCAL_RESULT_WEAK when std(cx)/width or std(cy)/height exceeds
+                                   this (default 0.01); >= 0 */
+    zcal_real retry_rms;      /**< zcal_calib_solve() tries its further starts when the first
+                                   gives no solution or an RMS above this, pixels (default 1);
+                                   0 tries them all, a huge value only after a failure */
 } zcal_options;
 
-/** @brief Fill defaults: k1k2p1p2k3, no flags, 100 iterations, precision-specific tolerances. */
+/** @brief Fill defaults: k1k2p1p2k3, no flags, 100 iterations, precision-specific tolerances,
+ *  weak-solution thresholds of 1% (focal) and 1% of the image size (principal point). */
 void zcal_options_default(zcal_options *opt);
+
+/** Result flags (zcal_result.flags): facts about a solution that was returned. */
+/** The intrinsics are determined but weakly: std(fx)/fx or std(fy)/fy above
+ *  zcal_options.weak_focal, or std(cx)/width or std(cy)/height above
+ *  weak_center. The values and their std are right; whether they are good
+ *  enough is the caller's decision (more views, steeper tilts help). */
+#define ZCAL_RESULT_WEAK 0x01u
+/** An image corner lies beyond the valid radius: the fitted lens folds inside
+ *  the image, in a part no used point reached. Points there are refused by
+ *  zcal_camera_undistort() (ZCAL_ERR_BEYOND_VALID_RADIUS); valid_area says how
+ *  much of the image is inside. */
+#define ZCAL_RESULT_CORNERS_BEYOND_VALID 0x02u
+/** The lens folds inside the radius the used points cover (only returned with
+ *  ZCAL_FLAG_NO_DIST_CHECK; without it this is ZCAL_ERR_DISTORTION_NOT_INVERTIBLE). */
+#define ZCAL_RESULT_FOLD_IN_DATA 0x04u
 
 /** Result of a solve (per-view results through zcal_calib_view()). */
 typedef struct zcal_result {
@@ -445,6 +516,14 @@ typedef struct zcal_result {
     zcal_stop_reason stop;    /**< why LM stopped */
     zcal_init_kind init;      /**< how the intrinsics were initialised */
     zcal_real init_rms;       /**< RMS after the closed-form initialisation, pixels */
+    uint32_t flags;           /**< ZCAL_RESULT_* */
+    uint32_t starts;          /**< initialisations the solve tried (1 unless the first failed) */
+    zcal_real data_radius;    /**< largest undistorted normalised radius of a used point */
+    zcal_real valid_radius;   /**< = camera.valid_radius: where the fitted lens folds, normalised
+                                   (ZCAL_VALID_RADIUS_MAX if it does not) */
+    zcal_real valid_radius_px;/**< the distorted radius the lens reaches there, in pixels along u
+                                   (fx r L(r)); along v it is fy r L(r) */
+    zcal_real valid_area;     /**< fraction of the image area inside the valid radius, 0..1 */
 } zcal_result;
 
 /** Per-view flags (zcal_view_result.flags). */
@@ -475,6 +554,8 @@ typedef struct zcal_calib {
         zcal_camera camera;      /* current estimate */
         zcal_init_kind init;
         zcal_real init_rms;
+        uint32_t starts;         /* initialisations tried by the last solve */
+        zcal_real structure;     /* residual structure of the last refine (refine.c) */
     } priv;
 } zcal_calib;
 

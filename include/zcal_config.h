@@ -50,7 +50,7 @@ typedef double zcal_real;
 
 /** Default and hard upper bound of LM iterations of the full refinement. */
 #ifndef ZCAL_LM_DEFAULT_MAX_ITER
-#define ZCAL_LM_DEFAULT_MAX_ITER 100
+#define ZCAL_LM_DEFAULT_MAX_ITER 200
 #endif
 #ifndef ZCAL_LM_HARD_MAX_ITER
 #define ZCAL_LM_HARD_MAX_ITER 1000
@@ -66,6 +66,34 @@ typedef double zcal_real;
 /** LM: how many rejected steps in a row before it stops (no progress). */
 #ifndef ZCAL_LM_MAX_REJECTS
 #define ZCAL_LM_MAX_REJECTS 40
+#endif
+
+/** zcal_calib_solve() also tries its further starts when the residuals of
+ *  the first look systematic: mean |e|^2 over half the mean |e_j - e_j+1|^2
+ *  of successive corners is about 1 for white noise and grows when
+ *  neighbouring corners err alike, as in a local minimum. Measured: 0.9-1.2
+ *  at the true minimum of synthetic problems and on OpenCV's sample images,
+ *  1.5-1.9 on real wide-angle sets, 1.65-2.5 in local minima of the stress
+ *  test. Above this value, more starts are tried (costing time, not
+ *  accuracy: the lowest cost wins). */
+#ifndef ZCAL_RETRY_STRUCTURE
+#define ZCAL_RETRY_STRUCTURE 1.4
+#endif
+
+/* ---- Lens domain -------------------------------------------------------------- */
+
+/** Largest valid radius the solver reports (undistorted normalised radius;
+ *  10 is 84 degrees off axis, beyond anything a pinhole model describes). */
+#ifndef ZCAL_VALID_RADIUS_MAX
+#define ZCAL_VALID_RADIUS_MAX 10
+#endif
+
+/** The solve is refused (ZCAL_ERR_DISTORTION_NOT_INVERTIBLE) when the fitted
+ *  lens folds within (1 + ZCAL_FOLD_MARGIN) times the largest radius of the
+ *  points used: a fold that close to the data bends the fit where it is
+ *  measured. A fold farther out is reported (valid radius), not refused. */
+#ifndef ZCAL_FOLD_MARGIN
+#define ZCAL_FOLD_MARGIN 0.05
 #endif
 
 /** Largest number of points per view (index fits the workspace layout). */
@@ -110,6 +138,9 @@ typedef double zcal_real;
 #endif
 #if ZCAL_MAX_VIEWS < 1 || ZCAL_MAX_VIEWS > 65535
 #error "ZCAL_MAX_VIEWS must be in 1..65535"
+#endif
+#if ZCAL_VALID_RADIUS_MAX < 1
+#error "ZCAL_VALID_RADIUS_MAX must be at least 1"
 #endif
 #if ZCAL_STATUS_MESSAGES != 0 && ZCAL_STATUS_MESSAGES != 1
 #error "ZCAL_STATUS_MESSAGES must be 0 or 1"

@@ -4,8 +4,9 @@
 
 #include <string.h>
 
+#include "lens.h"
 #include "linalg.h"
-#include "zhang_priv.h"
+#include "start.h"
 
 /* The public size constants must describe the private layout exactly. */
 typedef char zcal_check_global[(sizeof(zcal_ws_global) ==
@@ -21,6 +22,7 @@ static void zero_camera(zcal_camera *c)
     for (k = 0; k < 5; ++k) {
         c->dist[k] = ZR(0);
     }
+    c->valid_radius = ZR(0);
 }
 
 size_t zcal_workspace_bytes(uint32_t max_views, uint32_t max_points, int grid)
@@ -54,6 +56,7 @@ void zcal_options_default(zcal_options *opt)
     for (k = 0; k < 5; ++k) {
         opt->guess.dist[k] = ZR(0);
     }
+    opt->guess.valid_radius = ZR(0);
     opt->max_iterations = ZCAL_LM_DEFAULT_MAX_ITER;
 #ifdef ZCAL_REAL_FLOAT
     opt->ftol = ZR(1e-7);
@@ -66,6 +69,9 @@ void zcal_options_default(zcal_options *opt)
 #endif
     opt->robust_k = ZR(4);
     opt->robust_rounds = 4;
+    opt->weak_focal = ZR(0.01);
+    opt->weak_center = ZR(0.01);
+    opt->retry_rms = ZR(1);
 }
 
 zcal_status zcal_calib_init(zcal_calib *s, const zcal_calib_config *cfg, void *ws, size_t bytes)
@@ -225,10 +231,12 @@ static zcal_status check_options(const zcal_options *opt)
         return ZCAL_ERR_ARG;
     }
     if (!zfinite(opt->ftol) || !zfinite(opt->xtol) || !zfinite(opt->gtol) ||
-        !zfinite(opt->robust_k)) {
+        !zfinite(opt->robust_k) || !zfinite(opt->weak_focal) || !zfinite(opt->weak_center) ||
+        !zfinite(opt->retry_rms)) {
         return ZCAL_ERR_NONFINITE;
     }
     if (opt->ftol < ZR(0) || opt->xtol < ZR(0) || opt->gtol < ZR(0) ||
+        opt->weak_focal < ZR(0) || opt->weak_center < ZR(0) || opt->retry_rms < ZR(0) ||
         ((opt->flags & ZCAL_FLAG_ROBUST) != 0u &&
          (!(opt->robust_k >= ZR(2)) || opt->robust_rounds < 1u || opt->robust_rounds > 100u))) {
         return ZCAL_ERR_ARG;
@@ -272,84 +280,73 @@ static uint32_t active_views(const zcal_calib *s)
     return n;
 }
 
-/* Homographies are kept from add_view until LM overwrites them; recompute
- * those that are gone (deterministic: the same points give the same H). */
-static zcal_status ensure_homographies(const zcal_calib *s)
+/* A fresh solve uses every view and point. */
+static void clear_rejections(const zcal_calib *s)
 {
-    uint32_t i;
+    uint32_t i, j;
     for (i = 0; i < s->priv.n_views; ++i) {
         view_hdr *h = zcal_view_hdr(s, i);
-        if ((h->flags & VIEW_H_VALID) == 0u) {
-            zcal_board_src bs;
-            zcal_real H[9];
-            unsigned j;
-            zcal_status st;
-            zcal_view_board_src(s, i, &bs);
-            st = zcal_homography_fit(&bs, zcal_view_image(s, i), h->n, H, 0); /* checked at add_view */
-            if (st != ZCAL_OK) {
-                return st;
-            }
-            for (j = 0; j < 9; ++j) {
-                zcal_view_reals(s, i)[VIEW_R_H + j] = H[j];
-            }
-            h->flags |= VIEW_H_VALID;
+        unsigned char *mask = zcal_view_mask(s, i);
+        h->flags &= ~ZCAL_VIEW_REJECTED;
+        h->outliers = 0;
+        for (j = 0; j < (h->n + 7u) / 8u; ++j) {
+            mask[j] = 0;
         }
     }
-    return ZCAL_OK;
 }
 
-/* Linear k1 (k2) from the current intrinsics and poses, over all points. */
-static zcal_status init_radial(const zcal_calib *s, zcal_dist_model dist, zcal_camera *cam)
+/* One start (start.c) into the workspace and s->priv: intrinsics, every
+ * pose, k1 k2. */
+static zcal_status run_start(zcal_calib *s, const zcal_options *opt, start_kind kind)
 {
-    zcal_radial_acc acc;
-    zcal_real k[2];
-    uint32_t i, j;
+    zcal_camera cam;
+    zcal_init_kind ik;
+    zcal_real cost;
+    uint32_t npts;
     zcal_status st;
-    if (dist == ZCAL_DIST_NONE) {
-        return ZCAL_OK;
-    }
-    st = zcal_radial_init(&acc);
+    clear_rejections(s);
+    st = zcal_start_homographies(s);
     if (st != ZCAL_OK) {
         return st;
     }
-    for (i = 0; i < s->priv.n_views; ++i) {
-        const view_hdr *h = zcal_view_hdr(s, i);
-        const zcal_point2 *img = zcal_view_image(s, i);
-        zcal_board_src bs;
-        zcal_view_geom g;
-        zcal_pose pose;
-        zcal_view_board_src(s, i, &bs);
-        zcal_pose_load(zcal_view_reals(s, i), &pose);
-        st = zcal_view_geom_init(&pose, &g, 0);
-        if (st != ZCAL_OK) {
-            return st;
+    if (kind == START_GUESS) {
+        cam = opt->guess;
+        cam.valid_radius = ZR(0);
+        if ((opt->flags & ZCAL_FLAG_SKEW) == 0u) {
+            cam.skew = ZR(0);
         }
-        for (j = 0; j < h->n; ++j) {
-            zcal_point2 bp;
-            zcal_board_get(&bs, j, &bp);
-            st = zcal_radial_add_point(&acc, cam, &g, bp.x, bp.y, img[j].x, img[j].y);
-            if (st != ZCAL_OK) {
-                return st;
-            }
-        }
+        ik = ZCAL_INIT_GUESS;
+    } else if (kind == START_CLOSED) {
+        st = zcal_start_closed(s, opt, &cam, &ik);
+    } else if (kind == START_RADIAL) {
+        st = zcal_start_radial_camera(s, opt, &cam);
+        ik = ZCAL_INIT_RADIAL;
+    } else {
+        st = zcal_start_search(s, opt, &cam);
+        ik = ZCAL_INIT_SEARCH;
     }
-    st = zcal_radial_solve(&acc, dist == ZCAL_DIST_K1 ? 1u : 2u, k);
+    if (st == ZCAL_OK && (kind == START_GUESS || kind == START_CLOSED)) {
+        st = zcal_start_poses(s, &cam);
+    }
+    if (st == ZCAL_OK && (kind == START_CLOSED || kind == START_RADIAL)) {
+        st = zcal_start_radial(s, opt->dist, &cam);
+    }
+    if (st == ZCAL_OK) {
+        st = zcal_residual_pass(s, &cam, &cost, &npts);
+    }
     if (st != ZCAL_OK) {
-        return ZCAL_OK; /* k1, k2 not determined linearly: start LM from zero */
+        return st;
     }
-    cam->dist[0] = k[0];
-    if (dist != ZCAL_DIST_K1) {
-        cam->dist[1] = k[1];
-    }
+    s->priv.camera = cam;
+    s->priv.init = ik;
+    s->priv.init_rms = zsqrt(cost / (zcal_real)npts);
+    s->priv.stage = 1;
     return ZCAL_OK;
 }
 
-zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_options *opt, zcal_result *res)
+/* Checks shared by initialize and solve. */
+static zcal_status check_solve(const zcal_calib *s, const zcal_options *opt, const zcal_result *res)
 {
-    zcal_camera cam;
-    zcal_init_kind kind;
-    zcal_real cost;
-    uint32_t i, npts;
     zcal_status st;
     if (s == 0 || opt == 0 || res == 0) {
         return ZCAL_ERR_NULL;
@@ -361,96 +358,52 @@ zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_options *opt, zcal_r
     if (st != ZCAL_OK) {
         return st;
     }
-    if (s->priv.n_views < min_views(opt)) {
-        return ZCAL_ERR_TOO_FEW_VIEWS;
-    }
-    for (i = 0; i < s->priv.n_views; ++i) { /* a fresh solve uses every view and point */
-        view_hdr *h = zcal_view_hdr(s, i);
-        unsigned char *mask = zcal_view_mask(s, i);
-        uint32_t j;
-        h->flags &= ~ZCAL_VIEW_REJECTED;
-        h->outliers = 0;
-        for (j = 0; j < (h->n + 7u) / 8u; ++j) {
-            mask[j] = 0;
+    return s->priv.n_views < min_views(opt) ? ZCAL_ERR_TOO_FEW_VIEWS : ZCAL_OK;
+}
+
+static void fill_init_result(const zcal_calib *s, zcal_result *res)
+{
+    zcal_result out;
+    (void)memset(&out, 0, sizeof out); /* padding too: results can be compared bytewise */
+    out.camera = s->priv.camera;
+    zero_camera(&out.std);
+    out.rms = s->priv.init_rms;
+    out.sigma = ZR(0);
+    out.points_used = 0;
+    {
+        uint32_t i;
+        for (i = 0; i < s->priv.n_views; ++i) {
+            out.points_used += zcal_view_hdr(s, i)->n;
         }
     }
-    st = ensure_homographies(s);
+    out.views_used = s->priv.n_views;
+    out.stop = ZCAL_STOP_NONE;
+    out.init = s->priv.init;
+    out.init_rms = s->priv.init_rms;
+    out.starts = 1;
+    (void)memcpy(res, &out, sizeof out);
+}
+
+zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_options *opt, zcal_result *res)
+{
+    zcal_status st = check_solve(s, opt, res);
     if (st != ZCAL_OK) {
         return st;
     }
     if ((opt->flags & ZCAL_FLAG_USE_GUESS) != 0u) {
-        cam = opt->guess;
-        if ((opt->flags & ZCAL_FLAG_SKEW) == 0u) {
-            cam.skew = ZR(0);
-        }
-        kind = ZCAL_INIT_GUESS;
+        st = run_start(s, opt, START_GUESS);
     } else {
-        const zcal_camera *guess =
-            (opt->flags & (ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT)) != 0u ? &opt->guess : 0;
-        zcal_camera gfix;
-        if (guess != 0) { /* a zero guess means "no value given": aspect 1, image centre */
-            gfix = *guess;
-            if (!(gfix.fx > ZR(0)) || !(gfix.fy > ZR(0))) {
-                gfix.fx = gfix.fy = ZR(1);
-            }
-            if ((opt->flags & ZCAL_FLAG_FIX_PRINCIPAL_POINT) != 0u && gfix.cx == ZR(0) &&
-                gfix.cy == ZR(0)) {
-                gfix.cx = ZR(0.5) * ((zcal_real)s->priv.width - ZR(1));
-                gfix.cy = ZR(0.5) * ((zcal_real)s->priv.height - ZR(1));
-            }
-            guess = &gfix;
-        }
-        st = zcal_zhang_intrinsics_strided(zcal_view_reals(s, 0) + VIEW_R_H,
-                                           s->priv.view_stride / sizeof(zcal_real), s->priv.n_views,
-                                           s->priv.width, s->priv.height,
-                                           opt->flags & (ZCAL_FLAG_SKEW | ZCAL_FLAG_FIX_ASPECT |
-                                                         ZCAL_FLAG_FIX_PRINCIPAL_POINT),
-                                           guess, &cam, &kind);
-        if (st != ZCAL_OK) {
-            return st;
+        /* the closed form, or where it cannot answer, the focal search */
+        st = run_start(s, opt, START_CLOSED);
+        if (st == ZCAL_ERR_PARALLEL_VIEWS && run_start(s, opt, START_SEARCH) == ZCAL_OK) {
+            st = ZCAL_OK;
         }
     }
-    for (i = 0; i < s->priv.n_views; ++i) {
-        zcal_pose pose;
-        zcal_real *r = zcal_view_reals(s, i);
-        st = zcal_zhang_extrinsics(&cam, r + VIEW_R_H, &pose);
-        if (st != ZCAL_OK) {
-            return st;
-        }
-        zcal_pose_store(r, &pose);
-    }
-    if ((opt->flags & ZCAL_FLAG_USE_GUESS) == 0u) {
-        st = init_radial(s, opt->dist, &cam);
-        if (st != ZCAL_OK) {
-            return st;
-        }
-    }
-    st = zcal_residual_pass(s, &cam, &cost, &npts);
     if (st != ZCAL_OK) {
         return st;
     }
-    s->priv.camera = cam;
-    s->priv.init = kind;
-    s->priv.init_rms = zsqrt(cost / (zcal_real)npts);
-    s->priv.stage = 1;
-    {
-        zcal_result out;
-        (void)memset(&out, 0, sizeof out); /* padding too: results can be compared bytewise */
-        out.camera = cam;
-        zero_camera(&out.std);
-        out.rms = s->priv.init_rms;
-        out.sigma = ZR(0);
-        out.points_used = npts;
-        out.outliers = 0;
-        out.views_used = s->priv.n_views;
-        out.views_rejected = 0;
-        out.params = 0;
-        out.iterations = 0;
-        out.stop = ZCAL_STOP_NONE;
-        out.init = kind;
-        out.init_rms = s->priv.init_rms;
-        (void)memcpy(res, &out, sizeof out);
-    }
+    s->priv.starts = 1;
+    fill_init_result(s, res);
     return ZCAL_OK;
 }
 
@@ -486,38 +439,88 @@ static zcal_status classify_degenerate(const zcal_calib *s)
     return maxang < ZR(0.01) ? ZCAL_ERR_PURE_TRANSLATION : ZCAL_ERR_PARALLEL_VIEWS;
 }
 
-/* Is r -> r (1 + k1 r^2 + k2 r^4 + k3 r^6) increasing from the centre out to
- * the farthest image corner? Walk r up in steps of r_max / 64, at most 1024
- * steps, checking the derivative at each. */
-static int distortion_monotonic(const zcal_calib *s, const zcal_camera *c)
+/* Largest undistorted normalised radius of a used point at the current poses. */
+static zcal_status data_radius(const zcal_calib *s, zcal_real *out)
 {
-    const zcal_real k1 = c->dist[0], k2 = c->dist[1], k3 = c->dist[4];
-    const zcal_real w = (zcal_real)s->priv.width - ZR(0.5), h = (zcal_real)s->priv.height - ZR(0.5);
-    const zcal_real cu[4] = {ZR(-0.5), w, ZR(-0.5), w}, cv[4] = {ZR(-0.5), ZR(-0.5), h, h};
-    zcal_real rd = ZR(0), step;
-    unsigned k;
-    for (k = 0; k < 4; ++k) { /* distorted normalised radius of each corner */
-        const zcal_real yd = (cv[k] - c->cy) / c->fy;
-        const zcal_real xd = (cu[k] - c->cx - c->skew * yd) / c->fx;
-        rd = zmax(rd, zsqrt(xd * xd + yd * yd));
-    }
-    step = rd / ZR(64);
-    for (k = 1; k <= 1024u; ++k) {
-        const zcal_real r = step * (zcal_real)k, r2 = r * r;
-        const zcal_real f = r * (ZR(1) + r2 * (k1 + r2 * (k2 + r2 * k3)));
-        const zcal_real df = ZR(1) + r2 * (ZR(3) * k1 + r2 * (ZR(5) * k2 + ZR(7) * k3 * r2));
-        if (!(df > ZR(0))) {
-            return 0;
+    zcal_real r2max = ZR(0);
+    uint32_t i, j;
+    for (i = 0; i < s->priv.n_views; ++i) {
+        const view_hdr *h = zcal_view_hdr(s, i);
+        const unsigned char *mask = zcal_view_mask(s, i);
+        zcal_board_src bs;
+        zcal_view_geom g;
+        zcal_pose pose;
+        zcal_status st;
+        if ((h->flags & ZCAL_VIEW_REJECTED) != 0u) {
+            continue;
         }
-        if (f >= rd) {
-            return 1;
+        zcal_view_board_src(s, i, &bs);
+        zcal_pose_load(zcal_view_reals(s, i), &pose);
+        st = zcal_view_geom_init(&pose, &g, 0);
+        if (st != ZCAL_OK) {
+            return st;
+        }
+        for (j = 0; j < h->n; ++j) {
+            zcal_point2 bp;
+            zcal_real Xc[3];
+            unsigned k;
+            if (zcal_is_outlier(mask, j)) {
+                continue;
+            }
+            zcal_board_get(&bs, j, &bp);
+            for (k = 0; k < 3u; ++k) {
+                Xc[k] = g.R[k * 3u] * bp.x + g.R[k * 3u + 1u] * bp.y + g.t[k];
+            }
+            if (!(Xc[2] > ZR(0))) {
+                return ZCAL_ERR_BEHIND_CAMERA; /* the LM's last pass projected it: cannot happen */
+            }
+            r2max = zmax(r2max, (Xc[0] * Xc[0] + Xc[1] * Xc[1]) / (Xc[2] * Xc[2]));
         }
     }
-    return 0;
+    *out = zsqrt(r2max);
+    return ZCAL_OK;
+}
+
+/* What the solution says about its own domain and strength (result flags,
+ * valid radius). The lens is refused only when it folds within the data. */
+typedef struct domain_out {
+    uint32_t flags;
+    zcal_real data_r, valid_r, valid_px, area;
+} domain_out;
+
+static zcal_status judge_domain(const zcal_calib *s, const zcal_options *opt, zcal_camera *cam,
+                                const lm_report *rep, domain_out *d)
+{
+    const zcal_real w = (zcal_real)s->priv.width, h = (zcal_real)s->priv.height;
+    zcal_real rd;
+    zcal_status st = data_radius(s, &d->data_r);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    d->flags = 0;
+    d->valid_r = zcal_lens_fold_radius(cam->dist);
+    rd = zcal_lens_radial(cam->dist, d->valid_r);
+    if (!(d->valid_r > d->data_r * (ZR(1) + ZR(ZCAL_FOLD_MARGIN)))) {
+        if ((opt->flags & ZCAL_FLAG_NO_DIST_CHECK) == 0u) {
+            return ZCAL_ERR_DISTORTION_NOT_INVERTIBLE;
+        }
+        d->flags |= ZCAL_RESULT_FOLD_IN_DATA;
+    }
+    if (!zcal_lens_corners_inside(cam, s->priv.width, s->priv.height, rd)) {
+        d->flags |= ZCAL_RESULT_CORNERS_BEYOND_VALID;
+    }
+    d->area = zcal_lens_area_inside(cam, s->priv.width, s->priv.height, rd);
+    d->valid_px = rd * cam->fx;
+    if (rep->std.fx > opt->weak_focal * cam->fx || rep->std.fy > opt->weak_focal * cam->fy ||
+        rep->std.cx > opt->weak_center * w || rep->std.cy > opt->weak_center * h) {
+        d->flags |= ZCAL_RESULT_WEAK;
+    }
+    cam->valid_radius = d->valid_r;
+    return ZCAL_OK;
 }
 
 static void fill_result(const zcal_calib *s, const zcal_camera *cam, const lm_report *rep,
-                        const param_map *pm, zcal_result *res)
+                        const param_map *pm, const domain_out *d, zcal_result *res)
 {
     zcal_result out;
     uint32_t i;
@@ -544,6 +547,12 @@ static void fill_result(const zcal_calib *s, const zcal_camera *cam, const lm_re
     out.stop = rep->stop;
     out.init = s->priv.init;
     out.init_rms = s->priv.init_rms;
+    out.flags = d->flags;
+    out.starts = s->priv.starts;
+    out.data_radius = d->data_r;
+    out.valid_radius = d->valid_r;
+    out.valid_radius_px = d->valid_px;
+    out.valid_area = d->area;
     (void)memcpy(res, &out, sizeof out);
 }
 
@@ -552,6 +561,7 @@ zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_resul
     zcal_camera cam;
     param_map pm;
     lm_report rep;
+    domain_out dom;
     zcal_status st;
     uint32_t round;
     if (s == 0 || opt == 0 || res == 0) {
@@ -565,6 +575,7 @@ zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_resul
         return st;
     }
     cam = s->priv.camera;
+    cam.valid_radius = ZR(0); /* the solver's own projections are not limited */
     zcal_param_map_make(opt, &cam, &pm);
     for (round = 0;; ++round) {
         if (active_views(s) < min_views(opt)) {
@@ -577,7 +588,7 @@ zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_resul
          * non-convergence). */
         if (st == ZCAL_ERR_SINGULAR ||
             ((st == ZCAL_OK || st == ZCAL_ERR_NO_CONVERGENCE) &&
-             !(rep.vif < ZR(1) / ZCAL_TOL_DEGENERATE))) {
+             !(rep.vif < ZR(1) / ZCAL_TOL_SINGULAR_SCHUR))) {
             return classify_degenerate(s);
         }
         if (st != ZCAL_OK) {
@@ -597,31 +608,88 @@ zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_resul
             }
         }
     }
-    if ((opt->flags & ZCAL_FLAG_NO_DIST_CHECK) == 0u && !distortion_monotonic(s, &cam)) {
-        return ZCAL_ERR_DISTORTION_NOT_INVERTIBLE;
+    st = judge_domain(s, opt, &cam, &rep, &dom);
+    if (st != ZCAL_OK) {
+        return st;
     }
     s->priv.camera = cam;
     s->priv.stage = 2;
-    fill_result(s, &cam, &rep, &pm, res);
+    s->priv.structure = rep.structure;
+    fill_result(s, &cam, &rep, &pm, &dom, res);
     return ZCAL_OK;
+}
+
+/* The starts a solve tries, in order: the caller's guess (if given), the
+ * closed form, the radial camera, the focal search (start.c). */
+#define MAX_ATTEMPTS 4u
+
+static uint32_t make_attempts(const zcal_options *opt, start_kind kinds[MAX_ATTEMPTS])
+{
+    uint32_t n = 0;
+    if ((opt->flags & ZCAL_FLAG_USE_GUESS) != 0u) {
+        kinds[n++] = START_GUESS;
+    }
+    kinds[n++] = START_CLOSED;
+    kinds[n++] = START_RADIAL;
+    kinds[n++] = START_SEARCH;
+    return n;
+}
+
+/* Is this result good enough to stop trying starts? Not when its RMS is
+ * above opt->retry_rms or its residuals look systematic (structure above
+ * ZCAL_RETRY_STRUCTURE): both what a local minimum looks like. */
+static int good_enough(const zcal_calib *s, const zcal_options *opt, const zcal_result *r)
+{
+    return !(r->rms > opt->retry_rms) && !(s->priv.structure > ZR(ZCAL_RETRY_STRUCTURE));
 }
 
 zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result *res)
 {
-    zcal_result tmp;
-    zcal_status st;
-    if (res == 0) {
-        return ZCAL_ERR_NULL;
-    }
-    st = zcal_calib_initialize(s, opt, &tmp);
+    start_kind kinds[MAX_ATTEMPTS];
+    zcal_result tmp, best;
+    zcal_status st, first = ZCAL_OK;
+    uint32_t n, a, best_a = MAX_ATTEMPTS, last = MAX_ATTEMPTS;
+    st = check_solve(s, opt, res);
     if (st != ZCAL_OK) {
         return st;
     }
-    st = zcal_calib_refine(s, opt, &tmp);
-    if (st != ZCAL_OK) {
-        return st;
+    (void)memset(&best, 0, sizeof best);
+    n = make_attempts(opt, kinds);
+    for (a = 0; a < n; ++a) {
+        last = a;
+        st = run_start(s, opt, kinds[a]);
+        if (st == ZCAL_OK) {
+            st = zcal_calib_refine(s, opt, &tmp);
+        }
+        if (st == ZCAL_OK && (best_a == MAX_ATTEMPTS || tmp.rms < best.rms)) {
+            best = tmp;
+            best_a = a;
+        }
+        if (first == ZCAL_OK && st != ZCAL_OK) {
+            first = st; /* the status a failed solve reports: its first start's */
+        }
+        if (st == ZCAL_OK && good_enough(s, opt, &tmp)) {
+            break; /* the common case stops at the first start */
+        }
     }
-    (void)memcpy(res, &tmp, sizeof tmp);
+    if (best_a == MAX_ATTEMPTS) {
+        return first;
+    }
+    if (best_a != last) {
+        /* Leave the workspace in the state of the best start: run it again
+         * (deterministic: the same result bit for bit). */
+        st = run_start(s, opt, kinds[best_a]);
+        if (st == ZCAL_OK) {
+            st = zcal_calib_refine(s, opt, &tmp);
+        }
+        if (st != ZCAL_OK) {
+            return st;
+        }
+        ZCAL_ASSERT(tmp.rms == best.rms);
+    }
+    s->priv.starts = last + 1u;
+    best.starts = last + 1u;
+    (void)memcpy(res, &best, sizeof best);
     return ZCAL_OK;
 }
 

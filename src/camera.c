@@ -15,6 +15,7 @@
  */
 #include "camera.h"
 
+#include "lens.h"
 #include "linalg.h"
 
 void zcal_distort_normalized(const zcal_real dist[5], zcal_real x, zcal_real y, zcal_real xd[2],
@@ -94,7 +95,25 @@ static zcal_status project_core(const zcal_camera *cam, const zcal_real Xc[3], z
 static int camera_finite(const zcal_camera *cam)
 {
     return zfinite(cam->fx) && zfinite(cam->fy) && zfinite(cam->cx) && zfinite(cam->cy) &&
-           zfinite(cam->skew) && zcal_all_finite(cam->dist, 5);
+           zfinite(cam->skew) && zcal_all_finite(cam->dist, 5) && zfinite(cam->valid_radius);
+}
+
+/* The checks every public user of a camera makes first: finite, and a
+ * valid radius that is a radius (0 = not limited). */
+static zcal_status camera_check(const zcal_camera *cam)
+{
+    if (!camera_finite(cam)) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    return cam->valid_radius < ZR(0) ? ZCAL_ERR_ARG : ZCAL_OK;
+}
+
+/* 1 when the undistorted normalised point (x, y) lies beyond the camera's
+ * valid radius, where the lens model folds. */
+static int beyond_valid(const zcal_camera *cam, zcal_real x, zcal_real y)
+{
+    const zcal_real vr = cam->valid_radius;
+    return vr > ZR(0) && x * x + y * y > vr * vr;
 }
 
 /* Pose Jacobian from d(u,v)/dXc and dXc/drvec_k = dR/drvec_k X, dXc/dt = I. */
@@ -129,6 +148,10 @@ zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, c
     if (!camera_finite(cam) || !zcal_all_finite(pose->tvec, 3) || !zcal_all_finite(X, 3)) {
         return ZCAL_ERR_NONFINITE;
     }
+    st = camera_check(cam);
+    if (st != ZCAL_OK) {
+        return st;
+    }
     st = zcal_rodrigues_to_matrix(pose->rvec, R, jac != 0 ? dR : 0);
     if (st != ZCAL_OK) {
         return st;
@@ -136,6 +159,9 @@ zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, c
     zcal_mat3_vec(R, X, Xc);
     for (i = 0; i < 3; ++i) {
         Xc[i] += pose->tvec[i];
+    }
+    if (Xc[2] > ZR(0) && beyond_valid(cam, Xc[0] / Xc[2], Xc[1] / Xc[2])) {
+        return ZCAL_ERR_BEYOND_VALID_RADIUS;
     }
     if (jac == 0) {
         return project_core(cam, Xc, uv, 0);
@@ -240,6 +266,12 @@ zcal_status zcal_camera_distort(const zcal_camera *cam, const zcal_real xy[2], z
     if (!camera_finite(cam) || !zcal_all_finite(xy, 2)) {
         return ZCAL_ERR_NONFINITE;
     }
+    if (camera_check(cam) != ZCAL_OK) {
+        return ZCAL_ERR_ARG;
+    }
+    if (beyond_valid(cam, xy[0], xy[1])) {
+        return ZCAL_ERR_BEYOND_VALID_RADIUS;
+    }
     zcal_distort_normalized(cam->dist, xy[0], xy[1], d, 0);
     u = cam->fx * d[0] + cam->skew * d[1] + cam->cx;
     v = cam->fy * d[1] + cam->cy;
@@ -251,7 +283,11 @@ zcal_status zcal_camera_distort(const zcal_camera *cam, const zcal_real xy[2], z
     return ZCAL_OK;
 }
 
-/* Newton on f(x, y) = distort(x, y) - (xd, yd), started at (xd, yd). */
+/* Newton on f(x, y) = distort(x, y) - (xd, yd), started at (xd, yd). With a
+ * valid radius, a pixel the lens cannot reach inside it (distorted radius
+ * beyond r L(r) at the valid radius, with a margin for the tangential terms
+ * that Newton's own check below then settles) is refused before iterating, so
+ * Newton never wanders onto the folded branch. */
 zcal_status zcal_camera_undistort(const zcal_camera *cam, const zcal_real uv[2], zcal_real xy[2])
 {
     zcal_real td[2], x, y;
@@ -262,11 +298,19 @@ zcal_status zcal_camera_undistort(const zcal_camera *cam, const zcal_real uv[2],
     if (!camera_finite(cam) || !zcal_all_finite(uv, 2)) {
         return ZCAL_ERR_NONFINITE;
     }
-    if (!(zfabs(cam->fx) > ZR(0)) || !(zfabs(cam->fy) > ZR(0))) {
+    if (!(zfabs(cam->fx) > ZR(0)) || !(zfabs(cam->fy) > ZR(0)) || camera_check(cam) != ZCAL_OK) {
         return ZCAL_ERR_ARG;
     }
     td[1] = (uv[1] - cam->cy) / cam->fy;
     td[0] = (uv[0] - cam->cx - cam->skew * td[1]) / cam->fx;
+    if (cam->valid_radius > ZR(0)) {
+        const zcal_real rdv = zcal_lens_radial(cam->dist, cam->valid_radius);
+        const zcal_real tang = ZR(3) * (zfabs(cam->dist[2]) + zfabs(cam->dist[3])) *
+                               cam->valid_radius * cam->valid_radius;
+        if (!(td[0] * td[0] + td[1] * td[1] <= zsq(rdv + tang))) {
+            return ZCAL_ERR_BEYOND_VALID_RADIUS;
+        }
+    }
     x = td[0];
     y = td[1];
     for (it = 0; it < (unsigned)ZCAL_UNDISTORT_MAX_ITER; ++it) {
@@ -286,6 +330,9 @@ zcal_status zcal_camera_undistort(const zcal_camera *cam, const zcal_real uv[2],
             return ZCAL_ERR_NO_CONVERGENCE;
         }
         if (zfabs(dx) + zfabs(dy) <= ZCAL_TOL_STEP * (ZR(1) + zfabs(x) + zfabs(y))) {
+            if (beyond_valid(cam, x, y)) {
+                return ZCAL_ERR_BEYOND_VALID_RADIUS;
+            }
             xy[0] = x;
             xy[1] = y;
             return ZCAL_OK;

@@ -62,6 +62,7 @@ void zcal_vec_to_cam(const zcal_real x[ZCAL_NUM_INTRINSICS], zcal_camera *c)
     for (k = 0; k < 5; ++k) {
         c->dist[k] = x[ZCAL_P_K1 + k];
     }
+    c->valid_radius = ZR(0);
 }
 
 void zcal_param_map_make(const zcal_options *opt, const zcal_camera *cam, param_map *pm)
@@ -91,7 +92,9 @@ typedef struct pass_out {
     zcal_real cost;   /* sum |e|^2 */
     zcal_real gcos2;  /* largest (g_j)^2 / (H_jj cost): squared gradient cosine */
     zcal_real sum_s;  /* sum g_i^T V*_i^-1 g_i */
+    zcal_real diff2;  /* sum |e_j - e_j'|^2 over successive used points j', j of a view */
     uint32_t npts;
+    uint32_t ndiff;   /* terms of diff2 */
     uint32_t nviews;
 } pass_out;
 
@@ -256,8 +259,8 @@ static zcal_status jacobian_pass(const zcal_calib *s, const param_map *pm, const
     for (a = 0; a < NS; ++a) {
         g->Udiag[a] = g->ga[a] = g->rhs[a] = ZR(0);
     }
-    o->cost = o->sum_s = ZR(0);
-    o->npts = o->nviews = 0;
+    o->cost = o->sum_s = o->diff2 = ZR(0);
+    o->npts = o->nviews = o->ndiff = 0;
 
     for (i = 0; i < s->priv.n_views; ++i) {
         view_hdr *h = zcal_view_hdr(s, i);
@@ -268,7 +271,7 @@ static zcal_status jacobian_pass(const zcal_calib *s, const param_map *pm, const
         zcal_board_src bs;
         zcal_view_geom geom;
         zcal_pose pose;
-        zcal_real sse = ZR(0);
+        zcal_real sse = ZR(0), pu = ZR(0), pv = ZR(0);
         uint32_t used = 0;
         zcal_status st;
 
@@ -304,6 +307,12 @@ static zcal_status jacobian_pass(const zcal_calib *s, const param_map *pm, const
             ev = img[j].y - uv[1];
             accumulate_point(g->M, g->Udiag, g->ga, g->V, F, E, cam, &jac, eu, ev);
             sse += eu * eu + ev * ev;
+            if (used > 0u) {
+                o->diff2 += zsq(eu - pu) + zsq(ev - pv);
+                o->ndiff += 1u;
+            }
+            pu = eu;
+            pv = ev;
             ++used;
         }
         r[VIEW_R_SSE] = sse;
@@ -707,7 +716,11 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
             fresh = 0; /* moved: the last pass no longer describes the state */
             rho = (pred > ZR(0)) ? (po.cost - cost_t) / pred : ZR(1);
             t = ZR(2) * rho - ZR(1);
-            lambda *= zmax(ZR(0.1), ZR(1) - t * t * t);
+            /* Nielsen's rule; on a run of good steps lambda may fall by 10 at
+             * once, but right after a rejection only by 3: falling by 10 there
+             * just repeats the rejection (a saw-tooth of two wasted passes
+             * per step, seen on strongly distorted lenses). */
+            lambda *= zmax(rejects > 0u ? ZR(1) / ZR(3) : ZR(0.1), ZR(1) - t * t * t);
             lambda = zmax(lambda, ZR(1e-12));
             nu = ZR(2);
             rejects = 0;
@@ -748,6 +761,12 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
     rep->stop = stop;
     rep->cost = po.cost;
     rep->npts = po.npts;
+    /* Residual structure: for white noise E|e_j - e_j'|^2 = 2 E|e|^2, so this
+     * is near 1; a systematic misfit (a local minimum) is smooth across
+     * neighbouring corners and makes it large. */
+    rep->structure = (po.ndiff > 0u && po.diff2 > ZR(0))
+                         ? (po.cost / (zcal_real)po.npts) / (po.diff2 / (ZR(2) * (zcal_real)po.ndiff))
+                         : ZR(1);
     if (2u * po.npts <= ptotal) {
         return ZCAL_ERR_TOO_FEW_VIEWS;
     }

@@ -33,6 +33,7 @@
 
 /* view_hdr.flags (internal bits besides the public ZCAL_VIEW_REJECTED). */
 #define VIEW_H_VALID 0x100u
+#define VIEW_TMP_POSED 0x400u    /* has a radial camera (radial.c), while that start runs */
 
 /* Largest number of free intrinsics. */
 #define ZCAL_P_MAX ZCAL_NUM_INTRINSICS
@@ -145,6 +146,8 @@ typedef struct lm_report {
     uint32_t npts;   /* points used */
     zcal_camera std; /* standard deviations */
     zcal_real sigma;
+    zcal_real structure; /* mean |e|^2 over half the mean |e_j - e_j'|^2 of successive points:
+                            about 1 for white residuals, large for a systematic misfit */
     zcal_real vif;   /* largest variance inflation factor of fx fy cx cy skew */
 } lm_report;
 

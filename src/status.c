@@ -33,12 +33,13 @@ static const char status_names[] =
     "ZCAL_ERR_BLOB_MAGIC\0"
     "ZCAL_ERR_BLOB_VERSION\0"
     "ZCAL_ERR_BLOB_CRC\0"
-    "ZCAL_ERR_BLOB_CONTENT\0";
+    "ZCAL_ERR_BLOB_CONTENT\0"
+    "ZCAL_ERR_BEYOND_VALID_RADIUS\0";
 
 static const unsigned short status_name_at[ZCAL_STATUS_COUNT] = {
-    0, 8, 22, 35, 64, 83, 107, 133, 152, 169, 192, 217, 240, 264, 287, 311, 337, 361, 379, 414, 429, 456, 475, 495, 517, 535};
+    0, 8, 22, 35, 64, 83, 107, 133, 152, 169, 192, 217, 240, 264, 287, 311, 337, 361, 379, 414, 429, 456, 475, 495, 517, 535, 557};
 
-typedef char zcal_check_status_names[(sizeof status_names == 558) ? 1 : -1];
+typedef char zcal_check_status_names[(sizeof status_names == 587) ? 1 : -1];
 
 #if ZCAL_STATUS_MESSAGES
 static const char status_messages[] =
@@ -67,12 +68,13 @@ static const char status_messages[] =
     "stored calibration is not a zcal blob\0"
     "stored calibration has an unknown format version\0"
     "stored calibration fails its checksum\0"
-    "stored calibration has invalid fields\0";
+    "stored calibration has invalid fields\0"
+    "a point lies beyond the lens model's valid radius (where it folds)\0";
 
 static const unsigned short status_message_at[ZCAL_STATUS_COUNT] = {
-    0, 8, 35, 79, 132, 166, 196, 226, 267, 325, 363, 404, 447, 501, 536, 602, 668, 718, 759, 823, 869, 924, 964, 1002, 1051, 1089};
+    0, 8, 35, 79, 132, 166, 196, 226, 267, 325, 363, 404, 447, 501, 536, 602, 668, 718, 759, 823, 869, 924, 964, 1002, 1051, 1089, 1127};
 
-typedef char zcal_check_status_messages[(sizeof status_messages == 1128) ? 1 : -1];
+typedef char zcal_check_status_messages[(sizeof status_messages == 1195) ? 1 : -1];
 #endif
 
 static int status_index(zcal_status st)
@@ -122,6 +124,8 @@ const char *zcal_init_str(zcal_init_kind k)
     case ZCAL_INIT_ZHANG: return "zhang";
     case ZCAL_INIT_FALLBACK: return "fallback";
     case ZCAL_INIT_GUESS: return "guess";
+    case ZCAL_INIT_SEARCH: return "search";
+    case ZCAL_INIT_RADIAL: return "radial";
     default: return "unknown";
     }
 }

@@ -28,7 +28,9 @@
 #define ZCAL_TOL_ORTHO ZR(1e-3)      /* |R^T R - I| accepted as a rotation */
 #define ZCAL_TOL_STEP ZR(2e-6)       /* relative step at which Newton/LM iterations have converged */
 #define ZCAL_TOL_PD ZR(1e-6)         /* Cholesky pivot relative to the largest diagonal */
-#define ZCAL_TOL_DEGENERATE ZR(5e-5) /* 1 / (variance inflation) of fx fy cx cy skew beyond which they are not determined */
+/* 1 / (variance inflation) of fx fy cx cy skew below which the Schur complement is numerically
+ * singular: its smallest scaled pivot is then within rounding of the float accumulation */
+#define ZCAL_TOL_SINGULAR_SCHUR ZR(5e-5)
 #else
 #define zsqrt sqrt
 #define zfabs fabs
@@ -43,7 +45,7 @@
 #define ZCAL_TOL_ORTHO ZR(1e-6)
 #define ZCAL_TOL_STEP ZR(1e-12)
 #define ZCAL_TOL_PD ZR(1e-13)
-#define ZCAL_TOL_DEGENERATE ZR(5e-5) /* the same: good view sets stay below 1e4 (3 views, k3), degenerate ones reach 1e5 in float and 1e16 in double */
+#define ZCAL_TOL_SINGULAR_SCHUR ZR(1e-10)
 #endif
 
 /* Non-finite test that survives any optimisation level (no fast-math flag is

@@ -352,6 +352,7 @@ zcal_status zcal_zhang_intrinsics_strided(const zcal_real *H, size_t stride, uin
     for (i = 0; i < 5; ++i) {
         out.dist[i] = ZR(0);
     }
+    out.valid_radius = ZR(0);
     if ((flags & ZCAL_FLAG_FIX_PRINCIPAL_POINT) != 0u && guess != 0) {
         out.cx = guess->cx; /* exact, not the round trip through N */
         out.cy = guess->cy;

@@ -187,7 +187,7 @@ static void test_distort_undistort_round_trip(void **state)
 
 static void test_statuses(void **state)
 {
-    zcal_camera c = {500, 500, 320, 240, 0, {0, 0, 0, 0, 0}};
+    zcal_camera c = {500, 500, 320, 240, 0, {0, 0, 0, 0, 0}, 0};
     zcal_pose p = {{0, 0, 0}, {0, 0, 10}};
     zcal_real X[3] = {0, 0, 0}, uv[2], xy[2] = {0, 0};
     (void)state;

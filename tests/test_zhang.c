@@ -230,7 +230,7 @@ static void test_closed_form_noise(void **state)
 static void test_statuses(void **state)
 {
     zcal_real H[2][9] = {{1, 0, 0, 0, 1, 0, 0, 0, 1}, {1, 0, 0, 0, 1, 0, 0, 0, 1}};
-    zcal_camera est, cam = {500, 500, 320, 240, 0, {0, 0, 0, 0, 0}};
+    zcal_camera est, cam = {500, 500, 320, 240, 0, {0, 0, 0, 0, 0}, 0};
     zcal_pose p;
     zcal_radial_acc acc;
     zcal_real k[2];
