@@ -79,6 +79,12 @@ typedef double zcal_real;
 #ifndef ZCAL_RETRY_STRUCTURE
 #define ZCAL_RETRY_STRUCTURE 1.4
 #endif
+/** ... except below this RMS (pixels): no real corner data fit that well,
+ *  so the data are noise-free and the residuals are rounding, whose
+ *  structure means nothing. */
+#ifndef ZCAL_RETRY_EXACT_RMS
+#define ZCAL_RETRY_EXACT_RMS 1e-3
+#endif
 
 /* ---- Lens domain -------------------------------------------------------------- */
 

@@ -582,13 +582,17 @@ zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_resul
             return ZCAL_ERR_TOO_FEW_VIEWS;
         }
         st = zcal_lm_run(s, opt, &pm, &cam, &rep);
-        /* Intrinsics not determined by the views: a singular Schur complement,
-         * or one whose variance inflation is beyond any real view set (an LM
-         * wandering along such a valley is reported as the degeneracy, not as
-         * non-convergence). */
+        /* Intrinsics not determined by the views: a Schur complement that is
+         * singular to working precision (its variance inflation beyond
+         * 1 / ZCAL_TOL_SINGULAR_SCHUR). A solution that is determined, however
+         * weakly, is returned with its std (ZCAL_RESULT_WEAK). Only an LM that
+         * did not converge while wandering along a nearly flat valley (variance
+         * inflation beyond ZCAL_VIF_VALLEY) is reported as that degeneracy
+         * rather than as non-convergence. */
         if (st == ZCAL_ERR_SINGULAR ||
             ((st == ZCAL_OK || st == ZCAL_ERR_NO_CONVERGENCE) &&
-             !(rep.vif < ZR(1) / ZCAL_TOL_SINGULAR_SCHUR))) {
+             !(rep.vif < ZR(1) / ZCAL_TOL_SINGULAR_SCHUR)) ||
+            (st == ZCAL_ERR_NO_CONVERGENCE && !(rep.vif < ZR(ZCAL_VIF_VALLEY)))) {
             return classify_degenerate(s);
         }
         if (st != ZCAL_OK) {
@@ -640,6 +644,9 @@ static uint32_t make_attempts(const zcal_options *opt, start_kind kinds[MAX_ATTE
  * ZCAL_RETRY_STRUCTURE): both what a local minimum looks like. */
 static int good_enough(const zcal_calib *s, const zcal_options *opt, const zcal_result *r)
 {
+    if (r->rms < ZR(ZCAL_RETRY_EXACT_RMS)) {
+        return 1; /* noise-free data fitted exactly: the residuals are rounding, not structure */
+    }
     return !(r->rms > opt->retry_rms) && !(s->priv.structure > ZR(ZCAL_RETRY_STRUCTURE));
 }
 
@@ -647,7 +654,7 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
 {
     start_kind kinds[MAX_ATTEMPTS];
     zcal_result tmp, best;
-    zcal_status st, first = ZCAL_OK;
+    zcal_status st, first = ZCAL_OK, first_refined = ZCAL_OK;
     uint32_t n, a, best_a = MAX_ATTEMPTS, last = MAX_ATTEMPTS;
     st = check_solve(s, opt, res);
     if (st != ZCAL_OK) {
@@ -660,20 +667,26 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
         st = run_start(s, opt, kinds[a]);
         if (st == ZCAL_OK) {
             st = zcal_calib_refine(s, opt, &tmp);
+            if (first_refined == ZCAL_OK && st != ZCAL_OK) {
+                first_refined = st;
+            }
         }
         if (st == ZCAL_OK && (best_a == MAX_ATTEMPTS || tmp.rms < best.rms)) {
             best = tmp;
             best_a = a;
         }
         if (first == ZCAL_OK && st != ZCAL_OK) {
-            first = st; /* the status a failed solve reports: its first start's */
+            first = st;
         }
         if (st == ZCAL_OK && good_enough(s, opt, &tmp)) {
             break; /* the common case stops at the first start */
         }
     }
     if (best_a == MAX_ATTEMPTS) {
-        return first;
+        /* What a failed solve reports: the first verdict on a refined
+         * solution (a fold in the data, degenerate views judged on the Schur
+         * complement, no convergence), else the first start's failure. */
+        return first_refined != ZCAL_OK ? first_refined : first;
     }
     if (best_a != last) {
         /* Leave the workspace in the state of the best start: run it again

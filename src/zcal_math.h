@@ -29,7 +29,10 @@
 #define ZCAL_TOL_STEP ZR(2e-6)       /* relative step at which Newton/LM iterations have converged */
 #define ZCAL_TOL_PD ZR(1e-6)         /* Cholesky pivot relative to the largest diagonal */
 /* 1 / (variance inflation) of fx fy cx cy skew below which the Schur complement is numerically
- * singular: its smallest scaled pivot is then within rounding of the float accumulation */
+ * singular. In float the accumulated blocks carry ~1e-6 relative rounding and the pose
+ * elimination cancels most of U: exactly degenerate view sets come out with a variance
+ * inflation of ~1e5, good ones below 5e3 (3 views, k3). In double degenerate sets reach 1e16;
+ * 1e10 leaves five orders of magnitude to rounding. */
 #define ZCAL_TOL_SINGULAR_SCHUR ZR(5e-5)
 #else
 #define zsqrt sqrt
@@ -47,6 +50,11 @@
 #define ZCAL_TOL_PD ZR(1e-13)
 #define ZCAL_TOL_SINGULAR_SCHUR ZR(1e-10)
 #endif
+
+/* Variance inflation beyond which an LM that did not converge is taken to have wandered along a
+ * nearly flat valley: the views do not determine the intrinsics, whatever the precision.
+ * Converged solutions this weak are returned (ZCAL_RESULT_WEAK). */
+#define ZCAL_VIF_VALLEY 2e4
 
 /* Non-finite test that survives any optimisation level (no fast-math flag is
  * ever used; see the Makefile). */

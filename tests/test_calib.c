@@ -164,6 +164,7 @@ static void test_degenerate_sessions(void **state)
     zcal_calib s;
     zcal_options o;
     zcal_result res, before;
+    zcal_status st;
     zt_pose p;
     unsigned v;
     zt_rng r;
@@ -251,7 +252,20 @@ static void test_degenerate_sessions(void **state)
             assert_true(zt_make_view(&cam, &p, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 1.0, 0.2, &r, b, im));
             ZT_STATUS(zcal_calib_add_view(&s, b, im, NP, NULL), ZCAL_OK);
         }
-        ZT_STATUS(zcal_calib_solve(&s, &o, &res), v == 0 ? ZCAL_ERR_PURE_TRANSLATION : ZCAL_ERR_PARALLEL_VIEWS);
+        /* Rotations that differ by a tenth of a degree do determine the
+         * intrinsics in exact arithmetic: the Schur complement is not singular
+         * to working precision in double, so the answer may be a solution,
+         * but never one without the weak flag; or the named degeneracy. */
+        st = zcal_calib_solve(&s, &o, &res);
+        print_message("%s, near-%s views (0.1 deg, 0.2 px): %s, relative std(fx) %.2g\n", ZT_PREC,
+                      v == 0 ? "pure-translation" : "parallel", zcal_status_str(st),
+                      st == ZCAL_OK ? (double)(res.std.fx / res.camera.fx) : 0.0);
+        if (st == ZCAL_OK) {
+            assert_true((res.flags & ZCAL_RESULT_WEAK) != 0u);
+            assert_true(res.std.fx > o.weak_focal * res.camera.fx);
+        } else {
+            ZT_STATUS(st, v == 0 ? ZCAL_ERR_PURE_TRANSLATION : ZCAL_ERR_PARALLEL_VIEWS);
+        }
     }
 }
 
@@ -552,15 +566,18 @@ static void test_state_errors(void **state)
 }
 
 /* A lens whose true distortion folds inside the image, seen only near the
- * centre: the fit is exact where the points are, and the check over the
- * whole image reports the fold. */
-static void test_distortion_fold_detected(void **state)
+ * centre: the fit is exact where the points are and folds only in the image
+ * corners no board reached. That is a solution, with its valid radius and
+ * the corner flag; the corners are refused by undistortion. */
+static void test_fold_beyond_data(void **state)
 {
-    /* k1 = -0.6: d(r L)/dr = 1 - 1.8 r^2 < 0 beyond r = 0.75; the image corner is at r ~ 0.9 */
+    /* k1 = -0.6: d(r L)/dr = 1 - 1.8 r^2 < 0 beyond r = 0.745; the image corner is at r ~ 0.9 */
     const zt_camera cam = {450, 450, 319.5, 239.5, 0, {-0.6, 0, 0, 0, 0}, 640, 480};
+    const double fold = 1.0 / sqrt(1.8);
     zcal_calib s;
     zcal_options o;
     zcal_result res;
+    zcal_real xy[2];
     unsigned v;
     (void)state;
     init_session(&s, &cam, 6);
@@ -571,10 +588,79 @@ static void test_distortion_fold_detected(void **state)
     }
     zcal_options_default(&o);
     o.dist = ZCAL_DIST_K1;
+    ZT_STATUS(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
+    ZT_NEAR(res.camera.dist[0], -0.6, 1e-3);
+    ZT_NEAR(res.valid_radius, fold, 2e-3);
+    assert_true(res.camera.valid_radius == res.valid_radius);
+    assert_true(res.data_radius * (1 + ZCAL_FOLD_MARGIN) < res.valid_radius);
+    assert_true((res.flags & ZCAL_RESULT_CORNERS_BEYOND_VALID) != 0u);
+    assert_true((res.flags & (ZCAL_RESULT_WEAK | ZCAL_RESULT_FOLD_IN_DATA)) == 0u);
+    /* the valid region in pixels: fx r L(r) at the fold, an ellipse about (cx, cy) */
+    ZT_NEAR(res.valid_radius_px, 450 * fold * (1 - 0.6 * fold * fold), 0.5);
+    {
+        /* area inside: the circle of radius valid_radius_px about the centre, cut by the image */
+        const double R = 450 * fold * (1 - 0.6 * fold * fold);
+        double area = 0;
+        int row;
+        for (row = 0; row < 4800; ++row) { /* independent integration, 0.1 px rows */
+            const double y = -240 + 0.1 * (row + 0.5), q = R * R - y * y;
+            area += q > 0 ? 0.1 * fmin(2 * sqrt(q), 640.0) : 0.0;
+        }
+        ZT_NEAR(res.valid_area, area / (640.0 * 480.0), 2e-3);
+        assert_true(res.valid_area < 1.0 && res.valid_area > 0.5);
+        print_message("%s, fold beyond the data: valid radius %.4f (true %.4f), %.1f px, %.2f%% of "
+                      "the image; data radius %.4f\n", ZT_PREC, (double)res.valid_radius, fold,
+                      (double)res.valid_radius_px, 100.0 * (double)res.valid_area,
+                      (double)res.data_radius);
+    }
+    {
+        const zcal_real corner[2] = {-0.5, -0.5}, centre[2] = {330, 250};
+        ZT_STATUS(zcal_camera_undistort(&res.camera, corner, xy), ZCAL_ERR_BEYOND_VALID_RADIUS);
+        ZT_STATUS(zcal_camera_undistort(&res.camera, centre, xy), ZCAL_OK);
+    }
+    {
+        zcal_real uv[2];
+        const zcal_real inside[2] = {(zcal_real)(0.9 * fold), 0}, outside[2] = {(zcal_real)(1.1 * fold), 0};
+        ZT_STATUS(zcal_camera_distort(&res.camera, inside, uv), ZCAL_OK);
+        ZT_STATUS(zcal_camera_distort(&res.camera, outside, uv), ZCAL_ERR_BEYOND_VALID_RADIUS);
+    }
+}
+
+/* A lens the model cannot follow: true k1 = -0.7 with k2 = +0.3 (monotonic
+ * everywhere), points out to r ~ 0.9, fitted with k1 alone. The k1 fit folds
+ * inside the radius the points cover: refused, and with NO_DIST_CHECK
+ * returned with ZCAL_RESULT_FOLD_IN_DATA. */
+static void test_fold_inside_data(void **state)
+{
+    const zt_camera cam = {300, 300, 319.5, 239.5, 0, {-0.7, 0.3, 0, 0, 0}, 640, 480};
+    zcal_calib s;
+    zcal_options o;
+    zcal_result res;
+    unsigned v;
+    (void)state;
+    init_session(&s, &cam, 8);
+    for (v = 0; v < 8; ++v) {
+        const double ang = 6.283185307179586 * v / 8;
+        const double rv[3] = {0.5 * cos(ang), 0.5 * sin(ang), 0.2 * v};
+        zt_pose p;
+        centred_pose(rv, 4.0 * cos(ang + 0.4), 2.92 * sin(ang + 0.4), 9.0, &p);
+        add_pose_view(&s, &cam, &p, ZCAL_OK);
+    }
+    zcal_options_default(&o);
+    o.dist = ZCAL_DIST_K1;
     ZT_STATUS(zcal_calib_solve(&s, &o, &res), ZCAL_ERR_DISTORTION_NOT_INVERTIBLE);
     o.flags = ZCAL_FLAG_NO_DIST_CHECK;
     ZT_STATUS(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
-    ZT_NEAR(res.camera.dist[0], -0.6, 1e-3);
+    print_message("%s, fold inside the data (k1 model of a k1 k2 lens): k1 %.3f, valid radius %.3f, "
+                  "data radius %.3f\n", ZT_PREC, (double)res.camera.dist[0], (double)res.valid_radius,
+                  (double)res.data_radius);
+    assert_true((res.flags & ZCAL_RESULT_FOLD_IN_DATA) != 0u);
+    assert_true(res.valid_radius < res.data_radius); /* strictly inside, not only within the margin */
+    /* the full model follows the lens: no fold anywhere near */
+    o.flags = 0;
+    o.dist = ZCAL_DIST_K1K2;
+    ZT_STATUS(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
+    assert_true((res.flags & ZCAL_RESULT_FOLD_IN_DATA) == 0u);
 }
 
 int main(void)
@@ -589,7 +675,8 @@ int main(void)
         cmocka_unit_test(test_grid_session),
         cmocka_unit_test(test_options),
         cmocka_unit_test(test_state_errors),
-        cmocka_unit_test(test_distortion_fold_detected),
+        cmocka_unit_test(test_fold_beyond_data),
+        cmocka_unit_test(test_fold_inside_data),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

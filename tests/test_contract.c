@@ -100,7 +100,7 @@ static void test_status_names(void **state)
         "ZCAL_ERR_NO_CONVERGENCE", "ZCAL_ERR_SINGULAR", "ZCAL_ERR_DISTORTION_NOT_INVERTIBLE",
         "ZCAL_ERR_STATE", "ZCAL_ERR_TOO_MANY_OUTLIERS", "ZCAL_ERR_BLOB_SIZE",
         "ZCAL_ERR_BLOB_MAGIC", "ZCAL_ERR_BLOB_VERSION", "ZCAL_ERR_BLOB_CRC",
-        "ZCAL_ERR_BLOB_CONTENT"};
+        "ZCAL_ERR_BLOB_CONTENT", "ZCAL_ERR_BEYOND_VALID_RADIUS"};
     /* Values outside the enum that every ABI can hold: arm-none-eabi (AAPCS)
      * makes zcal_status one signed byte, so 1000 would not survive the
      * conversion there. The int extremes are tried only where the enum is an
@@ -131,6 +131,8 @@ static void test_status_names(void **state)
     assert_string_equal(zcal_init_str(ZCAL_INIT_ZHANG), "zhang");
     assert_string_equal(zcal_init_str(ZCAL_INIT_FALLBACK), "fallback");
     assert_string_equal(zcal_init_str(ZCAL_INIT_GUESS), "guess");
+    assert_string_equal(zcal_init_str(ZCAL_INIT_SEARCH), "search");
+    assert_string_equal(zcal_init_str(ZCAL_INIT_RADIAL), "radial");
     assert_non_null(zcal_init_str((zcal_init_kind)99));
     assert_string_equal(zcal_stop_str(ZCAL_STOP_SMALL_COST), "small_cost");
     assert_string_equal(zcal_stop_str(ZCAL_STOP_GTOL), "gtol");

@@ -38,6 +38,7 @@ static void tn_camera(zcal_camera *c)
     c->dist[2] = (zcal_real)0.001;
     c->dist[3] = (zcal_real)-0.0005;
     c->dist[4] = (zcal_real)0.002;
+    c->valid_radius = (zcal_real)2; /* a limit the test points are well inside */
 }
 
 /* ==== The injected values ================================================== */
@@ -129,35 +130,41 @@ static void verdict(const char *fn, const char *what, int k, int used, zcal_stat
     }
 }
 
-/* Pointers to the 10 reals of a camera, in zcal's parameter order. */
-static void camera_slots(zcal_camera *c, zcal_real *p[10])
+/* Pointers to the 11 reals of a camera: zcal's parameter order, then the valid radius. */
+#define CAM_REALS 11
+static void camera_slots(zcal_camera *c, zcal_real *p[CAM_REALS])
 {
     int k;
     p[0] = &c->fx; p[1] = &c->fy; p[2] = &c->cx; p[3] = &c->cy; p[4] = &c->skew;
     for (k = 0; k < 5; k++) p[5 + k] = &c->dist[k];
+    p[10] = &c->valid_radius;
 }
 
-static const char *const cam_name[10] = {"fx", "fy", "cx", "cy", "skew", "k1", "k2", "p1", "p2", "k3"};
+static const char *const cam_name[CAM_REALS] = {"fx", "fy", "cx", "cy", "skew", "k1",
+                                                "k2", "p1", "p2", "k3", "valid_radius"};
 
 /* ==== Camera model ============================================================ */
 
 static void test_nonfinite_camera(void **state)
 {
-    static const zcal_status doc_project[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_BEHIND_CAMERA};
-    static const zcal_status doc_distort[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE};
+    static const zcal_status doc_project[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG,
+                                              ZCAL_ERR_BEHIND_CAMERA, ZCAL_ERR_BEYOND_VALID_RADIUS};
+    static const zcal_status doc_distort[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG,
+                                              ZCAL_ERR_BEYOND_VALID_RADIUS};
     static const zcal_status doc_undistort[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG,
-                                                ZCAL_ERR_SINGULAR, ZCAL_ERR_NO_CONVERGENCE};
+                                                ZCAL_ERR_SINGULAR, ZCAL_ERR_NO_CONVERGENCE,
+                                                ZCAL_ERR_BEYOND_VALID_RADIUS};
     int k, i;
     (void)state;
     begin();
     for (k = 0; k < NVALS; k++) {
-        /* inputs: camera (10), pose (6), point (3) */
-        for (i = 0; i < 19; i++) {
+        /* inputs: camera (11), pose (6), point (3) */
+        for (i = 0; i < CAM_REALS + 9; i++) {
             zcal_camera cam;
             zcal_pose pose;
             zcal_real X[3] = {20, 40, 0}, uv[2], jac_uv[2];
             zcal_proj_jacobian jac, jac0;
-            zcal_real *cs[10];
+            zcal_real *cs[CAM_REALS];
             zcal_real uv0[2];
             zcal_status st;
             const char *what;
@@ -165,20 +172,21 @@ static void test_nonfinite_camera(void **state)
             tn_camera(&cam);
             zs_pose(1, &pose);
             camera_slots(&cam, cs);
-            if (i < 10) {
+            if (i < CAM_REALS) {
                 *cs[i] = val(k);
                 what = cam_name[i];
-            } else if (i < 16) {
-                zcal_real *p = (i < 13) ? &pose.rvec[i - 10] : &pose.tvec[i - 13];
+            } else if (i < CAM_REALS + 6) {
+                const int q = i - CAM_REALS;
+                zcal_real *p = (q < 3) ? &pose.rvec[q] : &pose.tvec[q - 3];
                 *p = val(k);
-                buf[0] = (i < 13) ? 'r' : 't';
-                buf[1] = (char)('0' + (i < 13 ? i - 10 : i - 13));
+                buf[0] = (q < 3) ? 'r' : 't';
+                buf[1] = (char)('0' + (q < 3 ? q : q - 3));
                 buf[2] = '\0';
                 what = buf;
             } else {
-                X[i - 16] = val(k);
+                X[i - CAM_REALS - 6] = val(k);
                 buf[0] = 'X';
-                buf[1] = (char)('0' + i - 16);
+                buf[1] = (char)('0' + i - CAM_REALS - 6);
                 buf[2] = '\0';
                 what = buf;
             }
@@ -196,19 +204,19 @@ static void test_nonfinite_camera(void **state)
             verdict("zcal_camera_project (no jacobian)", what, k, 1, st, doc_project, NLIST(doc_project),
                     all_finite(jac_uv, 2), 1);
         }
-        /* distort / undistort: camera (10) and the 2 coordinates */
-        for (i = 0; i < 12; i++) {
+        /* distort / undistort: camera (11) and the 2 coordinates */
+        for (i = 0; i < CAM_REALS + 2; i++) {
             zcal_camera cam;
-            zcal_real *cs[10], xy[2] = {0.12, -0.08}, pix[2] = {400.5, 180.25}, out[2], out0[2];
-            const char *what = i < 10 ? cam_name[i] : (i == 10 ? "coordinate 0" : "coordinate 1");
+            zcal_real *cs[CAM_REALS], xy[2] = {0.12, -0.08}, pix[2] = {400.5, 180.25}, out[2], out0[2];
+            const char *what = i < CAM_REALS ? cam_name[i] : (i == CAM_REALS ? "coordinate 0" : "coordinate 1");
             zcal_status st;
             tn_camera(&cam);
             camera_slots(&cam, cs);
-            if (i < 10) {
+            if (i < CAM_REALS) {
                 *cs[i] = val(k);
             } else {
-                xy[i - 10] = val(k);
-                pix[i - 10] = val(k);
+                xy[i - CAM_REALS] = val(k);
+                pix[i - CAM_REALS] = val(k);
             }
             memset(out, PAT, sizeof out);
             memcpy(out0, out, sizeof out);
@@ -313,7 +321,7 @@ static void test_nonfinite_homography(void **state)
 static int camera_finite(const zcal_camera *c)
 {
     return finite_r(c->fx) && finite_r(c->fy) && finite_r(c->cx) && finite_r(c->cy) && finite_r(c->skew) &&
-           all_finite(c->dist, 5);
+           all_finite(c->dist, 5) && finite_r(c->valid_radius);
 }
 
 static void test_nonfinite_zhang(void **state)
@@ -356,7 +364,7 @@ static void test_nonfinite_zhang(void **state)
         for (i = 0; i < 4u; i++) {
             zcal_real H[ZS_NV][9];
             zcal_camera guess, cam, cam0;
-            zcal_real *gs[10];
+            zcal_real *gs[CAM_REALS];
             zcal_status st;
             for (v = 0; v < ZS_NV; v++) zs_homography(v, H[v]);
             tn_camera(&guess);
@@ -371,7 +379,7 @@ static void test_nonfinite_zhang(void **state)
         /* extrinsics: camera (distortion ignored by definition) and H */
         for (i = 0; i < 19u; i++) {
             zcal_camera cam;
-            zcal_real H[9], *cs[10];
+            zcal_real H[9], *cs[CAM_REALS];
             zcal_pose pose, pose0;
             zcal_status st;
             const char *what;
@@ -412,7 +420,7 @@ static void test_nonfinite_radial(void **state)
             zcal_camera cam;
             zcal_pose pose;
             zcal_point2 b[ZS_NP], im[ZS_NP];
-            zcal_real *cs[10], kk[2], kk0[2];
+            zcal_real *cs[CAM_REALS], kk[2], kk0[2];
             zcal_status st;
             const char *what = "?";
             int used = 1;
@@ -497,7 +505,8 @@ static unsigned char tn_ws[ZCAL_WORKSPACE_BYTES(ZS_NV, ZS_NP)];
 static int result_finite(const zcal_result *r)
 {
     return camera_finite(&r->camera) && camera_finite(&r->std) && finite_r(r->rms) && finite_r(r->sigma) &&
-           finite_r(r->init_rms);
+           finite_r(r->init_rms) && finite_r(r->data_radius) && finite_r(r->valid_radius) &&
+           finite_r(r->valid_radius_px) && finite_r(r->valid_area);
 }
 
 /* Solve the session and check it; then every view's result. */
@@ -604,7 +613,7 @@ static void test_nonfinite_session_pitch(void **state)
 /* The reals of zcal_options, each with the flags that make it used. */
 static void test_nonfinite_session_options(void **state)
 {
-    enum { N_OPT = 4 + 10 + 4 };
+    enum { N_OPT = 7 + 10 + 4 };
     zcal_calib s;
     int k, i;
     (void)state;
@@ -623,7 +632,7 @@ static void test_nonfinite_session_options(void **state)
     for (k = 0; k < NVALS; k++) {
         for (i = 0; i < N_OPT; i++) {
             zcal_options opt;
-            zcal_real *gs[10];
+            zcal_real *gs[CAM_REALS];
             const char *what;
             zcal_options_default(&opt);
             tn_camera(&opt.guess);
@@ -641,16 +650,25 @@ static void test_nonfinite_session_options(void **state)
                 opt.flags = ZCAL_FLAG_ROBUST;
                 opt.robust_k = val(k);
                 what = "robust_k";
-            } else if (i < 14) {
+            } else if (i == 4) {
+                opt.weak_focal = val(k);
+                what = "weak_focal";
+            } else if (i == 5) {
+                opt.weak_center = val(k);
+                what = "weak_center";
+            } else if (i == 6) {
+                opt.retry_rms = val(k);
+                what = "retry_rms";
+            } else if (i < 17) {
                 /* USE_GUESS: the whole guess is the start */
                 opt.flags = ZCAL_FLAG_USE_GUESS | ZCAL_FLAG_SKEW;
-                *gs[i - 4] = val(k);
-                what = cam_name[i - 4];
+                *gs[i - 7] = val(k);
+                what = cam_name[i - 7];
             } else {
                 /* FIX_ASPECT | FIX_PRINCIPAL_POINT: fx, fy (their ratio), cx, cy fixed from the guess */
                 opt.flags = ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT;
-                *gs[i - 14] = val(k);
-                what = cam_name[i - 14];
+                *gs[i - 17] = val(k);
+                what = cam_name[i - 17];
             }
             solve_and_check(&s, &opt, what, k, 1);
         }

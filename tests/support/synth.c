@@ -257,6 +257,7 @@ void zt_to_zcal(const zt_camera *c, zcal_camera *out)
     for (k = 0; k < 5; ++k) {
         out->dist[k] = (zcal_real)c->dist[k];
     }
+    out->valid_radius = 0; /* not limited */
 }
 
 double zt_rel(double est, double truth)
