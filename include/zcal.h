@@ -466,7 +466,7 @@ const char *zcal_stop_str(zcal_stop_reason r);
 typedef struct zcal_options {
     zcal_dist_model dist;     /**< distortion terms to estimate */
     uint32_t flags;           /**< ZCAL_FLAG_* */
-    zcal_camera guess;        /**< with USE_GUESS: start; with FIX_*: fixed values */
+    zcal_camera guess;        /**< with USE_GUESS: start; with FIX_*: fixed values (valid_radius ignored) */
     uint32_t max_iterations;  /**< LM iteration bound, 1..ZCAL_LM_HARD_MAX_ITER */
     zcal_real ftol;           /**< relative cost reduction stop, >= 0 */
     zcal_real xtol;           /**< relative step stop, >= 0 */
@@ -517,7 +517,7 @@ typedef struct zcal_result {
     zcal_init_kind init;      /**< how the intrinsics were initialised */
     zcal_real init_rms;       /**< RMS after the closed-form initialisation, pixels */
     uint32_t flags;           /**< ZCAL_RESULT_* */
-    uint32_t starts;          /**< initialisations the solve tried (1 unless the first failed) */
+    uint32_t starts;          /**< starts zcal_calib_solve() tried (1 unless the first was not good enough) */
     zcal_real data_radius;    /**< largest undistorted normalised radius of a used point */
     zcal_real valid_radius;   /**< = camera.valid_radius: where the fitted lens folds, normalised
                                    (ZCAL_VALID_RADIUS_MAX if it does not) */
@@ -595,7 +595,13 @@ ZCAL_NODISCARD zcal_status zcal_calib_add_view(zcal_calib *s, const zcal_point2 
 uint32_t zcal_calib_view_count(const zcal_calib *s);
 
 /**
- * @brief Initialise intrinsics, poses and k1, k2 (closed form), without LM.
+ * @brief Initialise intrinsics, poses and k1, k2, without LM.
+ *
+ * The caller's guess with ZCAL_FLAG_USE_GUESS; else Zhang's closed form (or
+ * its fallback), and where neither can answer (ZCAL_ERR_PARALLEL_VIEWS from
+ * the closed form) a focal-length search about the image centre
+ * (ZCAL_INIT_SEARCH): whether the views determine the intrinsics is decided
+ * by the refinement on its Schur complement, not by a failed start.
  * @param[out] res  camera, init kind, init_rms, views_used, points_used (others zero)
  * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG;
  *         ZCAL_ERR_NONFINITE (guess or options); ZCAL_ERR_TOO_FEW_VIEWS;
@@ -610,6 +616,17 @@ ZCAL_NODISCARD zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_optio
  * @brief Levenberg-Marquardt over intrinsics, distortion and all poses.
  *
  * Starts from the state of zcal_calib_initialize() (or a previous refine).
+ * Refuses with ZCAL_ERR_PARALLEL_VIEWS or ZCAL_ERR_PURE_TRANSLATION only when
+ * the intrinsics are not determined to working precision (the variance
+ * inflation of fx, fy, cx, cy or skew in the Schur complement beyond 1e10 in
+ * double, 2e4 in float), or when the LM did not converge along a valley that
+ * flat (beyond 2e4); a determined but weak solution is ZCAL_OK with
+ * ZCAL_RESULT_WEAK. Refuses with ZCAL_ERR_DISTORTION_NOT_INVERTIBLE only
+ * when the fitted lens folds within (1 + ZCAL_FOLD_MARGIN) times the largest
+ * radius of the used points (ZCAL_FLAG_NO_DIST_CHECK: returned with
+ * ZCAL_RESULT_FOLD_IN_DATA instead); a fold farther out is the camera's
+ * valid_radius (res->valid_radius, valid_radius_px, valid_area,
+ * ZCAL_RESULT_CORNERS_BEYOND_VALID).
  * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG;
  *         ZCAL_ERR_NONFINITE (an option or the guess is not finite, or the
  *         state overflowed); ZCAL_ERR_DEGENERATE_VIEW (a view's pose is not
@@ -623,8 +640,20 @@ ZCAL_NODISCARD zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *
                                              zcal_result *res);
 
 /**
- * @brief The whole pipeline: zcal_calib_initialize() then zcal_calib_refine().
- * @return any status of the two.
+ * @brief The whole pipeline: initialisation then refinement, from several starts if need be.
+ *
+ * The starts, in order: the caller's guess (ZCAL_FLAG_USE_GUESS), Zhang's
+ * closed form (or its fallback), the radial camera (ZCAL_INIT_RADIAL) and the
+ * focal search (ZCAL_INIT_SEARCH), each followed by zcal_calib_refine(). It
+ * stops at the first solution whose RMS is at most opt->retry_rms and whose
+ * residuals do not look systematic (ZCAL_RETRY_STRUCTURE); otherwise it tries
+ * the next start and returns the solution of lowest RMS (res->starts says how
+ * many ran). The workspace ends in that solution's state. All starts share
+ * the one workspace: nothing is added to ZCAL_WORKSPACE_BYTES().
+ * @return ZCAL_OK; the statuses of the two calls. When no start gives a
+ *         solution: the first refinement's verdict (ZCAL_ERR_DISTORTION_NOT_INVERTIBLE,
+ *         ZCAL_ERR_PARALLEL_VIEWS, ...), or if no start got that far the
+ *         first start's status.
  */
 ZCAL_NODISCARD zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt,
                                             zcal_result *res);
