@@ -26,7 +26,7 @@ struct SolveOptions {
     bool fix_aspect = false;
     bool fix_principal_point = false;
     bool robust = false;
-    bool no_dist_check = false;   // ZCAL_FLAG_NO_DIST_CHECK: accept a lens that folds inside the image
+    bool no_dist_check = false;   // ZCAL_FLAG_NO_DIST_CHECK: accept a lens that folds inside the data
     int repeat = 1;            // solve this many times, report the median time
     int max_iterations = 0;    // zcal LM bound; 0 = the library's default
     bool round_to_float = false;  // feed zcal float32-rounded pixels (what OpenCV sees)
@@ -73,6 +73,18 @@ struct CalibResult {
     std::vector<double> times_ms;      // every repeat
     std::size_t workspace_bytes = 0;
     bool have_workspace = false;
+    // zcal only: what the solution says about itself (zcal_result)
+    std::uint32_t flags = 0;           // ZCAL_RESULT_*
+    std::uint32_t starts = 0;          // starts the solve tried
+    double data_radius = 0;            // largest undistorted normalised radius of a used point
+    double valid_radius = 0;           // where the fitted lens folds, normalised (10 if it does not)
+    double valid_radius_px = 0;        // the same in pixels along u
+    double valid_area = 0;             // fraction of the image inside it
+    bool have_domain = false;
+    // On ZCAL_ERR_DISTORTION_NOT_INVERTIBLE: the same solve with the check off,
+    // so that the message can name where the lens folds and how far the points reach.
+    bool have_fold = false;
+    double fold_radius = 0, fold_radius_px = 0, fold_data_radius = 0, fold_data_radius_px = 0;
     int threads = 0;                   // OpenCV: cv::getNumThreads() during the timed runs
 };
 

@@ -80,6 +80,22 @@ struct ViewData {
     std::vector<zcal_point2> board, image;
 };
 
+// What to do about a lens that folds inside the data, for the message.
+std::string fold_advice(const CalibResult &r, const SolveOptions &opt) {
+    char b[640];
+    std::snprintf(b, sizeof b,
+                  ": the fitted lens folds at normalised radius %.4f (%.1f px from the principal point), "
+                  "%s the radius %.4f (%.1f px) that the points cover, so it maps two rays to one "
+                  "pixel where it was measured. Try a model with %s terms (--dist %s), views that put "
+                  "the board into the image corners, or, to accept it, --no-dist-check",
+                  r.fold_radius, r.fold_radius_px,
+                  r.fold_radius < r.fold_data_radius ? "inside" : "within 5% of",
+                  r.fold_data_radius, r.fold_data_radius_px,
+                  opt.dist == Dist::K1 ? "more" : "fewer",
+                  opt.dist == Dist::K1 ? "k1k2" : (opt.dist == Dist::K1K2P1P2K3 ? "k1k2p1p2" : "k1k2"));
+    return b;
+}
+
 void set_status(CalibResult *r, zcal_status st) {
     r->ok = st == ZCAL_OK;
     r->status = r->ok ? "ok" : zcal_status_str(st);
@@ -179,6 +195,24 @@ CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
     }
     r.solve_ms = median(r.times_ms);
     set_status(&r, st);
+    if (st == ZCAL_ERR_DISTORTION_NOT_INVERTIBLE && !opt.no_dist_check) {
+        // Solve again with the check off (not timed): the message names where
+        // the lens folds and how far the points reach.
+        zcal_options zo2 = zo;
+        zcal_result r2;
+        zo2.flags |= ZCAL_FLAG_NO_DIST_CHECK;
+        if (zcal_calib_solve(&s, &zo2, &r2) == ZCAL_OK) {
+            r.have_fold = true;
+            r.fold_radius = r2.valid_radius;
+            r.fold_radius_px = r2.valid_radius_px;
+            r.fold_data_radius = r2.data_radius;
+            // the data radius in pixels along u: fx rd L(rd), as valid_radius_px
+            const double rd = r2.data_radius, rr = rd * rd;
+            const double L = 1 + rr * (r2.camera.dist[0] + rr * (r2.camera.dist[1] + rr * r2.camera.dist[4]));
+            r.fold_data_radius_px = r2.camera.fx * rd * L;
+            r.status_message += fold_advice(r, opt);
+        }
+    }
     if (st != ZCAL_OK) return r;
 
     r.camera = from_zcal(res.camera);
@@ -195,6 +229,13 @@ CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
     r.params = res.params;
     r.stop = zcal_stop_str(res.stop);
     r.init = zcal_init_str(res.init);
+    r.flags = res.flags;
+    r.starts = res.starts;
+    r.data_radius = res.data_radius;
+    r.valid_radius = res.valid_radius;
+    r.valid_radius_px = res.valid_radius_px;
+    r.valid_area = res.valid_area;
+    r.have_domain = true;
     for (std::size_t k = 0; k < r.used_index.size(); ++k) {
         zcal_view_result vr;
         zcal_status vs = zcal_calib_view(&s, static_cast<uint32_t>(k), &vr);

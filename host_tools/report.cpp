@@ -67,6 +67,15 @@ std::string model_text(const SolveOptions &o) {
     return s;
 }
 
+// The ZCAL_RESULT_* bits by name, in bit order.
+nlohmann::json result_flag_names(std::uint32_t f) {
+    nlohmann::json a = nlohmann::json::array();
+    if (f & ZCAL_RESULT_WEAK) a.push_back("weak");
+    if (f & ZCAL_RESULT_CORNERS_BEYOND_VALID) a.push_back("corners_beyond_valid_radius");
+    if (f & ZCAL_RESULT_FOLD_IN_DATA) a.push_back("fold_in_data");
+    return a;
+}
+
 std::string bar(double v, double vmax, int width) {
     int n = vmax > 0 ? static_cast<int>(std::lround(width * v / vmax)) : 0;
     if (n < 0) n = 0;
@@ -125,6 +134,20 @@ nlohmann::json result_json(const CalibResult &r, const RunInfo &info, bool openc
         j["init"] = r.init;
         j["init_rms"] = r.init_rms;
         j["views_used"] = r.views_used;
+        j["starts"] = r.starts;
+        j["flags"] = result_flag_names(r.flags);
+        j["flags_value"] = r.flags;
+        j["data_radius"] = r.data_radius;
+        j["valid_radius"] = {{"normalised", r.valid_radius},
+                             {"pixels", r.valid_radius_px},
+                             {"image_fraction", r.valid_area},
+                             {"corners_inside", (r.flags & ZCAL_RESULT_CORNERS_BEYOND_VALID) == 0}};
+    }
+    if (!opencv && !r.ok && r.have_fold) {
+        j["fold"] = {{"radius", r.fold_radius},
+                     {"radius_px", r.fold_radius_px},
+                     {"data_radius", r.fold_data_radius},
+                     {"data_radius_px", r.fold_data_radius_px}};
     }
     if (opencv) j["threads"] = r.threads;
     json refused = json::array();
@@ -151,8 +174,27 @@ void print_calibration(std::ostream &os, const CalibResult &r, const RunInfo &in
         os << "  status " << r.status << ": " << r.status_message << "\n";
         return;
     }
-    os << fmt("  status ok: init %s (RMS %.4f px), LM stopped by %s after %u iterations\n\n",
+    os << fmt("  status ok: init %s (RMS %.4f px), LM stopped by %s after %u iterations",
               r.init.c_str(), r.init_rms, r.stop.c_str(), r.iterations);
+    if (r.starts > 1) os << fmt(" (best of %u starts)", r.starts);
+    os << "\n";
+    if (r.flags & ZCAL_RESULT_WEAK)
+        os << "  WEAK: the focal length or the principal point is poorly determined (std above 1% of it\n"
+              "        or of the image); add views tilted more steeply, in several directions\n";
+    if (r.flags & ZCAL_RESULT_FOLD_IN_DATA)
+        os << "  WARNING: the lens folds inside the radius the points cover (accepted with --no-dist-check)\n";
+    if (r.have_domain && !(r.valid_radius < ZCAL_VALID_RADIUS_MAX)) {
+        os << fmt("  lens monotonic out to radius %d (no fold; the points reach %.4f)\n", ZCAL_VALID_RADIUS_MAX,
+                  r.data_radius);
+    } else if (r.have_domain) {
+        os << fmt("  valid radius %.4f (%.1f px; the points reach %.4f): %.2f%% of the image",
+                  r.valid_radius, r.valid_radius_px, r.data_radius, 100.0 * r.valid_area);
+        if (r.flags & ZCAL_RESULT_CORNERS_BEYOND_VALID)
+            os << ";\n  the image corners lie beyond it: the fitted lens folds there (no board reached them),\n"
+                  "  so points in the corners are refused by undistortion";
+        os << "\n";
+    }
+    os << "\n";
     os << "  parameter            value        std dev\n";
     for (int i = 0; i < 10; ++i) {
         if (!is_free(info.opt, i))

@@ -3,6 +3,7 @@
  * the workspace contract. */
 #include "ztest.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 #define NV ZCAL_TEST_MAX_VIEWS
@@ -663,6 +664,182 @@ static void test_fold_inside_data(void **state)
     assert_true((res.flags & ZCAL_RESULT_FOLD_IN_DATA) == 0u);
 }
 
+/* Under emulation and valgrind (ZCAL_TEST_QUICK) the statistical tests that
+ * need hundreds of solves are skipped, visibly; the host run covers them. */
+static int quick(void)
+{
+    const char *q = getenv("ZCAL_TEST_QUICK");
+    return q != NULL && q[0] != '\0' && q[0] != '0';
+}
+
+/* Fixed geometry, repeated noise: the spread of fx, fy, cx, cy, k1 over the
+ * draws divided by the mean standard deviation zcal reports stays within
+ * [0.8, 1.25] (200 draws: the ratio's own sampling error is about 5%). Two
+ * geometries: a 640 x 480 camera like OpenCV's sample, and a strongly
+ * distorted wide lens with its principal point 12% off centre, where the
+ * solve may take its further starts. */
+#define SIGMA_DRAWS 200u
+static void sigma_ratios(const zt_camera *cam, unsigned nviews, double noise, const char *name)
+{
+    static const char *const pname[5] = {"fx", "fy", "cx", "cy", "k1"};
+    zt_pose poses[NV];
+    double sum[5] = {0}, sum2[5] = {0}, sdsum[5] = {0};
+    unsigned v, t, k;
+    zt_rng r;
+    zt_seed(&r, 90);
+    for (v = 0; v < nviews; ++v) {
+        assert_true(zt_random_pose(&r, cam, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 1.0, 3.0, &poses[v]));
+    }
+    for (t = 0; t < SIGMA_DRAWS; ++t) {
+        zcal_calib s;
+        zcal_options o;
+        zcal_result res;
+        double est[5], sd[5];
+        init_session(&s, cam, nviews);
+        for (v = 0; v < nviews; ++v) {
+            zcal_point2 b[NP], im[NP];
+            assert_true(zt_make_view(cam, &poses[v], ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 1.0, noise, &r, b, im));
+            ZT_STATUS(zcal_calib_add_view(&s, b, im, NP, NULL), ZCAL_OK);
+        }
+        zcal_options_default(&o);
+        o.dist = ZCAL_DIST_K1K2P1P2;
+        ZT_STATUS(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
+        est[0] = res.camera.fx; est[1] = res.camera.fy; est[2] = res.camera.cx; est[3] = res.camera.cy;
+        est[4] = res.camera.dist[0];
+        sd[0] = res.std.fx; sd[1] = res.std.fy; sd[2] = res.std.cx; sd[3] = res.std.cy; sd[4] = res.std.dist[0];
+        for (k = 0; k < 5; ++k) {
+            sum[k] += est[k];
+            sum2[k] += est[k] * est[k];
+            sdsum[k] += sd[k];
+        }
+    }
+    for (k = 0; k < 5; ++k) {
+        const double m = sum[k] / SIGMA_DRAWS;
+        const double spread = sqrt((sum2[k] / SIGMA_DRAWS - m * m) * SIGMA_DRAWS / (SIGMA_DRAWS - 1.0));
+        const double ratio = spread / (sdsum[k] / SIGMA_DRAWS);
+        print_message("%s, %s, %u draws of %.1f px: %s spread / mean reported std = %.3f\n", ZT_PREC, name,
+                      SIGMA_DRAWS, noise, pname[k], ratio);
+        if (!(ratio >= 0.8 && ratio <= 1.25)) {
+            fail_msg("%s: %s: spread / reported std %.3f outside [0.8, 1.25]", name, pname[k], ratio);
+        }
+    }
+}
+
+static void test_sigma_is_true(void **state)
+{
+    const zt_camera plain = {800, 810, 330, 235, 0, {-0.25, 0.08, 1e-3, -5e-4, 0}, 640, 480};
+    const zt_camera wide = {560, 565, 715, 410, 0, {-0.42, 0.16, 8e-4, -6e-4, 0}, 1280, 960};
+    (void)state;
+    if (quick() || NV < 10) {
+        print_message("ZCAL_TEST_QUICK or a small build: the %u-draw sigma test is skipped here\n", SIGMA_DRAWS);
+        return;
+    }
+    sigma_ratios(&plain, 10, 0.3, "640x480, 10 views");
+    sigma_ratios(&wide, 8, 0.3, "wide lens, pp 12% off centre, 8 views");
+}
+
+/* A weakly determined solution is returned with ZCAL_RESULT_WEAK and its
+ * std; the thresholds are the options', and they change nothing else. */
+static void test_weak_flag(void **state)
+{
+    const zt_camera cam = {800, 800, 330, 245, 0, {-0.1, 0, 0, 0, 0}, 640, 480};
+    zcal_calib s;
+    zcal_options o;
+    zcal_result weak, loose, good;
+    unsigned v;
+    zt_rng r;
+    (void)state;
+    zt_seed(&r, 93);
+    init_session(&s, &cam, 6);
+    for (v = 0; v < 6; ++v) { /* boards tilted only 7 degrees, about six axes */
+        const double a = 6.283185307179586 * v / 6, tilt = 7.0 * 3.141592653589793 / 180.0;
+        const double rv[3] = {tilt * cos(a), tilt * sin(a), 0.3 * v};
+        zcal_point2 b[NP], im[NP];
+        zt_pose p;
+        centred_pose(rv, -0.3 + 0.1 * v, 0.2 - 0.08 * v, 20.0, &p);
+        assert_true(zt_make_view(&cam, &p, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 1.0, 0.2, &r, b, im));
+        ZT_STATUS(zcal_calib_add_view(&s, b, im, NP, NULL), ZCAL_OK);
+    }
+    zcal_options_default(&o);
+    o.dist = ZCAL_DIST_K1;
+    ZT_STATUS(zcal_calib_solve(&s, &o, &weak), ZCAL_OK);
+    print_message("%s, boards tilted 7 degrees: std(fx)/fx %.3g, std(cx) %.3g px, flags 0x%x\n", ZT_PREC,
+                  (double)(weak.std.fx / weak.camera.fx), (double)weak.std.cx, (unsigned)weak.flags);
+    assert_true((weak.flags & ZCAL_RESULT_WEAK) != 0u);
+    assert_true(weak.std.fx > o.weak_focal * weak.camera.fx || weak.std.cx > o.weak_center * 640);
+    o.weak_focal = 1e3;
+    o.weak_center = 1e3;
+    ZT_STATUS(zcal_calib_solve(&s, &o, &loose), ZCAL_OK);
+    assert_true((loose.flags & ZCAL_RESULT_WEAK) == 0u);
+    assert_memory_equal(&loose.camera, &weak.camera, sizeof weak.camera);
+    /* well spread views: no flag */
+    init_session(&s, &cam, 8);
+    assert_int_equal(zt_add_views(&s, &cam, 8, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 0.2, &r, NULL), 8);
+    zcal_options_default(&o);
+    o.dist = ZCAL_DIST_K1;
+    ZT_STATUS(zcal_calib_solve(&s, &o, &good), ZCAL_OK);
+    assert_true((good.flags & ZCAL_RESULT_WEAK) == 0u);
+}
+
+/* retry_rms = 0 makes the solve try every start (closed form, radial
+ * camera, focal search); on a problem they all solve, the lowest cost is the
+ * default's solution, and the workspace ends in the state of that start
+ * (it is run again when a later one was not better). */
+static void test_every_start(void **state)
+{
+    const zt_camera cam = {700, 705, 335, 230, 0, {-0.3, 0.1, 5e-4, -3e-4, 0}, 640, 480};
+    zcal_calib s;
+    zcal_options o;
+    zcal_result one, all;
+    zcal_view_result vr;
+    double sse = 0;
+    unsigned v;
+    zt_rng r;
+    (void)state;
+    zt_seed(&r, 94);
+    init_session(&s, &cam, 8);
+    assert_int_equal(zt_add_views(&s, &cam, 8, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 0.2, &r, NULL), 8);
+    zcal_options_default(&o);
+    ZT_STATUS(zcal_calib_solve(&s, &o, &one), ZCAL_OK);
+    assert_int_equal(one.starts, 1);
+    assert_int_equal(one.init, ZCAL_INIT_ZHANG);
+    o.retry_rms = 0;
+    ZT_STATUS(zcal_calib_solve(&s, &o, &all), ZCAL_OK);
+    assert_int_equal(all.starts, 3);
+    ZT_NEAR(all.rms, one.rms, 1e-9 * (double)one.rms);
+    ZT_NEAR(all.camera.fx, one.camera.fx, ZT_TOL_RECOVER * 100 * (double)one.camera.fx);
+    for (v = 0; v < 8; ++v) {
+        ZT_STATUS(zcal_calib_view(&s, v, &vr), ZCAL_OK);
+        sse += (double)vr.rms * (double)vr.rms * (double)vr.points;
+    }
+    ZT_NEAR(sqrt(sse / (8.0 * NP)), all.rms, 1e-6 * (double)all.rms);
+}
+
+/* Views whose planes are all parallel: the closed form cannot start, the
+ * focal search can; whether the intrinsics are determined is then decided
+ * on the Schur complement (they are not). */
+static void test_start_when_closed_form_fails(void **state)
+{
+    const zt_camera cam = {800, 800, 320, 240, 0, {0, 0, 0, 0, 0}, 640, 480};
+    zcal_calib s;
+    zcal_options o;
+    zcal_result res;
+    zt_pose p;
+    unsigned v;
+    (void)state;
+    init_session(&s, &cam, 4);
+    for (v = 0; v < 4; ++v) {
+        const double rv[3] = {0, 0, 0.4 * v};
+        centred_pose(rv, -0.5 + 0.3 * v, 0.2, 16.0 + v, &p);
+        add_pose_view(&s, &cam, &p, ZCAL_OK);
+    }
+    zcal_options_default(&o);
+    o.dist = ZCAL_DIST_NONE;
+    ZT_STATUS(zcal_calib_initialize(&s, &o, &res), ZCAL_OK);
+    assert_int_equal(res.init, ZCAL_INIT_SEARCH);
+    ZT_STATUS(zcal_calib_refine(&s, &o, &res), ZCAL_ERR_PARALLEL_VIEWS);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -677,6 +854,10 @@ int main(void)
         cmocka_unit_test(test_state_errors),
         cmocka_unit_test(test_fold_beyond_data),
         cmocka_unit_test(test_fold_inside_data),
+        cmocka_unit_test(test_sigma_is_true),
+        cmocka_unit_test(test_weak_flag),
+        cmocka_unit_test(test_every_start),
+        cmocka_unit_test(test_start_when_closed_form_fails),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

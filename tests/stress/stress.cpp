@@ -55,6 +55,8 @@ struct Row {
     std::string z_init, z_stop;
     unsigned z_flags = 0;
     double z_valid_r = NAN;
+    int z_starts = 0;
+    bool shallow = false;
     // float build: the double build's values
     std::string d_status;
     double d_fx = NAN, d_rms = NAN;
@@ -64,7 +66,7 @@ const char *kHeader =
     "id\twidth\theight\tviews\tpoints\tmodel\tfx\tk1\tk2\tr_fold\tr_obs\tmax_tilt\tpp_off\t"
     "cv_rms\tcv_fx\tcvt_rms\tcvt_fx\tcv_sfx\tref_rms\tref_fx\tref_rel_sfx\t"
     "status\tz_rms\tz_fx\tz_fy\tz_cx\tz_cy\tz_k1\tz_sfx\tz_ms\tz_iter\tz_init\tz_stop\tz_flags\tz_valid_r\t"
-    "d_status\td_fx\td_rms";
+    "d_status\td_fx\td_rms\tz_starts\tshallow";
 
 std::string num(double v) {
     char b[40];
@@ -81,7 +83,8 @@ void write_row(std::ostream &os, const Row &r) {
        << num(r.z_rms) << '\t' << num(r.z_fx) << '\t' << num(r.z_fy) << '\t' << num(r.z_cx) << '\t'
        << num(r.z_cy) << '\t' << num(r.z_k1) << '\t' << num(r.z_sfx) << '\t' << num(r.z_ms) << '\t' << r.z_iter
        << '\t' << r.z_init << '\t' << r.z_stop << '\t' << r.z_flags << '\t' << num(r.z_valid_r) << '\t'
-       << (r.d_status.empty() ? "-" : r.d_status) << '\t' << num(r.d_fx) << '\t' << num(r.d_rms) << '\n';
+       << (r.d_status.empty() ? "-" : r.d_status) << '\t' << num(r.d_fx) << '\t' << num(r.d_rms) << '\t'
+       << r.z_starts << '\t' << (r.shallow ? 1 : 0) << '\n';
 }
 
 #ifdef ZCAL_STRESS_NO_OPENCV
@@ -100,7 +103,7 @@ bool read_ref(const std::string &path, std::map<std::uint64_t, Row> *out) {
         std::stringstream ss(line);
         std::string x;
         while (std::getline(ss, x, '\t')) f.push_back(x);
-        if (f.size() < 38) continue;
+        if (f.size() < 40) continue;
         Row r;
         r.id = std::stoull(f[0]);
         r.cv_rms = std::stod(f[13]);
@@ -227,6 +230,7 @@ void run_zcal(const zs::Problem &p, Row *r) {
     r->z_iter = static_cast<int>(res.iterations);
     r->z_init = zcal_init_str(res.init);
     r->z_stop = zcal_stop_str(res.stop);
+    r->z_starts = static_cast<int>(res.starts);
 #ifdef ZCAL_RESULT_WEAK
     r->z_flags = res.flags;
     r->z_valid_r = res.valid_radius;
@@ -298,6 +302,7 @@ int main(int argc, char **argv) {
             r.r_fold = p.r_fold;
             r.r_obs = p.r_obs;
             r.max_tilt = p.max_tilt;
+            r.shallow = p.shallow;
             r.pp_off = std::max(std::fabs(p.truth.cx - 0.5 * (p.set.width - 1)) / p.set.width,
                                 std::fabs(p.truth.cy - 0.5 * (p.set.height - 1)) / p.set.height);
 #ifdef ZCAL_STRESS_NO_OPENCV
