@@ -631,12 +631,13 @@ static uint32_t make_attempts(const zcal_options *opt, start_kind kinds[MAX_ATTE
 {
     uint32_t n = 0;
     if ((opt->flags & ZCAL_FLAG_USE_GUESS) != 0u) {
-        kinds[n++] = START_GUESS;
+        kinds[n] = START_GUESS;
+        n += 1u;
     }
-    kinds[n++] = START_CLOSED;
-    kinds[n++] = START_RADIAL;
-    kinds[n++] = START_SEARCH;
-    return n;
+    kinds[n] = START_CLOSED;
+    kinds[n + 1u] = START_RADIAL;
+    kinds[n + 2u] = START_SEARCH;
+    return n + 3u;
 }
 
 /* Is this result good enough to stop trying starts? Not when its RMS is

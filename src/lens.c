@@ -40,8 +40,11 @@ zcal_real zcal_lens_fold_radius(const zcal_real dist[5])
         const zcal_real r = rmax * (zcal_real)i / (zcal_real)FOLD_SCAN_STEPS;
         if (!(fold_slope(dist, r) > ZR(0))) {
             zcal_real hi = r;
-            for (b = 0u; b < FOLD_BISECTIONS && hi - lo > ZCAL_REAL_EPS * hi; ++b) {
+            for (b = 0u; b < FOLD_BISECTIONS; ++b) {
                 const zcal_real mid = ZR(0.5) * (lo + hi);
+                if (!(hi - lo > ZCAL_REAL_EPS * hi)) {
+                    break; /* at the rounding level */
+                }
                 if (fold_slope(dist, mid) > ZR(0)) {
                     lo = mid;
                 } else {

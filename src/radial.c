@@ -61,7 +61,7 @@ typedef struct radial_geom {
 } radial_geom;
 
 /* Board normalisation of view i: centroid and scale (RMS distance sqrt(2)). */
-static void board_norm(const zcal_calib *s, uint32_t i, zcal_real *mx, zcal_real *my, zcal_real *sc)
+static void radial_board_norm(const zcal_calib *s, uint32_t i, zcal_real *mx, zcal_real *my, zcal_real *sc)
 {
     const view_hdr *h = zcal_view_hdr(s, i);
     zcal_board_src bs;
@@ -100,7 +100,7 @@ static int view_radial(const zcal_calib *s, uint32_t i, const radial_geom *g, zc
     if (h->n < RADIAL_MIN_POINTS) {
         return 0;
     }
-    board_norm(s, i, &mx, &my, &sc);
+    radial_board_norm(s, i, &mx, &my, &sc);
     zcal_view_board_src(s, i, &bs);
     zcal_qr_reset(R, 6);
     for (j = 0; j < h->n; ++j) {
@@ -141,7 +141,8 @@ static zcal_real centre_cost(const zcal_calib *s, const radial_geom *g, zcal_rea
 
 static void centre_search(const zcal_calib *s, const radial_geom *g, zcal_real *cu, zcal_real *cv)
 {
-    const zcal_real step0 = ZR(2) * CENTRE_SPAN / (zcal_real)(CENTRE_GRID - 1u);
+    const uint32_t gaps = CENTRE_GRID - 1u;
+    const zcal_real step0 = ZR(2) * CENTRE_SPAN / (zcal_real)gaps;
     zcal_real bu = ZR(0), bv = ZR(0), best = centre_cost(s, g, ZR(0), ZR(0)), step = step0;
     uint32_t a, b, r;
     for (a = 0; a < CENTRE_GRID; ++a) {
@@ -195,7 +196,7 @@ static int upgrade(const zcal_calib *s, uint32_t i, const radial_geom *g, zcal_r
         return 0;
     }
     /* back to raw board coordinates: P X_norm = P T X_raw, T = [sc 0 -sc mx; 0 sc -sc my; 0 0 1] */
-    board_norm(s, i, &mx, &my, &sc);
+    radial_board_norm(s, i, &mx, &my, &sc);
     for (k = 0; k < 2u; ++k) {
         const zcal_real p0 = P[3u * k], p1 = P[3u * k + 1u], p2 = P[3u * k + 2u];
         P[3u * k] = p0 * sc;
@@ -272,7 +273,7 @@ static unsigned depth_rows(const zcal_calib *s, uint32_t i, const radial_geom *g
     for (j = 0; j < h->n; ++j) {
         zcal_point2 p;
         zcal_real xc, yc, w, rho, du, dv, d, d2, row[5];
-        unsigned c = 0;
+        unsigned c;
         zcal_board_get(&bs, j, &p);
         xc = Rm[0] * p.x + Rm[1] * p.y + t[0];
         yc = Rm[3] * p.x + Rm[4] * p.y + t[1];
@@ -282,13 +283,17 @@ static unsigned depth_rows(const zcal_calib *s, uint32_t i, const radial_geom *g
         dv = (img[j].y - g->c0v) / g->hd - cv;
         d = zsqrt(du * du + dv * dv);
         d2 = d * d;
-        row[c++] = -d;
+        row[0] = -d;
+        c = 1u;
         if (!(ffix > ZR(0))) {
-            row[c++] = rho;
+            row[c] = rho;
+            c += 1u;
         }
-        row[c++] = rho * d2;
+        row[c] = rho * d2;
+        c += 1u;
         if (ffix > ZR(0) || nk > 1u) {
-            row[c++] = rho * d2 * d2;
+            row[c] = rho * d2 * d2;
+            c += 1u;
         }
         row[c] = d * w - (ffix > ZR(0) ? ffix * rho : ZR(0));
         zcal_qr_add_row(D, n, row);
@@ -302,13 +307,14 @@ static unsigned depth_rows(const zcal_calib *s, uint32_t i, const radial_geom *g
  * (dropping trailing unknowns of a QR factor solves the smaller problem). */
 static int back_solve(const zcal_real *G, unsigned ld, unsigned nu, int need_pos, zcal_real *x)
 {
-    unsigned nt, k, a;
+    unsigned nt, c, a;
     for (nt = nu; nt > 0u; --nt) {
         int ok = 1;
-        for (k = 0; k < nu; ++k) {
-            x[k] = ZR(0);
+        for (c = 0; c < nu; ++c) {
+            x[c] = ZR(0);
         }
-        for (k = nt; k-- > 0u;) {
+        for (c = 0; c < nt; ++c) {
+            const unsigned k = nt - 1u - c; /* bottom row first */
             zcal_real v = G[k * ld + nu];
             if (!(zfabs(G[k * ld + k]) > ZR(0))) {
                 ok = 0;
@@ -377,7 +383,7 @@ static int poses_for_focal(const zcal_calib *s, const radial_geom *g, zcal_real 
         if (zcal_zhang_extrinsics(cam, r + VIEW_R_H, &pose) != ZCAL_OK) {
             return 0;
         }
-        pose.rvec[0] = pose.rvec[0]; /* keep the radial camera's rotation when it has one */
+        /* a view with a radial camera keeps its rotation, t1 and t2 */
         if ((zcal_view_hdr(s, i)->flags & VIEW_TMP_POSED) == 0u) {
             zcal_pose_store(r, &pose);
         } else {
