@@ -806,8 +806,9 @@ static void test_every_start(void **state)
     o.retry_rms = 0;
     ZT_STATUS(zcal_calib_solve(&s, &o, &all), ZCAL_OK);
     assert_int_equal(all.starts, 3);
-    ZT_NEAR(all.rms, one.rms, 1e-9 * (double)one.rms);
-    ZT_NEAR(all.camera.fx, one.camera.fx, ZT_TOL_RECOVER * 100 * (double)one.camera.fx);
+    /* the same minimum, to the precision's own resolution of it */
+    ZT_NEAR(all.rms, one.rms, ZT_TOL_RECOVER * (double)one.rms);
+    ZT_NEAR(all.camera.fx, one.camera.fx, ZT_TOL_RECOVER * (double)one.camera.fx);
     for (v = 0; v < 8; ++v) {
         ZT_STATUS(zcal_calib_view(&s, v, &vr), ZCAL_OK);
         sse += (double)vr.rms * (double)vr.rms * (double)vr.points;
