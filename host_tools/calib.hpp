@@ -36,6 +36,7 @@ struct SolveOptions {
 struct Camera {
     double fx = 0, fy = 0, cx = 0, cy = 0, skew = 0;  // pixels
     std::array<double, 5> dist{};                      // k1 k2 p1 p2 k3
+    double valid_radius = 0;  // normalised radius where the lens model holds (zcal); 0 = not limited
 };
 
 struct ViewResult {

@@ -3,6 +3,8 @@
 #include <ctime>
 #include <fstream>
 
+#include <cmath>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
@@ -37,6 +39,9 @@ bool write_opencv_yaml(const std::string &path, const CalibResult &r, const RunI
         fs << "nr_of_frames" << static_cast<int>(r.views.size());
         fs << "camera_matrix" << K;
         fs << "distortion_coefficients" << D;
+        // zcal's valid radius (normalised; the lens folds beyond it): read back by
+        // undistort, ignored by OpenCV
+        fs << "valid_radius" << c.valid_radius;
         fs << "rms" << r.rms;
         fs << "avg_reprojection_error" << r.rms;
         fs << "points_used" << static_cast<int>(r.points_used);
@@ -88,6 +93,13 @@ bool read_opencv_yaml(const std::string &path, Camera *cam, int *width, int *hei
         c.fy = K.at<double>(1, 1);
         c.cy = K.at<double>(1, 2);
         for (int i = 0; i < 5 && i < static_cast<int>(D.total()); ++i) c.dist[i] = D.at<double>(i);
+        if (!fs["valid_radius"].empty()) {  // absent in OpenCV's own files: not limited
+            fs["valid_radius"] >> c.valid_radius;
+            if (!std::isfinite(c.valid_radius) || c.valid_radius < 0) {
+                *err = path + ": valid_radius must be finite and >= 0";
+                return false;
+            }
+        }
         if (!(c.fx > 0) || !(c.fy > 0)) {
             *err = path + ": focal lengths must be positive";
             return false;

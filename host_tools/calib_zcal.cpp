@@ -73,6 +73,7 @@ Camera from_zcal(const zcal_camera &c) {
     o.cy = c.cy;
     o.skew = c.skew;
     for (int i = 0; i < 5; ++i) o.dist[i] = c.dist[i];
+    o.valid_radius = c.valid_radius;
     return o;
 }
 

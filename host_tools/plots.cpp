@@ -25,6 +25,7 @@ zcal_camera to_zcal(const Camera &c) {
     z.cy = static_cast<zcal_real>(c.cy);
     z.skew = static_cast<zcal_real>(c.skew);
     for (int i = 0; i < 5; ++i) z.dist[i] = static_cast<zcal_real>(c.dist[i]);
+    z.valid_radius = static_cast<zcal_real>(c.valid_radius);  // beyond it the model is refused
     return z;
 }
 

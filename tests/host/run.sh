@@ -258,6 +258,37 @@ else
   printf '  SKIP  ROS YAML check (python3 with PyYAML not installed)\n'
 fi
 
+echo "host tools: the lens's valid radius"
+# A k1-only fit of OpenCV's sample folds beyond every corner the boards reached
+# but inside the image: returned, with the flag and the share of the image.
+o=$T/valid_k1.json
+if run 0 "$o" "$CLI" calibrate --dist k1 --json "$B/data/left.corners" &&
+   [ "$("$CHK" get "$o" status)" = ok ] &&
+   [ "$("$CHK" get "$o" flags.0)" = corners_beyond_valid_radius ] &&
+   [ "$("$CHK" get "$o" valid_radius.corners_inside)" = false ] &&
+   awk -v r="$("$CHK" get "$o" valid_radius.normalised)" -v d="$("$CHK" get "$o" data_radius)" \
+       -v a="$("$CHK" get "$o" valid_radius.image_fraction)" 'BEGIN { exit !(r > 1.05 * d && a > 0.99 && a < 1) }'; then
+  ok "--dist k1 on left*.jpg: ok, valid radius $("$CHK" get "$o" valid_radius.normalised) beyond the data $("$CHK" get "$o" data_radius), image corners flagged"
+else bad "valid radius in --json" "$o.err"; fi
+# A k1 k2 lens fitted with k1 alone folds inside the points: refused, and the
+# message names both radii and what to do; --no-dist-check returns it flagged.
+o=$T/fold.txt
+"$CLI" synth --views 10 --seed 1 --camera 300,300,319.5,239.5 --dist -0.7,0.3,0,0,0 --noise 0.1 -o "$T/fold.corners" 2>/dev/null
+if run 3 "$o" "$CLI" calibrate --dist k1 "$T/fold.corners" && has "$o" "ZCAL_ERR_DISTORTION_NOT_INVERTIBLE" &&
+   has "$o" "folds at normalised radius" && has "$o" "that the points cover" && has "$o" "--dist k1k2" &&
+   run 0 "$o.ndc" "$CLI" calibrate --dist k1 --no-dist-check --json "$T/fold.corners" &&
+   has "$o.ndc" '"fold_in_data"'; then
+  ok "a fold inside the data: exit 3 naming the fold and data radii; --no-dist-check flags fold_in_data"
+else bad "fold inside the data" "$o.err"; fi
+# undistort honours the valid radius read back from the YAML (black beyond it)
+o=$T/valid_undist.txt
+if run 0 "$o" "$CLI" calibrate --dist k1 -o "$T/left_k1.yml" "$B/data/left.corners" &&
+   has "$T/left_k1.yml" "valid_radius" &&
+   run 0 "$o.u" "$CLI" undistort --camera "$T/left_k1.yml" -o "$T/left01_k1_undistorted.png" "$IMG/left01.jpg" &&
+   png "$T/left01_k1_undistorted.png"; then
+  ok "the YAML carries valid_radius and undistort reads it back"
+else bad "valid radius through the YAML" "$o.err"; fi
+
 echo "host tools: synth"
 "$CLI" synth --views 6 --seed 9 --noise 0.3 -o "$T/s9a.corners"
 "$CLI" synth --views 6 --seed 9 --noise 0.3 -o "$T/s9b.corners"
