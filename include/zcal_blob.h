@@ -6,19 +6,19 @@
  * on the real format chosen by the writer (binary32 or binary64), never on
  * the precision zcal was built with: a float build and a double build write
  * the same bytes for the same values and format, and each reads what the
- * other wrote. The layout, byte by byte:
+ * other wrote. The layout of version 2, the one written, byte by byte:
  *
  * | offset | size | field                                                    |
  * |-------:|-----:|----------------------------------------------------------|
  * |      0 |    4 | magic, bytes 'Z' 'C' 'A' 'L' (u32 0x4C41435A)            |
- * |      4 |    2 | format version, u16 = 1                                  |
+ * |      4 |    2 | format version, u16 = 2                                  |
  * |      6 |    2 | real format, u16: 4 = IEEE-754 binary32, 8 = binary64    |
- * |      8 |    4 | total size in bytes, u32 (164 or 252), CRC included      |
+ * |      8 |    4 | total size in bytes, u32 (172 or 264), CRC included      |
  * |     12 |    4 | image width, u32, pixels, > 0                            |
  * |     16 |    4 | image height, u32, pixels, > 0                           |
  * |     20 |    4 | distortion model, u32 (zcal_dist_model: 0 1 2 4 5)       |
  * |     24 |    4 | flags, u32 (ZCAL_FLAG_* of the solve, bits 0..5 only)    |
- * |     28 |    4 | init kind, u32 (zcal_init_kind 1..3)                     |
+ * |     28 |    4 | init kind, u32 (zcal_init_kind 1..5)                     |
  * |     32 |    4 | stop reason, u32 (zcal_stop_reason 0..6)                 |
  * |     36 |    4 | LM iterations, u32, <= ZCAL_LM_HARD_MAX_ITER             |
  * |     40 |    4 | points used, u32                                         |
@@ -30,11 +30,20 @@
  * |  72+10R|  10R | standard deviations, same order                          |
  * |  72+20R|    R | rms, pixels                                              |
  * |  72+21R|    R | sigma, pixels                                            |
- * |  72+22R|    4 | CRC-32 of bytes 0 .. 72+22R-1, u32                       |
+ * |  72+22R|    R | camera valid_radius, normalised, >= 0 (0 = not limited)  |
+ * |  72+23R|    4 | result flags, u32 (ZCAL_RESULT_*, bits 0..2 only)        |
+ * |  76+23R|    4 | CRC-32 of bytes 0 .. 76+23R-1, u32                       |
  *
- * R is the real format (4 or 8). Blob sizes: 164 bytes (binary32), 252
+ * R is the real format (4 or 8). Blob sizes: 172 bytes (binary32), 264
  * bytes (binary64). The CRC is zlib's CRC-32 (reflected polynomial
- * 0xEDB88320, initial value and final xor 0xFFFFFFFF).
+ * 0xEDB88320, initial value and final xor 0xFFFFFFFF). The standard
+ * deviation of valid_radius is not stored.
+ *
+ * Version 1 (still read, no longer written) is the same up to sigma and then
+ * ends: version field 1, size 164 (binary32) or 252 (binary64), init kind
+ * 1..3, and at 72+22R the CRC-32 of bytes 0 .. 72+22R-1. It has no valid
+ * radius and no result flags; the reader gives camera.valid_radius = 0 (not
+ * limited), result_flags = 0 and std.valid_radius = 0.
  *
  * Real conversion rule: reals are stored as IEEE-754 bit patterns. Writing
  * binary64 from a float build and reading binary32 into a double build are
@@ -48,9 +57,10 @@
  * Content rules (the writer refuses what the reader would refuse, so every
  * written blob reads back): width, height > 0; dist a zcal_dist_model value
  * and every distortion term it does not estimate exactly zero (either sign);
- * flags within ZCAL_BLOB_FLAGS_MASK; init in 1..3; stop in 0..6;
- * iterations <= ZCAL_LM_HARD_MAX_ITER; every real finite; fx, fy > 0;
- * every standard deviation, rms and sigma >= 0.
+ * flags within ZCAL_BLOB_FLAGS_MASK; init in 1..5 (version 1: 1..3); stop
+ * in 0..6; iterations <= ZCAL_LM_HARD_MAX_ITER; every stored real finite;
+ * fx, fy > 0; every standard deviation, rms, sigma and valid_radius >= 0;
+ * result flags within ZCAL_BLOB_RESULT_FLAGS_MASK.
  */
 #ifndef ZCAL_BLOB_H
 #define ZCAL_BLOB_H
@@ -61,37 +71,51 @@
 extern "C" {
 #endif
 
-/** Format version written by this library and the only one it reads. */
-#define ZCAL_BLOB_VERSION 1u
+/** Format version written by this library (it also reads ZCAL_BLOB_VERSION_1). */
+#define ZCAL_BLOB_VERSION 2u
+/** The first format version: read, never written. */
+#define ZCAL_BLOB_VERSION_1 1u
 /** Magic, the bytes 'Z' 'C' 'A' 'L' read as a little-endian u32. */
 #define ZCAL_BLOB_MAGIC 0x4C41435Au
 /** Real format: IEEE-754 binary32 (the value is the width in bytes). */
 #define ZCAL_BLOB_REAL_F32 4u
 /** Real format: IEEE-754 binary64 (the value is the width in bytes). */
 #define ZCAL_BLOB_REAL_F64 8u
-/** Number of reals stored: camera (10), standard deviations (10), rms, sigma. */
-#define ZCAL_BLOB_NUM_REALS 22u
+/** Number of reals in version 2: camera (10), standard deviations (10), rms,
+ *  sigma, the camera's valid_radius. */
+#define ZCAL_BLOB_NUM_REALS 23u
+/** Number of reals in version 1: camera (10), standard deviations (10), rms, sigma. */
+#define ZCAL_BLOB_V1_NUM_REALS 22u
 /** Bytes before the first real. */
 #define ZCAL_BLOB_HEADER_BYTES 72u
-/** Blob size for real format r (4 or 8), a constant expression. */
-#define ZCAL_BLOB_BYTES(r) ((ZCAL_BLOB_HEADER_BYTES + (ZCAL_BLOB_NUM_REALS * (size_t)(r))) + 4u)
-/** Largest blob (binary64): 252 bytes. `static uint8_t flash_copy[ZCAL_BLOB_MAX_BYTES];` */
+/** Version-2 blob size for real format r (4 or 8): reals, result flags, CRC; a constant expression. */
+#define ZCAL_BLOB_BYTES(r) (((ZCAL_BLOB_HEADER_BYTES + (ZCAL_BLOB_NUM_REALS * (size_t)(r))) + 4u) + 4u)
+/** Version-1 blob size for real format r (4 or 8): 164 or 252 bytes, a constant expression. */
+#define ZCAL_BLOB_V1_BYTES(r) ((ZCAL_BLOB_HEADER_BYTES + (ZCAL_BLOB_V1_NUM_REALS * (size_t)(r))) + 4u)
+/** Largest blob (version 2, binary64): 264 bytes. `static uint8_t flash_copy[ZCAL_BLOB_MAX_BYTES];` */
 #define ZCAL_BLOB_MAX_BYTES ZCAL_BLOB_BYTES(ZCAL_BLOB_REAL_F64)
 /** Flags a blob may carry: ZCAL_FLAG_SKEW .. ZCAL_FLAG_NO_DIST_CHECK. */
 #define ZCAL_BLOB_FLAGS_MASK 0x3Fu
+/** Result flags a blob may carry: ZCAL_RESULT_WEAK, ZCAL_RESULT_CORNERS_BEYOND_VALID,
+ *  ZCAL_RESULT_FOLD_IN_DATA. */
+#define ZCAL_BLOB_RESULT_FLAGS_MASK 0x07u
 /** Number of caller-defined words. */
 #define ZCAL_BLOB_TAGS 4u
 
 /** What a blob holds. */
 typedef struct zcal_blob_calib {
-    zcal_camera camera;      /**< intrinsics (pixels) and distortion (dimensionless) */
-    zcal_camera std;         /**< standard deviation of each parameter, same units (0 where fixed) */
+    zcal_camera camera;      /**< intrinsics (pixels), distortion (dimensionless) and valid_radius
+                                  (0 from a version-1 blob) */
+    zcal_camera std;         /**< standard deviation of each parameter, same units (0 where
+                                  fixed); std.valid_radius is not stored: ignored by the writer,
+                                  0 from the reader */
     zcal_real rms;           /**< RMS reprojection error of the solve, pixels */
     zcal_real sigma;         /**< residual standard deviation sqrt(sum e^2 / (2N - p)), pixels */
     uint32_t image_width;    /**< pixels */
     uint32_t image_height;   /**< pixels */
     zcal_dist_model dist;    /**< distortion terms that were estimated */
     uint32_t flags;          /**< ZCAL_FLAG_* the solve used */
+    uint32_t result_flags;   /**< ZCAL_RESULT_* of the solve (0 from a version-1 blob) */
     zcal_init_kind init;     /**< how the intrinsics were initialised */
     zcal_stop_reason stop;   /**< why the refinement stopped */
     uint32_t iterations;     /**< LM iterations */
@@ -117,15 +141,17 @@ uint32_t zcal_crc32(uint32_t crc, const void *data, size_t n);
 /**
  * @brief Size of a blob in a real format.
  * @param[in] real_format ZCAL_BLOB_REAL_F32 or ZCAL_BLOB_REAL_F64
- * @return 164 or 252; 0 for any other format.
+ * @return the size of the blob zcal_blob_write() writes (version 2): 172
+ *         or 264; 0 for any other format.
  */
 size_t zcal_blob_size(uint32_t real_format);
 
 /**
  * @brief Fill a blob record from the result of a solve.
  *
- * Copies camera, std, rms, sigma, the counters, stop and init from res, dist
- * and flags from opt, and the image size; tag[] is set to zero.
+ * Copies camera (with its valid_radius), std, rms, sigma, the counters,
+ * stop, init and flags (into result_flags) from res, dist and flags from
+ * opt, and the image size; tag[] is set to zero.
  * @param[in]  res     result of zcal_calib_solve()
  * @param[in]  opt     the options that solve used
  * @param[in]  width   image width, pixels
@@ -138,7 +164,7 @@ ZCAL_NODISCARD zcal_status zcal_blob_from_result(const zcal_result *res, const z
                                                  zcal_blob_calib *out);
 
 /**
- * @brief Serialise a calibration into a blob.
+ * @brief Serialise a calibration into a blob (always version ZCAL_BLOB_VERSION).
  * @param[in]  c            calibration
  * @param[in]  real_format  ZCAL_BLOB_REAL_F32 or ZCAL_BLOB_REAL_F64
  * @param[out] buf          destination, any alignment; only the first
@@ -147,9 +173,10 @@ ZCAL_NODISCARD zcal_status zcal_blob_from_result(const zcal_result *res, const z
  * @param[out] written      bytes written, or NULL
  * @return ZCAL_OK; ZCAL_ERR_NULL (c or buf); ZCAL_ERR_ARG (unknown real
  *         format, a field outside the content rules, or a real that
- *         overflows binary32); ZCAL_ERR_NONFINITE (a real is NaN or
- *         infinite); ZCAL_ERR_BLOB_SIZE (cap too small). On failure
- *         nothing is written.
+ *         overflows binary32); ZCAL_ERR_NONFINITE (a stored real, the
+ *         camera's valid_radius included, is NaN or infinite);
+ *         ZCAL_ERR_BLOB_SIZE (cap too small). On failure nothing is
+ *         written. std.valid_radius is not stored and not checked.
  */
 ZCAL_NODISCARD zcal_status zcal_blob_write(const zcal_blob_calib *c, uint32_t real_format,
                                            void *buf, size_t cap, size_t *written);
@@ -157,10 +184,13 @@ ZCAL_NODISCARD zcal_status zcal_blob_write(const zcal_blob_calib *c, uint32_t re
 /**
  * @brief Parse and check a blob; accept it only when every byte is right.
  *
- * Checks, in this order: len >= 4 (else SIZE); magic (MAGIC); len >= 16
- * (SIZE); version (VERSION); the size field equals len (SIZE); the CRC
- * (CRC); the real format and the size agree, the reals convert, and the
- * content rules hold (CONTENT).
+ * Reads version 2 and version 1 (see the layout above). Checks, in this
+ * order: len >= 4 (else SIZE); magic (MAGIC); len >= 16 (SIZE); version 1
+ * or 2 (VERSION); the size field equals len (SIZE); the CRC (CRC); the real
+ * format, the version and the size agree (a version-1 blob of a version-2
+ * size, or the reverse, is CONTENT like a binary32 blob of the binary64
+ * size), the reals convert, and the content rules of that version hold
+ * (CONTENT).
  * @param[in]  blob  bytes, any alignment
  * @param[in]  len   number of bytes: exactly the blob, nothing more
  * @param[out] out   calibration, written only on success

@@ -9,6 +9,11 @@
  * to nearest-even otherwise whatever the FPU's rounding mode, and the float
  * build needs no double-precision arithmetic (no soft-float calls on a
  * single-precision FPU).
+ *
+ * Versions: the writer always writes version 2; the reader also takes
+ * version 1, which is version 2 without its tail (valid radius, result
+ * flags), so both share one field-by-field path that stops after sigma for
+ * version 1 and fills the missing fields with 0.
  */
 #include "zcal_blob.h"
 
@@ -48,6 +53,14 @@
 #define OFF_TAG 56u
 /* Smallest length whose header (magic, version, format, size) and CRC fit. */
 #define BLOB_MIN_BYTES 16u
+
+/* Index of each real in storage order: camera, standard deviations, rms,
+ * sigma (versions 1 and 2), then the camera's valid radius (version 2). */
+#define R_CAMERA 0u
+#define R_STD ((size_t)ZCAL_NUM_INTRINSICS)
+#define R_RMS (2u * (size_t)ZCAL_NUM_INTRINSICS)
+#define R_SIGMA (R_RMS + 1u)
+#define R_VALID (R_SIGMA + 1u)
 
 /* ---- CRC-32 ------------------------------------------------------------------
  * Reflected CRC-32 (zlib), four bits at a time: crc_nibble[i] is what four
@@ -328,12 +341,16 @@ static void camera_from_reals(const zcal_real *r, zcal_camera *c)
     }
 }
 
+/* The reals of a version-2 blob, in storage order. c->std.valid_radius is
+ * not among them: the solver gives no deviation for the fold radius, so
+ * there is nothing to keep, and the writer does not look at it. */
 static void calib_to_reals(const zcal_blob_calib *c, zcal_real r[ZCAL_BLOB_NUM_REALS])
 {
-    camera_to_reals(&c->camera, &r[0]);
-    camera_to_reals(&c->std, &r[ZCAL_NUM_INTRINSICS]);
-    r[2u * ZCAL_NUM_INTRINSICS] = c->rms;
-    r[(2u * ZCAL_NUM_INTRINSICS) + 1u] = c->sigma;
+    camera_to_reals(&c->camera, &r[R_CAMERA]);
+    camera_to_reals(&c->std, &r[R_STD]);
+    r[R_RMS] = c->rms;
+    r[R_SIGMA] = c->sigma;
+    r[R_VALID] = c->camera.valid_radius;
 }
 
 /* ---- Content rules (shared by writer and reader) --------------------------------------- */
@@ -356,6 +373,7 @@ static int dist_terms(uint32_t model)
 static int reals_all_finite(const zcal_real r[ZCAL_BLOB_NUM_REALS])
 {
     size_t i;
+    /* A version-1 blob leaves r[R_VALID] at 0: all of them can be checked. */
     for (i = 0u; i < ZCAL_BLOB_NUM_REALS; i++) {
         if (real_is_finite(r[i]) == 0) {
             return 0;
@@ -367,14 +385,17 @@ static int reals_all_finite(const zcal_real r[ZCAL_BLOB_NUM_REALS])
 /* 1 when the stored codes of the three enums are valid. Checked on the raw
  * u32, before any conversion to an enum type: an enum may be narrower than
  * 32 bits (arm-none-eabi's AAPCS makes these one byte), and converting
- * 0x80000005 to a one-byte zcal_dist_model would give the valid 5. */
-static int codes_ok(uint32_t dist, uint32_t init, uint32_t stop)
+ * 0x80000005 to a one-byte zcal_dist_model would give the valid 5.
+ * init_max is the last init kind the blob's version knows: version 1 was
+ * defined before the search and radial starts, and a reader of version 1
+ * must not accept a code no version-1 writer could have meant. */
+static int codes_ok(uint32_t dist, uint32_t init, uint32_t init_max, uint32_t stop)
 {
     int ok = 1;
     if (dist_terms(dist) < 0) {
         ok = 0;
     }
-    if ((init < (uint32_t)ZCAL_INIT_ZHANG) || (init > (uint32_t)ZCAL_INIT_GUESS)) {
+    if ((init < (uint32_t)ZCAL_INIT_ZHANG) || (init > init_max)) {
         ok = 0;
     }
     if (stop > (uint32_t)ZCAL_STOP_MAX_ITER) {
@@ -397,10 +418,13 @@ static int content_ok(const zcal_blob_calib *c)
     if ((c->flags & ~ZCAL_BLOB_FLAGS_MASK) != 0u) {
         return 0;
     }
+    if ((c->result_flags & ~ZCAL_BLOB_RESULT_FLAGS_MASK) != 0u) {
+        return 0;
+    }
     if (c->iterations > (uint32_t)ZCAL_LM_HARD_MAX_ITER) {
         return 0;
     }
-    if (!(c->camera.fx > zero) || !(c->camera.fy > zero)) {
+    if (!(c->camera.fx > zero) || !(c->camera.fy > zero) || !(c->camera.valid_radius >= zero)) {
         return 0;
     }
     for (k = (size_t)nd; k < 5u; k++) {
@@ -420,15 +444,27 @@ static int content_ok(const zcal_blob_calib *c)
     return ((c->rms >= zero) && (c->sigma >= zero)) ? 1 : 0;
 }
 
+/* Size of a blob of a version and real format; 0 when either is unknown. */
+static size_t blob_bytes(uint32_t version, uint32_t real_format)
+{
+    size_t n = 0u;
+    if ((real_format == ZCAL_BLOB_REAL_F32) || (real_format == ZCAL_BLOB_REAL_F64)) {
+        if (version == ZCAL_BLOB_VERSION) {
+            n = ZCAL_BLOB_BYTES(real_format);
+        } else if (version == ZCAL_BLOB_VERSION_1) {
+            n = ZCAL_BLOB_V1_BYTES(real_format);
+        } else {
+            /* unknown version: 0 */
+        }
+    }
+    return n;
+}
+
 /* ---- Public entry points ---------------------------------------------------------------- */
 
 size_t zcal_blob_size(uint32_t real_format)
 {
-    size_t n = 0u;
-    if ((real_format == ZCAL_BLOB_REAL_F32) || (real_format == ZCAL_BLOB_REAL_F64)) {
-        n = ZCAL_BLOB_BYTES(real_format);
-    }
-    return n;
+    return blob_bytes(ZCAL_BLOB_VERSION, real_format);
 }
 
 zcal_status zcal_blob_from_result(const zcal_result *res, const zcal_options *opt, uint32_t width,
@@ -448,6 +484,7 @@ zcal_status zcal_blob_from_result(const zcal_result *res, const zcal_options *op
     c.image_height = height;
     c.dist = opt->dist;
     c.flags = opt->flags;
+    c.result_flags = res->flags;
     c.init = res->init;
     c.stop = res->stop;
     c.iterations = res->iterations;
@@ -484,7 +521,8 @@ zcal_status zcal_blob_write(const zcal_blob_calib *c, uint32_t real_format, void
     if (reals_all_finite(r) == 0) {
         return ZCAL_ERR_NONFINITE;
     }
-    if ((codes_ok((uint32_t)c->dist, (uint32_t)c->init, (uint32_t)c->stop) == 0) ||
+    if ((codes_ok((uint32_t)c->dist, (uint32_t)c->init, (uint32_t)ZCAL_INIT_RADIAL,
+                  (uint32_t)c->stop) == 0) ||
         (content_ok(c) == 0)) {
         return ZCAL_ERR_ARG;
     }
@@ -522,6 +560,8 @@ zcal_status zcal_blob_write(const zcal_blob_calib *c, uint32_t real_format, void
         }
         off += (size_t)real_format;
     }
+    put_u32(b, off, c->result_flags);
+    off += 4u;
     put_u32(b, off, zcal_crc32(0u, b, off));
 
     /* Read it back: a value that passed the rules in this precision may not
@@ -542,10 +582,13 @@ zcal_status zcal_blob_read(const void *blob, size_t len, zcal_blob_calib *out)
     const unsigned char *b = (const unsigned char *)blob;
     zcal_blob_calib c;
     zcal_real r[ZCAL_BLOB_NUM_REALS];
+    uint32_t version;
     uint32_t fmt;
     uint32_t dist;
     uint32_t init;
+    uint32_t init_max;
     uint32_t stop;
+    size_t nreals;
     size_t off;
     size_t i;
 
@@ -561,7 +604,8 @@ zcal_status zcal_blob_read(const void *blob, size_t len, zcal_blob_calib *out)
     if (len < BLOB_MIN_BYTES) {
         return ZCAL_ERR_BLOB_SIZE;
     }
-    if (get_u16(b, OFF_VERSION) != ZCAL_BLOB_VERSION) {
+    version = get_u16(b, OFF_VERSION);
+    if ((version != ZCAL_BLOB_VERSION) && (version != ZCAL_BLOB_VERSION_1)) {
         return ZCAL_ERR_BLOB_VERSION;
     }
     if ((size_t)get_u32(b, OFF_SIZE) != len) {
@@ -570,15 +614,27 @@ zcal_status zcal_blob_read(const void *blob, size_t len, zcal_blob_calib *out)
     if (zcal_crc32(0u, b, len - 4u) != get_u32(b, len - 4u)) {
         return ZCAL_ERR_BLOB_CRC;
     }
+    /* Only now, with the length confirmed by the size field and the CRC, do
+     * the version and the real format choose the layout, and the length must
+     * be that layout's: a version-1 header on a blob of a version-2 size (or
+     * the reverse) is content that cannot be right, like a binary32 blob of
+     * the binary64 size, and is refused the same way. */
     fmt = get_u16(b, OFF_REAL);
-    if ((zcal_blob_size(fmt) == 0u) || (zcal_blob_size(fmt) != len)) {
+    if ((blob_bytes(version, fmt) == 0u) || (blob_bytes(version, fmt) != len)) {
         return ZCAL_ERR_BLOB_CONTENT;
+    }
+    if (version == ZCAL_BLOB_VERSION_1) {
+        nreals = ZCAL_BLOB_V1_NUM_REALS;
+        init_max = (uint32_t)ZCAL_INIT_GUESS;
+    } else {
+        nreals = ZCAL_BLOB_NUM_REALS;
+        init_max = (uint32_t)ZCAL_INIT_RADIAL;
     }
 
     dist = get_u32(b, OFF_DIST);
     init = get_u32(b, OFF_INIT);
     stop = get_u32(b, OFF_STOP);
-    if (codes_ok(dist, init, stop) == 0) {
+    if (codes_ok(dist, init, init_max, stop) == 0) {
         return ZCAL_ERR_BLOB_CONTENT;
     }
     c.image_width = get_u32(b, OFF_WIDTH);
@@ -595,18 +651,25 @@ zcal_status zcal_blob_read(const void *blob, size_t len, zcal_blob_calib *out)
     for (i = 0u; i < ZCAL_BLOB_TAGS; i++) {
         c.tag[i] = get_u32(b, OFF_TAG + (4u * i));
     }
+    /* Version 1 stores no valid radius: 0, "not limited", the value a camera
+     * had before the solver computed one. */
+    r[R_VALID] = (zcal_real)0;
     off = ZCAL_BLOB_HEADER_BYTES;
-    for (i = 0u; i < ZCAL_BLOB_NUM_REALS; i++) {
+    for (i = 0u; i < nreals; i++) {
         uint64_t bits = (fmt == ZCAL_BLOB_REAL_F32) ? (uint64_t)get_u32(b, off) : get_u64(b, off);
         if (real_decode(bits, fmt, &r[i]) == 0) {
             return ZCAL_ERR_BLOB_CONTENT; /* beyond binary32 */
         }
         off += (size_t)fmt;
     }
-    camera_from_reals(&r[0], &c.camera);
-    camera_from_reals(&r[ZCAL_NUM_INTRINSICS], &c.std);
-    c.rms = r[2u * ZCAL_NUM_INTRINSICS];
-    c.sigma = r[(2u * ZCAL_NUM_INTRINSICS) + 1u];
+    /* Version 1 ends with the CRC here, and has no result flags: 0. */
+    c.result_flags = (version == ZCAL_BLOB_VERSION_1) ? 0u : get_u32(b, off);
+    camera_from_reals(&r[R_CAMERA], &c.camera);
+    camera_from_reals(&r[R_STD], &c.std);
+    c.camera.valid_radius = r[R_VALID];
+    c.std.valid_radius = (zcal_real)0; /* not stored */
+    c.rms = r[R_RMS];
+    c.sigma = r[R_SIGMA];
     if ((reals_all_finite(r) == 0) || (content_ok(&c) == 0)) {
         return ZCAL_ERR_BLOB_CONTENT;
     }
