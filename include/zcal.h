@@ -206,7 +206,8 @@ ZCAL_NODISCARD zcal_status zcal_camera_undistort(const zcal_camera *cam, const z
  * @param[in]  cam    camera (only dist[0], dist[1], dist[4] are used)
  * @param[out] r      undistorted normalised radius, in (0, ZCAL_VALID_RADIUS_MAX]
  * @param[out] rd     distorted normalised radius it maps to, r L(r), or NULL
- * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE.
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE (a coefficient not
+ *         finite, or r L(r) overflows: coefficients beyond any lens).
  */
 ZCAL_NODISCARD zcal_status zcal_camera_valid_radius(const zcal_camera *cam, zcal_real *r,
                                                     zcal_real *rd);
@@ -478,8 +479,9 @@ typedef struct zcal_options {
     zcal_real weak_center;    /**< ZCAL_RESULT_WEAK when std(cx)/width or std(cy)/height exceeds
                                    this (default 0.01); >= 0 */
     zcal_real retry_rms;      /**< zcal_calib_solve() tries its further starts when the first
-                                   gives no solution or an RMS above this, pixels (default 1);
-                                   0 tries them all, a huge value only after a failure */
+                                   gives no solution, an RMS above this (pixels, default 1), or
+                                   systematic residuals (ZCAL_RETRY_STRUCTURE); 0 tries them all
+                                   unless the fit is exact (RMS below ZCAL_RETRY_EXACT_RMS) */
 } zcal_options;
 
 /** @brief Fill defaults: k1k2p1p2k3, no flags, 100 iterations, precision-specific tolerances,
@@ -522,7 +524,9 @@ typedef struct zcal_result {
     zcal_real valid_radius;   /**< = camera.valid_radius: where the fitted lens folds, normalised
                                    (ZCAL_VALID_RADIUS_MAX if it does not) */
     zcal_real valid_radius_px;/**< the distorted radius the lens reaches there, in pixels along u
-                                   (fx r L(r)); along v it is fy r L(r) */
+                                   (fx r L(r)); along v it is fy r L(r). When the lens does not
+                                   fold (valid_radius = ZCAL_VALID_RADIUS_MAX) this lies far
+                                   beyond any image */
     zcal_real valid_area;     /**< fraction of the image area inside the valid radius, 0..1 */
 } zcal_result;
 
@@ -602,7 +606,8 @@ uint32_t zcal_calib_view_count(const zcal_calib *s);
  * the closed form) a focal-length search about the image centre
  * (ZCAL_INIT_SEARCH): whether the views determine the intrinsics is decided
  * by the refinement on its Schur complement, not by a failed start.
- * @param[out] res  camera, init kind, init_rms, views_used, points_used (others zero)
+ * @param[out] res  camera, init kind, init_rms (also as rms), views_used, points_used,
+ *                  starts = 1; the others zero
  * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG;
  *         ZCAL_ERR_NONFINITE (guess or options); ZCAL_ERR_TOO_FEW_VIEWS;
  *         ZCAL_ERR_PARALLEL_VIEWS; ZCAL_ERR_DEGENERATE_VIEW;

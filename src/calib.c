@@ -511,6 +511,9 @@ static zcal_status judge_domain(const zcal_calib *s, const zcal_options *opt, zc
     }
     d->area = zcal_lens_area_inside(cam, s->priv.width, s->priv.height, rd);
     d->valid_px = rd * cam->fx;
+    if (!zfinite(d->valid_px) || !zfinite(d->area)) {
+        return ZCAL_ERR_NONFINITE; /* coefficients so large r L(r) overflows */
+    }
     if (rep->std.fx > opt->weak_focal * cam->fx || rep->std.fy > opt->weak_focal * cam->fy ||
         rep->std.cx > opt->weak_center * w || rep->std.cy > opt->weak_center * h) {
         d->flags |= ZCAL_RESULT_WEAK;

@@ -116,6 +116,15 @@ static int beyond_valid(const zcal_camera *cam, zcal_real x, zcal_real y)
     return vr > ZR(0) && x * x + y * y > vr * vr;
 }
 
+/* The same for undistortion's own answer, with a few ulps of slack: Newton
+ * may land a rounding step beyond a point that distort() accepted on the
+ * radius itself. */
+static int beyond_valid_solved(const zcal_camera *cam, zcal_real x, zcal_real y)
+{
+    const zcal_real vr = cam->valid_radius;
+    return vr > ZR(0) && x * x + y * y > vr * vr * (ZR(1) + ZR(16) * ZCAL_REAL_EPS);
+}
+
 /* Pose Jacobian from d(u,v)/dXc and dXc/drvec_k = dR/drvec_k X, dXc/dt = I. */
 static void pose_jacobian(zcal_real dX[2][3], const zcal_real dR[27], const zcal_real X[3],
                           zcal_real Jp[2][6])
@@ -330,7 +339,7 @@ zcal_status zcal_camera_undistort(const zcal_camera *cam, const zcal_real uv[2],
             return ZCAL_ERR_NO_CONVERGENCE;
         }
         if (zfabs(dx) + zfabs(dy) <= ZCAL_TOL_STEP * (ZR(1) + zfabs(x) + zfabs(y))) {
-            if (beyond_valid(cam, x, y)) {
+            if (beyond_valid_solved(cam, x, y)) {
                 return ZCAL_ERR_BEYOND_VALID_RADIUS;
             }
             xy[0] = x;

@@ -23,6 +23,7 @@
 
 #define FOLD_SCAN_STEPS 1024u
 #define FOLD_BISECTIONS 60u
+#define FOLD_HALVINGS 1100u /* more than the binary exponent range of double */
 #define AREA_ROWS 1024u
 
 static zcal_real fold_slope(const zcal_real dist[5], zcal_real r)
@@ -40,6 +41,23 @@ zcal_real zcal_lens_fold_radius(const zcal_real dist[5])
         const zcal_real r = rmax * (zcal_real)i / (zcal_real)FOLD_SCAN_STEPS;
         if (!(fold_slope(dist, r) > ZR(0))) {
             zcal_real hi = r;
+            if (i == 1u) {
+                /* a fold inside the first step (coefficients beyond any real
+                 * lens): halve down to where the slope is positive again, so
+                 * the bisection starts with the fold bracketed; at most the
+                 * exponent range of zcal_real */
+                for (b = 0u; b < FOLD_HALVINGS && !(lo > ZR(0)); ++b) {
+                    const zcal_real half = ZR(0.5) * hi;
+                    if (!(half > ZR(0))) {
+                        break;
+                    }
+                    if (fold_slope(dist, half) > ZR(0)) {
+                        lo = half;
+                    } else {
+                        hi = half;
+                    }
+                }
+            }
             for (b = 0u; b < FOLD_BISECTIONS; ++b) {
                 const zcal_real mid = ZR(0.5) * (lo + hi);
                 if (!(hi - lo > ZCAL_REAL_EPS * hi)) {
@@ -120,9 +138,13 @@ zcal_status zcal_camera_valid_radius(const zcal_camera *cam, zcal_real *r, zcal_
         return ZCAL_ERR_NONFINITE;
     }
     f = zcal_lens_fold_radius(cam->dist);
-    *r = f;
     if (rd != 0) {
-        *rd = zcal_lens_radial(cam->dist, f);
+        const zcal_real d = zcal_lens_radial(cam->dist, f);
+        if (!zfinite(d)) {
+            return ZCAL_ERR_NONFINITE; /* coefficients so large r L(r) overflows */
+        }
+        *rd = d;
     }
+    *r = f;
     return ZCAL_OK;
 }

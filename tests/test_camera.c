@@ -1,6 +1,10 @@
 /* test_camera.c - projection, its analytic Jacobians, distortion and undistortion. */
 #include "ztest.h"
 
+#include <float.h>
+#include <stdlib.h>
+#include <string.h>
+
 /* Reference projection of a general 3-D point, double. */
 static void ref_project(const zt_camera *c, const double rv[3], const double tv[3],
                         const double X[3], double uv[2])
@@ -185,6 +189,204 @@ static void test_distort_undistort_round_trip(void **state)
     }
 }
 
+/* The same round trip with a valid radius set: a point inside round-trips to
+ * the same tolerance and gives bit for bit the answers of the unlimited
+ * camera; a point outside is refused by distort and project, and its pixel
+ * (computed without the limit) by undistort. */
+static void test_round_trip_valid_radius(void **state)
+{
+    zt_rng r;
+    unsigned t;
+    (void)state;
+    zt_seed(&r, 23);
+    for (t = 0; t < 300; ++t) {
+        zt_camera c;
+        zcal_camera zc, un;
+        zcal_pose pose;
+        zcal_real fold, xy[2], uv[2], uvn[2], back[2], backn[2], X[3];
+        double rc, a, rr, lim, vr;
+        zt_random_camera(&r, ZT_RADIAL | ZT_TANGENTIAL | ZT_K3 | ZT_SKEW, &c);
+        zt_to_zcal(&c, &zc);
+        ZT_STATUS(zcal_camera_valid_radius(&zc, &fold, NULL), ZCAL_OK);
+        rc = 0.5 * c.width / c.fx;
+        lim = fmin((double)fold, rc);
+        zc.valid_radius = (zcal_real)(zt_uniform(&r, 0.5, 0.9) * lim);
+        vr = (double)zc.valid_radius;
+        un = zc;
+        un.valid_radius = 0;
+        memset(&pose, 0, sizeof pose);
+        pose.tvec[2] = 1; /* (X, Y, 0) -> normalised (X, Y) */
+        /* inside */
+        a = zt_uniform(&r, 0, 6.283185307179586);
+        rr = zt_uniform(&r, 0, vr * (1 - 1e-3));
+        xy[0] = (zcal_real)(rr * cos(a));
+        xy[1] = (zcal_real)(rr * sin(a));
+        ZT_STATUS(zcal_camera_distort(&zc, xy, uv), ZCAL_OK);
+        ZT_STATUS(zcal_camera_distort(&un, xy, uvn), ZCAL_OK);
+        assert_memory_equal(uv, uvn, sizeof uv);
+        ZT_STATUS(zcal_camera_undistort(&zc, uv, back), ZCAL_OK);
+        ZT_STATUS(zcal_camera_undistort(&un, uv, backn), ZCAL_OK);
+        assert_memory_equal(back, backn, sizeof back);
+        ZT_NEAR(back[0], xy[0], ZT_TOL_PROJ * 100 * (1 + rc));
+        ZT_NEAR(back[1], xy[1], ZT_TOL_PROJ * 100 * (1 + rc));
+        X[0] = xy[0];
+        X[1] = xy[1];
+        X[2] = 0;
+        ZT_STATUS(zcal_camera_project(&zc, &pose, X, uv, NULL), ZCAL_OK);
+        assert_memory_equal(uv, uvn, sizeof uv);
+        /* outside, still where the lens is monotonic (below 0.99 of the fold) */
+        rr = vr * zt_uniform(&r, 1 + 1e-3, 1.1);
+        xy[0] = (zcal_real)(rr * cos(a));
+        xy[1] = (zcal_real)(rr * sin(a));
+        X[0] = xy[0];
+        X[1] = xy[1];
+        ZT_STATUS(zcal_camera_distort(&zc, xy, uv), ZCAL_ERR_BEYOND_VALID_RADIUS);
+        ZT_STATUS(zcal_camera_project(&zc, &pose, X, uv, NULL), ZCAL_ERR_BEYOND_VALID_RADIUS);
+        ZT_STATUS(zcal_camera_distort(&un, xy, uvn), ZCAL_OK);
+        ZT_STATUS(zcal_camera_undistort(&zc, uvn, back), ZCAL_ERR_BEYOND_VALID_RADIUS);
+        ZT_STATUS(zcal_camera_undistort(&un, uvn, backn), ZCAL_OK); /* the unlimited camera inverts it */
+        ZT_NEAR(backn[0], xy[0], ZT_TOL_PROJ * 100 * (1 + rc));
+        ZT_NEAR(backn[1], xy[1], ZT_TOL_PROJ * 100 * (1 + rc));
+    }
+}
+
+/* g(r) = d(r L(r))/dr = 1 + 3 k1 r^2 + 5 k2 r^4 + 7 k3 r^6, in double. */
+static double bf_slope(const double k[3], double r)
+{
+    const double r2 = r * r;
+    return 1.0 + 3.0 * k[0] * r2 + 5.0 * k[1] * r2 * r2 + 7.0 * k[2] * r2 * r2 * r2;
+}
+
+/* zcal_camera_valid_radius against a brute-force scan of g in double on a
+ * grid 64 times finer than the library's documented one (steps of
+ * ZCAL_VALID_RADIUS_MAX / 1024, then bisection): the expected answer is the
+ * start of the first interval where g <= 0 that holds one of the
+ * library's grid points (a dip narrower than its step is documented to be
+ * missed), ZCAL_VALID_RADIUS_MAX exactly when there is none. The scan also
+ * checks, on the fine grid, that r L(r) itself increases wherever g > 0. */
+static void test_valid_radius_brute_force(void **state)
+{
+#define BF_FINE 64u
+#define BF_STEPS (1024u * BF_FINE)
+    const double M = (double)ZCAL_VALID_RADIUS_MAX, h = M / BF_STEPS;
+    const char *q = getenv("ZCAL_TEST_QUICK");
+    const unsigned n = (q != NULL && q[0] != '\0' && q[0] != '0') ? 150u : 1500u;
+    unsigned t, folds = 0, none = 0, narrow = 0, ambiguous = 0;
+    double worst = 0.0;
+    zt_rng rg;
+    (void)state;
+    zt_seed(&rg, 24);
+    for (t = 0; t < n; ++t) {
+        zcal_camera zc;
+        zcal_real r, rd;
+        double k[3], scale, want = M, prev_f = 0.0, S, dg;
+        unsigned i, start = 0, dip_end = 0;
+        int in_neg = 0, found = 0, skip = 0;
+        memset(&zc, 0, sizeof zc);
+        zc.fx = zc.fy = 500;
+        scale = pow(10.0, zt_uniform(&rg, -3.0, 1.0)); /* folds from near 0 to beyond the bound */
+        zc.dist[0] = (zcal_real)(scale * zt_uniform(&rg, -1.0, 0.5));
+        zc.dist[1] = (zcal_real)((t % 3u) ? scale * zt_uniform(&rg, -0.3, 0.3) : 0.0);
+        zc.dist[4] = (zcal_real)((t % 4u) ? scale * zt_uniform(&rg, -0.05, 0.05) : 0.0);
+        zc.dist[2] = (zcal_real)zt_uniform(&rg, -1e-3, 1e-3); /* not used */
+        if (t == 0u) {
+            /* a dip narrower than the library's step: g(s) = (s - a)(s - b) / (a b),
+             * s = r^2, negative only for r in (0.999, 1.003), between its
+             * points 0.996 and 1.006: missed by design (zcal.h), so MAX */
+            const double sa = 0.999 * 0.999, sb = 1.003 * 1.003;
+            zc.dist[0] = (zcal_real)(-(sa + sb) / (sa * sb) / 3.0);
+            zc.dist[1] = (zcal_real)(1.0 / (sa * sb) / 5.0);
+            zc.dist[4] = 0;
+        }
+        k[0] = zc.dist[0];
+        k[1] = zc.dist[1];
+        k[2] = zc.dist[4];
+        /* the scan: negative intervals [start h, i h) of g on the fine grid */
+        for (i = 1; i <= BF_STEPS && !found; ++i) {
+            const double ri = h * i, g = bf_slope(k, ri);
+            const double f = ri * (1.0 + ri * ri * (k[0] + ri * ri * (k[1] + ri * ri * k[2])));
+            if (g > 0.0) {
+                /* (where the rise g h stands clear of the rounding of f) */
+                if (!in_neg && g * h > 64.0 * DBL_EPSILON * (fabs(f) + 1.0) && !(f > prev_f)) {
+                    fail_msg("lens %u: r L(r) does not increase at r = %g although g = %g", t, ri, g);
+                }
+                if (in_neg) { /* a dip that closed between two library points */
+                    narrow++;
+                    dip_end = i;
+                }
+                in_neg = 0;
+            } else if (!in_neg) {
+                in_neg = 1;
+                start = i;
+            }
+            prev_f = f;
+            if (i % BF_FINE == 0u) { /* one of the library's points */
+                /* it evaluates g in zcal_real: skip a lens where the sign at
+                 * one of its points is within rounding */
+                S = 1.0 + 3.0 * fabs(k[0]) * ri * ri + 5.0 * fabs(k[1]) * pow(ri, 4) + 7.0 * fabs(k[2]) * pow(ri, 6);
+                if (fabs(g) < 64.0 * ZCAL_REAL_EPS * S) {
+                    skip = 1;
+                    break;
+                }
+                if (in_neg) {
+                    /* the library bisects between its previous point and this
+                     * one: the answer is ambiguous if a narrow dip lies there too */
+                    double lo = h * (start - 1u), hi = h * start;
+                    unsigned b;
+                    if (dip_end != 0u && dip_end + BF_FINE > i) {
+                        skip = 1;
+                        break;
+                    }
+                    for (b = 0; b < 200u; ++b) {
+                        const double mid = 0.5 * (lo + hi);
+                        if (!(mid > lo && mid < hi)) break;
+                        if (bf_slope(k, mid) > 0.0) lo = mid; else hi = mid;
+                    }
+                    want = lo;
+                    found = 1;
+                }
+            }
+        }
+        if (t == 0u && (skip || found || narrow != 1u)) {
+            fail_msg("the narrow-dip lens: skip %d, found %d, narrow %u", skip, found, narrow);
+        }
+        if (skip) {
+            ambiguous++;
+            continue;
+        }
+        ZT_STATUS(zcal_camera_valid_radius(&zc, &r, &rd), ZCAL_OK);
+        if (!found) {
+            none++;
+            if (r != (zcal_real)ZCAL_VALID_RADIUS_MAX) {
+                fail_msg("lens %u (k1 %g k2 %g k3 %g): r = %.17g, brute force finds no fold up to %g", t,
+                         k[0], k[1], k[2], (double)r, M);
+            }
+        } else {
+            folds++;
+            S = 1.0 + 3.0 * fabs(k[0]) * want * want + 5.0 * fabs(k[1]) * pow(want, 4) +
+                7.0 * fabs(k[2]) * pow(want, 6);
+            dg = fabs(6.0 * k[0] * want + 20.0 * k[1] * pow(want, 3) + 42.0 * k[2] * pow(want, 5));
+            worst = fmax(worst, fabs((double)r - want) / (ZCAL_REAL_EPS * (want + S / dg)));
+            if (!(fabs((double)r - want) <= 16.0 * ZCAL_REAL_EPS * (want + S / dg))) {
+                fail_msg("lens %u (k1 %.17g k2 %.17g k3 %.17g): r = %.17g, brute force %.17g (tol %.3g)", t,
+                         k[0], k[1], k[2], (double)r, want, 16.0 * ZCAL_REAL_EPS * (want + S / dg));
+            }
+        }
+        {
+            const double rr = (double)r;
+            const double L = 1.0 + rr * rr * (k[0] + rr * rr * (k[1] + rr * rr * k[2]));
+            const double La = 1.0 + rr * rr * (fabs(k[0]) + rr * rr * (fabs(k[1]) + rr * rr * fabs(k[2])));
+            ZT_NEAR(rd, rr * L, 16.0 * ZCAL_REAL_EPS * rr * La);
+        }
+    }
+    print_message("%s: %u lenses, %u folds (worst error %.2g of the 16 allowed), %u monotonic to %g, "
+                  "%u skipped (sign within rounding), %u narrow dips\n", ZT_PREC, n, folds, worst, none, M,
+                  ambiguous, narrow);
+    assert_true(folds > n / 4u && none > n / 20u);
+#undef BF_FINE
+#undef BF_STEPS
+}
+
 static void test_statuses(void **state)
 {
     zcal_camera c = {500, 500, 320, 240, 0, {0, 0, 0, 0, 0}, 0};
@@ -226,6 +428,8 @@ int main(void)
         cmocka_unit_test(test_project_matches_reference),
         cmocka_unit_test(test_jacobians),
         cmocka_unit_test(test_distort_undistort_round_trip),
+        cmocka_unit_test(test_round_trip_valid_radius),
+        cmocka_unit_test(test_valid_radius_brute_force),
         cmocka_unit_test(test_statuses),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

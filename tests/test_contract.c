@@ -56,6 +56,15 @@
         }                                                                                       \
     } while (0)
 
+/* |a - b| <= tol, both printed on failure. */
+#define ZT_NEAR_C(a, b, tol)                                                                    \
+    do {                                                                                        \
+        const double a_ = (double)(a), b_ = (double)(b), t_ = (double)(tol);                    \
+        if (!(fabs(a_ - b_) <= t_)) {                                                           \
+            fail_msg("%s = %.17g, %s = %.17g, |diff| %.3g > %.3g", #a, a_, #b, b_, fabs(a_ - b_), t_); \
+        }                                                                                       \
+    } while (0)
+
 /* Byte-identical to a copy taken before the call. */
 #define UNCHANGED(obj, copy) assert_memory_equal(&(obj), &(copy), sizeof(obj))
 
@@ -220,6 +229,299 @@ static void test_camera_distort_undistort_contract(void **state)
     }
     UNCHANGED(back, back0);
     CHECK_ST(zcal_camera_undistort(&cam, uv, back), ZCAL_OK);
+}
+
+/* zcal_camera_valid_radius: the fold of r L(r), L = 1 + k1 r^2 + k2 r^4 + k3 r^6. */
+static void test_camera_valid_radius_contract(void **state)
+{
+#ifdef ZCAL_REAL_FLOAT
+    const double tol = 1e-5;
+#else
+    const double tol = 1e-6;
+#endif
+    zcal_camera cam;
+    zcal_real r, rd, r0, rd0, r2;
+    volatile zcal_real zero = 0;
+    int k;
+    (void)state;
+    zs_camera(&cam);
+    memset(&r, PAT, sizeof r);
+    memset(&rd, PAT, sizeof rd);
+    memcpy(&r0, &r, sizeof r);
+    memcpy(&rd0, &rd, sizeof rd);
+    CHECK_ST(zcal_camera_valid_radius(NULL, &r, &rd), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_camera_valid_radius(&cam, NULL, &rd), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_camera_valid_radius(&cam, NULL, NULL), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_camera_valid_radius(NULL, &r, NULL), ZCAL_ERR_NULL);
+    UNCHANGED(r, r0);
+    UNCHANGED(rd, rd0);
+    /* a radial coefficient that is not finite (only k1, k2, k3 are used) */
+    {
+        static const int used[3] = {0, 1, 4};
+        for (k = 0; k < 3; k++) {
+            zcal_camera c = cam;
+            c.dist[used[k]] = zero / zero;
+            CHECK_ST(zcal_camera_valid_radius(&c, &r, &rd), ZCAL_ERR_NONFINITE);
+            CHECK_ST(zcal_camera_valid_radius(&c, &r, NULL), ZCAL_ERR_NONFINITE);
+            c.dist[used[k]] = (zcal_real)1 / zero;
+            CHECK_ST(zcal_camera_valid_radius(&c, &r, &rd), ZCAL_ERR_NONFINITE);
+            c.dist[used[k]] = -(zcal_real)1 / zero;
+            CHECK_ST(zcal_camera_valid_radius(&c, &r, &rd), ZCAL_ERR_NONFINITE);
+            UNCHANGED(r, r0);
+            UNCHANGED(rd, rd0);
+        }
+    }
+    /* fields it does not use: zcal.h says only dist[0], dist[1], dist[4] are
+     * used, and lists NONFINITE without saying for which input, so a NaN
+     * elsewhere may be either ignored (OK) or refused (NONFINITE) */
+    {
+        zcal_camera c = cam;
+        c.fx = zero / zero;
+        CHECK_ST2(zcal_camera_valid_radius(&c, &r2, NULL), ZCAL_OK, ZCAL_ERR_NONFINITE);
+        c = cam;
+        c.dist[2] = zero / zero;
+        CHECK_ST2(zcal_camera_valid_radius(&c, &r2, NULL), ZCAL_OK, ZCAL_ERR_NONFINITE);
+        c = cam;
+        c.valid_radius = zero / zero;
+        CHECK_ST2(zcal_camera_valid_radius(&c, &r2, NULL), ZCAL_OK, ZCAL_ERR_NONFINITE);
+    }
+    /* known value: k1 = -0.6 alone folds where 1 - 1.8 r^2 = 0, r = 1/sqrt(1.8),
+     * and reaches r L(r) = r (1 - 0.6 / 1.8) = 2 r / 3 there */
+    cam.dist[0] = (zcal_real)-0.6;
+    cam.dist[1] = cam.dist[2] = cam.dist[3] = cam.dist[4] = 0;
+    CHECK_ST(zcal_camera_valid_radius(&cam, &r, &rd), ZCAL_OK);
+    ZT_NEAR_C(r, 1.0 / sqrt(1.8), tol);
+    ZT_NEAR_C(rd, 2.0 / 3.0 / sqrt(1.8), tol);
+    /* rd consistent with r: r L(r) of the returned r, in double */
+    ZT_NEAR_C(rd, (double)r * (1.0 + (double)cam.dist[0] * (double)r * (double)r), tol * 1e-2);
+    /* rd is optional and does not change r */
+    CHECK_ST(zcal_camera_valid_radius(&cam, &r2, NULL), ZCAL_OK);
+    assert_memory_equal(&r2, &r, sizeof r);
+    /* k1 > 0, k2 < 0: 1 + 3 k1 s + 5 k2 s^2 = 0 in s = r^2 */
+    cam.dist[0] = (zcal_real)0.1;
+    cam.dist[1] = (zcal_real)-0.05;
+    CHECK_ST(zcal_camera_valid_radius(&cam, &r, &rd), ZCAL_OK);
+    {
+        const double a = 5.0 * (double)cam.dist[1], b = 3.0 * (double)cam.dist[0];
+        const double sr = (-b - sqrt(b * b - 4.0 * a)) / (2.0 * a);
+        ZT_NEAR_C(r, sqrt(sr), tol * sqrt(sr));
+        ZT_NEAR_C(rd, (double)r * (1.0 + (double)cam.dist[0] * r * r + (double)cam.dist[1] * r * r * r * r),
+                  tol * 1e-2 * (1.0 + fabs((double)rd)));
+    }
+    /* monotonic lenses: exactly ZCAL_VALID_RADIUS_MAX, and rd = MAX L(MAX) */
+    {
+        static const double mono[][3] = {{0, 0, 0}, {0.1, 0, 0}, {0.2, 0.05, 0.01}, {-1e-3, 0, 0}};
+        for (k = 0; k < (int)(sizeof mono / sizeof mono[0]); k++) {
+            const double m = (double)ZCAL_VALID_RADIUS_MAX;
+            double want;
+            cam.dist[0] = (zcal_real)mono[k][0];
+            cam.dist[1] = (zcal_real)mono[k][1];
+            cam.dist[4] = (zcal_real)mono[k][2];
+            CHECK_ST(zcal_camera_valid_radius(&cam, &r, &rd), ZCAL_OK);
+            CHECK_ST(zcal_camera_valid_radius(&cam, &r2, NULL), ZCAL_OK);
+            if (r != (zcal_real)ZCAL_VALID_RADIUS_MAX || r2 != r) {
+                fail_msg("monotonic lens %d: r = %.17g, documented exactly %d", k, (double)r,
+                         (int)ZCAL_VALID_RADIUS_MAX);
+            }
+            want = m * (1.0 + m * m * ((double)cam.dist[0] + m * m * ((double)cam.dist[1] + m * m * (double)cam.dist[4])));
+            ZT_NEAR_C(rd, want, tol * 1e-2 * want);
+        }
+    }
+    /* a fold closer than the first scan step (MAX / 1024): still inside (0, fold] */
+    cam.dist[0] = (zcal_real)-1e6;
+    cam.dist[1] = cam.dist[4] = 0;
+    CHECK_ST(zcal_camera_valid_radius(&cam, &r, &rd), ZCAL_OK);
+    assert_true(r > 0);
+    ZT_NEAR_C(r, 1.0 / sqrt(3e6), tol / sqrt(3e6));
+}
+
+/* A camera's valid_radius in project / distort / undistort. */
+static void test_camera_valid_radius_in_use(void **state)
+{
+    const zcal_real vr = (zcal_real)0.6; /* the scene's lens (k1 -0.12) folds at 1/sqrt(0.36) */
+    zcal_camera cam, c;
+    zcal_pose pose;
+    zcal_real X[3], uv[2], uv0[2], xy[2], back[2], back0[2];
+    zcal_proj_jacobian jac, jac0;
+    volatile zcal_real zero = 0;
+    const double in = 1.0 - 1e-3, out = 1.0 + 1e-3;
+    (void)state;
+    zs_camera(&cam);
+    cam.valid_radius = vr;
+    /* pose: camera frame = board frame shifted 1 along Z, so (X, Y, 0) has normalised (X, Y) */
+    memset(&pose, 0, sizeof pose);
+    pose.tvec[2] = 1;
+    memset(uv, PAT, sizeof uv);
+    memset(&jac, PAT, sizeof jac);
+    memset(back, PAT, sizeof back);
+    memcpy(uv0, uv, sizeof uv);
+    memcpy(&jac0, &jac, sizeof jac);
+    memcpy(back0, back, sizeof back);
+    X[0] = (zcal_real)0.1; /* well inside */
+    X[1] = (zcal_real)-0.2;
+    X[2] = 0;
+    xy[0] = X[0];
+    xy[1] = X[1];
+
+    /* valid_radius negative: ARG; not finite: NONFINITE; outputs untouched */
+    c = cam;
+    c.valid_radius = (zcal_real)-0.5;
+    CHECK_ST(zcal_camera_project(&c, &pose, X, uv, &jac), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_camera_project(&c, &pose, X, uv, NULL), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_camera_distort(&c, xy, uv), ZCAL_ERR_ARG);
+    c.valid_radius = -ZCAL_REAL_MIN; /* the smallest negative normal */
+    CHECK_ST(zcal_camera_project(&c, &pose, X, uv, &jac), ZCAL_ERR_ARG);
+    CHECK_ST(zcal_camera_distort(&c, xy, uv), ZCAL_ERR_ARG);
+    c.valid_radius = -ZCAL_REAL_MAX;
+    CHECK_ST(zcal_camera_distort(&c, xy, uv), ZCAL_ERR_ARG);
+    c.valid_radius = zero / zero;
+    CHECK_ST(zcal_camera_project(&c, &pose, X, uv, &jac), ZCAL_ERR_NONFINITE);
+    CHECK_ST(zcal_camera_distort(&c, xy, uv), ZCAL_ERR_NONFINITE);
+    c.valid_radius = (zcal_real)1 / zero;
+    CHECK_ST(zcal_camera_project(&c, &pose, X, uv, &jac), ZCAL_ERR_NONFINITE);
+    CHECK_ST(zcal_camera_distort(&c, xy, uv), ZCAL_ERR_NONFINITE);
+    UNCHANGED(uv, uv0);
+    UNCHANGED(jac, jac0);
+    /* undistort needs a pixel: the one of a point well inside */
+    {
+        zcal_real pin[2], uvin[2];
+        pin[0] = (zcal_real)0.1;
+        pin[1] = (zcal_real)-0.2;
+        CHECK_ST(zcal_camera_distort(&cam, pin, uvin), ZCAL_OK);
+        c.valid_radius = (zcal_real)-0.5;
+        CHECK_ST(zcal_camera_undistort(&c, uvin, back), ZCAL_ERR_ARG);
+        c.valid_radius = -ZCAL_REAL_MIN;
+        CHECK_ST(zcal_camera_undistort(&c, uvin, back), ZCAL_ERR_ARG);
+        c.valid_radius = zero / zero;
+        CHECK_ST(zcal_camera_undistort(&c, uvin, back), ZCAL_ERR_NONFINITE);
+        c.valid_radius = -(zcal_real)1 / zero;
+        CHECK_ST(zcal_camera_undistort(&c, uvin, back), ZCAL_ERR_NONFINITE);
+        UNCHANGED(back, back0);
+        /* -0 is 0: not limited */
+        c.valid_radius = -(zcal_real)0;
+        CHECK_ST(zcal_camera_undistort(&c, uvin, back), ZCAL_OK);
+        CHECK_ST(zcal_camera_distort(&c, pin, uvin), ZCAL_OK);
+        memcpy(back, back0, sizeof back);
+    }
+
+    /* just outside and just inside the radius: vr (1 +- 1e-3) along the
+     * direction (0.6, 0.8), so |(0.6 s, 0.8 s)| = s */
+    {
+        zcal_real ou[2];
+        const double sin_ = (double)vr * in, sout = (double)vr * out;
+        /* outside: refused by project (with and without Jacobian) and distort */
+        X[0] = (zcal_real)(0.6 * sout);
+        X[1] = (zcal_real)(0.8 * sout);
+        xy[0] = X[0];
+        xy[1] = X[1];
+        CHECK_ST(zcal_camera_project(&cam, &pose, X, uv, &jac), ZCAL_ERR_BEYOND_VALID_RADIUS);
+        CHECK_ST(zcal_camera_project(&cam, &pose, X, uv, NULL), ZCAL_ERR_BEYOND_VALID_RADIUS);
+        CHECK_ST(zcal_camera_distort(&cam, xy, uv), ZCAL_ERR_BEYOND_VALID_RADIUS);
+        UNCHANGED(uv, uv0);
+        UNCHANGED(jac, jac0);
+        /* its pixel (computed without the limit) is refused by undistort */
+        c = cam;
+        c.valid_radius = 0;
+        CHECK_ST(zcal_camera_distort(&c, xy, ou), ZCAL_OK);
+        CHECK_ST(zcal_camera_undistort(&cam, ou, back), ZCAL_ERR_BEYOND_VALID_RADIUS);
+        UNCHANGED(back, back0);
+        /* 0 means not limited: the same point and pixel are fine */
+        CHECK_ST(zcal_camera_project(&c, &pose, X, uv, &jac), ZCAL_OK);
+        CHECK_ST(zcal_camera_undistort(&c, ou, back), ZCAL_OK);
+        ZT_NEAR_C(back[0], xy[0], 1e-4);
+        ZT_NEAR_C(back[1], xy[1], 1e-4);
+        memcpy(uv, uv0, sizeof uv);
+        memcpy(&jac, &jac0, sizeof jac);
+        memcpy(back, back0, sizeof back);
+        /* inside: accepted by all three, same answers as without the limit */
+        X[0] = (zcal_real)(0.6 * sin_);
+        X[1] = (zcal_real)(0.8 * sin_);
+        xy[0] = X[0];
+        xy[1] = X[1];
+        {
+            zcal_real uvl[2], uvn[2], bl[2], bn[2];
+            zcal_proj_jacobian jl, jn;
+            CHECK_ST(zcal_camera_project(&cam, &pose, X, uvl, &jl), ZCAL_OK);
+            CHECK_ST(zcal_camera_project(&c, &pose, X, uvn, &jn), ZCAL_OK);
+            assert_memory_equal(uvl, uvn, sizeof uvl);
+            assert_memory_equal(&jl, &jn, sizeof jl);
+            CHECK_ST(zcal_camera_distort(&cam, xy, uvl), ZCAL_OK);
+            CHECK_ST(zcal_camera_distort(&c, xy, uvn), ZCAL_OK);
+            assert_memory_equal(uvl, uvn, sizeof uvl);
+            CHECK_ST(zcal_camera_undistort(&cam, uvl, bl), ZCAL_OK);
+            CHECK_ST(zcal_camera_undistort(&c, uvl, bn), ZCAL_OK);
+            assert_memory_equal(bl, bn, sizeof bl);
+            ZT_NEAR_C(bl[0], xy[0], 1e-4);
+            ZT_NEAR_C(bl[1], xy[1], 1e-4);
+        }
+        /* exactly on the radius is not beyond it ("exceeds"): (vr, 0), Zc = 1 */
+        X[0] = vr;
+        X[1] = 0;
+        xy[0] = vr;
+        xy[1] = 0;
+        CHECK_ST(zcal_camera_project(&cam, &pose, X, uv, &jac), ZCAL_OK);
+        CHECK_ST(zcal_camera_distort(&cam, xy, uv), ZCAL_OK);
+        memcpy(uv, uv0, sizeof uv);
+        memcpy(&jac, &jac0, sizeof jac);
+    }
+    /* undistort by the distorted radius: a pixel just inside / just outside
+     * the radius the lens reaches at vr, rdv = vr (1 + k1 vr^2) (no tangential terms) */
+    {
+        const double rdv = (double)vr * (1.0 + (double)cam.dist[0] * (double)vr * (double)vr);
+        zcal_real pix[2];
+        pix[1] = cam.cy;
+        pix[0] = (zcal_real)((double)cam.cx + (double)cam.fx * rdv * in);
+        CHECK_ST(zcal_camera_undistort(&cam, pix, back), ZCAL_OK);
+        assert_true(back[0] > 0 && back[0] < vr);
+        memcpy(back, back0, sizeof back);
+        pix[0] = (zcal_real)((double)cam.cx + (double)cam.fx * rdv * out);
+        CHECK_ST(zcal_camera_undistort(&cam, pix, back), ZCAL_ERR_BEYOND_VALID_RADIUS);
+        pix[0] = (zcal_real)((double)cam.cx - (double)cam.fx * rdv * out);
+        CHECK_ST(zcal_camera_undistort(&cam, pix, back), ZCAL_ERR_BEYOND_VALID_RADIUS);
+        pix[0] = cam.cx; /* straight down */
+        pix[1] = (zcal_real)((double)cam.cy + (double)cam.fy * rdv * out);
+        CHECK_ST(zcal_camera_undistort(&cam, pix, back), ZCAL_ERR_BEYOND_VALID_RADIUS);
+        /* a pixel far out, that the lens never reaches at all */
+        pix[0] = (zcal_real)1e5;
+        CHECK_ST(zcal_camera_undistort(&cam, pix, back), ZCAL_ERR_BEYOND_VALID_RADIUS);
+        UNCHANGED(back, back0);
+    }
+    /* with tangential terms: a point just beyond vr whose pixel is within
+     * reach of the lens (distorted radius about rdv) is refused on the
+     * undistorted result; one just inside is not */
+    {
+        zcal_real p[2], pix[2];
+        c = cam;
+        c.dist[2] = (zcal_real)1e-3;
+        c.dist[3] = (zcal_real)-5e-4;
+        c.valid_radius = 0;
+        p[0] = (zcal_real)(0.6 * (double)vr * (1.0 + 1e-4));
+        p[1] = (zcal_real)(0.8 * (double)vr * (1.0 + 1e-4));
+        CHECK_ST(zcal_camera_distort(&c, p, pix), ZCAL_OK);
+        c.valid_radius = vr;
+        CHECK_ST(zcal_camera_undistort(&c, pix, back), ZCAL_ERR_BEYOND_VALID_RADIUS);
+        UNCHANGED(back, back0);
+        p[0] = (zcal_real)(0.6 * (double)vr * in);
+        p[1] = (zcal_real)(0.8 * (double)vr * in);
+        CHECK_ST(zcal_camera_distort(&c, p, pix), ZCAL_OK);
+        CHECK_ST(zcal_camera_undistort(&c, pix, back), ZCAL_OK);
+        ZT_NEAR_C(back[0], p[0], 1e-4);
+        ZT_NEAR_C(back[1], p[1], 1e-4);
+    }
+    /* 0 means not limited: a point far beyond any radius projects */
+    c = cam;
+    c.valid_radius = 0;
+    X[0] = 5;
+    X[1] = -3;
+    xy[0] = X[0];
+    xy[1] = X[1];
+    CHECK_ST(zcal_camera_project(&c, &pose, X, uv, &jac), ZCAL_OK);
+    CHECK_ST(zcal_camera_distort(&c, xy, uv), ZCAL_OK);
+    /* and a behind-camera point with a radius set is still BEHIND_CAMERA */
+    pose.tvec[2] = -1;
+    X[0] = (zcal_real)0.01;
+    X[1] = 0;
+    CHECK_ST(zcal_camera_project(&cam, &pose, X, uv, &jac), ZCAL_ERR_BEHIND_CAMERA);
 }
 
 /* ==== Rotations ===================================================================== */
@@ -838,7 +1140,56 @@ static void test_refine_options_contract(void **state)
     expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_NONFINITE, "ftol NaN");
     o = opt; o.gtol = (zcal_real)1 / zero;
     expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_NONFINITE, "gtol +Inf");
+    o = opt; o.weak_focal = -(zcal_real)1e-3;
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "weak_focal < 0");
+    o = opt; o.weak_center = -(zcal_real)1e-3;
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "weak_center < 0");
+    o = opt; o.retry_rms = -(zcal_real)1;
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_ARG, "retry_rms < 0");
+    o = opt; o.weak_focal = zero / zero;
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_NONFINITE, "weak_focal NaN");
+    o = opt; o.weak_center = (zcal_real)1 / zero;
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_NONFINITE, "weak_center +Inf");
+    o = opt; o.retry_rms = zero / zero;
+    expect_opt_refused(zcal_calib_refine, "refine", &s, &o, ZCAL_ERR_NONFINITE, "retry_rms NaN");
     CHECK_ST(zcal_calib_refine(&s, &opt, &res), ZCAL_OK);
+}
+
+/* The new option fields at their boundary: 0 (and -0) accepted by all
+ * three calls, and so is a huge value. */
+static void test_new_options_boundaries(void **state)
+{
+    static const struct {
+        solve_fn fn;
+        const char *name;
+    } fns[3] = {{zcal_calib_initialize, "initialize"}, {zcal_calib_refine, "refine"}, {zcal_calib_solve, "solve"}};
+    zcal_calib s;
+    zcal_options opt, o;
+    zcal_result res;
+    int f, which;
+    (void)state;
+    zcal_options_default(&opt);
+    /* the defaults zcal.h names */
+    ZT_NEAR_C(opt.weak_focal, 0.01, 1e-9);
+    ZT_NEAR_C(opt.weak_center, 0.01, 1e-9);
+    ZT_NEAR_C(opt.retry_rms, 1.0, 0.0);
+    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, ZS_NV), ZCAL_OK);
+    for (which = 0; which < 5; which++) {
+        o = opt;
+        switch (which) {
+        case 0: o.weak_focal = 0; break;
+        case 1: o.weak_center = 0; break;
+        case 2: o.retry_rms = 0; break;
+        case 3: o.weak_focal = o.weak_center = o.retry_rms = -(zcal_real)0; break;
+        default: o.weak_focal = o.weak_center = o.retry_rms = ZCAL_REAL_MAX; break;
+        }
+        for (f = 0; f < 3; f++) {
+            zcal_status st = fns[f].fn(&s, &o, &res);
+            if (st != ZCAL_OK) {
+                fail_msg("%s with option case %d: %s", fns[f].name, which, zcal_status_str(st));
+            }
+        }
+    }
 }
 
 static void test_solve_contract(void **state)
@@ -890,6 +1241,27 @@ static void test_solve_contract(void **state)
         expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "ftol NaN");
         o = opt; o.gtol = (zcal_real)1 / zero;
         expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "gtol +Inf");
+        /* the weak-solution thresholds and retry_rms: >= 0 and finite */
+        o = opt; o.weak_focal = -(zcal_real)1e-3;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "weak_focal < 0");
+        o = opt; o.weak_center = -(zcal_real)1e-3;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "weak_center < 0");
+        o = opt; o.retry_rms = -(zcal_real)1e-3;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "retry_rms < 0");
+        o = opt; o.retry_rms = -ZCAL_REAL_MIN;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_ARG, "retry_rms -min");
+        o = opt; o.weak_focal = zero / zero;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "weak_focal NaN");
+        o = opt; o.weak_center = zero / zero;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "weak_center NaN");
+        o = opt; o.retry_rms = zero / zero;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "retry_rms NaN");
+        o = opt; o.weak_focal = (zcal_real)1 / zero;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "weak_focal +Inf");
+        o = opt; o.weak_center = -(zcal_real)1 / zero;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "weak_center -Inf");
+        o = opt; o.retry_rms = (zcal_real)1 / zero;
+        expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "retry_rms +Inf");
         /* USE_GUESS with a guess that is not a camera */
         o = opt; o.flags = ZCAL_FLAG_USE_GUESS; zs_camera(&o.guess); o.guess.fx = zero / zero;
         expect_opt_refused(fn, fns[f].name, &s, &o, ZCAL_ERR_NONFINITE, "guess fx NaN");
@@ -921,6 +1293,182 @@ static void test_solve_contract(void **state)
     CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
     CHECK_ST(zcal_calib_solve(&s, &opt, &res), ZCAL_OK);
     CHECK_ST(zcal_calib_refine(&s, &opt, &res), ZCAL_OK);
+}
+
+/* A session of the scene's views with deterministic pseudo-noise of up to
+ * +-amp pixels on every image point (a fixed LCG, so both precisions and every
+ * run see the same data). */
+static zcal_status tc_noisy_session(zcal_calib *s, unsigned char *ws, size_t bytes, double amp)
+{
+    const zcal_calib_config cfg = {ZS_NV, ZS_NP, ZS_W, ZS_H, NULL};
+    zcal_point2 b[ZS_NP], im[ZS_NP];
+    uint32_t lcg = 12345u;
+    zcal_status st = zcal_calib_init(s, &cfg, ws, bytes);
+    unsigned v, i;
+    for (v = 0; v < ZS_NV && st == ZCAL_OK; v++) {
+        zs_view(v, b, im);
+        for (i = 0; i < ZS_NP; i++) {
+            lcg = lcg * 1664525u + 1013904223u;
+            im[i].x += (zcal_real)(amp * ((double)(lcg >> 8) / 8388608.0 - 1.0));
+            lcg = lcg * 1664525u + 1013904223u;
+            im[i].y += (zcal_real)(amp * ((double)(lcg >> 8) / 8388608.0 - 1.0));
+        }
+        st = zcal_calib_add_view(s, b, im, ZS_NP, NULL);
+    }
+    return st;
+}
+
+/* The result fields zcal.h defines, for a successful refine or solve. */
+static void check_refined_fields(const zcal_result *r, const zcal_options *opt, int solve, const char *what)
+{
+    const uint32_t known = ZCAL_RESULT_WEAK | ZCAL_RESULT_CORNERS_BEYOND_VALID | ZCAL_RESULT_FOLD_IN_DATA;
+    const uint32_t max_starts = (opt->flags & ZCAL_FLAG_USE_GUESS) != 0u ? 4u : 3u;
+    zcal_real vr, rd;
+    int weak;
+    if ((r->flags & ~known) != 0u) fail_msg("%s: flags 0x%x outside the defined bits", what, (unsigned)r->flags);
+    if (r->starts < 1u || r->starts > 4u) fail_msg("%s: starts %u", what, (unsigned)r->starts);
+    /* the starts are the guess (only with USE_GUESS), closed form, radial, search */
+    if (solve && r->starts > max_starts) fail_msg("%s: starts %u > %u", what, (unsigned)r->starts, (unsigned)max_starts);
+    if (!(r->valid_area > 0 && r->valid_area <= 1)) fail_msg("%s: valid_area %g", what, (double)r->valid_area);
+    if (!(r->valid_radius > 0 && r->valid_radius <= (zcal_real)ZCAL_VALID_RADIUS_MAX)) {
+        fail_msg("%s: valid_radius %g", what, (double)r->valid_radius);
+    }
+    if (memcmp(&r->valid_radius, &r->camera.valid_radius, sizeof r->valid_radius) != 0) {
+        fail_msg("%s: valid_radius %.17g, camera.valid_radius %.17g", what, (double)r->valid_radius,
+                 (double)r->camera.valid_radius);
+    }
+    if (!(r->data_radius > 0 && r->data_radius < (zcal_real)ZCAL_VALID_RADIUS_MAX)) {
+        fail_msg("%s: data_radius %g", what, (double)r->data_radius);
+    }
+    if (!(r->valid_radius_px > 0 && r->valid_radius_px < ZCAL_REAL_MAX)) {
+        fail_msg("%s: valid_radius_px %g", what, (double)r->valid_radius_px);
+    }
+    switch (r->init) {
+    case ZCAL_INIT_ZHANG: case ZCAL_INIT_FALLBACK: case ZCAL_INIT_GUESS: case ZCAL_INIT_SEARCH: case ZCAL_INIT_RADIAL:
+        break;
+    default:
+        fail_msg("%s: init kind %d", what, (int)r->init);
+    }
+    if ((opt->flags & ZCAL_FLAG_USE_GUESS) == 0u && r->init == ZCAL_INIT_GUESS) {
+        fail_msg("%s: init guess without ZCAL_FLAG_USE_GUESS", what);
+    }
+    /* the fold: beyond the data by the margin, or flagged (NO_DIST_CHECK only) */
+    if ((r->flags & ZCAL_RESULT_FOLD_IN_DATA) != 0u) {
+        if ((opt->flags & ZCAL_FLAG_NO_DIST_CHECK) == 0u) fail_msg("%s: FOLD_IN_DATA without NO_DIST_CHECK", what);
+    } else if (!(r->valid_radius > r->data_radius * (1 + (zcal_real)ZCAL_FOLD_MARGIN))) {
+        fail_msg("%s: valid_radius %g within the data radius %g", what, (double)r->valid_radius,
+                 (double)r->data_radius);
+    }
+    /* all four corners inside the valid ellipse: the whole image is */
+    if ((r->flags & ZCAL_RESULT_CORNERS_BEYOND_VALID) == 0u && !(r->valid_area > 1 - 1e-4)) {
+        fail_msg("%s: corners inside, valid_area %g", what, (double)r->valid_area);
+    }
+    /* the solver's valid radius is the camera's fold (zcal_camera_valid_radius) */
+    CHECK_ST(zcal_camera_valid_radius(&r->camera, &vr, &rd), ZCAL_OK);
+    if (vr != r->valid_radius) fail_msg("%s: valid_radius %.17g, fold of its camera %.17g", what,
+                                        (double)r->valid_radius, (double)vr);
+    ZT_NEAR_C(r->valid_radius_px, (double)rd * (double)r->camera.fx, 1e-5 * (double)r->valid_radius_px);
+    /* WEAK: std(fx)/fx or std(fy)/fy above weak_focal, std(cx)/w or std(cy)/h above weak_center */
+    weak = (double)r->std.fx > (double)opt->weak_focal * (double)r->camera.fx ||
+           (double)r->std.fy > (double)opt->weak_focal * (double)r->camera.fy ||
+           (double)r->std.cx > (double)opt->weak_center * ZS_W || (double)r->std.cy > (double)opt->weak_center * ZS_H;
+    if (weak != ((r->flags & ZCAL_RESULT_WEAK) != 0u)) {
+        fail_msg("%s: WEAK %s, std fx %g fy %g cx %g cy %g, thresholds %g %g", what,
+                 (r->flags & ZCAL_RESULT_WEAK) != 0u ? "set" : "clear", (double)r->std.fx, (double)r->std.fy,
+                 (double)r->std.cx, (double)r->std.cy, (double)opt->weak_focal, (double)opt->weak_center);
+    }
+}
+
+static void test_solve_result_fields(void **state)
+{
+    zcal_calib s;
+    zcal_options opt, o;
+    zcal_result res;
+    (void)state;
+    zcal_options_default(&opt);
+    /* noise-free: the first start fits to rounding and is good enough */
+    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, ZS_NV), ZCAL_OK);
+    CHECK_ST(zcal_calib_solve(&s, &opt, &res), ZCAL_OK);
+    check_refined_fields(&res, &opt, 1, "solve, noise-free");
+    assert_int_equal(res.starts, 1u);
+    assert_true(res.init == ZCAL_INIT_ZHANG || res.init == ZCAL_INIT_FALLBACK);
+    /* the scene's lens (k1 -0.12) folds at 1/sqrt(0.36), far outside the 640 x 480 image */
+    assert_true((res.flags & (ZCAL_RESULT_CORNERS_BEYOND_VALID | ZCAL_RESULT_FOLD_IN_DATA)) == 0u);
+    ZT_NEAR_C(res.valid_area, 1.0, 1e-6);
+    o = opt;
+    o.retry_rms = 0; /* noise-free data still stop at the first start (ZCAL_RETRY_EXACT_RMS) */
+    CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
+    check_refined_fields(&res, &o, 1, "solve, noise-free, retry_rms 0");
+    assert_int_equal(res.starts, 1u);
+    /* refine after initialize: one start */
+    CHECK_ST(zcal_calib_initialize(&s, &opt, &res), ZCAL_OK);
+    CHECK_ST(zcal_calib_refine(&s, &opt, &res), ZCAL_OK);
+    check_refined_fields(&res, &opt, 0, "refine");
+    assert_int_equal(res.starts, 1u);
+    /* thresholds 0: any std above zero makes the solution weak */
+    o = opt;
+    o.weak_focal = o.weak_center = 0;
+    CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
+    check_refined_fields(&res, &o, 1, "solve, weak thresholds 0");
+    if (res.std.fx > 0) assert_true((res.flags & ZCAL_RESULT_WEAK) != 0u);
+    o.flags = ZCAL_FLAG_NO_DIST_CHECK;
+    CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
+    check_refined_fields(&res, &o, 1, "solve, NO_DIST_CHECK");
+
+    /* noisy (0.3 px): with retry_rms 0 every start runs, 3 without a guess and 4 with one */
+    CHECK_ST(tc_noisy_session(&s, tc_ws, TC_WS_BYTES, 0.3), ZCAL_OK);
+    CHECK_ST(zcal_calib_solve(&s, &opt, &res), ZCAL_OK);
+    check_refined_fields(&res, &opt, 1, "solve, noisy");
+    o = opt;
+    o.retry_rms = 0;
+    CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
+    check_refined_fields(&res, &o, 1, "solve, noisy, retry_rms 0");
+    print_message("noisy, retry_rms 0: %u starts, best %s, rms %.3f px, valid radius %.4f (%.1f px), "
+                  "data radius %.4f, flags 0x%x\n", (unsigned)res.starts, zcal_init_str(res.init), (double)res.rms,
+                  (double)res.valid_radius, (double)res.valid_radius_px, (double)res.data_radius,
+                  (unsigned)res.flags);
+    assert_int_equal(res.starts, 3u);
+    o.flags = ZCAL_FLAG_USE_GUESS;
+    zs_camera(&o.guess);
+    o.guess.valid_radius = (zcal_real)-1; /* "valid_radius ignored" in the guess */
+    CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
+    check_refined_fields(&res, &o, 1, "solve, noisy, guess, retry_rms 0");
+    assert_int_equal(res.starts, 4u);
+    /* a good guess and the default retry_rms: the guess is the only start */
+    o.retry_rms = opt.retry_rms;
+    CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
+    check_refined_fields(&res, &o, 1, "solve, noisy, guess");
+    assert_int_equal(res.starts, 1u);
+    assert_int_equal(res.init, ZCAL_INIT_GUESS);
+    assert_true(res.rms < 0.5);
+}
+
+/* initialize: "camera, init kind, init_rms, views_used, points_used (others zero)". */
+static void test_initialize_result_fields(void **state)
+{
+    zcal_calib s;
+    zcal_options opt;
+    zcal_result res;
+    int pass;
+    (void)state;
+    zcal_options_default(&opt);
+    CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, ZS_NV), ZCAL_OK);
+    for (pass = 0; pass < 2; pass++) { /* before and after a solve */
+        memset(&res, PAT, sizeof res);
+        CHECK_ST(zcal_calib_initialize(&s, &opt, &res), ZCAL_OK);
+        assert_true(res.init == ZCAL_INIT_ZHANG || res.init == ZCAL_INIT_FALLBACK || res.init == ZCAL_INIT_SEARCH);
+        assert_int_equal(res.views_used, ZS_NV);
+        assert_int_equal(res.points_used, ZS_NV * ZS_NP);
+        assert_int_equal(res.flags, 0u);
+        assert_true(res.data_radius == 0 && res.valid_radius == 0 && res.valid_radius_px == 0 && res.valid_area == 0);
+        /* zcal.h: "others zero"; the library reports starts = 1 (one start
+         * made, as zcal_result.starts reads) and rms = init_rms: either is
+         * accepted here (see the report) */
+        assert_true(res.starts == 0u || res.starts == 1u);
+        assert_true(res.rms == 0 || res.rms == res.init_rms);
+        assert_true(res.camera.valid_radius >= 0);
+        CHECK_ST(zcal_calib_solve(&s, &opt, &res), ZCAL_OK);
+    }
 }
 
 static void test_calib_view_contract(void **state)
@@ -1092,6 +1640,8 @@ int main(void)
         cmocka_unit_test(test_status_names),
         cmocka_unit_test(test_camera_project_contract),
         cmocka_unit_test(test_camera_distort_undistort_contract),
+        cmocka_unit_test(test_camera_valid_radius_contract),
+        cmocka_unit_test(test_camera_valid_radius_in_use),
         cmocka_unit_test(test_rodrigues_contract),
         cmocka_unit_test(test_homography_contract),
         cmocka_unit_test(test_homography_max_points),
@@ -1106,6 +1656,9 @@ int main(void)
         cmocka_unit_test(test_add_view_grid_contract),
         cmocka_unit_test(test_solve_contract),
         cmocka_unit_test(test_refine_options_contract),
+        cmocka_unit_test(test_new_options_boundaries),
+        cmocka_unit_test(test_solve_result_fields),
+        cmocka_unit_test(test_initialize_result_fields),
         cmocka_unit_test(test_calib_view_contract),
         cmocka_unit_test(test_point_outlier_contract),
         cmocka_unit_test(test_workspace_guards_and_alignment),
