@@ -44,4 +44,4 @@ stress-smoke: $(STRESS_BINS)
 stress:
 	@scripts/deps.sh core host
 	@$(MAKE) --no-print-directory stress-build
-	@tests/stress/run.sh $(STRESS_DIR)/full $(STRESS_N) $(STRESS_SEED) $(STRESS_DIR)
+	@tests/stress/run.sh $(STRESS_DIR)/full $(STRESS_N) $(STRESS_SEED) $(STRESS_DIR) full
