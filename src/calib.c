@@ -657,14 +657,14 @@ static int good_enough(const zcal_calib *s, const zcal_options *opt, const zcal_
 zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result *res)
 {
     start_kind kinds[MAX_ATTEMPTS];
-    zcal_result tmp, best;
+    zcal_result tmp; /* the last start's result; only the best RMS is kept (stack) */
+    zcal_real best_rms = ZR(0);
     zcal_status st, first = ZCAL_OK, first_refined = ZCAL_OK;
     uint32_t n, a, best_a = MAX_ATTEMPTS, last = MAX_ATTEMPTS;
     st = check_solve(s, opt, res);
     if (st != ZCAL_OK) {
         return st;
     }
-    (void)memset(&best, 0, sizeof best);
     n = make_attempts(opt, kinds);
     for (a = 0; a < n; ++a) {
         last = a;
@@ -675,8 +675,8 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
                 first_refined = st;
             }
         }
-        if (st == ZCAL_OK && (best_a == MAX_ATTEMPTS || tmp.rms < best.rms)) {
-            best = tmp;
+        if (st == ZCAL_OK && (best_a == MAX_ATTEMPTS || tmp.rms < best_rms)) {
+            best_rms = tmp.rms;
             best_a = a;
         }
         if (first == ZCAL_OK && st != ZCAL_OK) {
@@ -702,11 +702,11 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
         if (st != ZCAL_OK) {
             return st;
         }
-        ZCAL_ASSERT(tmp.rms == best.rms);
+        ZCAL_ASSERT(tmp.rms == best_rms);
     }
     s->priv.starts = last + 1u;
-    best.starts = last + 1u;
-    (void)memcpy(res, &best, sizeof best);
+    tmp.starts = last + 1u;
+    (void)memcpy(res, &tmp, sizeof tmp);
     return ZCAL_OK;
 }
 
