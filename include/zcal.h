@@ -484,7 +484,7 @@ typedef struct zcal_options {
                                    unless the fit is exact (RMS below ZCAL_RETRY_EXACT_RMS) */
 } zcal_options;
 
-/** @brief Fill defaults: k1k2p1p2k3, no flags, 100 iterations, precision-specific tolerances,
+/** @brief Fill defaults: k1k2p1p2k3, no flags, ZCAL_LM_DEFAULT_MAX_ITER (200) iterations, precision-specific tolerances,
  *  weak-solution thresholds of 1% (focal) and 1% of the image size (principal point). */
 void zcal_options_default(zcal_options *opt);
 

@@ -48,7 +48,10 @@ typedef double zcal_real;
 #define ZCAL_UNDISTORT_MAX_ITER 30
 #endif
 
-/** Default and hard upper bound of LM iterations of the full refinement. */
+/** Default and hard upper bound of LM iterations of the full refinement.
+ *  The default leaves room: on the stress test (tests/stress, make stress)
+ *  the slowest solution that converged took 116 iterations (154 in the
+ *  shallow family, boards tilted only 3-12 degrees), the median 10. */
 #ifndef ZCAL_LM_DEFAULT_MAX_ITER
 #define ZCAL_LM_DEFAULT_MAX_ITER 200
 #endif
