@@ -2,7 +2,7 @@
  *
  * The LM converges to the reprojection minimum from a start that is close
  * enough; with strong distortion the classic start is not always close enough.
- * Three starts, each cheap and each computed in the session's own workspace:
+ * Three starts, each computed in the session's own workspace:
  *
  * 1. Zhang's closed form on the homographies, else its fallback (zhang.c),
  *    then each pose from its homography and k1 k2 by linear least squares.
@@ -27,8 +27,11 @@
  *    homographies, and the radial camera's start reaches it.
  *
  * The session (calib.c) runs the first start and the LM; only when that gives
- * no solution, or an RMS above zcal_options.retry_rms, it tries the others,
- * keeping the lowest cost. So the common case costs what it did.
+ * no solution, an RMS above zcal_options.retry_rms, or residuals that look
+ * systematic (ZCAL_RETRY_STRUCTURE) does it try the others, in the order
+ * closed form, radial camera, focal search, keeping the lowest cost. So the
+ * common case costs what it did (measured: 1% more instructions on OpenCV's
+ * 13 sample views, the domain and structure bookkeeping).
  */
 #include "start.h"
 
@@ -41,7 +44,6 @@
 #define SEARCH_K_LO (-4)
 #define SEARCH_K_HI 6
 #define SEARCH_REFINES 2u
-
 
 zcal_status zcal_start_homographies(const zcal_calib *s)
 {
