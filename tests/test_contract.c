@@ -1423,12 +1423,10 @@ static void test_solve_result_fields(void **state)
     o.retry_rms = 0;
     CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
     check_refined_fields(&res, &o, 1, "solve, noisy, retry_rms 0");
-    /* %g, not %f: with no fold the pixel radius is ~1e12, and newlib's %f of
-     * that needs more heap than the 16 KiB target has */
-    print_message("noisy, retry_rms 0: %u starts, best %s, rms %.3f px, valid radius %.4f (%.3g px), "
-                  "data radius %.4f, flags 0x%x\n", (unsigned)res.starts, zcal_init_str(res.init), (double)res.rms,
-                  (double)res.valid_radius, (double)res.valid_radius_px, (double)res.data_radius,
-                  (unsigned)res.flags);
+    /* integers only: on the 16 KiB target a printed float takes newlib's
+     * dtoa heap, which this program cannot spare */
+    print_message("noisy, retry_rms 0: %u starts, best %s, flags 0x%x\n", (unsigned)res.starts,
+                  zcal_init_str(res.init), (unsigned)res.flags);
     assert_int_equal(res.starts, 3u);
     o.flags = ZCAL_FLAG_USE_GUESS;
     zs_camera(&o.guess);
