@@ -60,9 +60,12 @@ m0p_DESC  := Cortex-M0+ (ARMv6-M), float, soft float (microbit, 16 KiB RAM)
 # 16 KiB of RAM: the end-to-end run uses a grid session (board points not
 # stored, half the workspace), a smaller stack and a small heap (only the C
 # library's FILE structures; its printf has no float support, and it checks
-# that the heap does not grow while zcal runs).
+# that the heap does not grow while zcal runs). The stack is 3456 B: the
+# results grew by their valid radius and flags (two zcal_result and the blob
+# buffer), and 3584 B no longer fit beside them; the run's painted
+# high-water mark stays far below (about 2 KiB, see the report).
 m0p_E2E   := -DE2E_USE_GRID
-m0p_E2E_LDFLAGS := -Wl,--defsym=zt_stack_size_override=3584 -Wl,--defsym=zt_min_heap_override=448
+m0p_E2E_LDFLAGS := -Wl,--defsym=zt_stack_size_override=3456 -Wl,--defsym=zt_min_heap_override=448
 
 # Where each unit-test program runs: the first board of <target>_FIT whose
 # RAM holds it (tests/target/tools/link_fit.sh). The Cortex-M0+ build's
