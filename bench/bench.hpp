@@ -1,5 +1,5 @@
 // zcal-bench: zcal against cv::calibrateCamera, timed side by side in one
-// process (issue 6). Shared declarations of the measuring side (measure.cpp),
+// process. Shared declarations of the measuring side (measure.cpp),
 // the report (report.cpp) and the plot (plot.cpp).
 //
 // The solvers are run through host_tools' own wrappers (zc::run_zcal,

@@ -196,9 +196,9 @@ int write_report(const ReportInputs &in) {
 
     // ---- goals ---------------------------------------------------------------
     // Each speed goal is judged on three measures: the wall-clock medians (what
-    // the issue asks for), the thread CPU-time medians (less disturbed by other
+    // a user sees), the thread CPU-time medians (less disturbed by other
     // processes) and callgrind's instruction counts (not disturbed at all).
-    md << "## Goals of issue 6\n\n";
+    md << "## Goals\n\n";
     md << "Each speed goal on three measures of the same run: wall-clock medians (what a user sees), the calling "
           "thread's CPU-time medians (less disturbed by other processes on this shared machine) and callgrind's "
           "instruction counts (not disturbed at all).\n\n";

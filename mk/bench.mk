@@ -1,4 +1,4 @@
-# mk/bench.mk: `make bench` (issue 6): zcal against cv::calibrateCamera.
+# mk/bench.mk: `make bench`: zcal against cv::calibrateCamera.
 #
 #   make bench              install what is missing (apt), fetch OpenCV's sample
 #                           images, build, then bench/run.sh: synthetic sweep

@@ -73,7 +73,7 @@ static zcal_status solve(zcal_calib *s, uint32_t flags, zcal_result *res)
     return zcal_calib_solve(s, &o, res);
 }
 
-/* Acceptance (issue 5): with 2% of the corners displaced 5-20 px, robust
+/* Acceptance: with 2% of the corners displaced 5-20 px, robust
  * mode recovers the clean focal within 0.05% and the principal point within
  * 0.5 px, and flags at least 90% of the displaced corners. */
 static void test_displaced_corners(void **state)

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Acceptance tests of the host tools (zcal-cli, zcal-cli-f32), issue 3.
+# Acceptance tests of the host tools (zcal-cli, zcal-cli-f32).
 # Usage: tests/host/run.sh [BUILD]   (make host-test builds what it needs first)
 #
 #  1. compare on OpenCV's left*/right*.jpg x {k1k2, k1k2p1p2, k1k2p1p2k3}: zcal on

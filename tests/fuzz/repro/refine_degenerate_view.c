@@ -1,4 +1,4 @@
-/* Reproducer for tests/fuzz/NOTES-for-lead.md item 10: zcal_calib_refine returns
+/* Reproducer for tests/fuzz/FINDINGS.md: zcal_calib_refine returns
  * ZCAL_ERR_DEGENERATE_VIEW (not in its documented list). Float build:
  *   gcc -std=c99 -DZCAL_REAL_FLOAT -Iinclude tests/fuzz/repro/refine_degenerate_view.c build/libzcal_f32.a -lm
  * Data: the views the fuzzer had accepted (tests/fuzz/regress/calib/f32-refine-degenerate-view-undocumented-0d085aee). */
