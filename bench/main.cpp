@@ -411,6 +411,9 @@ int cmd_once(const std::string &solver, const std::string &corners, int synth_vi
     g_opt = solve_options(dist, cv_iter);
     g_opt.repeat = 1;
     g_opt.max_iterations = max_iter;
+    // A bounded run ends unconverged, and solve would then try its further
+    // starts: the per-iteration difference must count one LM run only.
+    g_opt.one_start = max_iter > 0;
     zc::CalibResult z = zc::run_zcal(set, g_opt);  // warm-up, and the views zcal keeps
     std::vector<std::size_t> views = used_views(set, z);
     g_set = &set;

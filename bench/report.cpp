@@ -425,7 +425,7 @@ int write_report(const ReportInputs &in) {
         if (!a.prof.ok || !b.prof.ok || a.points == 0) return;
         double dir = double(b.prof.total_ir) - double(a.prof.total_ir);
         double dfl = double(b.prof.total_flops) - double(a.prof.total_flops);
-        md << "- " << label << ": one LM iteration (the difference between `max_iterations` 4 and 3) executes "
+        md << "- " << label << ": one LM iteration (the difference between `max_iterations` 4 and 3 of initialize + refine, one start) executes "
            << grouped(static_cast<unsigned long long>(dir)) << " instructions and "
            << grouped(static_cast<unsigned long long>(dfl)) << " flops: **" << fmt("%.0f", dfl / a.points)
            << " flops and " << fmt("%.0f", dir / a.points) << " instructions per corner per iteration** ("

@@ -29,6 +29,7 @@ struct SolveOptions {
     bool no_dist_check = false;   // ZCAL_FLAG_NO_DIST_CHECK: accept a lens that folds inside the data
     int repeat = 1;            // solve this many times, report the median time
     int max_iterations = 0;    // zcal LM bound; 0 = the library's default
+    bool one_start = false;    // zcal: initialize + refine (the first start only), not solve
     bool round_to_float = false;  // feed zcal float32-rounded pixels (what OpenCV sees)
     int cv_max_iterations = 100;  // OpenCV TermCriteria COUNT (with EPS = DBL_EPSILON)
 };

@@ -187,6 +187,9 @@ CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
         std::memset(&res, 0, sizeof res);
         if (r.used_index.empty()) {
             st = ZCAL_ERR_TOO_FEW_VIEWS;
+        } else if (opt.one_start) {
+            st = zcal_calib_initialize(&s, &zo, &res);
+            if (st == ZCAL_OK) st = zcal_calib_refine(&s, &zo, &res);
         } else {
             st = zcal_calib_solve(&s, &zo, &res);
         }
