@@ -3,8 +3,8 @@
 # mk/host.mk.
 #
 #   make stress-smoke   bounded run, part of make test (STRESS_SMOKE_N problems)
-#   make stress         the full run (STRESS_N problems, default 1200): writes
-#                       build/stress/report.md and build/stress/*.tsv
+#   make stress         the full run (STRESS_N problems, default 1200, and the
+#                       shallow family): build/stress/full/report.md and *.tsv
 #
 # Every problem is made by tests/stress/gen.cpp from its index and a seed, so
 # both precisions (and both targets) see the same problems.
