@@ -1,4 +1,4 @@
-// Corner files (DESIGN.md section 5): parsing from a memory buffer and writing.
+// Corner files (docs/DESIGN.md section 5): parsing from a memory buffer and writing.
 //
 // The parser depends on nothing but the C++ standard library (no OpenCV, no
 // zcal) so that it can be fuzzed on its own: parse_corners() takes any bytes

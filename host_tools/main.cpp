@@ -1,4 +1,4 @@
-// zcal-cli: detect, calibrate, compare, synth, undistort (DESIGN.md section 5).
+// zcal-cli: detect, calibrate, compare, synth, undistort (docs/DESIGN.md section 5).
 //
 // Exit status: 0 success, 1 compare found zcal and OpenCV apart, 2 bad input
 // (arguments, unreadable or malformed files, unwritable outputs), 3 the

@@ -313,7 +313,7 @@ void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info
               std::fabs(z.rms - o.rms), std::fabs(z.rms - o.rms) / o.rms,
               c.judged ? fmt("%.0e px", t.rms_px).c_str() : "");
     // OpenCV 4.6 divides by (N - p) with N the number of points, where zcal
-    // (DESIGN.md 3.6) divides by (2N - p), the number of residuals less the
+    // (docs/DESIGN.md 3.6) divides by (2N - p), the number of residuals less the
     // parameters; OpenCV's standard deviations are therefore larger by
     // sqrt((2N - p) / (N - p)). The third column applies that factor to zcal's.
     double N = z.points_used, p = z.params;

@@ -1,4 +1,4 @@
-// Printing results: the readable tables, the JSON objects (DESIGN.md section 5),
+// Printing results: the readable tables, the JSON objects (docs/DESIGN.md section 5),
 // the zcal-vs-OpenCV comparison, and the calibration files (OpenCV
 // FileStorage YAML, ROS camera_info YAML).
 #ifndef ZCAL_HOST_REPORT_HPP
@@ -20,7 +20,7 @@ struct RunInfo {
     SolveOptions opt;
 };
 
-// One side's JSON object with the keys of DESIGN.md section 5 (plus a few
+// One side's JSON object with the keys of docs/DESIGN.md section 5 (plus a few
 // extra ones: solver, precision, model, image_size, stop, init, refused_views).
 nlohmann::json result_json(const CalibResult &r, const RunInfo &info, bool opencv);
 

@@ -39,7 +39,7 @@ struct SynthView {
 bool synthesize(const SynthOptions &opt, CornerSet *set, std::vector<SynthView> *poses,
                 std::string *err);
 
-// Pinhole + Brown-Conrady projection written from DESIGN.md section 2,
+// Pinhole + Brown-Conrady projection written from docs/DESIGN.md section 2,
 // independent of zcal (so tests built on synth do not trust zcal's own model).
 bool project(const Camera &c, const std::array<double, 3> &rvec, const std::array<double, 3> &tvec,
              double X, double Y, double *u, double *v);

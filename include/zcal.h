@@ -2,7 +2,7 @@
  * @file zcal.h
  * @brief zcal: fixed-memory camera calibration (Zhang's method) in C99.
  *
- * Conventions (OpenCV-compatible, see DESIGN.md section 2):
+ * Conventions (OpenCV-compatible, see docs/DESIGN.md section 2):
  *  - pixels: u right, v down, (0,0) is the centre of the top-left pixel;
  *  - pose: Xc = R X + t, R carried as a Rodrigues vector (rvec, radians);
  *  - distortion: Brown-Conrady in OpenCV order k1 k2 p1 p2 k3;

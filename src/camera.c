@@ -1,7 +1,7 @@
 /* camera.c - projection through the pinhole + Brown-Conrady model, its
  * analytic Jacobians, and undistortion.
  *
- * Model (DESIGN.md section 2), with x = Xc/Zc, y = Yc/Zc, r2 = x^2 + y^2:
+ * Model (docs/DESIGN.md section 2), with x = Xc/Zc, y = Yc/Zc, r2 = x^2 + y^2:
  *   L  = 1 + k1 r2 + k2 r2^2 + k3 r2^3
  *   xd = x L + 2 p1 x y + p2 (r2 + 2 x^2)
  *   yd = y L + p1 (r2 + 2 y^2) + 2 p2 x y

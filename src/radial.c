@@ -463,7 +463,7 @@ static uint32_t upgrade_views(const zcal_calib *s, const radial_geom *g, zcal_re
     return used;
 }
 
-/* The focal length of the linear fit with f free (see the top), normalised;
+/* The focal length of the linear fit with f unknown (see the top), normalised;
  * 0 when the fit gives none. */
 static zcal_real linear_focal(const zcal_calib *s, const radial_geom *g, zcal_real cu, zcal_real cv)
 {

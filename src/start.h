@@ -8,7 +8,7 @@
 typedef enum start_kind {
     START_GUESS = 0,  /* the caller's guess (ZCAL_FLAG_USE_GUESS) */
     START_CLOSED = 1, /* Zhang's closed form, else its fallback */
-    START_RADIAL = 2, /* the radial camera: centre, poses and focal free of distortion (radial.c) */
+    START_RADIAL = 2, /* the radial camera: centre, poses and focal, unaffected by radial distortion (radial.c) */
     START_SEARCH = 3  /* focal-length search about the image centre */
 } start_kind;
 

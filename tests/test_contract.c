@@ -1,5 +1,5 @@
 /*
- * test_contract.c: the argument contract of the public API (RELIABILITY item 4).
+ * test_contract.c: the argument contract of the public API (docs/RELIABILITY.md item 4).
  *
  * For every public function: each pointer NULL in turn, each count at 0,
  * min-1, min, max, max+1, each short workspace. Each case must return the

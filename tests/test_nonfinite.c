@@ -1,5 +1,5 @@
 /*
- * test_nonfinite.c: non-finite and extreme input (RELIABILITY item 5).
+ * test_nonfinite.c: non-finite and extreme input (docs/RELIABILITY.md item 5).
  *
  * Each input scalar of each public function is replaced in turn by NaN,
  * +Inf, -Inf, +huge, -huge, a subnormal and -0.0, the others staying valid.

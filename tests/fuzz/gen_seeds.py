@@ -6,7 +6,7 @@
 Deterministic (fixed random seed): re-running gives the same files. The byte
 layouts follow the harnesses' decoders (fuzz_homography.c, fuzz_calib.c);
 the blob seeds come from gen_blob_vectors.py, the corner seeds are small
-corner files in the format of DESIGN.md section 5.
+corner files in the format of docs/DESIGN.md section 5.
 """
 import os
 import random

@@ -2,7 +2,7 @@
  *
  * Everything here is double precision and independent of the library: the
  * projection below is a second, straightforward implementation of the model
- * of DESIGN.md section 2, so the tests compare zcal against it, not against
+ * of docs/DESIGN.md section 2, so the tests compare zcal against it, not against
  * itself. Deterministic: a seeded splitmix64 generator. */
 #ifndef ZCAL_TEST_SYNTH_H
 #define ZCAL_TEST_SYNTH_H

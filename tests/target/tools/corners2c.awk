@@ -1,5 +1,5 @@
 #!/usr/bin/awk -f
-# Corner file (DESIGN.md section 5) -> C header with the data as constant
+# Corner file (docs/DESIGN.md section 5) -> C header with the data as constant
 # arrays, for the end-to-end calibration on the target and its host
 # reference. POSIX awk.
 #
