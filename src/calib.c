@@ -498,8 +498,10 @@ static zcal_status judge_domain(const zcal_calib *s, const zcal_options *opt, zc
         return st;
     }
     d->flags = 0;
-    d->valid_r = zcal_lens_fold_radius(cam->dist);
-    rd = zcal_lens_radial(cam->dist, d->valid_r);
+    st = zcal_camera_valid_radius(cam, &d->valid_r, &rd);
+    if (st != ZCAL_OK) {
+        return st;
+    }
     if (!(d->valid_r > d->data_r * (ZR(1) + ZR(ZCAL_FOLD_MARGIN)))) {
         if ((opt->flags & ZCAL_FLAG_NO_DIST_CHECK) == 0u) {
             return ZCAL_ERR_DISTORTION_NOT_INVERTIBLE;
@@ -511,8 +513,8 @@ static zcal_status judge_domain(const zcal_calib *s, const zcal_options *opt, zc
     }
     d->area = zcal_lens_area_inside(cam, s->priv.width, s->priv.height, rd);
     d->valid_px = rd * cam->fx;
-    if (!zfinite(d->valid_px) || !zfinite(d->area)) {
-        return ZCAL_ERR_NONFINITE; /* coefficients so large r L(r) overflows */
+    if (!zfinite(d->valid_px)) {
+        return ZCAL_ERR_NONFINITE; /* so large a focal length that fx r L(r) overflows */
     }
     if (rep->std.fx > opt->weak_focal * cam->fx || rep->std.fy > opt->weak_focal * cam->fy ||
         rep->std.cx > opt->weak_center * w || rep->std.cy > opt->weak_center * h) {
@@ -585,16 +587,14 @@ zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_resul
             return ZCAL_ERR_TOO_FEW_VIEWS;
         }
         st = zcal_lm_run(s, opt, &pm, &cam, &rep);
-        /* Intrinsics not determined by the views: a Schur complement that is
-         * singular to working precision (its variance inflation beyond
-         * 1 / ZCAL_TOL_SINGULAR_SCHUR). A solution that is determined, however
-         * weakly, is returned with its std (ZCAL_RESULT_WEAK). Only an LM that
-         * did not converge while wandering along a nearly flat valley (variance
-         * inflation beyond ZCAL_VIF_VALLEY) is reported as that degeneracy
-         * rather than as non-convergence. */
+        /* Intrinsics not determined by the views: the LM's covariance found
+         * the Schur complement singular to working precision. A solution that
+         * is determined, however weakly, is returned with its std
+         * (ZCAL_RESULT_WEAK). Only an LM that did not converge while wandering
+         * along a nearly flat valley (variance inflation beyond
+         * ZCAL_VIF_VALLEY) is reported as that degeneracy rather than as
+         * non-convergence. */
         if (st == ZCAL_ERR_SINGULAR ||
-            ((st == ZCAL_OK || st == ZCAL_ERR_NO_CONVERGENCE) &&
-             !(rep.vif < ZR(1) / ZCAL_TOL_SINGULAR_SCHUR)) ||
             (st == ZCAL_ERR_NO_CONVERGENCE && !(rep.vif < ZR(ZCAL_VIF_VALLEY)))) {
             return classify_degenerate(s);
         }

@@ -98,31 +98,22 @@ static int camera_finite(const zcal_camera *cam)
            zfinite(cam->skew) && zcal_all_finite(cam->dist, 5) && zfinite(cam->valid_radius);
 }
 
-/* The checks every public user of a camera makes first: finite, and a
- * valid radius that is a radius (0 = not limited). */
-static zcal_status camera_check(const zcal_camera *cam)
+/* A valid radius that is a radius (0 = not limited); camera_finite() has
+ * already refused a NaN one. */
+static int radius_ok(const zcal_camera *cam)
 {
-    if (!camera_finite(cam)) {
-        return ZCAL_ERR_NONFINITE;
-    }
-    return cam->valid_radius < ZR(0) ? ZCAL_ERR_ARG : ZCAL_OK;
+    return !(cam->valid_radius < ZR(0));
 }
 
 /* 1 when the undistorted normalised point (x, y) lies beyond the camera's
- * valid radius, where the lens model folds. */
-static int beyond_valid(const zcal_camera *cam, zcal_real x, zcal_real y)
+ * valid radius, where the lens model folds, by more than the relative
+ * slack on r^2 (0, or a few ulps for undistortion's own answer: Newton may
+ * land a rounding step beyond a point that distort() accepts on the radius
+ * itself). */
+static int beyond_valid(const zcal_camera *cam, zcal_real x, zcal_real y, zcal_real slack)
 {
     const zcal_real vr = cam->valid_radius;
-    return vr > ZR(0) && x * x + y * y > vr * vr;
-}
-
-/* The same for undistortion's own answer, with a few ulps of slack: Newton
- * may land a rounding step beyond a point that distort() accepted on the
- * radius itself. */
-static int beyond_valid_solved(const zcal_camera *cam, zcal_real x, zcal_real y)
-{
-    const zcal_real vr = cam->valid_radius;
-    return vr > ZR(0) && x * x + y * y > vr * vr * (ZR(1) + ZR(16) * ZCAL_REAL_EPS);
+    return vr > ZR(0) && x * x + y * y > vr * vr * (ZR(1) + slack);
 }
 
 /* Pose Jacobian from d(u,v)/dXc and dXc/drvec_k = dR/drvec_k X, dXc/dt = I. */
@@ -157,9 +148,8 @@ zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, c
     if (!camera_finite(cam) || !zcal_all_finite(pose->tvec, 3) || !zcal_all_finite(X, 3)) {
         return ZCAL_ERR_NONFINITE;
     }
-    st = camera_check(cam);
-    if (st != ZCAL_OK) {
-        return st;
+    if (!radius_ok(cam)) {
+        return ZCAL_ERR_ARG;
     }
     st = zcal_rodrigues_to_matrix(pose->rvec, R, jac != 0 ? dR : 0);
     if (st != ZCAL_OK) {
@@ -169,7 +159,7 @@ zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, c
     for (i = 0; i < 3; ++i) {
         Xc[i] += pose->tvec[i];
     }
-    if (Xc[2] > ZR(0) && beyond_valid(cam, Xc[0] / Xc[2], Xc[1] / Xc[2])) {
+    if (Xc[2] > ZR(0) && beyond_valid(cam, Xc[0] / Xc[2], Xc[1] / Xc[2], ZR(0))) {
         return ZCAL_ERR_BEYOND_VALID_RADIUS;
     }
     if (jac == 0) {
@@ -275,10 +265,10 @@ zcal_status zcal_camera_distort(const zcal_camera *cam, const zcal_real xy[2], z
     if (!camera_finite(cam) || !zcal_all_finite(xy, 2)) {
         return ZCAL_ERR_NONFINITE;
     }
-    if (camera_check(cam) != ZCAL_OK) {
+    if (!radius_ok(cam)) {
         return ZCAL_ERR_ARG;
     }
-    if (beyond_valid(cam, xy[0], xy[1])) {
+    if (beyond_valid(cam, xy[0], xy[1], ZR(0))) {
         return ZCAL_ERR_BEYOND_VALID_RADIUS;
     }
     zcal_distort_normalized(cam->dist, xy[0], xy[1], d, 0);
@@ -307,7 +297,7 @@ zcal_status zcal_camera_undistort(const zcal_camera *cam, const zcal_real uv[2],
     if (!camera_finite(cam) || !zcal_all_finite(uv, 2)) {
         return ZCAL_ERR_NONFINITE;
     }
-    if (!(zfabs(cam->fx) > ZR(0)) || !(zfabs(cam->fy) > ZR(0)) || camera_check(cam) != ZCAL_OK) {
+    if (!(zfabs(cam->fx) > ZR(0)) || !(zfabs(cam->fy) > ZR(0)) || !radius_ok(cam)) {
         return ZCAL_ERR_ARG;
     }
     td[1] = (uv[1] - cam->cy) / cam->fy;
@@ -339,7 +329,7 @@ zcal_status zcal_camera_undistort(const zcal_camera *cam, const zcal_real uv[2],
             return ZCAL_ERR_NO_CONVERGENCE;
         }
         if (zfabs(dx) + zfabs(dy) <= ZCAL_TOL_STEP * (ZR(1) + zfabs(x) + zfabs(y))) {
-            if (beyond_valid_solved(cam, x, y)) {
+            if (beyond_valid(cam, x, y, ZR(16) * ZCAL_REAL_EPS)) {
                 return ZCAL_ERR_BEYOND_VALID_RADIUS;
             }
             xy[0] = x;

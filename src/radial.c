@@ -126,59 +126,73 @@ static int view_radial(const zcal_calib *s, uint32_t i, const radial_geom *g, zc
     return 1;
 }
 
-/* How badly the centre (cu, cv) explains the directions of every view. */
-static zcal_real centre_cost(const zcal_calib *s, const radial_geom *g, zcal_real cu, zcal_real cv)
+/* How badly the centre (cu, cv) explains the directions of every view: the
+ * summed residual of the views that have a radial camera there, and in
+ * *nfail the views that have none (a centre that loses a view is worse,
+ * whatever its sum). */
+static zcal_real centre_cost(const zcal_calib *s, const radial_geom *g, zcal_real cu, zcal_real cv,
+                             uint32_t *nfail)
 {
     zcal_real sum = ZR(0), P[6], r;
     uint32_t i;
+    *nfail = 0;
     for (i = 0; i < s->priv.n_views; ++i) {
         if (view_radial(s, i, g, cu, cv, P, &r)) {
             sum += r;
+        } else {
+            *nfail += 1u;
         }
     }
     return sum;
+}
+
+/* Keeps (u, v) in the best so far when it loses fewer views, or as many at
+ * a lower cost. */
+typedef struct {
+    zcal_real u, v, cost;
+    uint32_t nfail;
+} centre_best;
+
+static void centre_try(const zcal_calib *s, const radial_geom *g, zcal_real u, zcal_real v, centre_best *b)
+{
+    uint32_t nf;
+    const zcal_real c = centre_cost(s, g, u, v, &nf);
+    if (nf < b->nfail || (nf == b->nfail && c < b->cost)) {
+        b->u = u;
+        b->v = v;
+        b->cost = c;
+        b->nfail = nf;
+    }
 }
 
 static void centre_search(const zcal_calib *s, const radial_geom *g, zcal_real *cu, zcal_real *cv)
 {
     const uint32_t gaps = CENTRE_GRID - 1u;
     const zcal_real step0 = ZR(2) * CENTRE_SPAN / (zcal_real)gaps;
-    zcal_real bu = ZR(0), bv = ZR(0), best = centre_cost(s, g, ZR(0), ZR(0)), step = step0;
-    uint32_t a, b, r;
+    zcal_real step = step0;
+    centre_best b;
+    uint32_t a, bi, r;
+    b.u = b.v = b.cost = ZR(0);
+    b.nfail = UINT32_MAX; /* the first candidate is taken */
     for (a = 0; a < CENTRE_GRID; ++a) {
-        for (b = 0; b < CENTRE_GRID; ++b) {
-            const zcal_real u = -CENTRE_SPAN + step0 * (zcal_real)a;
-            const zcal_real v = -CENTRE_SPAN + step0 * (zcal_real)b;
-            const zcal_real c = centre_cost(s, g, u, v);
-            if (c < best) {
-                best = c;
-                bu = u;
-                bv = v;
-            }
+        for (bi = 0; bi < CENTRE_GRID; ++bi) {
+            centre_try(s, g, -CENTRE_SPAN + step0 * (zcal_real)a, -CENTRE_SPAN + step0 * (zcal_real)bi, &b);
         }
     }
     for (r = 0; r < CENTRE_REFINES; ++r) {
-        const zcal_real u0 = bu, v0 = bv;
+        const zcal_real u0 = b.u, v0 = b.v;
         int du, dv;
         step *= ZR(0.5);
         for (du = -1; du <= 1; ++du) {
             for (dv = -1; dv <= 1; ++dv) {
-                const zcal_real u = u0 + step * (zcal_real)du, v = v0 + step * (zcal_real)dv;
-                zcal_real c;
-                if (du == 0 && dv == 0) {
-                    continue;
-                }
-                c = centre_cost(s, g, u, v);
-                if (c < best) {
-                    best = c;
-                    bu = u;
-                    bv = v;
+                if (du != 0 || dv != 0) {
+                    centre_try(s, g, u0 + step * (zcal_real)du, v0 + step * (zcal_real)dv, &b);
                 }
             }
         }
     }
-    *cu = bu;
-    *cv = bv;
+    *cu = b.u;
+    *cv = b.v;
 }
 
 /* Rotation and (t1, t2) of view i from its radial camera (see the top); hyp
@@ -424,21 +438,21 @@ static uint32_t upgrade_views(const zcal_calib *s, const radial_geom *g, zcal_re
     unsigned k;
     for (i = 0; i < s->priv.n_views; ++i) {
         zcal_real *r = zcal_view_reals(s, i);
-        zcal_real Rb[9], tb[2], best = ZR(-1), rvec[3];
+        zcal_real Rb[9], tb[2], best = ZR(0), rvec[3];
         unsigned hyp;
         zcal_view_hdr(s, i)->flags &= ~VIEW_TMP_POSED;
         for (hyp = 0; hyp < 2u; ++hyp) {
-            zcal_real Rm[9], t[2], D4[16], fv;
+            zcal_real Rm[9], t[2], D4[16], x[2];
             if (!upgrade(s, i, g, cu, cv, hyp, Rm, t)) {
                 continue;
             }
             (void)depth_rows(s, i, g, cu, cv, Rm, t, ZR(0), 1u, D4);
             /* The two signs fit equally well (mirroring the tilt flips w, and
              * the fit follows with -f, -k1', -t_z): the board is in front of
-             * the camera with a positive focal length for one of them. */
-            fv = (D4[7] - D4[6] * (D4[11] / D4[10])) / D4[5];
-            if (best < ZR(0) || fv > best) {
-                best = fv > ZR(0) ? fv : ZR(0);
+             * the camera with a positive focal length for one of them. The
+             * (f, k1') rows of the factor do not involve t_z. */
+            if (back_solve(D4 + 5, 4u, 2u, 0, x) && x[0] > best) {
+                best = x[0];
                 for (k = 0; k < 9u; ++k) {
                     Rb[k] = Rm[k];
                 }
@@ -446,7 +460,7 @@ static uint32_t upgrade_views(const zcal_calib *s, const radial_geom *g, zcal_re
                 tb[1] = t[1];
             }
         }
-        if (best < ZR(0) || zcal_rotation_to_rvec(Rb, rvec) != ZCAL_OK) {
+        if (!(best > ZR(0)) || zcal_rotation_to_rvec(Rb, rvec) != ZCAL_OK) {
             continue; /* no radial camera: the pose comes from the homography */
         }
         for (k = 0; k < 9u; ++k) {

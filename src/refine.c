@@ -652,7 +652,9 @@ static zcal_status covariance(const zcal_calib *s, const param_map *pm, zcal_rea
     }
     zcal_vec_to_cam(x, &rep->std);
     rep->vif = vif;
-    return ZCAL_OK;
+    /* a variance inflation beyond what the working precision resolves: the
+     * views do not determine the intrinsics */
+    return vif < ZR(1) / ZCAL_TOL_SINGULAR_SCHUR ? ZCAL_OK : ZCAL_ERR_SINGULAR;
 }
 
 zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map *pm,
