@@ -81,19 +81,25 @@ struct ViewData {
     std::vector<zcal_point2> board, image;
 };
 
-// What to do about a lens that folds inside the data, for the message.
+// What to do about a lens that folds inside the data, for the message: the
+// next model with fewer radial terms (or, for k1 alone, the one with k2).
 std::string fold_advice(const CalibResult &r, const SolveOptions &opt) {
-    char b[640];
+    const char *other = "k1k2", *how = "fewer";
+    switch (opt.dist) {
+    case Dist::K1: how = "more"; break;
+    case Dist::K1K2: other = "k1"; break;
+    case Dist::K1K2P1P2K3: other = "k1k2p1p2"; break;
+    default: break;  // k1k2p1p2: k1k2
+    }
+    char within[64], b[640];
+    std::snprintf(within, sizeof within, "within %.0f%% of", 100.0 * ZCAL_FOLD_MARGIN);
     std::snprintf(b, sizeof b,
                   ": the fitted lens folds at normalised radius %.4f (%.1f px from the principal point), "
                   "%s the radius %.4f (%.1f px) that the points cover, so it maps two rays to one "
                   "pixel where it was measured. Try a model with %s terms (--dist %s), views that put "
                   "the board into the image corners, or, to accept it, --no-dist-check",
-                  r.fold_radius, r.fold_radius_px,
-                  r.fold_radius < r.fold_data_radius ? "inside" : "within 5% of",
-                  r.fold_data_radius, r.fold_data_radius_px,
-                  opt.dist == Dist::K1 ? "more" : "fewer",
-                  opt.dist == Dist::K1 ? "k1k2" : (opt.dist == Dist::K1K2P1P2K3 ? "k1k2p1p2" : "k1k2"));
+                  r.fold_radius, r.fold_radius_px, r.fold_radius < r.fold_data_radius ? "inside" : within,
+                  r.fold_data_radius, r.fold_data_radius_px, how, other);
     return b;
 }
 

@@ -28,9 +28,9 @@ $(STRESS_DIR)/stress: $(STRESS_DEPS) $(LIB64)
 $(STRESS_DIR)/stress-f32: $(STRESS_DEPS) $(LIB32)
 	@mkdir -p $(@D)
 	$(CXX) $(STRESS_CXXFLAGS) -DZCAL_REAL_FLOAT -DZCAL_STRESS_NO_OPENCV $(STRESS_SRCS) $(LIB32) -lpthread -lm -o $@
-$(STRESS_DIR)/stress-report: tests/stress/report.cpp
+$(STRESS_DIR)/stress-report: tests/stress/report.cpp include/zcal.h include/zcal_config.h
 	@mkdir -p $(@D)
-	$(CXX) -std=c++17 $(OPT) -Wall -Wextra -Werror $< -o $@
+	$(CXX) -std=c++17 $(OPT) -Wall -Wextra -Werror -Iinclude $< -o $@
 
 STRESS_BINS := $(STRESS_DIR)/stress $(STRESS_DIR)/stress-f32 $(STRESS_DIR)/stress-report
 

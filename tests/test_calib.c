@@ -254,18 +254,24 @@ static void test_degenerate_sessions(void **state)
             ZT_STATUS(zcal_calib_add_view(&s, b, im, NP, NULL), ZCAL_OK);
         }
         /* Rotations that differ by a tenth of a degree do determine the
-         * intrinsics in exact arithmetic: the Schur complement is not singular
-         * to working precision in double, so the answer may be a solution,
-         * but never one without the weak flag; or the named degeneracy. */
+         * intrinsics in exact arithmetic. The near-parallel views still do to
+         * double's working precision (std(fx)/fx 15%): a solution, flagged
+         * weak; not to float's, nor the near-pure translation to either's:
+         * the named degeneracy. */
         st = zcal_calib_solve(&s, &o, &res);
         print_message("%s, near-%s views (0.1 deg, 0.2 px): %s, relative std(fx) %.2g\n", ZT_PREC,
                       v == 0 ? "pure-translation" : "parallel", zcal_status_str(st),
                       st == ZCAL_OK ? (double)(res.std.fx / res.camera.fx) : 0.0);
-        if (st == ZCAL_OK) {
+        if (v == 0) {
+            ZT_STATUS(st, ZCAL_ERR_PURE_TRANSLATION);
+        } else {
+#ifdef ZCAL_REAL_FLOAT
+            ZT_STATUS(st, ZCAL_ERR_PARALLEL_VIEWS);
+#else
+            ZT_STATUS(st, ZCAL_OK);
             assert_true((res.flags & ZCAL_RESULT_WEAK) != 0u);
             assert_true(res.std.fx > o.weak_focal * res.camera.fx);
-        } else {
-            ZT_STATUS(st, v == 0 ? ZCAL_ERR_PURE_TRANSLATION : ZCAL_ERR_PARALLEL_VIEWS);
+#endif
         }
     }
 }

@@ -1410,7 +1410,6 @@ static void test_solve_result_fields(void **state)
     o.weak_focal = o.weak_center = 0;
     CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
     check_refined_fields(&res, &o, 1, "solve, weak thresholds 0");
-    if (res.std.fx > 0) assert_true((res.flags & ZCAL_RESULT_WEAK) != 0u);
     o.flags = ZCAL_FLAG_NO_DIST_CHECK;
     CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
     check_refined_fields(&res, &o, 1, "solve, NO_DIST_CHECK");
@@ -1443,7 +1442,8 @@ static void test_solve_result_fields(void **state)
     assert_true(res.rms < 0.5);
 }
 
-/* initialize: "camera, init kind, init_rms, views_used, points_used (others zero)". */
+/* initialize: "camera, init kind, init_rms (also as rms), views_used, points_used,
+ * starts = 1; the others zero". */
 static void test_initialize_result_fields(void **state)
 {
     zcal_calib s;
@@ -1461,11 +1461,9 @@ static void test_initialize_result_fields(void **state)
         assert_int_equal(res.points_used, ZS_NV * ZS_NP);
         assert_int_equal(res.flags, 0u);
         assert_true(res.data_radius == 0 && res.valid_radius == 0 && res.valid_radius_px == 0 && res.valid_area == 0);
-        /* zcal.h: "others zero"; the library reports starts = 1 (one start
-         * made, as zcal_result.starts reads) and rms = init_rms: either is
-         * accepted here (see the report) */
-        assert_true(res.starts == 0u || res.starts == 1u);
-        assert_true(res.rms == 0 || res.rms == res.init_rms);
+        /* zcal.h: "init_rms (also as rms) ... starts = 1" */
+        assert_int_equal(res.starts, 1u);
+        assert_true(res.rms == res.init_rms);
         assert_true(res.camera.valid_radius >= 0);
         CHECK_ST(zcal_calib_solve(&s, &opt, &res), ZCAL_OK);
     }

@@ -129,9 +129,6 @@ static const zcal_status undistort_documented[] = {
 static const zcal_status distort_documented[] = {
     ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG, ZCAL_ERR_BEYOND_VALID_RADIUS,
 };
-static const zcal_status valid_radius_documented[] = {
-    ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE,
-};
 #define NDOC(a) (sizeof(a) / sizeof((a)[0]))
 #define FZ_RESULT_BITS (ZCAL_RESULT_WEAK | ZCAL_RESULT_CORNERS_BEYOND_VALID | ZCAL_RESULT_FOLD_IN_DATA)
 
@@ -205,8 +202,6 @@ static void check_domain(const zcal_calib *s, const zcal_options *opt, const zca
     }
     /* the solver's valid radius is the fold of its camera */
     st = zcal_camera_valid_radius(&r->camera, &fr, &frd);
-    fuzz_check(st == ZCAL_OK || fz_status_in(st, valid_radius_documented, NDOC(valid_radius_documented)),
-               "zcal_camera_valid_radius: status %s", zcal_status_str(st));
     fuzz_check(st == ZCAL_OK, "zcal_camera_valid_radius of a solved camera: %s", zcal_status_str(st));
     fuzz_check(fr == vr, "valid_radius %.17g, fold of the returned camera %.17g", (double)vr, (double)fr);
     fuzz_check(fz_finite(frd), "zcal_camera_valid_radius: rd %g with ok", (double)frd);

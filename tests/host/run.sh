@@ -280,13 +280,20 @@ if run 3 "$o" "$CLI" calibrate --dist k1 "$T/fold.corners" && has "$o" "ZCAL_ERR
    has "$o.ndc" '"fold_in_data"'; then
   ok "a fold inside the data: exit 3 naming the fold and data radii; --no-dist-check flags fold_in_data"
 else bad "fold inside the data" "$o.err"; fi
-# undistort honours the valid radius read back from the YAML (black beyond it)
+# undistort honours the valid radius read back from the YAML (black beyond
+# it): the fitted radius (1.13) lies beyond the output's corners (0.75), so the
+# image is the one without a radius; a radius of 0.5 blacks the corners out.
 o=$T/valid_undist.txt
 if run 0 "$o" "$CLI" calibrate --dist k1 -o "$T/left_k1.yml" "$B/data/left.corners" &&
    has "$T/left_k1.yml" "valid_radius" &&
-   run 0 "$o.u" "$CLI" undistort --camera "$T/left_k1.yml" -o "$T/left01_k1_undistorted.png" "$IMG/left01.jpg" &&
-   png "$T/left01_k1_undistorted.png"; then
-  ok "the YAML carries valid_radius and undistort reads it back"
+   grep -v '^valid_radius:' "$T/left_k1.yml" > "$T/left_k1_none.yml" &&
+   sed 's/^valid_radius: .*/valid_radius: 0.5/' "$T/left_k1.yml" > "$T/left_k1_05.yml" &&
+   run 0 "$o.u" "$CLI" undistort --camera "$T/left_k1.yml" -o "$T/u_fit.png" "$IMG/left01.jpg" &&
+   run 0 "$o.n" "$CLI" undistort --camera "$T/left_k1_none.yml" -o "$T/u_none.png" "$IMG/left01.jpg" &&
+   run 0 "$o.h" "$CLI" undistort --camera "$T/left_k1_05.yml" -o "$T/u_05.png" "$IMG/left01.jpg" &&
+   png "$T/u_fit.png" && png "$T/u_05.png" &&
+   cmp -s "$T/u_fit.png" "$T/u_none.png" && ! cmp -s "$T/u_05.png" "$T/u_none.png"; then
+  ok "the YAML carries valid_radius and undistort honours it (a smaller radius changes the picture)"
 else bad "valid radius through the YAML" "$o.err"; fi
 
 echo "host tools: synth"

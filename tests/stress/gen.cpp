@@ -118,8 +118,9 @@ bool generate(const GenOptions &opt, std::uint64_t seed, std::uint64_t index, Pr
     static const double squares[] = {1.0, 20.0, 25.0, 30.0};
     p.square = squares[rng.integer(0, 3)];
     const int nviews = rng.integer(opt.min_views, opt.max_views);
-    // One problem in ten is shallow: every board tilted only 3..12 degrees, so
-    // the focal length is determined but weakly (std 1-10%: ZCAL_RESULT_WEAK).
+    // A share opt.shallow_share of the problems is shallow (stress --shallow:
+    // all): every board tilted only 3..12 degrees, so the focal length is
+    // determined, but weakly (std(fx)/fx 0.1-13% on seed 1).
     const bool shallow = rng.uniform() < opt.shallow_share;
     const double tilt_lo = shallow ? 3.0 : 5.0, tilt_hi = shallow ? 12.0 : opt.max_tilt_deg;
     p.shallow = shallow;

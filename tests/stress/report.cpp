@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include "zcal.h"
+
 namespace {
 
 struct Row {
@@ -110,7 +112,7 @@ int main(int argc, char **argv) {
     for (const Row &r : f) fby[r.str("id")] = &r;
 
     std::size_t n = d.size(), wp = 0, reached = 0, cv_own = 0, cv_own_wp = 0, refused_low = 0, float_wp = 0,
-                float_ok = 0, retried = 0;
+                float_ok = 0, retried = 0, float_refused = 0, float_singular = 0;
     std::map<std::string, std::size_t> status, init, fstatus;
     std::size_t weak = 0, corners = 0;
     Quant iters, ms, starts, fx_rel, fiters;
@@ -129,8 +131,8 @@ int main(int argc, char **argv) {
             starts.add(r.num("z_starts"));
             retried += r.num("z_starts") > 1;
             const unsigned fl = static_cast<unsigned>(r.num("z_flags"));
-            weak += (fl & 1u) != 0;
-            corners += (fl & 2u) != 0;
+            weak += (fl & ZCAL_RESULT_WEAK) != 0;
+            corners += (fl & ZCAL_RESULT_CORNERS_BEYOND_VALID) != 0;
         }
         ms.add(r.num("z_ms"));
         if (!ok && ref < 0.5) {
@@ -160,6 +162,12 @@ int main(int argc, char **argv) {
             fiters.add(q.num("z_iter"));
         }
         float_ok += fok;
+        if (q.str("status") != "ok") {
+            // refusals the precision can explain: a Schur complement singular in float
+            const bool singular = q.str("status") == "ZCAL_ERR_PARALLEL_VIEWS" ||
+                                  q.str("status") == "ZCAL_ERR_PURE_TRANSLATION";
+            (singular ? float_singular : float_refused) += 1;
+        }
         if (!fok) {
             char b[256];
             std::snprintf(b, sizeof b, "%s: %s, fx %.4g relative from double (views %s, std(fx)/fx %.2g)",
@@ -168,10 +176,12 @@ int main(int argc, char **argv) {
             ffailures.push_back(b);
         }
     }
-    const bool pass = wp > 0 && reached == wp && refused_low == 0 && float_ok * 1000 >= float_wp * 995;
+    // Every well-posed problem must have its float row, or the float rate means nothing.
+    const bool pass = wp > 0 && float_wp == wp && reached == wp && refused_low == 0 && float_refused == 0 &&
+                      float_ok * 1000 >= float_wp * 995;
 
     std::ostringstream o;
-    char b[512];
+    char b[1024];
     o << "## " << title << "\n\n";
     std::snprintf(b, sizeof b,
                   "%zu problems, %zu well-posed (reference RMS < 0.5 px).\n\n"
@@ -183,14 +193,16 @@ int main(int argc, char **argv) {
                   pct(cv_own_wp, wp));
     o << b;
     std::snprintf(b, sizeof b,
-                  "- refusals of problems whose reference RMS is below 0.5 px (double): %zu\n"
+                  "- refusals of problems whose reference RMS is below 0.5 px: double %zu; float %zu, and %zu "
+                  "numerically singular in float (listed below)\n"
                   "- LM iterations of the returned solution (double): mean %.1f, median %.0f, 99%% %.0f, max %.0f "
                   "(bound %d); float: mean %.1f, max %.0f\n"
                   "- starts tried: more than one on %zu problems (%.1f%%), max %.0f\n"
                   "- float against double, |dfx|/fx: median %.2g, 99%% %.2g, max %.2g\n"
                   "- flags: weak on %zu, image corners beyond the valid radius on %zu\n"
                   "- solve time per problem, double, this machine: median %.2f ms, max %.1f ms\n",
-                  refused_low, iters.mean(), iters.q(0.5), iters.q(0.99), iters.q(1.0), 200, fiters.mean(),
+                  refused_low, float_refused, float_singular, iters.mean(), iters.q(0.5), iters.q(0.99),
+                  iters.q(1.0), ZCAL_LM_DEFAULT_MAX_ITER, fiters.mean(),
                   fiters.q(1.0), retried, pct(retried, n), starts.q(1.0), fx_rel.q(0.5), fx_rel.q(0.99), fx_rel.q(1.0),
                   weak, corners, ms.q(0.5), ms.q(1.0));
     o << b;

@@ -29,7 +29,7 @@ if [ "$mode" = full ]; then
   "$bin/stress-report" --title "Shallow family (boards tilted 3-12 degrees): $ns problems, seed $seed" \
     "$out/shallow_double.tsv" "$out/shallow_float.tsv" >> "$out/report.md"
   echo >&2
-  tail -n +1 "$out/report.md" | sed -n '/Shallow family/,$p'
+  sed -n '/Shallow family/,$p' "$out/report.md"
 fi
 echo "stress: $(($(date +%s) - t0)) s; report in $out/report.md" >&2
 exit $rc

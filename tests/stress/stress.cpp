@@ -8,9 +8,10 @@
 // public API from its own start, and judged on whether it reached that
 // minimum (RMS within 1e-5 px, or lower). The float build (stress-f32) runs
 // only zcal and takes the reference and the double results from --ref.
-// One line per problem goes to --out (tab-separated, with a header), and a
-// summary to stdout. Exit 0 always unless an argument is wrong: the judging
-// is done by check.sh on the files, so a failing run still writes them.
+// One line per problem goes to --out (tab-separated, with a header). The
+// judging is done by stress-report on the files, so a run whose solves fail
+// still writes them and exits 0; exit 1 when a problem could not be generated
+// (the sample would shrink unseen), 2 on a wrong argument.
 #include <algorithm>
 #include <atomic>
 #include <cfloat>
@@ -230,8 +231,8 @@ void run_zcal(const zs::Problem &p, Row *r) {
     r->z_iter = static_cast<int>(res.iterations);
     r->z_init = zcal_init_str(res.init);
     r->z_stop = zcal_stop_str(res.stop);
+#ifndef ZCAL_STRESS_BASELINE  // tests/stress/baseline.sh: a library without these fields
     r->z_starts = static_cast<int>(res.starts);
-#ifdef ZCAL_RESULT_WEAK
     r->z_flags = res.flags;
     r->z_valid_r = res.valid_radius;
 #endif
@@ -277,7 +278,7 @@ int main(int argc, char **argv) {
 #endif
     std::vector<Row> rows(count);
     std::vector<char> have(count, 0);
-    std::atomic<std::uint64_t> next{0}, done{0};
+    std::atomic<std::uint64_t> next{0}, done{0}, gen_failed{0};
     std::mutex mu;
     auto t_start = std::chrono::steady_clock::now();
     auto worker = [&]() {
@@ -288,7 +289,13 @@ int main(int argc, char **argv) {
             std::string err;
             zs::GenOptions go;
             if (shallow) go.shallow_share = 1;  // the weak family: every board tilted 3..12 degrees
-            if (!zs::generate(go, seed, first + k, &p, &err)) continue;
+            if (!zs::generate(go, seed, first + k, &p, &err)) {
+                std::lock_guard<std::mutex> lock(mu);
+                std::fprintf(stderr, "stress: problem %llu not generated: %s\n",
+                             static_cast<unsigned long long>(first + k), err.c_str());
+                ++gen_failed;
+                continue;
+            }
             Row r;
             r.id = first + k;
             r.width = p.set.width;
@@ -357,5 +364,5 @@ int main(int argc, char **argv) {
     *os << kHeader << '\n';
     for (std::uint64_t k = 0; k < count; ++k)
         if (have[k]) write_row(*os, rows[k]);
-    return 0;
+    return gen_failed == 0 ? 0 : 1;
 }
