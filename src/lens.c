@@ -32,7 +32,9 @@ static zcal_real fold_slope(const zcal_real dist[5], zcal_real r)
     return ZR(1) + r2 * (ZR(3) * dist[0] + r2 * (ZR(5) * dist[1] + ZR(7) * dist[4] * r2));
 }
 
-zcal_real zcal_lens_fold_radius(const zcal_real dist[5])
+/* Smallest r > 0 where r (1 + k1 r^2 + k2 r^4 + k3 r^6) stops increasing, or
+ * ZCAL_VALID_RADIUS_MAX when it does not before that (dist finite). */
+static zcal_real fold_radius(const zcal_real dist[5])
 {
     const zcal_real rmax = ZR(ZCAL_VALID_RADIUS_MAX);
     zcal_real lo = ZR(0);
@@ -137,7 +139,7 @@ zcal_status zcal_camera_valid_radius(const zcal_camera *cam, zcal_real *r, zcal_
     if (!zfinite(cam->dist[0]) || !zfinite(cam->dist[1]) || !zfinite(cam->dist[4])) {
         return ZCAL_ERR_NONFINITE;
     }
-    f = zcal_lens_fold_radius(cam->dist);
+    f = fold_radius(cam->dist);
     if (rd != 0) {
         const zcal_real d = zcal_lens_radial(cam->dist, f);
         if (!zfinite(d)) {

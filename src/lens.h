@@ -4,10 +4,6 @@
 
 #include "zcal_math.h"
 
-/* Smallest r > 0 where r (1 + k1 r^2 + k2 r^4 + k3 r^6) stops increasing, or
- * ZCAL_VALID_RADIUS_MAX when it does not before that (dist finite). */
-zcal_real zcal_lens_fold_radius(const zcal_real dist[5]);
-
 /* r L(r): the distorted radius of the undistorted radius r (radial terms). */
 zcal_real zcal_lens_radial(const zcal_real dist[5], zcal_real r);
 
