@@ -64,12 +64,17 @@ typedef enum zcal_status {
     ZCAL_ERR_BLOB_CONTENT = -25,      /**< stored calibration: checksum fine, fields invalid */
     ZCAL_ERR_BEYOND_VALID_RADIUS = -26, /**< a point lies beyond the camera's valid_radius, where
                                              the lens model folds and gives no true answer */
+    ZCAL_ERR_CORRUPT = -27,           /**< the session or its workspace holds what zcal never
+                                           writes there (a count, flag or stored value): it was
+                                           changed from outside the library */
+    ZCAL_ERR_OPTIONS_MISMATCH = -28,  /**< zcal_calib_refine() given ZCAL_FLAG_USE_GUESS with a
+                                           guess the session's estimate did not start from */
     ZCAL_STATUS_FORCE_INT32 = 0x7FFFFFFF /**< not a status: keeps the enum int-sized under
                                               -fshort-enums (arm-none-eabi's default ABI) */
 } zcal_status;
 
 /** Number of distinct status codes (0 down to the last error). */
-#define ZCAL_STATUS_COUNT 27
+#define ZCAL_STATUS_COUNT 29
 
 /**
  * @brief Name of a status code ("ZCAL_OK", "ZCAL_ERR_COLLINEAR", ...).
@@ -432,6 +437,9 @@ ZCAL_NODISCARD zcal_status zcal_radial_solve(const zcal_radial_acc *acc, uint32_
  */
 size_t zcal_workspace_bytes(uint32_t max_views, uint32_t max_points, int grid);
 
+/** Largest image width and height a session accepts, pixels. */
+#define ZCAL_MAX_IMAGE_SIZE 1000000u
+
 /** Chessboard grid: point k is at ((k % cols) * pitch, (k / cols) * pitch, 0). */
 typedef struct zcal_grid {
     uint32_t cols;   /**< inner corners per row */
@@ -443,8 +451,8 @@ typedef struct zcal_grid {
 typedef struct zcal_calib_config {
     uint32_t max_views;    /**< capacity, 1..ZCAL_MAX_VIEWS */
     uint32_t max_points;   /**< points per view at most, 4..ZCAL_MAX_POINTS_PER_VIEW */
-    uint32_t image_width;  /**< pixels, > 0 */
-    uint32_t image_height; /**< pixels, > 0 */
+    uint32_t image_width;  /**< pixels, 1..ZCAL_MAX_IMAGE_SIZE */
+    uint32_t image_height; /**< pixels, 1..ZCAL_MAX_IMAGE_SIZE */
     const zcal_grid *grid; /**< NULL: board points given with each view; else grid session */
 } zcal_calib_config;
 
@@ -550,7 +558,7 @@ typedef struct zcal_calib {
         uint32_t width, height;
         uint32_t grid_cols, grid_rows;
         zcal_real grid_pitch;
-        uint32_t stage;          /* 0 views only, 1 initialised, 2 refined */
+        uint32_t stage;          /* ZCAL_STAGE_*: views only, initialised, refined (calib.c) */
         uint32_t reals_per_point;
         size_t view_stride;
         unsigned char *global;
@@ -560,6 +568,8 @@ typedef struct zcal_calib {
         zcal_real init_rms;
         uint32_t starts;         /* initialisations tried by the last solve */
         zcal_real structure;     /* residual structure of the last refine (refine.c) */
+        uint32_t start_flags;    /* ZCAL_FLAG_USE_GUESS if the estimate started from a guess */
+        uint32_t guess_hash;     /* hash of that guess (refine checks it) */
     } priv;
 } zcal_calib;
 

@@ -7,6 +7,12 @@
 #include "lens.h"
 #include "linalg.h"
 #include "start.h"
+#include "zhang_priv.h"
+
+/* Session stages (zcal_calib.priv.stage). */
+#define STAGE_VIEWS 0u   /* views only: no estimate */
+#define STAGE_INIT 1u    /* initialised: intrinsics, poses, k1 k2 */
+#define STAGE_REFINED 2u /* refined by the LM */
 
 /* The public size constants must describe the private layout exactly. */
 typedef char zcal_check_global[(sizeof(zcal_ws_global) ==
@@ -82,8 +88,8 @@ zcal_status zcal_calib_init(zcal_calib *s, const zcal_calib_config *cfg, void *w
     if (s == 0 || cfg == 0 || ws == 0) {
         return ZCAL_ERR_NULL;
     }
-    if (cfg->image_width == 0u || cfg->image_height == 0u || cfg->image_width > 1000000u ||
-        cfg->image_height > 1000000u) {
+    if (cfg->image_width == 0u || cfg->image_height == 0u || cfg->image_width > ZCAL_MAX_IMAGE_SIZE ||
+        cfg->image_height > ZCAL_MAX_IMAGE_SIZE) {
         return ZCAL_ERR_ARG;
     }
     if (cfg->grid != 0) {
@@ -113,7 +119,7 @@ zcal_status zcal_calib_init(zcal_calib *s, const zcal_calib_config *cfg, void *w
     t.priv.grid_cols = cfg->grid != 0 ? cfg->grid->cols : 0u;
     t.priv.grid_rows = cfg->grid != 0 ? cfg->grid->rows : 0u;
     t.priv.grid_pitch = cfg->grid != 0 ? cfg->grid->pitch : ZR(0);
-    t.priv.stage = 0;
+    t.priv.stage = STAGE_VIEWS;
     t.priv.reals_per_point = cfg->grid != 0 ? 2u : 4u;
     t.priv.view_stride = ZCAL_WS_VIEW_BYTES(cfg->max_points, t.priv.reals_per_point);
     t.priv.global = (unsigned char *)base;
@@ -125,14 +131,107 @@ zcal_status zcal_calib_init(zcal_calib *s, const zcal_calib_config *cfg, void *w
     return ZCAL_OK;
 }
 
-static int session_ok(const zcal_calib *s)
+/* Is the session struct one zcal_calib_init() made and the library kept up?
+ * ZCAL_ERR_STATE when it was never initialised, ZCAL_ERR_CORRUPT when a field
+ * holds what the library never writes. Only the pointers cannot be checked
+ * beyond their consistency with each other. */
+static zcal_status session_check(const zcal_calib *s)
 {
-    return s->priv.magic == ZCAL_SESSION_MAGIC && s->priv.n_views <= s->priv.max_views;
+    const zcal_calib *t = s;
+    const int grid = t->priv.grid_cols != 0u;
+    if (t->priv.magic != ZCAL_SESSION_MAGIC) {
+        return ZCAL_ERR_STATE;
+    }
+    if (t->priv.max_views < 1u || t->priv.max_views > ZCAL_MAX_VIEWS || t->priv.max_points < 4u ||
+        t->priv.max_points > ZCAL_MAX_POINTS_PER_VIEW || t->priv.n_views > t->priv.max_views ||
+        t->priv.width < 1u || t->priv.width > ZCAL_MAX_IMAGE_SIZE || t->priv.height < 1u ||
+        t->priv.height > ZCAL_MAX_IMAGE_SIZE || t->priv.stage > STAGE_REFINED ||
+        t->priv.global == 0 || t->priv.reals_per_point != (grid ? 2u : 4u) ||
+        t->priv.view_stride != ZCAL_WS_VIEW_BYTES(t->priv.max_points, t->priv.reals_per_point) ||
+        t->priv.views != t->priv.global + sizeof(zcal_real) * ZCAL_WS_GLOBAL_REALS ||
+        (t->priv.start_flags & ~ZCAL_FLAG_USE_GUESS) != 0u || t->priv.starts > 4u) {
+        return ZCAL_ERR_CORRUPT;
+    }
+    if (grid ? (t->priv.grid_rows < 2u || t->priv.grid_cols < 2u ||
+                (uint64_t)t->priv.grid_cols * t->priv.grid_rows > t->priv.max_points ||
+                !zfinite(t->priv.grid_pitch) || !(t->priv.grid_pitch > ZR(0)))
+             : (t->priv.grid_rows != 0u || t->priv.grid_pitch != ZR(0))) {
+        return ZCAL_ERR_CORRUPT;
+    }
+    if (t->priv.stage != STAGE_VIEWS && !zcal_camera_finite(&t->priv.camera)) {
+        return ZCAL_ERR_CORRUPT;
+    }
+    return ZCAL_OK;
+}
+
+static int bits_set(unsigned char b)
+{
+    int n = 0;
+    while (b != 0u) {
+        n += (int)(b & 1u);
+        b = (unsigned char)(b >> 1);
+    }
+    return n;
+}
+
+/* View record i against what add_view and the solver write: counts within
+ * the session's limits, known flags, the outlier mask agreeing with its count,
+ * points finite and inside the image, stored H and pose finite. A stray write
+ * into the workspace gives ZCAL_ERR_CORRUPT, never an access outside it. */
+static zcal_status view_check(const zcal_calib *s, uint32_t i)
+{
+    const view_hdr *h = zcal_view_hdr(s, i);
+    const zcal_real *r = zcal_view_reals(s, i);
+    const zcal_point2 *img = zcal_view_image(s, i);
+    const unsigned char *mask = zcal_view_mask(s, i);
+    const zcal_real umax = (zcal_real)s->priv.width - ZR(0.5);
+    const zcal_real vmax = (zcal_real)s->priv.height - ZR(0.5);
+    uint32_t j, nbytes, set = 0;
+    if (h->n < 4u || h->n > s->priv.max_points ||
+        (s->priv.grid_cols != 0u && h->n != s->priv.grid_cols * s->priv.grid_rows) ||
+        (h->flags & ~(uint32_t)(ZCAL_VIEW_REJECTED | VIEW_H_VALID)) != 0u || h->outliers > h->n ||
+        h->used > h->n) {
+        return ZCAL_ERR_CORRUPT;
+    }
+    nbytes = (h->n + 7u) / 8u;
+    for (j = 0; j < nbytes; ++j) {
+        set += (uint32_t)bits_set(mask[j]);
+    }
+    if (set != h->outliers || (mask[nbytes - 1u] >> (h->n - 8u * (nbytes - 1u))) != 0u) {
+        return ZCAL_ERR_CORRUPT; /* a count the mask does not hold, or bits past the last point */
+    }
+    for (j = 0; j < h->n; ++j) {
+        if (!(img[j].x >= ZR(-0.5) && img[j].x <= umax && img[j].y >= ZR(-0.5) &&
+              img[j].y <= vmax)) {
+            return ZCAL_ERR_CORRUPT; /* NaN fails too */
+        }
+    }
+    if (s->priv.grid_cols == 0u && !zcal_all_finite(&zcal_view_board(s, i)->x, 2u * h->n)) {
+        return ZCAL_ERR_CORRUPT;
+    }
+    if (((h->flags & VIEW_H_VALID) != 0u && !zcal_all_finite(r + VIEW_R_H, 9u)) ||
+        (s->priv.stage != STAGE_VIEWS &&
+         (!zcal_all_finite(r + VIEW_R_POSE, 6u) || !(r[VIEW_R_SSE] >= ZR(0)) ||
+          !zfinite(r[VIEW_R_SSE])))) {
+        return ZCAL_ERR_CORRUPT;
+    }
+    return ZCAL_OK;
+}
+
+/* The session and every view record. */
+static zcal_status workspace_check(const zcal_calib *s)
+{
+    uint32_t i;
+    zcal_status st = session_check(s);
+    for (i = 0; st == ZCAL_OK && i < s->priv.n_views; ++i) {
+        st = view_check(s, i);
+    }
+    return st;
 }
 
 uint32_t zcal_calib_view_count(const zcal_calib *s)
 {
-    return (s != 0 && session_ok(s)) ? s->priv.n_views : 0u;
+    return (s != 0 && session_check(s) == ZCAL_OK) ? s->priv.n_views : 0u;
 }
 
 zcal_status zcal_calib_add_view(zcal_calib *s, const zcal_point2 *board, const zcal_point2 *image,
@@ -147,8 +246,9 @@ zcal_status zcal_calib_add_view(zcal_calib *s, const zcal_point2 *board, const z
     if (s == 0 || image == 0 || (!grid && board == 0)) {
         return ZCAL_ERR_NULL;
     }
-    if (!session_ok(s)) {
-        return ZCAL_ERR_STATE;
+    st = session_check(s);
+    if (st != ZCAL_OK) {
+        return st;
     }
     if ((grid && board != 0) || n > s->priv.max_points ||
         (grid && n != s->priv.grid_cols * s->priv.grid_rows)) {
@@ -211,7 +311,7 @@ zcal_status zcal_calib_add_view(zcal_calib *s, const zcal_point2 *board, const z
         }
     }
     s->priv.n_views = i + 1u;
-    s->priv.stage = 0; /* the new view has no pose yet */
+    s->priv.stage = STAGE_VIEWS; /* the new view has no pose yet */
     if (info != 0) {
         *info = hi;
     }
@@ -254,8 +354,50 @@ static zcal_status check_options(const zcal_options *opt)
         if (need_guess && (!(g->fx > ZR(0)) || !(g->fy > ZR(0)))) {
             return ZCAL_ERR_ARG;
         }
+        if ((opt->flags & ZCAL_FLAG_FIX_ASPECT) != 0u && g->fx > ZR(0) && g->fy > ZR(0) &&
+            (!zfinite(g->fx / g->fy) || !(g->fx / g->fy > ZR(0)))) {
+            return ZCAL_ERR_ARG; /* a ratio that over- or underflows */
+        }
     }
     return ZCAL_OK;
+}
+
+/* The model the options ask for, imposed on cam: the distortion terms it does
+ * not estimate and the skew (without ZCAL_FLAG_SKEW) are 0, a fixed aspect
+ * ratio or principal point takes its fixed value. */
+static void apply_model(const zcal_calib *s, const zcal_options *opt, zcal_camera *cam)
+{
+    zcal_real aspect, cx, cy;
+    unsigned k;
+    for (k = (unsigned)opt->dist; k < 5u; ++k) {
+        cam->dist[k] = ZR(0);
+    }
+    if ((opt->flags & ZCAL_FLAG_SKEW) == 0u) {
+        cam->skew = ZR(0);
+    }
+    zcal_fixed_values(opt->flags, &opt->guess, s->priv.width, s->priv.height, &aspect, &cx, &cy);
+    if ((opt->flags & ZCAL_FLAG_FIX_ASPECT) != 0u) {
+        cam->fx = aspect * cam->fy;
+    }
+    if ((opt->flags & ZCAL_FLAG_FIX_PRINCIPAL_POINT) != 0u) {
+        cam->cx = cx;
+        cam->cy = cy;
+    }
+}
+
+/* FNV-1a over the bytes of the guess's intrinsics and distortion (not
+ * valid_radius, which the options ignore). */
+static uint32_t guess_hash(const zcal_camera *g)
+{
+    const zcal_real v[10] = {g->fx, g->fy, g->cx, g->cy, g->skew,
+                             g->dist[0], g->dist[1], g->dist[2], g->dist[3], g->dist[4]};
+    const unsigned char *b = (const unsigned char *)v;
+    uint32_t h = 2166136261u;
+    size_t k;
+    for (k = 0; k < sizeof v; ++k) {
+        h = (h ^ b[k]) * 16777619u;
+    }
+    return h;
 }
 
 /* Fewest views the model needs: Zhang needs 2 (3 with skew) unless the
@@ -312,9 +454,7 @@ static zcal_status run_start(zcal_calib *s, const zcal_options *opt, start_kind 
     if (kind == START_GUESS) {
         cam = opt->guess;
         cam.valid_radius = ZR(0);
-        if ((opt->flags & ZCAL_FLAG_SKEW) == 0u) {
-            cam.skew = ZR(0);
-        }
+        apply_model(s, opt, &cam);
         ik = ZCAL_INIT_GUESS;
     } else if (kind == START_CLOSED) {
         st = zcal_start_closed(s, opt, &cam, &ik);
@@ -332,6 +472,7 @@ static zcal_status run_start(zcal_calib *s, const zcal_options *opt, start_kind 
         st = zcal_start_radial(s, opt->dist, &cam);
     }
     if (st == ZCAL_OK) {
+        apply_model(s, opt, &cam); /* idempotent for the starts that honour it already */
         st = zcal_residual_pass(s, &cam, &cost, &npts);
     }
     if (st != ZCAL_OK) {
@@ -340,8 +481,31 @@ static zcal_status run_start(zcal_calib *s, const zcal_options *opt, start_kind 
     s->priv.camera = cam;
     s->priv.init = ik;
     s->priv.init_rms = zsqrt(cost / (zcal_real)npts);
-    s->priv.stage = 1;
+    s->priv.stage = STAGE_INIT;
+    s->priv.start_flags = opt->flags & ZCAL_FLAG_USE_GUESS;
+    s->priv.guess_hash = (kind == START_GUESS) ? guess_hash(&opt->guess) : 0u;
     return ZCAL_OK;
+}
+
+/* What a call that failed while computing leaves: the views as added, no
+ * estimate (stage STAGE_VIEWS), exactly what zcal_calib_add_view() leaves.
+ * Nothing half-done can be read back or refined further. */
+static zcal_status discard_estimate(zcal_calib *s, zcal_status st)
+{
+    uint32_t i;
+    clear_rejections(s);
+    for (i = 0; i < s->priv.n_views; ++i) {
+        zcal_view_hdr(s, i)->used = zcal_view_hdr(s, i)->n;
+    }
+    zero_camera(&s->priv.camera);
+    s->priv.stage = STAGE_VIEWS;
+    s->priv.init = ZCAL_INIT_NONE;
+    s->priv.init_rms = ZR(0);
+    s->priv.starts = 0;
+    s->priv.structure = ZR(0);
+    s->priv.start_flags = 0;
+    s->priv.guess_hash = 0;
+    return st;
 }
 
 /* Checks shared by initialize and solve. */
@@ -351,8 +515,9 @@ static zcal_status check_solve(const zcal_calib *s, const zcal_options *opt, con
     if (s == 0 || opt == 0 || res == 0) {
         return ZCAL_ERR_NULL;
     }
-    if (!session_ok(s)) {
-        return ZCAL_ERR_STATE;
+    st = workspace_check(s);
+    if (st != ZCAL_OK) {
+        return st;
     }
     st = check_options(opt);
     if (st != ZCAL_OK) {
@@ -400,7 +565,7 @@ zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_options *opt, zcal_r
         }
     }
     if (st != ZCAL_OK) {
-        return st;
+        return discard_estimate(s, st);
     }
     s->priv.starts = 1;
     fill_init_result(s, res);
@@ -561,27 +726,21 @@ static void fill_result(const zcal_calib *s, const zcal_camera *cam, const lm_re
     (void)memcpy(res, &out, sizeof out);
 }
 
-zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_result *res)
+/* The refinement proper, on a checked session and options. */
+static zcal_status refine_run(zcal_calib *s, const zcal_options *opt, zcal_result *res)
 {
     zcal_camera cam;
     param_map pm;
     lm_report rep;
     domain_out dom;
+    zcal_real aspect, cx, cy;
     zcal_status st;
     uint32_t round;
-    if (s == 0 || opt == 0 || res == 0) {
-        return ZCAL_ERR_NULL;
-    }
-    if (!session_ok(s) || s->priv.stage < 1u) {
-        return ZCAL_ERR_STATE;
-    }
-    st = check_options(opt);
-    if (st != ZCAL_OK) {
-        return st;
-    }
     cam = s->priv.camera;
     cam.valid_radius = ZR(0); /* the solver's own projections are not limited */
-    zcal_param_map_make(opt, &cam, &pm);
+    apply_model(s, opt, &cam); /* refine's own options decide the model */
+    zcal_fixed_values(opt->flags, &opt->guess, s->priv.width, s->priv.height, &aspect, &cx, &cy);
+    zcal_param_map_make(opt, aspect, &pm);
     for (round = 0;; ++round) {
         if (active_views(s) < min_views(opt)) {
             return ZCAL_ERR_TOO_FEW_VIEWS;
@@ -620,10 +779,35 @@ zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_resul
         return st;
     }
     s->priv.camera = cam;
-    s->priv.stage = 2;
+    s->priv.stage = STAGE_REFINED;
     s->priv.structure = rep.structure;
     fill_result(s, &cam, &rep, &pm, &dom, res);
     return ZCAL_OK;
+}
+
+zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_result *res)
+{
+    zcal_status st;
+    if (s == 0 || opt == 0 || res == 0) {
+        return ZCAL_ERR_NULL;
+    }
+    st = workspace_check(s);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    if (s->priv.stage == STAGE_VIEWS) {
+        return ZCAL_ERR_STATE;
+    }
+    st = check_options(opt);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    if ((opt->flags & ZCAL_FLAG_USE_GUESS) != 0u &&
+        (s->priv.start_flags == 0u || s->priv.guess_hash != guess_hash(&opt->guess))) {
+        return ZCAL_ERR_OPTIONS_MISMATCH; /* refine starts from the state, not from this guess */
+    }
+    st = refine_run(s, opt, res);
+    return st == ZCAL_OK ? ZCAL_OK : discard_estimate(s, st);
 }
 
 /* The starts a solve tries, in order: the caller's guess (if given), the
@@ -670,7 +854,7 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
         last = a;
         st = run_start(s, opt, kinds[a]);
         if (st == ZCAL_OK) {
-            st = zcal_calib_refine(s, opt, &tmp);
+            st = refine_run(s, opt, &tmp);
             if (first_refined == ZCAL_OK && st != ZCAL_OK) {
                 first_refined = st;
             }
@@ -690,17 +874,17 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
         /* What a failed solve reports: the first verdict on a refined
          * solution (a fold in the data, degenerate views judged on the Schur
          * complement, no convergence), else the first start's failure. */
-        return first_refined != ZCAL_OK ? first_refined : first;
+        return discard_estimate(s, first_refined != ZCAL_OK ? first_refined : first);
     }
     if (best_a != last) {
         /* Leave the workspace in the state of the best start: run it again
          * (deterministic: the same result bit for bit). */
         st = run_start(s, opt, kinds[best_a]);
         if (st == ZCAL_OK) {
-            st = zcal_calib_refine(s, opt, &tmp);
+            st = refine_run(s, opt, &tmp);
         }
         if (st != ZCAL_OK) {
-            return st;
+            return discard_estimate(s, st);
         }
         ZCAL_ASSERT(tmp.rms == best_rms);
     }
@@ -715,14 +899,23 @@ zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i, zcal_view_result *o
     const view_hdr *h;
     const zcal_real *r;
     zcal_view_result v;
+    zcal_status st;
     if (s == 0 || out == 0) {
         return ZCAL_ERR_NULL;
     }
-    if (!session_ok(s) || s->priv.stage < 1u) {
+    st = session_check(s);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    if (s->priv.stage == STAGE_VIEWS) {
         return ZCAL_ERR_STATE;
     }
     if (i >= s->priv.n_views) {
         return ZCAL_ERR_ARG;
+    }
+    st = view_check(s, i);
+    if (st != ZCAL_OK) {
+        return st;
     }
     h = zcal_view_hdr(s, i);
     r = zcal_view_reals(s, i);
@@ -739,14 +932,23 @@ zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i, zcal_view_result *o
 zcal_status zcal_calib_point_outlier(const zcal_calib *s, uint32_t i, uint32_t j, int *outlier)
 {
     const view_hdr *h;
+    zcal_status st;
     if (s == 0 || outlier == 0) {
         return ZCAL_ERR_NULL;
     }
-    if (!session_ok(s) || s->priv.stage < 1u) {
+    st = session_check(s);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    if (s->priv.stage == STAGE_VIEWS) {
         return ZCAL_ERR_STATE;
     }
     if (i >= s->priv.n_views) {
         return ZCAL_ERR_ARG;
+    }
+    st = view_check(s, i);
+    if (st != ZCAL_OK) {
+        return st;
     }
     h = zcal_view_hdr(s, i);
     if (j >= h->n) {

@@ -92,13 +92,13 @@ static zcal_status project_core(const zcal_camera *cam, const zcal_real Xc[3], z
     return ZCAL_OK;
 }
 
-static int camera_finite(const zcal_camera *cam)
+int zcal_camera_finite(const zcal_camera *cam)
 {
     return zfinite(cam->fx) && zfinite(cam->fy) && zfinite(cam->cx) && zfinite(cam->cy) &&
            zfinite(cam->skew) && zcal_all_finite(cam->dist, 5) && zfinite(cam->valid_radius);
 }
 
-/* A valid radius that is a radius (0 = not limited); camera_finite() has
+/* A valid radius that is a radius (0 = not limited); zcal_camera_finite() has
  * already refused a NaN one. */
 static int radius_ok(const zcal_camera *cam)
 {
@@ -145,7 +145,7 @@ zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, c
     if (cam == 0 || pose == 0 || X == 0 || uv == 0) {
         return ZCAL_ERR_NULL;
     }
-    if (!camera_finite(cam) || !zcal_all_finite(pose->tvec, 3) || !zcal_all_finite(X, 3)) {
+    if (!zcal_camera_finite(cam) || !zcal_all_finite(pose->tvec, 3) || !zcal_all_finite(X, 3)) {
         return ZCAL_ERR_NONFINITE;
     }
     if (!radius_ok(cam)) {
@@ -262,7 +262,7 @@ zcal_status zcal_camera_distort(const zcal_camera *cam, const zcal_real xy[2], z
     if (cam == 0 || xy == 0 || uv == 0) {
         return ZCAL_ERR_NULL;
     }
-    if (!camera_finite(cam) || !zcal_all_finite(xy, 2)) {
+    if (!zcal_camera_finite(cam) || !zcal_all_finite(xy, 2)) {
         return ZCAL_ERR_NONFINITE;
     }
     if (!radius_ok(cam)) {
@@ -294,7 +294,7 @@ zcal_status zcal_camera_undistort(const zcal_camera *cam, const zcal_real uv[2],
     if (cam == 0 || uv == 0 || xy == 0) {
         return ZCAL_ERR_NULL;
     }
-    if (!camera_finite(cam) || !zcal_all_finite(uv, 2)) {
+    if (!zcal_camera_finite(cam) || !zcal_all_finite(uv, 2)) {
         return ZCAL_ERR_NONFINITE;
     }
     if (!(zfabs(cam->fx) > ZR(0)) || !(zfabs(cam->fy) > ZR(0)) || !radius_ok(cam)) {

@@ -13,6 +13,9 @@ typedef struct zcal_view_geom {
 
 zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g, int with_jacobian);
 
+/* Every member of cam finite (valid_radius included). */
+int zcal_camera_finite(const zcal_camera *cam);
+
 /* Project the board point (X, Y, 0) to uv. ZCAL_ERR_BEHIND_CAMERA when
  * Zc <= 0, ZCAL_ERR_NONFINITE on overflow. */
 zcal_status zcal_project_board(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,

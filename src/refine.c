@@ -65,12 +65,12 @@ void zcal_vec_to_cam(const zcal_real x[ZCAL_NUM_INTRINSICS], zcal_camera *c)
     c->valid_radius = ZR(0);
 }
 
-void zcal_param_map_make(const zcal_options *opt, const zcal_camera *cam, param_map *pm)
+void zcal_param_map_make(const zcal_options *opt, zcal_real aspect, param_map *pm)
 {
     unsigned nd = (unsigned)opt->dist, k;
     pm->p = 0;
     pm->fix_aspect = (opt->flags & ZCAL_FLAG_FIX_ASPECT) != 0u;
-    pm->aspect = cam->fx / cam->fy;
+    pm->aspect = aspect;
     if (!pm->fix_aspect) {
         pm->idx[pm->p++] = ZCAL_P_FX;
     }

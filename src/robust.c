@@ -8,7 +8,11 @@
  * Rayleigh P(|e| > 4 sigma) = exp(-8) = 3.4e-4). Every point of every
  * active view is re-judged each round, so a point wrongly rejected early
  * comes back. A view that loses more than half of its points, or keeps
- * fewer than 6, is rejected whole. More than half of all points rejected
+ * fewer than 6, is rejected whole. A view added with fewer than 6 points is
+ * not judged at all (used as it is, left out of the median): with 8 or 10
+ * residuals against 6 pose parameters, the pose absorbs most of any one
+ * point's error, and its residuals would look like outliers beside the
+ * larger views' or hide one. More than half of all judged points rejected
  * gives ZCAL_ERR_TOO_MANY_OUTLIERS.
  *
  * The median is found without storing residuals: one pass for the largest
@@ -77,8 +81,8 @@ static zcal_status run_pass(zcal_calib *s, const zcal_camera *cam, robust_pass *
         zcal_pose pose;
         uint32_t nout = 0;
         zcal_status st;
-        if ((h->flags & ZCAL_VIEW_REJECTED) != 0u) {
-            continue;
+        if ((h->flags & ZCAL_VIEW_REJECTED) != 0u || h->n < MIN_VIEW_POINTS) {
+            continue; /* a view of 4 or 5 points is not judged */
         }
         zcal_pose_load(zcal_view_reals(s, i), &pose);
         st = zcal_view_geom_init(&pose, &geom, 0);
@@ -155,7 +159,7 @@ zcal_status zcal_robust_round(zcal_calib *s, const zcal_options *opt, const zcal
     }
     for (i = 0; i < s->priv.n_views; ++i) {
         view_hdr *h = zcal_view_hdr(s, i);
-        if ((h->flags & ZCAL_VIEW_REJECTED) != 0u) {
+        if ((h->flags & ZCAL_VIEW_REJECTED) != 0u || h->n < MIN_VIEW_POINTS) {
             continue;
         }
         if (2u * h->outliers > h->n || h->n - h->outliers < MIN_VIEW_POINTS) {

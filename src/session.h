@@ -135,8 +135,8 @@ static inline void zcal_pose_store(zcal_real *r, const zcal_pose *p)
 /* The 10-vector fx fy cx cy skew k1 k2 p1 p2 k3 -> camera. */
 void zcal_vec_to_cam(const zcal_real x[ZCAL_NUM_INTRINSICS], zcal_camera *c);
 
-/* Free parameters for the options. */
-void zcal_param_map_make(const zcal_options *opt, const zcal_camera *cam, param_map *pm);
+/* Free parameters for the options; aspect is fx / fy when ZCAL_FLAG_FIX_ASPECT. */
+void zcal_param_map_make(const zcal_options *opt, zcal_real aspect, param_map *pm);
 
 /* Statistics of one LM run, filled by zcal_lm_run. */
 typedef struct lm_report {

@@ -130,17 +130,15 @@ zcal_status zcal_start_radial(const zcal_calib *s, zcal_dist_model dist, zcal_ca
 
 const zcal_camera *zcal_start_fixed(const zcal_calib *s, const zcal_options *opt, zcal_camera *buf)
 {
+    zcal_real aspect;
     if ((opt->flags & (ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT)) == 0u) {
         return 0;
     }
-    *buf = opt->guess; /* a zero guess means "no value given": aspect 1, image centre */
-    if (!(buf->fx > ZR(0)) || !(buf->fy > ZR(0))) {
-        buf->fx = buf->fy = ZR(1);
-    }
-    if ((opt->flags & ZCAL_FLAG_FIX_PRINCIPAL_POINT) == 0u || (buf->cx == ZR(0) && buf->cy == ZR(0))) {
-        buf->cx = ZR(0.5) * ((zcal_real)s->priv.width - ZR(1));
-        buf->cy = ZR(0.5) * ((zcal_real)s->priv.height - ZR(1));
-    }
+    *buf = opt->guess;
+    zcal_fixed_values(opt->flags, &opt->guess, s->priv.width, s->priv.height, &aspect, &buf->cx,
+                      &buf->cy);
+    buf->fx = aspect; /* read back as the ratio fx / fy */
+    buf->fy = ZR(1);
     return buf;
 }
 

@@ -132,21 +132,33 @@ static int b_to_camera(const zcal_real b[6], zcal_camera *cam)
     return zfinite(alpha) && zfinite(beta) && zfinite(gamma) && zfinite(u0) && zfinite(v0);
 }
 
-static void fixed_values(uint32_t flags, const zcal_camera *guess, const img_norm *nn,
-                         zcal_real *aspect, zcal_real *u0, zcal_real *v0)
+void zcal_fixed_values(uint32_t flags, const zcal_camera *guess, uint32_t width, uint32_t height,
+                       zcal_real *aspect, zcal_real *cx, zcal_real *cy)
 {
     *aspect = ZR(1);
-    *u0 = ZR(0); /* image centre, normalised */
-    *v0 = ZR(0);
-    if (guess != 0) {
-        if ((flags & ZCAL_FLAG_FIX_ASPECT) != 0u) {
-            *aspect = guess->fx / guess->fy;
-        }
-        if ((flags & ZCAL_FLAG_FIX_PRINCIPAL_POINT) != 0u) {
-            *u0 = (guess->cx - nn->c) / nn->s;
-            *v0 = (guess->cy - nn->d) / nn->s;
-        }
+    *cx = ZR(0.5) * ((zcal_real)width - ZR(1));
+    *cy = ZR(0.5) * ((zcal_real)height - ZR(1));
+    if (guess == 0) {
+        return;
     }
+    if ((flags & ZCAL_FLAG_FIX_ASPECT) != 0u && guess->fx > ZR(0) && guess->fy > ZR(0)) {
+        *aspect = guess->fx / guess->fy;
+    }
+    if ((flags & ZCAL_FLAG_FIX_PRINCIPAL_POINT) != 0u &&
+        (guess->cx != ZR(0) || guess->cy != ZR(0))) {
+        *cx = guess->cx;
+        *cy = guess->cy;
+    }
+}
+
+/* The fixed values, the principal point normalised. */
+static void fixed_values(uint32_t flags, const zcal_camera *guess, uint32_t width,
+                         uint32_t height, const img_norm *nn, zcal_real *aspect, zcal_real *u0,
+                         zcal_real *v0, zcal_real *cx, zcal_real *cy)
+{
+    zcal_fixed_values(flags, guess, width, height, aspect, cx, cy);
+    *u0 = (*cx - nn->c) / nn->s;
+    *v0 = (*cy - nn->d) / nn->s;
 }
 
 /* The closed form proper, in normalised coordinates. Returns ZCAL_OK with
@@ -313,14 +325,14 @@ zcal_status zcal_zhang_intrinsics_strided(const zcal_real *H, size_t stride, uin
 {
     img_norm nn;
     zcal_camera out;
-    zcal_real aspect, u0, v0;
+    zcal_real aspect, u0, v0, fcx, fcy;
     zcal_init_kind k = ZCAL_INIT_ZHANG;
     zcal_status st;
     int ok = 0;
     unsigned i;
 
     make_img_norm(width, height, &nn);
-    fixed_values(flags, guess, &nn, &aspect, &u0, &v0);
+    fixed_values(flags, guess, width, height, &nn, &aspect, &u0, &v0, &fcx, &fcy);
     if (!zfinite(aspect) || !(aspect > ZR(0)) || !zfinite(u0) || !zfinite(v0)) {
         return ZCAL_ERR_ARG;
     }
@@ -353,9 +365,9 @@ zcal_status zcal_zhang_intrinsics_strided(const zcal_real *H, size_t stride, uin
         out.dist[i] = ZR(0);
     }
     out.valid_radius = ZR(0);
-    if ((flags & ZCAL_FLAG_FIX_PRINCIPAL_POINT) != 0u && guess != 0) {
-        out.cx = guess->cx; /* exact, not the round trip through N */
-        out.cy = guess->cy;
+    if ((flags & ZCAL_FLAG_FIX_PRINCIPAL_POINT) != 0u) {
+        out.cx = fcx; /* exact, not the round trip through N */
+        out.cy = fcy;
     }
     if ((flags & ZCAL_FLAG_SKEW) == 0u) {
         out.skew = ZR(0);

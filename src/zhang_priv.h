@@ -11,6 +11,13 @@ zcal_status zcal_zhang_intrinsics_strided(const zcal_real *H, size_t stride, uin
                                           const zcal_camera *guess, zcal_camera *cam,
                                           zcal_init_kind *kind);
 
+/* The values ZCAL_FLAG_FIX_ASPECT and ZCAL_FLAG_FIX_PRINCIPAL_POINT fix (the
+ * rule of zcal.h): aspect guess->fx / guess->fy when both are positive, else
+ * 1; principal point (guess->cx, guess->cy) unless both are 0, else the image
+ * centre ((width - 1) / 2, (height - 1) / 2). guess may be NULL. */
+void zcal_fixed_values(uint32_t flags, const zcal_camera *guess, uint32_t width, uint32_t height,
+                       zcal_real *aspect, zcal_real *cx, zcal_real *cy);
+
 /* Add one board point (X, Y, 0) observed at (u, v) to the k1 k2 least squares. */
 zcal_status zcal_radial_add_point(zcal_radial_acc *acc, const zcal_camera *cam,
                                   const zcal_view_geom *g, zcal_real X, zcal_real Y, zcal_real u,

@@ -109,7 +109,8 @@ static void test_status_names(void **state)
         "ZCAL_ERR_NO_CONVERGENCE", "ZCAL_ERR_SINGULAR", "ZCAL_ERR_DISTORTION_NOT_INVERTIBLE",
         "ZCAL_ERR_STATE", "ZCAL_ERR_TOO_MANY_OUTLIERS", "ZCAL_ERR_BLOB_SIZE",
         "ZCAL_ERR_BLOB_MAGIC", "ZCAL_ERR_BLOB_VERSION", "ZCAL_ERR_BLOB_CRC",
-        "ZCAL_ERR_BLOB_CONTENT", "ZCAL_ERR_BEYOND_VALID_RADIUS"};
+        "ZCAL_ERR_BLOB_CONTENT", "ZCAL_ERR_BEYOND_VALID_RADIUS", "ZCAL_ERR_CORRUPT",
+        "ZCAL_ERR_OPTIONS_MISMATCH"};
     /* Values outside the enum that every ABI can hold: arm-none-eabi (AAPCS)
      * makes zcal_status one signed byte, so 1000 would not survive the
      * conversion there. The int extremes are tried only where the enum is an
