@@ -11,6 +11,15 @@
  * Every function that can fail returns a zcal_status (ZCAL_OK = 0, errors
  * negative). Outputs are written only on success. No function allocates,
  * and none keeps state outside the objects the caller passes in.
+ *
+ * Precision: built with ZCAL_REAL_FLOAT everything is float32. Its domain,
+ * measured (tests/test_session_rules.c, 640 x 480, 12 views, 0.2 px noise):
+ * fields of view down to 9 degrees (focal 6x the image width) and board
+ * squares from 1e-6 to 1e12 units solve as in double. Narrower fields of
+ * view lose the intrinsics to rounding in the Schur complement (the poses
+ * explain almost all of a focal change): there float may return
+ * ZCAL_ERR_PARALLEL_VIEWS where double succeeds (at 8 degrees 1 scene in 10,
+ * at 5 degrees 4 in 10). Use the double build for telephoto lenses.
  */
 #ifndef ZCAL_H
 #define ZCAL_H
@@ -297,7 +306,11 @@ ZCAL_NODISCARD zcal_status zcal_homography_estimate(const zcal_point2 *board,
  *  ((width - 1) / 2, (height - 1) / 2), as OpenCV does (USE_GUESS not needed). */
 #define ZCAL_FLAG_FIX_PRINCIPAL_POINT 0x04u
 #define ZCAL_FLAG_USE_GUESS 0x08u           /**< start from zcal_options.guess, skip the closed form */
-#define ZCAL_FLAG_ROBUST 0x10u              /**< reject outlier points and views, then re-solve */
+/** Reject outlier points and views, then re-solve (rule in src/robust.c: |e| beyond
+ *  robust_k robust sigmas). Only views of at least 6 points are judged; a view added
+ *  with 4 or 5 points is used as it is. A judged view that loses more than half of its
+ *  points, or keeps fewer than 6, is rejected whole. */
+#define ZCAL_FLAG_ROBUST 0x10u
 #define ZCAL_FLAG_NO_DIST_CHECK 0x20u       /**< skip the distortion-invertibility check */
 
 /** How the intrinsics were initialised. */
@@ -475,13 +488,17 @@ const char *zcal_stop_str(zcal_stop_reason r);
 typedef struct zcal_options {
     zcal_dist_model dist;     /**< distortion terms to estimate */
     uint32_t flags;           /**< ZCAL_FLAG_* */
-    zcal_camera guess;        /**< with USE_GUESS: start; with FIX_*: fixed values (valid_radius ignored) */
+    zcal_camera guess;        /**< with USE_GUESS: start (the distortion terms `dist` does not
+                                   estimate, and skew without ZCAL_FLAG_SKEW, are taken as 0);
+                                   with FIX_*: fixed values (valid_radius ignored) */
     uint32_t max_iterations;  /**< LM iteration bound, 1..ZCAL_LM_HARD_MAX_ITER */
     zcal_real ftol;           /**< relative cost reduction stop, >= 0 */
     zcal_real xtol;           /**< relative step stop, >= 0 */
     zcal_real gtol;           /**< gradient stop (cosine), >= 0 */
-    zcal_real robust_k;       /**< robust: reject |e| > robust_k * sigma (sigma from the median) */
-    uint32_t robust_rounds;   /**< robust: re-solve at most this many times */
+    zcal_real robust_k;       /**< robust: reject |e| > robust_k * sigma (sigma from the median),
+                                   >= 2 (checked with ZCAL_FLAG_ROBUST) */
+    uint32_t robust_rounds;   /**< robust: re-solve at most this many times, 1..100 (checked
+                                   with ZCAL_FLAG_ROBUST) */
     zcal_real weak_focal;     /**< ZCAL_RESULT_WEAK when std(fx)/fx or std(fy)/fy exceeds this
                                    (default 0.01); >= 0 */
     zcal_real weak_center;    /**< ZCAL_RESULT_WEAK when std(cx)/width or std(cy)/height exceeds
@@ -550,7 +567,33 @@ typedef struct zcal_view_result {
     uint32_t flags;      /**< ZCAL_VIEW_* */
 } zcal_view_result;
 
-/** Calibration session. A complete type so it can be placed statically; the fields are private. */
+/**
+ * Calibration session. A complete type so it can be placed statically; the fields are private.
+ *
+ * State rules, for every zcal_calib_* call:
+ *  - A call refused on its arguments or on the session's state (ZCAL_ERR_NULL,
+ *    ZCAL_ERR_ARG, ZCAL_ERR_NONFINITE of an option, ZCAL_ERR_STATE,
+ *    ZCAL_ERR_CORRUPT, ZCAL_ERR_OPTIONS_MISMATCH, ZCAL_ERR_TOO_FEW_VIEWS from
+ *    the view count, ZCAL_ERR_TOO_MANY_VIEWS) changes nothing, byte for byte.
+ *    So does a view that zcal_calib_add_view() refuses.
+ *  - zcal_calib_initialize(), zcal_calib_refine() and zcal_calib_solve() that
+ *    fail while computing discard the estimate: the session then holds its
+ *    views and nothing else, as after zcal_calib_add_view(), and
+ *    zcal_calib_view(), zcal_calib_point_outlier() and zcal_calib_refine()
+ *    return ZCAL_ERR_STATE until an initialize or solve succeeds. No half-done
+ *    pose or camera can be read back or refined further; keeping the previous
+ *    estimate instead would cost a second copy of every pose and mask in the
+ *    workspace. A later solve gives bit for bit what a fresh session with the
+ *    same views gives.
+ *  - Every call that reads the session first checks the struct and the
+ *    workspace records it reads against what the library writes there (counts
+ *    within max_views and max_points, known flags, outlier masks that agree
+ *    with their counts, stored points finite and inside the image, stored poses
+ *    finite): a session or workspace changed from outside gives
+ *    ZCAL_ERR_CORRUPT, never an access outside the workspace. Only the
+ *    workspace pointer itself cannot be checked.
+ *  - The same calls on the same data give bit-identical results.
+ */
 typedef struct zcal_calib {
     struct {
         uint32_t magic;
@@ -597,15 +640,15 @@ ZCAL_NODISCARD zcal_status zcal_calib_init(zcal_calib *s, const zcal_calib_confi
  * @param[in]     image n pixel points
  * @param[in]     n     number of points, 4..max_points
  * @param[out]    info  homography diagnostics, or NULL
- * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG;
- *         ZCAL_ERR_TOO_MANY_VIEWS; ZCAL_ERR_OUTSIDE_IMAGE; any status of
- *         zcal_homography_estimate().
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_CORRUPT (session
+ *         struct); ZCAL_ERR_ARG; ZCAL_ERR_TOO_MANY_VIEWS; ZCAL_ERR_OUTSIDE_IMAGE;
+ *         any status of zcal_homography_estimate().
  */
 ZCAL_NODISCARD zcal_status zcal_calib_add_view(zcal_calib *s, const zcal_point2 *board,
                                                const zcal_point2 *image, uint32_t n,
                                                zcal_homography_info *info);
 
-/** @brief Views currently held. */
+/** @brief Views currently held; 0 for NULL, an uninitialised or a corrupted session struct. */
 uint32_t zcal_calib_view_count(const zcal_calib *s);
 
 /**
@@ -618,7 +661,7 @@ uint32_t zcal_calib_view_count(const zcal_calib *s);
  * by the refinement on its Schur complement, not by a failed start.
  * @param[out] res  camera, init kind, init_rms (also as rms), views_used, points_used,
  *                  starts = 1; the others zero
- * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG;
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_CORRUPT; ZCAL_ERR_ARG;
  *         ZCAL_ERR_NONFINITE (guess or options); ZCAL_ERR_TOO_FEW_VIEWS;
  *         ZCAL_ERR_PARALLEL_VIEWS; ZCAL_ERR_DEGENERATE_VIEW;
  *         ZCAL_ERR_BEHIND_CAMERA (with a guess that puts board points
@@ -630,7 +673,15 @@ ZCAL_NODISCARD zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_optio
 /**
  * @brief Levenberg-Marquardt over intrinsics, distortion and all poses.
  *
- * Starts from the state of zcal_calib_initialize() (or a previous refine).
+ * Starts from the state of zcal_calib_initialize() (or a previous refine),
+ * with its own options deciding the model: the distortion terms opt->dist
+ * does not estimate, and the skew without ZCAL_FLAG_SKEW, are set to 0, and
+ * ZCAL_FLAG_FIX_ASPECT / ZCAL_FLAG_FIX_PRINCIPAL_POINT impose their fixed
+ * values (rules at the flags) whatever initialize was given.
+ * ZCAL_FLAG_USE_GUESS chooses the start, which refine does not do: it is
+ * accepted only when the estimate started from that same guess (initialize
+ * or solve given USE_GUESS and a guess equal in every value, and the guess
+ * start chosen), and refused with ZCAL_ERR_OPTIONS_MISMATCH otherwise.
  * Refuses with ZCAL_ERR_PARALLEL_VIEWS or ZCAL_ERR_PURE_TRANSLATION only when
  * the intrinsics are not determined to working precision (the variance
  * inflation of fx, fy, cx, cy or skew in the Schur complement beyond 1e10 in
@@ -642,7 +693,8 @@ ZCAL_NODISCARD zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_optio
  * ZCAL_RESULT_FOLD_IN_DATA instead); a fold farther out is the camera's
  * valid_radius (res->valid_radius, valid_radius_px, valid_area,
  * ZCAL_RESULT_CORNERS_BEYOND_VALID).
- * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG;
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_CORRUPT; ZCAL_ERR_ARG;
+ *         ZCAL_ERR_OPTIONS_MISMATCH;
  *         ZCAL_ERR_NONFINITE (an option or the guess is not finite, or the
  *         state overflowed); ZCAL_ERR_DEGENERATE_VIEW (a view's pose is not
  *         determined);
@@ -665,7 +717,8 @@ ZCAL_NODISCARD zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *
  * the next start and returns the solution of lowest RMS (res->starts says how
  * many ran). The workspace ends in that solution's state. All starts share
  * the one workspace: nothing is added to ZCAL_WORKSPACE_BYTES().
- * @return ZCAL_OK; the statuses of the two calls. When no start gives a
+ * @return ZCAL_OK; the statuses of the two calls (but not
+ *         ZCAL_ERR_OPTIONS_MISMATCH). When no start gives a
  *         solution: the first refinement's verdict (ZCAL_ERR_DISTORTION_NOT_INVERTIBLE,
  *         ZCAL_ERR_PARALLEL_VIEWS, ...), or if no start got that far the
  *         first start's status.
@@ -675,7 +728,8 @@ ZCAL_NODISCARD zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *o
 
 /**
  * @brief Result for view i after a solve (or initialize).
- * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG (i out of range).
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE (no estimate); ZCAL_ERR_CORRUPT;
+ *         ZCAL_ERR_ARG (i out of range).
  */
 ZCAL_NODISCARD zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i,
                                            zcal_view_result *out);
@@ -683,7 +737,8 @@ ZCAL_NODISCARD zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i,
 /**
  * @brief Whether point j of view i was rejected as an outlier by the last robust solve.
  * @param[out] outlier 1 if rejected (or its whole view was), else 0
- * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_ARG (i or j out of range).
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE (no estimate); ZCAL_ERR_CORRUPT;
+ *         ZCAL_ERR_ARG (i or j out of range).
  */
 ZCAL_NODISCARD zcal_status zcal_calib_point_outlier(const zcal_calib *s, uint32_t i, uint32_t j,
                                                     int *outlier);

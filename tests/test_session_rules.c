@@ -519,6 +519,53 @@ static void test_documented_limits(void **state)
     ZT_STATUS(zcal_calib_solve(&s, &o, &res), ZCAL_ERR_ARG); /* a ratio that underflows */
 }
 
+/* The domain zcal.h documents for both precisions: fields of view down to 9
+ * degrees (focal 4000 px across 640) and board units from 1e-6 to 1e12 per
+ * square solve in float as in double; 12 views, 0.2 px noise, 10 scenes each. */
+static zcal_status sr_solve_scene(double f, double pitch, uint64_t seed, zcal_result *res)
+{
+    static unsigned char ws[ZCAL_WORKSPACE_BYTES(12, SR_POINTS)];
+    const zt_camera cam = {f, f, 320, 240, 0, {0, 0, 0, 0, 0}, SR_W, SR_H};
+    const zcal_calib_config cfg = {12, SR_POINTS, SR_W, SR_H, NULL};
+    zcal_point2 b[SR_POINTS], im[SR_POINTS];
+    zcal_calib s;
+    zcal_options o;
+    zt_rng r;
+    unsigned v;
+    zt_seed(&r, seed);
+    ZT_STATUS(zcal_calib_init(&s, &cfg, ws, sizeof ws), ZCAL_OK);
+    for (v = 0; v < 12u; ++v) {
+        zt_pose p;
+        assert_true(zt_random_pose(&r, &cam, SR_COLS, SR_ROWS, pitch, 10.0, &p));
+        assert_true(zt_make_view(&cam, &p, SR_COLS, SR_ROWS, pitch, 0.2, &r, b, im));
+        ZT_STATUS(zcal_calib_add_view(&s, b, im, SR_POINTS, NULL), ZCAL_OK);
+    }
+    zcal_options_default(&o);
+    return zcal_calib_solve(&s, &o, res);
+}
+
+static void test_documented_domain(void **state)
+{
+    static const double focal[3] = {1500, 2500, 4000};
+    static const double pitch[4] = {1e-6, 1e3, 1e9, 1e12};
+    unsigned k, seed;
+    (void)state;
+    for (seed = 1; seed <= 10u; ++seed) {
+        zcal_result res;
+        zcal_status st;
+        for (k = 0; k < 3u; ++k) {
+            st = sr_solve_scene(focal[k], 1.0, seed, &res);
+            if (st != ZCAL_OK) fail_msg("focal %g seed %u: %s", focal[k], seed, zcal_status_str(st));
+            ZT_NEAR(res.camera.fx, focal[k], 6.0 * res.std.fx + 1e-3 * focal[k]);
+        }
+        for (k = 0; k < 4u; ++k) {
+            st = sr_solve_scene(800, pitch[k], seed, &res);
+            if (st != ZCAL_OK) fail_msg("pitch %g seed %u: %s", pitch[k], seed, zcal_status_str(st));
+            ZT_NEAR(res.camera.fx, 800.0, 6.0 * res.std.fx);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -532,6 +579,7 @@ int main(void)
         cmocka_unit_test(test_zhang_fixed_value_rules),
         cmocka_unit_test(test_robust_small_views),
         cmocka_unit_test(test_documented_limits),
+        cmocka_unit_test(test_documented_domain),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
