@@ -1,23 +1,23 @@
-// Calibration files: OpenCV FileStorage YAML (written and read back) and ROS
-// camera_info YAML. Declared in report.hpp.
-#include <ctime>
-#include <fstream>
-
+// Calibration files: OpenCV FileStorage YAML (made and read back) and ROS
+// camera_info YAML. Declared in report.hpp. The text is made in memory; the
+// caller writes it (io.hpp: all or nothing).
 #include <cmath>
+#include <ctime>
+#include <sstream>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include "io.hpp"
 #include "report.hpp"
 
 namespace zc {
 
-bool write_opencv_yaml(const std::string &path, const CalibResult &r, const RunInfo &info,
-                       std::string *err) {
+bool opencv_yaml_text(const CalibResult &r, const RunInfo &info, std::string *text, std::string *err) {
     try {
-        cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+        cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
         if (!fs.isOpened()) {
-            *err = "cannot open " + path + " for writing";
+            *err = "cv::FileStorage cannot make YAML";
             return false;
         }
         std::time_t now = std::time(nullptr);
@@ -50,7 +50,7 @@ bool write_opencv_yaml(const std::string &path, const CalibResult &r, const RunI
         fs << "view_names" << "[";
         for (const ViewResult &v : r.views) fs << v.name;
         fs << "]";
-        fs.release();
+        *text = fs.releaseAndGetString();
     } catch (const cv::Exception &e) {
         *err = e.what();
         return false;
@@ -59,10 +59,12 @@ bool write_opencv_yaml(const std::string &path, const CalibResult &r, const RunI
 }
 
 bool read_opencv_yaml(const std::string &path, Camera *cam, int *width, int *height, std::string *err) {
+    std::string text;
+    if (!read_input_text(path, &text, err)) return false;
     try {
-        cv::FileStorage fs(path, cv::FileStorage::READ);
+        cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
         if (!fs.isOpened()) {
-            *err = "cannot read " + path;
+            *err = path + ": not a cv::FileStorage file (YAML, XML or JSON)";
             return false;
         }
         cv::Mat K, D;
@@ -114,8 +116,8 @@ bool read_opencv_yaml(const std::string &path, Camera *cam, int *width, int *hei
     return true;
 }
 
-bool write_ros_yaml(const std::string &path, const CalibResult &r, const RunInfo &info,
-                    const std::string &camera_name, std::string *err) {
+bool ros_yaml_text(const CalibResult &r, const RunInfo &info, const std::string &camera_name, std::string *text,
+                   std::string *err) {
     // Written by hand on purpose: cv::FileStorage starts its YAML with
     // "%YAML:1.0", which yaml-cpp and PyYAML (what ROS reads with) refuse.
     const Camera &c = r.camera;
@@ -131,11 +133,7 @@ bool write_ros_yaml(const std::string &path, const CalibResult &r, const RunInfo
         *err = e.what();
         return false;
     }
-    std::ofstream f(path);
-    if (!f) {
-        *err = "cannot open " + path + " for writing";
-        return false;
-    }
+    std::ostringstream f;
     auto num = [](double d) { return format_shortest(d); };
     f << "image_width: " << w << "\nimage_height: " << h << "\ncamera_name: " << camera_name << "\n";
     f << "camera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << num(c.fx) << ", " << num(c.skew) << ", "
@@ -148,11 +146,7 @@ bool write_ros_yaml(const std::string &path, const CalibResult &r, const RunInfo
     f << "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [" << num(P.at<double>(0, 0)) << ", "
       << num(P.at<double>(0, 1)) << ", " << num(P.at<double>(0, 2)) << ", 0, 0, " << num(P.at<double>(1, 1))
       << ", " << num(P.at<double>(1, 2)) << ", 0, 0, 0, 1, 0]\n";
-    f.close();
-    if (!f) {
-        *err = "error writing " + path;
-        return false;
-    }
+    *text = f.str();
     return true;
 }
 

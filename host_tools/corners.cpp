@@ -8,7 +8,8 @@
 //   NAME X Y U V              one point; NAME of [A-Za-z0-9._/-], at most 255
 //                             characters; |X|,|Y| <= 1e6; U in [-0.5, W-0.5],
 //                             V in [-0.5, H-0.5]; numbers are finite decimals
-// Fields are separated by spaces or tabs. A line is at most 1024 characters.
+// Fields are separated by spaces or tabs. A line is at most 1024 characters
+// and ends in "\n", "\r\n" or "\r" (or at the end of the input).
 // The points of a view are contiguous: a name that comes back after another
 // view started is refused (the view would be split in two).
 //
@@ -16,6 +17,7 @@
 // here: the library refuses such a view by itself and the tools report it.
 #include "corners.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -117,9 +119,10 @@ struct Parser {
             unsigned char c = static_cast<unsigned char>(line[i]);
             bool ok = c == '\t' || (c >= 0x20 && c < 0x7f) || (comment && c >= 0x80);
             if (!ok) {
-                char b[96];
-                std::snprintf(b, sizeof b, "invalid byte 0x%02x at column %zu (not a text corner file?)",
-                              c, i + 1);
+                char b[128];
+                std::snprintf(b, sizeof b, "invalid byte 0x%02x at column %zu (%s)", c, i + 1,
+                              c == 0 ? "a NUL byte: binary data, not a text corner file"
+                                     : "not a text corner file?");
                 return fail(b);
             }
         }
@@ -180,10 +183,11 @@ struct Parser {
         return true;
     }
 
+    // Bytes first: an over-long line of binary data is named as binary data.
     bool line(std::string_view l) {
+        if (!check_bytes(l)) return false;
         if (l.size() > kMaxLineChars)
             return fail("line longer than " + std::to_string(kMaxLineChars) + " characters");
-        if (!check_bytes(l)) return false;
         std::string_view f[6];
         std::size_t n = split(l, f, 5);
         if (n == 0 || f[0][0] == '#') return true;
@@ -201,6 +205,76 @@ bool valid_view_name(const std::string &s) {
     return true;
 }
 
+struct CornerParser::Impl {
+    ParseError err;
+    Parser p;
+    std::string pending;   // the current line's bytes so far, at most kMaxLineChars
+    bool skip_lf = false;  // the last piece ended in '\r': a '\n' next completes its "\r\n"
+    bool stopped = false;  // failed, or finished
+
+    Impl() { p.err = &err; }
+
+    // The line made of pending and s[0..n): judged, then forgotten.
+    bool take_line(const char *s, std::size_t n) {
+        std::string_view l(s, n);
+        if (!pending.empty()) {
+            pending.append(s, n);
+            l = pending;
+        }
+        ++p.lineno;
+        stopped = !p.line(l);
+        pending.clear();
+        return !stopped;
+    }
+};
+
+CornerParser::CornerParser() : impl_(new Impl) {}
+CornerParser::~CornerParser() = default;
+
+const ParseError &CornerParser::error() const { return impl_->err; }
+
+bool CornerParser::feed(const char *data, std::size_t len) {
+    Impl &m = *impl_;
+    if (m.stopped) return false;
+    std::size_t i = 0;
+    if (m.skip_lf && len > 0) {
+        m.skip_lf = false;
+        if (data[0] == '\n') i = 1;
+    }
+    while (i < len) {
+        // Bounded scan: at most one character past the limit is looked at, so
+        // an over-long line is refused without reading the rest of it.
+        const std::size_t room = kMaxLineChars + 1 - m.pending.size();
+        const std::size_t n = std::min(len - i, room);
+        std::size_t j = i;
+        while (j < i + n && data[j] != '\n' && data[j] != '\r') ++j;
+        if (j == i + n && n < room) {  // the line goes on in the next piece
+            m.pending.append(data + i, n);
+            return true;
+        }
+        if (!m.take_line(data + i, j - i)) return false;  // an over-long line always fails here
+        i = j + 1;  // data[j] is '\n' or '\r'
+        if (data[j] == '\r') {
+            if (i == len) m.skip_lf = true;
+            else if (data[i] == '\n') ++i;
+        }
+    }
+    return true;
+}
+
+bool CornerParser::finish(CornerSet *out) {
+    Impl &m = *impl_;
+    if (m.stopped) return false;
+    if (!m.pending.empty() && !m.take_line("", 0)) return false;  // last line, no line end
+    m.stopped = true;
+    Parser &p = m.p;
+    p.lineno = 0;
+    if (p.size_line == 0) return p.fail("no 'image_size W H' line");
+    if (p.set.views.empty()) return p.fail("no points");
+    *out = std::move(p.set);
+    return true;
+}
+
 bool parse_corners(const char *buf, std::size_t len, CornerSet *out, ParseError *err) {
     ParseError dummy;
     if (err == nullptr) err = &dummy;
@@ -209,24 +283,10 @@ bool parse_corners(const char *buf, std::size_t len, CornerSet *out, ParseError 
         err->message = "no buffer";
         return false;
     }
-    Parser p;
-    p.err = err;
-    std::size_t i = 0;
-    while (i < len) {
-        ++p.lineno;
-        std::size_t j = i;
-        // Bounded scan: a line longer than the limit is refused without reading it all.
-        while (j < len && buf[j] != '\n' && j - i <= kMaxLineChars + 1) ++j;
-        std::string_view l(buf + i, j - i);
-        if (!l.empty() && l.back() == '\r' && (j == len || buf[j] == '\n')) l.remove_suffix(1);
-        if (!p.line(l)) return false;
-        i = j + 1;  // j == len, or buf[j] == '\n' (a longer line has failed above)
-    }
-    p.lineno = 0;
-    if (p.size_line == 0) return p.fail("no 'image_size W H' line");
-    if (p.set.views.empty()) return p.fail("no points");
-    *out = std::move(p.set);
-    return true;
+    CornerParser p;
+    if (p.feed(buf, len) && p.finish(out)) return true;
+    *err = p.error();
+    return false;
 }
 
 std::string format_shortest(double d) {

@@ -7,6 +7,7 @@
 #define ZCAL_HOST_CORNERS_HPP
 
 #include <cstddef>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -15,7 +16,7 @@ namespace zc {
 
 // Limits of the corner-file format, enforced by parse_corners(). They are the
 // "sane ranges" printed by `zcal-cli --help`; keep the two in step.
-constexpr std::size_t kMaxLineChars = 1024;   // characters per line, without "\n" / "\r\n"
+constexpr std::size_t kMaxLineChars = 1024;   // characters per line, without its line end
 constexpr std::size_t kMaxNameChars = 255;    // view name, characters of [A-Za-z0-9._/-]
 constexpr long kMaxImageSide = 65535;         // image_size W H: integers in 1..65535
 constexpr double kMaxBoardCoord = 1e6;        // |X|, |Y| <= 1e6 board units
@@ -46,11 +47,35 @@ struct ParseError {
     std::string message;
 };
 
-// Parse a whole corner file held in buf[0..len). Accepts "\n" and "\r\n" line
-// ends, blank lines, and comment lines whose first non-blank character is '#'.
-// On success returns true and replaces *out; on the first problem returns
-// false, leaves *out untouched and describes the problem in *err.
+// Parse a whole corner file held in buf[0..len). Accepts "\n", "\r\n" and "\r"
+// line ends (mixed too; each ends one line), blank lines, and comment lines
+// whose first non-blank character is '#'. On success returns true and replaces
+// *out; on the first problem returns false, leaves *out untouched and
+// describes the problem in *err.
 bool parse_corners(const char *buf, std::size_t len, CornerSet *out, ParseError *err);
+
+// The same parser fed in pieces, for reading a stream without holding it:
+// feed() the bytes as they arrive (split anywhere, even inside a "\r\n"),
+// then finish(). feed() returns false at the first bad line (a line is judged
+// as soon as its end, or its 1025th character, arrives), so the caller can
+// stop reading at once; every later call returns false too. Memory: the
+// parsed points and at most one line of text.
+class CornerParser {
+public:
+    CornerParser();
+    ~CornerParser();
+    CornerParser(const CornerParser &) = delete;
+    CornerParser &operator=(const CornerParser &) = delete;
+    bool feed(const char *data, std::size_t len);
+    // End of input: judges the last line and the file as a whole; on success
+    // moves the set into *out (else *out is untouched).
+    bool finish(CornerSet *out);
+    const ParseError &error() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
 
 // Whether s is a valid view name (1..kMaxNameChars characters of [A-Za-z0-9._/-]).
 bool valid_view_name(const std::string &s);

@@ -56,16 +56,15 @@ void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info
 nlohmann::json comparison_json(const Comparison &c, const RunInfo &info);
 
 // cv::FileStorage YAML (camera_matrix, distortion_coefficients, image_width,
-// image_height, rms / avg_reprojection_error, per-view errors, std devs).
-bool write_opencv_yaml(const std::string &path, const CalibResult &r, const RunInfo &info,
-                       std::string *err);
+// image_height, rms / avg_reprojection_error, per-view errors, std devs), as text.
+bool opencv_yaml_text(const CalibResult &r, const RunInfo &info, std::string *text, std::string *err);
 // Read camera_matrix, distortion_coefficients, image_width/height back
-// (ours, or any OpenCV-style calibration file).
+// (ours, or any OpenCV-style calibration file), through read_input_text().
 bool read_opencv_yaml(const std::string &path, Camera *cam, int *width, int *height,
                       std::string *err);
-// ROS sensor_msgs/CameraInfo YAML (camera_calibration_parsers layout).
-bool write_ros_yaml(const std::string &path, const CalibResult &r, const RunInfo &info,
-                    const std::string &camera_name, std::string *err);
+// ROS sensor_msgs/CameraInfo YAML (camera_calibration_parsers layout), as text.
+bool ros_yaml_text(const CalibResult &r, const RunInfo &info, const std::string &camera_name, std::string *text,
+                   std::string *err);
 
 }  // namespace zc
 

@@ -679,9 +679,10 @@ ZCAL_NODISCARD zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_optio
  * ZCAL_FLAG_FIX_ASPECT / ZCAL_FLAG_FIX_PRINCIPAL_POINT impose their fixed
  * values (rules at the flags) whatever initialize was given.
  * ZCAL_FLAG_USE_GUESS chooses the start, which refine does not do: it is
- * accepted only when the estimate started from that same guess (initialize
- * or solve given USE_GUESS and a guess equal in every value, and the guess
- * start chosen), and refused with ZCAL_ERR_OPTIONS_MISMATCH otherwise.
+ * accepted only when the estimate came from an initialize or solve given
+ * USE_GUESS with a guess equal in every value (whichever start won), and
+ * refused with ZCAL_ERR_OPTIONS_MISMATCH otherwise: the same options can be
+ * given to solve and then to refine.
  * Refuses with ZCAL_ERR_PARALLEL_VIEWS or ZCAL_ERR_PURE_TRANSLATION only when
  * the intrinsics are not determined to working precision (the variance
  * inflation of fx, fy, cx, cy or skew in the Schur complement beyond 1e10 in

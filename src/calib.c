@@ -483,7 +483,7 @@ static zcal_status run_start(zcal_calib *s, const zcal_options *opt, start_kind 
     s->priv.init_rms = zsqrt(cost / (zcal_real)npts);
     s->priv.stage = STAGE_INIT;
     s->priv.start_flags = opt->flags & ZCAL_FLAG_USE_GUESS;
-    s->priv.guess_hash = (kind == START_GUESS) ? guess_hash(&opt->guess) : 0u;
+    s->priv.guess_hash = (s->priv.start_flags != 0u) ? guess_hash(&opt->guess) : 0u;
     return ZCAL_OK;
 }
 

@@ -408,6 +408,12 @@ static void test_refine_guess_must_match(void **state)
     ZT_STATUS(zcal_calib_refine(&t.s, &other, &res), ZCAL_ERR_OPTIONS_MISMATCH);
     ZT_STATUS(zcal_calib_refine(&t.s, &o, &res), ZCAL_OK); /* the same options throughout */
     ZT_STATUS(zcal_calib_refine(&t.s, &o, &res), ZCAL_OK);  /* and again, from the refined state */
+    /* solve with a guess, whichever start wins, then refine with the same options */
+    o.guess.fx = o.guess.fy = 90; /* far off: another start wins */
+    ZT_STATUS(zcal_calib_solve(&t.s, &o, &res), ZCAL_OK);
+    ZT_STATUS(zcal_calib_refine(&t.s, &o, &res), ZCAL_OK);
+    o.flags |= ZCAL_FLAG_ROBUST;
+    ZT_STATUS(zcal_calib_refine(&t.s, &o, &res), ZCAL_OK);
     sr_close(&t);
 }
 

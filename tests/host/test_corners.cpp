@@ -1,8 +1,10 @@
 // Unit tests of the corner-file parser (host_tools/corners.cpp), over memory
 // buffers: every refusal names the right line, boundaries of each documented
 // range on both sides, output untouched on failure, write/parse round trip,
-// and random corruption of a valid file (no crash; whatever is accepted obeys
-// the format's invariants).
+// random corruption of a valid file (no crash; whatever is accepted obeys
+// the format's invariants), and the incremental parser (CornerParser) giving
+// the one-shot result whatever the pieces it is fed in.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -84,8 +86,16 @@ std::vector<Case> refusals() {
         {"NUL byte", kHead + std::string("a 0 0 1\0 1\n", 11), 2, "invalid byte 0x00"},
         {"control char", kHead + "a 0 0 1\x01 1\n", 2, "invalid byte 0x01"},
         {"high byte in a point line", kHead + "a\xc3\xa9 0 0 1 1\n", 2, "invalid byte 0xc3"},
-        {"bare CR inside", kHead + "a 0 0\r1 1\n", 2, "invalid byte 0x0d"},
+        {"CR ends a line (old Mac)", kHead + "a 0 0\r1 1\n", 2, "truncated line"},
+        {"error line counted in CR lines", "# c\rimage_size 640 480\ra 0 0 1 1\ra 0 0 x 1\r", 4, "not a number"},
+        {"error line counted in mixed line ends", "# c\r\n\r\nimage_size 640 480\na x 0 1 1", 4, "not a number"},
+        {"CR CR LF is two line ends", "image_size 640 480\r\r\na 0 0 1\n", 3, "truncated line"},
         {"PNG header", "\x89PNG\r\n\x1a\n", 1, "invalid byte 0x89"},
+        {"NUL named as binary data", kHead + std::string("a\0", 2), 2, "a NUL byte: binary data"},
+        {"long binary line named as binary data", std::string(5000, '\0'), 1,
+         "invalid byte 0x00 at column 1 (a NUL byte"},
+        {"long line of binary after text", kHead + "a 0 0 1 1" + std::string(3000, '\x01'), 2,
+         "invalid byte 0x01 at column 10"},
     };
 }
 
@@ -130,6 +140,15 @@ void test_accepted() {
     expect(parses(kHead + "dir/left-01_a.b.jpg 0 0 1 1\n"), "name with / - _ .");
     expect(parses(kHead + "a 0 0 1 1\n"), "a view of one point (the library judges counts)");
     expect(parses(kHead + "a 0 0 1 1\na 0 0 1 1\n"), "duplicate points (the library judges them)");
+    zc::CornerSet cr;
+    expect(parses("# old Mac\rimage_size 640 480\ra 0 0 10 10\ra 1 0 11 10\r", &cr) && cr.views.size() == 1 &&
+               cr.views[0].points.size() == 2 && cr.views[0].first_line == 3,
+           "CR-only line ends (old Mac), first_line counted in CR lines");
+    zc::CornerSet mixed;
+    expect(parses("# c\r\nimage_size 640 480\ra 0 0 10 10\na 1 0 11 10\r\n\r\rb 0 0 1 1", &mixed) &&
+               mixed.views.size() == 2 && mixed.views[1].first_line == 7,
+           "LF, CRLF and CR mixed in one file; blank lines between");
+    expect(parses(kHead + "a 0 0 10 10" + repeat(' ', 1013) + "\r"), "1024 characters plus CR");
     zc::CornerSet two;
     expect(parses(kHead + "a 0 0 1 1\nb 0 0 1 1\nb 1 0 2 1\n", &two) && two.views.size() == 2 &&
                two.views[1].points.size() == 2,
@@ -228,6 +247,94 @@ void test_corruption() {
     std::printf("corruption: 20000 mutated files, %d accepted, all within the documented ranges\n", accepted);
 }
 
+struct Outcome {
+    bool ok;
+    zc::ParseError err;
+    zc::CornerSet set;
+};
+
+Outcome one_shot(const std::string &t) {
+    Outcome o;
+    o.ok = zc::parse_corners(t.data(), t.size(), &o.set, &o.err);
+    return o;
+}
+
+// Feed t in pieces of the given sizes (cycled), as a stream reader would.
+Outcome in_pieces(const std::string &t, const std::vector<std::size_t> &sizes) {
+    Outcome o;
+    zc::CornerParser p;
+    bool ok = true;
+    for (std::size_t i = 0, k = 0; ok && i < t.size(); ++k) {
+        std::size_t n = std::min(sizes[k % sizes.size()], t.size() - i);
+        ok = p.feed(t.data() + i, n);
+        i += n;
+    }
+    o.ok = ok && p.finish(&o.set);
+    o.err = p.error();
+    return o;
+}
+
+bool same_outcome(const Outcome &a, const Outcome &b) {
+    if (a.ok != b.ok) return false;
+    if (!a.ok) return a.err.line == b.err.line && a.err.message == b.err.message;
+    if (a.set.width != b.set.width || a.set.height != b.set.height || a.set.views.size() != b.set.views.size())
+        return false;
+    for (std::size_t v = 0; v < a.set.views.size(); ++v) {
+        const zc::CornerView &x = a.set.views[v], &y = b.set.views[v];
+        if (x.name != y.name || x.first_line != y.first_line || x.points.size() != y.points.size()) return false;
+        for (std::size_t k = 0; k < x.points.size(); ++k)
+            if (x.points[k].u != y.points[k].u || x.points[k].X != y.points[k].X) return false;
+    }
+    return true;
+}
+
+// Every refusal and a few accepted files, split at every position into two
+// pieces, and into pieces of 1, 2, 3 and 7 bytes: the same outcome as one shot
+// (a "\r\n" split between two pieces is one line end, not two).
+void test_pieces() {
+    std::vector<std::string> texts;
+    for (const Case &c : refusals()) texts.push_back(c.text);
+    texts.push_back("# c\r\n\r\n  \t\nimage_size 640 480\r\n  # x\na\t0 0 10 10\r\na 1 0 11 10");
+    texts.push_back("image_size 640 480\ra 0 0 10 10\r\rb 0 0 1 1\r\n");
+    texts.push_back(kHead + "a 0 0 10 10" + repeat(' ', 1013) + "\r\nb 0 0 1 1\n");
+    int mismatches = 0, runs = 0;
+    for (const std::string &t : texts) {
+        Outcome whole = one_shot(t);
+        std::vector<std::vector<std::size_t>> plans = {{1}, {2}, {3}, {7}, {1, 1024, 2}};
+        for (std::size_t cut = 1; cut < t.size() && t.size() < 4096; ++cut) plans.push_back({cut, t.size()});
+        for (const auto &plan : plans) {
+            ++runs;
+            if (!same_outcome(whole, in_pieces(t, plan)) && mismatches++ < 5)
+                expect(false, "pieces of " + std::to_string(plan[0]) + " bytes differ from one shot on: " +
+                                  t.substr(0, 60));
+        }
+    }
+    expect(mismatches == 0, std::to_string(mismatches) + " of " + std::to_string(runs) + " piecewise parses differ");
+}
+
+// The incremental parser judges a line as soon as it can: an over-long line
+// or a NUL stops feed() at once, without the rest of the line (or stream).
+void test_stops_early() {
+    zc::CornerParser p;
+    std::string zeros(4096, '\0');
+    expect(!p.feed(zeros.data(), zeros.size()), "a piece of NUL bytes is refused by feed() itself");
+    expect(p.error().line == 1 && p.error().message.find("NUL") != std::string::npos,
+           "NUL stream: line 1, NUL named (" + p.error().message + ")");
+    expect(!p.feed("image_size 640 480\n", 19), "feed() after a refusal keeps refusing");
+    zc::CornerSet s;
+    s.width = 7;
+    expect(!p.finish(&s) && s.width == 7, "finish() after a refusal refuses, output untouched");
+    zc::CornerParser q;
+    std::string longline(1025, 'x');
+    expect(!q.feed(longline.data(), longline.size()) && q.error().line == 1 &&
+               q.error().message.find("longer than 1024") != std::string::npos,
+           "1025 characters without a line end: refused by feed()");
+    zc::CornerParser r;
+    std::string ok1024(1024, ' ');
+    expect(r.feed(ok1024.data(), ok1024.size()) && r.feed("\r", 1) && r.feed("\n", 1) && r.error().line == 0,
+           "1024 characters, then CR and LF in separate pieces: accepted so far");
+}
+
 }  // namespace
 
 int main() {
@@ -236,6 +343,8 @@ int main() {
     test_point_limits();
     test_round_trip();
     test_corruption();
+    test_pieces();
+    test_stops_early();
     std::printf("test_corners: %d checks, %d failed (%zu refusal cases)\n", checks, failures, refusals().size());
     return failures == 0 ? 0 : 1;
 }
