@@ -554,9 +554,10 @@ static void test_documented_domain(void **state)
 {
     static const double focal[3] = {1500, 2500, 4000};
     static const double pitch[4] = {1e-6, 1e3, 1e9, 1e12};
+    const unsigned scenes = zt_quick() ? 2u : 10u;
     unsigned k, seed;
     (void)state;
-    for (seed = 1; seed <= 10u; ++seed) {
+    for (seed = 1; seed <= scenes; ++seed) {
         zcal_result res;
         zcal_status st;
         for (k = 0; k < 3u; ++k) {

@@ -1,6 +1,14 @@
 /* ztest.c - see ztest.h. */
 #include "ztest.h"
 
+#include <stdlib.h>
+
+int zt_quick(void)
+{
+    const char *q = getenv("ZCAL_TEST_QUICK");
+    return q != NULL && q[0] != '\0' && !(q[0] == '0' && q[1] == '\0');
+}
+
 unsigned zt_add_views(zcal_calib *s, const zt_camera *cam, unsigned nviews, unsigned cols,
                       unsigned rows, double sigma, zt_rng *r, zt_pose *poses)
 {

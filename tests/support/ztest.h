@@ -51,6 +51,10 @@
         }                                                                                        \
     } while (0)
 
+/* Non-zero when ZCAL_TEST_QUICK is set (to anything but "0"): under
+ * emulation and valgrind, statistical cases run fewer draws. */
+int zt_quick(void);
+
 /* Add nviews random views of a cols x rows board (pitch 1) to a session.
  * Poses are written to poses[] when not NULL. Returns the number added. */
 unsigned zt_add_views(zcal_calib *s, const zt_camera *cam, unsigned nviews, unsigned cols,
