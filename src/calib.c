@@ -164,12 +164,12 @@ static zcal_status session_check(const zcal_calib *s)
     return ZCAL_OK;
 }
 
-static int bits_set(unsigned char b)
+static uint32_t bits_set(unsigned char b)
 {
-    int n = 0;
-    while (b != 0u) {
-        n += (int)(b & 1u);
-        b = (unsigned char)(b >> 1);
+    uint32_t n = 0;
+    unsigned k;
+    for (k = 0; k < 8u; ++k) {
+        n += ((unsigned)b >> k) & 1u;
     }
     return n;
 }
@@ -195,7 +195,7 @@ static zcal_status view_check(const zcal_calib *s, uint32_t i)
     }
     nbytes = (h->n + 7u) / 8u;
     for (j = 0; j < nbytes; ++j) {
-        set += (uint32_t)bits_set(mask[j]);
+        set += bits_set(mask[j]);
     }
     if (set != h->outliers || (mask[nbytes - 1u] >> (h->n - 8u * (nbytes - 1u))) != 0u) {
         return ZCAL_ERR_CORRUPT; /* a count the mask does not hold, or bits past the last point */

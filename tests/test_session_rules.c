@@ -8,6 +8,8 @@
 #include "ztest.h"
 
 #include <stdlib.h>
+
+#include "zcal_blob.h"
 #include <string.h>
 
 #define SR_VIEWS 8u
@@ -331,6 +333,14 @@ static void test_unestimated_terms_are_zero(void **state)
         }
         ZT_NEAR(res.camera.fx, sr_cam.fx, 0.02 * sr_cam.fx);
         assert_true(res.rms < 2.0);
+        {
+            zcal_blob_calib bc;
+            unsigned char blob[512];
+            size_t len = 0;
+            ZT_STATUS(zcal_blob_from_result(&res, &o, SR_W, SR_H, &bc), ZCAL_OK);
+            ZT_STATUS(zcal_blob_write(&bc, ZCAL_BLOB_REAL_F64, blob, sizeof blob, &len), ZCAL_OK);
+            assert_true(len > 0u);
+        }
         /* initialize alone: the start too */
         ZT_STATUS(zcal_calib_initialize(&t.s, &o, &res), ZCAL_OK);
         for (k = 1; k < 5u; ++k) {
