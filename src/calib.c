@@ -149,7 +149,8 @@ static zcal_status session_check(const zcal_calib *s)
         t->priv.global == 0 || t->priv.reals_per_point != (grid ? 2u : 4u) ||
         t->priv.view_stride != ZCAL_WS_VIEW_BYTES(t->priv.max_points, t->priv.reals_per_point) ||
         t->priv.views != t->priv.global + sizeof(zcal_real) * ZCAL_WS_GLOBAL_REALS ||
-        (t->priv.start_flags & ~ZCAL_FLAG_USE_GUESS) != 0u || t->priv.starts > 4u) {
+        (t->priv.start_flags & ~ZCAL_FLAG_USE_GUESS) != 0u || t->priv.starts > 4u ||
+        (uint32_t)t->priv.init > (uint32_t)ZCAL_INIT_RADIAL) {
         return ZCAL_ERR_CORRUPT;
     }
     if (grid ? (t->priv.grid_rows < 2u || t->priv.grid_cols < 2u ||
