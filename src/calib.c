@@ -807,6 +807,9 @@ zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_resul
         (s->priv.start_flags == 0u || s->priv.guess_hash != guess_hash(&opt->guess))) {
         return ZCAL_ERR_OPTIONS_MISMATCH; /* refine starts from the state, not from this guess */
     }
+    if (active_views(s) < min_views(opt)) {
+        return ZCAL_ERR_TOO_FEW_VIEWS; /* known at entry: a refusal, nothing changed */
+    }
     st = refine_run(s, opt, res);
     return st == ZCAL_OK ? ZCAL_OK : discard_estimate(s, st);
 }
