@@ -94,6 +94,10 @@ struct CalibResult {
 // result.refused and left out. Never throws.
 CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt);
 
+// CalibResult::status of run_opencv() when it did not run OpenCV at all: its
+// dense solver would need more memory than this tool gives it.
+constexpr const char *kStatusTooLargeForOpenCv = "too_large_for_opencv";
+
 // cv::calibrateCamera on the views given by index (normally those zcal kept).
 // threads > 0: cv::setNumThreads(threads) around the timed solves.
 // use_lu: add CALIB_USE_LU (LU instead of SVD in OpenCV's LM; faster).

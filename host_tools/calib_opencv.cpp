@@ -67,9 +67,11 @@ CalibResult run_opencv(const CornerSet &set, const std::vector<std::size_t> &vie
     // OpenCV 4.6 solves the normal equations densely: (6 views + 18)^2 doubles.
     const double dense_bytes = 8.0 * (6.0 * obj.size() + 18) * (6.0 * obj.size() + 18);
     if (dense_bytes > kMaxDenseBytes) {
-        r.status = "too_large_for_opencv";
-        r.status_message = "OpenCV's dense normal matrix for " + std::to_string(obj.size()) + " views would take " +
-                           std::to_string(static_cast<long long>(dense_bytes / (1 << 20))) + " MiB; not run";
+        r.status = kStatusTooLargeForOpenCv;
+        r.status_message = "its dense normal matrix for " + std::to_string(obj.size()) + " views would take " +
+                           std::to_string(static_cast<long long>(dense_bytes / (1 << 20))) + " MiB, more than the " +
+                           std::to_string(static_cast<long long>(kMaxDenseBytes / (1 << 20))) +
+                           " MiB this tool gives it";
         return r;
     }
     int old_threads = cv::getNumThreads();

@@ -13,6 +13,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "io.hpp"
+
 namespace zc {
 
 namespace {
@@ -51,6 +53,28 @@ std::string picture_name(const std::string &view) {
     std::size_t dot = s.find_last_of('.');
     if (dot != std::string::npos && dot > 0) s = s.substr(0, dot);
     return s + ".png";
+}
+
+// The overlay of one view, staged in opt.drawings; false with *err.
+bool draw(cv::Mat &color, const cv::Size &pattern, const std::vector<cv::Point2f> &c, const std::string &name,
+          const DetectOptions &opt, std::string *err) {
+    cv::drawChessboardCorners(color, pattern, c, true);
+    const std::string caption = name + (opt.sector_based ? "  (sector-based)" : "  (classic + cornerSubPix)");
+    cv::putText(color, caption, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+    cv::putText(color, caption, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1,
+                cv::LINE_AA);
+    const std::string out = opt.draw_dir + "/" + picture_name(name);
+    std::vector<unsigned char> png;
+    try {
+        if (!cv::imencode(".png", color, png)) {
+            *err = out + ": cannot encode the picture";
+            return false;
+        }
+    } catch (const cv::Exception &e) {
+        *err = out + ": " + e.what();
+        return false;
+    }
+    return opt.drawings->add(out, png.data(), png.size(), err);
 }
 
 }  // namespace
@@ -109,20 +133,10 @@ CornerSet detect_boards(const std::vector<std::string> &images, const DetectOpti
         }
         set.views.push_back(std::move(v));
         if (!opt.quiet) std::cerr << prefix << c.size() << " corners\n";
-        if (!opt.draw_dir.empty()) {
-            cv::drawChessboardCorners(color, pattern, c, true);
-            cv::putText(color, names[i] + (opt.sector_based ? "  (sector-based)" : "  (classic + cornerSubPix)"),
-                        cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-            cv::putText(color, names[i] + (opt.sector_based ? "  (sector-based)" : "  (classic + cornerSubPix)"),
-                        cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-            std::string out = opt.draw_dir + "/" + picture_name(names[i]);
-            bool ok = false;
-            try {
-                ok = cv::imwrite(out, color);
-            } catch (const cv::Exception &) {
-                ok = false;
-            }
-            if (!ok) rep->draw_failed.push_back(out);
+        // After the first failure no more pictures: the command fails, none is kept.
+        if (!opt.draw_dir.empty() && opt.drawings != nullptr && rep->draw_failed.empty()) {
+            std::string err;
+            if (!draw(color, pattern, c, names[i], opt, &err)) rep->draw_failed.push_back(err);
         }
     }
     return set;

@@ -1,14 +1,16 @@
 // zcal-cli: detect, calibrate, compare, synth, undistort (docs/DESIGN.md section 5).
 //
 // Exit status: 0 success, 1 compare found zcal and OpenCV apart, 2 bad input
-// (arguments, unreadable or malformed files, unwritable outputs), 3 the
-// calibration failed (too few usable views, or the solver gave up).
+// (arguments, unreadable or malformed files) or an output that cannot be
+// written, 3 a calibration failed (too few usable views, the solver gave up,
+// or compare could not run OpenCV: no verdict). kRulesHelp says it for users.
+#include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <cstdlib>
 #include <iostream>
-#include <iterator>
 #include <sstream>
-#include <sys/stat.h>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <opencv2/core/utility.hpp>
@@ -16,6 +18,7 @@
 #include "calib.hpp"
 #include "corners.hpp"
 #include "detect.hpp"
+#include "io.hpp"
 #include "plots.hpp"
 #include "report.hpp"
 #include "synth.hpp"
@@ -23,7 +26,6 @@
 namespace {
 
 constexpr int kExitOk = 0, kExitDisagree = 1, kExitBadInput = 2, kExitCalibFailed = 3;
-constexpr std::size_t kMaxFileBytes = std::size_t(1) << 30;  // 1 GiB of corner text
 
 const char *kFormatHelp = R"(Corner file (one point per line; '#' starts a comment line):
   image_size W H              once, before the first point
@@ -33,51 +35,94 @@ Accepted ranges (anything else refuses the whole file, exit 2, naming the line):
   W, H integers in 1..65535; |X|, |Y| <= 1e6 board units;
   -0.5 <= u <= W-0.5 and -0.5 <= v <= H-0.5 (the image's pixel area, no margin);
   finite decimal numbers only (no NaN/Inf/hex); lines <= 1024 characters of printable
-  ASCII (UTF-8 allowed in comments); view names 1..255 characters of [A-Za-z0-9._/-];
-  at most 65535 views and 65535 points per view.
+  ASCII (UTF-8 allowed in comments), ending in LF, CRLF or CR (mixed too);
+  view names 1..255 characters of [A-Za-z0-9._/-]; at most 65535 views and 65535
+  points per view.
 Views the library refuses on their own (fewer than 4 points, duplicate or collinear
 points, no homography) are reported by name and left out.
-Exit status: 0 ok, 1 compare: zcal and OpenCV disagree, 2 bad input, 3 calibration failed.)";
+)";
 
-bool read_file(const std::string &path, std::string *out, std::string *err) {
-    if (path == "-") {
-        std::ostringstream ss;
-        ss << std::cin.rdbuf();
-        *out = ss.str();
-        return true;
-    }
-    struct stat st;
-    if (stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) {
-        *err = "cannot read " + path + " (no such file)";
-        return false;
-    }
-    if (static_cast<std::size_t>(st.st_size) > kMaxFileBytes) {
-        *err = path + " is larger than 1 GiB";
-        return false;
-    }
-    std::ifstream f(path, std::ios::binary);
-    if (!f) {
-        *err = "cannot open " + path;
-        return false;
-    }
-    out->assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-    return true;
+const char *kRulesHelp = R"(Inputs: a file, '-' (stdin), a FIFO or a character device, read as a stream of at
+  most 1 GiB (the environment variable ZCAL_CLI_MAX_INPUT_BYTES=N lowers the limit);
+  reading stops at the first bad line. An empty input, a directory, a block device
+  or a socket is refused, named as what it is (exit 2).
+Outputs (-o, --ros, --plots, --draw): all or nothing. Each file is written to a
+  temporary file in its folder, every write checked, and renamed over its target
+  only once every output of the command, stdout included, is complete; if one fails,
+  none is written (exit 2). An existing device or FIFO given as an output (/dev/null)
+  is written directly, every write checked. A failed write to stdout exits 2.
+Exit status:
+  0 ok (undistort: also when part of the picture lies beyond the lens's valid radius;
+    stderr says how much, drawn black)
+  1 compare: zcal and OpenCV disagree: a difference beyond its tolerance, or a number
+    OpenCV gives as NaN or inf (printed as n/a, never taken as agreement)
+  2 bad input (arguments; an unreadable, empty or malformed input; undistort with no
+    pixel of the image within the valid radius) or an output that cannot be written
+  3 a calibration failed; compare: also when OpenCV was not run because the input is
+    too large for its dense solver (no verdict))";
+
+bool g_stdout_failed = false;  // reported once
+
+// Flush stdout; report its failure once.
+bool stdout_ok() {
+    if (g_stdout_failed) return false;
+    std::string err;
+    if (zc::flush_stdout(&err)) return true;
+    g_stdout_failed = true;
+    std::cerr << "zcal-cli: " << err << "\n";
+    return false;
 }
 
+// An output failed: nothing is written.
+int output_failed(zc::OutputFiles &out, const std::string &err, bool files) {
+    if (!err.empty()) std::cerr << "zcal-cli: " << err << "\n";
+    out.discard();
+    if (files) std::cerr << "zcal-cli: no output file written (the outputs of a command are all or nothing)\n";
+    return kExitBadInput;
+}
+
+// Stdout first (flushed, checked), then the files into place; the "wrote" lines last.
+int finish_outputs(zc::OutputFiles &out, const char *who, const std::vector<std::string> &announce) {
+    bool files = !out.targets().empty();
+    if (!stdout_ok()) return output_failed(out, "", files);
+    std::string err;
+    if (!out.commit(&err)) return output_failed(out, err, files);
+    for (const std::string &a : announce) std::cerr << who << ": wrote " << a << "\n";
+    return kExitOk;
+}
+
+// Stage the data made for path; made false: *err says why it could not be made.
+template <class Data>
+bool stage(zc::OutputFiles &out, const std::string &path, bool made, const Data &data, std::string *err) {
+    if (!made) {
+        *err = "cannot make " + path + ": " + *err;
+        return false;
+    }
+    return out.add(path, data.data(), data.size(), err);
+}
+
+// The corner file, streamed through the parser: refused at its first bad line
+// (or byte), with no more of it read.
 bool load_corners(const std::string &path, zc::CornerSet *set) {
-    std::string buf, err;
-    if (!read_file(path, &buf, &err)) {
+    zc::CornerParser parser;
+    std::size_t bytes = 0;
+    std::string err;
+    auto sink = [&](const char *d, std::size_t n) { return parser.feed(d, n); };
+    zc::ReadResult r = zc::read_input(path, sink, &bytes, &err);
+    if (r == zc::ReadResult::Failed) {
         std::cerr << "zcal-cli: " << err << "\n";
         return false;
     }
-    zc::ParseError pe;
-    if (!zc::parse_corners(buf.data(), buf.size(), set, &pe)) {
-        std::cerr << "zcal-cli: " << path;
-        if (pe.line) std::cerr << ":" << pe.line;
-        std::cerr << ": " << pe.message << "; file refused\n";
+    if (r == zc::ReadResult::Done && bytes == 0) {
+        std::cerr << "zcal-cli: " << zc::input_name(path) << ": empty input (0 bytes), not a corner file; file refused\n";
         return false;
     }
-    return true;
+    if (r == zc::ReadResult::Done && parser.finish(set)) return true;
+    const zc::ParseError &pe = parser.error();
+    std::cerr << "zcal-cli: " << path;
+    if (pe.line) std::cerr << ":" << pe.line;
+    std::cerr << ": " << pe.message << "; file refused\n";
+    return false;
 }
 
 bool parse_pair(const std::string &s, int *a, int *b, int lo, int hi) {
@@ -132,8 +177,44 @@ void add_common(CLI::App *c, Common *o) {
 // --dist was checked by CLI11 (IsMember), so the name is always known.
 void finish_common(Common *o) { zc::dist_from_name(o->dist, &o->opt.dist); }
 
-int cmd_calibrate(Common &o, const std::string &yml, const std::string &ros, const std::string &plots,
-                  const std::string &images) {
+struct CalibrateOutputs {
+    std::string yml, ros, plots, images;
+    bool any() const { return !yml.empty() || !ros.empty() || !plots.empty(); }
+};
+
+// The three pictures of --plots, staged into out.
+bool stage_plots(zc::OutputFiles &out, const zc::CornerSet &set, const zc::CalibResult &r, const Common &o,
+                 const CalibrateOutputs &w, std::vector<std::string> *announce, std::string *err) {
+    if (!out.make_dir(w.plots, err)) return false;
+    const std::string model = r.solver + ", " + zc::dist_name(o.opt.dist);
+    const std::string p1 = w.plots + "/rms_per_view.png", p2 = w.plots + "/residuals.png",
+                      p3 = w.plots + "/distortion.png";
+    zc::ImageBytes png;
+    if (!stage(out, p1, zc::plot_view_rms(r, model + ": " + o.corners, &png, err), png, err) ||
+        !stage(out, p2, zc::plot_residuals(set, r, w.images, &png, err), png, err) ||
+        !stage(out, p3, zc::plot_distortion(r.camera, set.width, set.height, "distortion field, " + model, &png, err),
+               png, err))
+        return false;
+    announce->insert(announce->end(), {p1, p2, p3});
+    return true;
+}
+
+bool stage_calibration(zc::OutputFiles &out, const zc::CornerSet &set, const zc::CalibResult &r,
+                       const zc::RunInfo &info, const Common &o, const CalibrateOutputs &w,
+                       std::vector<std::string> *announce, std::string *err) {
+    std::string text;
+    if (!w.yml.empty()) {
+        if (!stage(out, w.yml, zc::opencv_yaml_text(r, info, &text, err), text, err)) return false;
+        announce->push_back(w.yml);
+    }
+    if (!w.ros.empty()) {
+        if (!stage(out, w.ros, zc::ros_yaml_text(r, info, "zcal", &text, err), text, err)) return false;
+        announce->push_back(w.ros);
+    }
+    return w.plots.empty() || stage_plots(out, set, r, o, w, announce, err);
+}
+
+int cmd_calibrate(Common &o, const CalibrateOutputs &w) {
     finish_common(&o);
     zc::CornerSet set;
     if (!load_corners(o.corners, &set)) return kExitBadInput;
@@ -146,31 +227,14 @@ int cmd_calibrate(Common &o, const std::string &yml, const std::string &ros, con
         zc::print_calibration(std::cout, r, info);
     if (!r.ok) {
         std::cerr << "zcal-cli: calibration failed: " << r.status << " (" << r.status_message << ")\n";
+        if (w.any()) std::cerr << "zcal-cli: no output file written\n";
         return kExitCalibFailed;
     }
+    zc::OutputFiles out;
+    std::vector<std::string> announce;
     std::string err;
-    int rc = kExitOk;
-    auto report = [&](bool ok, const std::string &what) {
-        if (ok) {
-            std::cerr << "zcal-cli: wrote " << what << "\n";
-        } else {
-            std::cerr << "zcal-cli: " << what << ": " << err << "\n";
-            rc = kExitBadInput;
-        }
-    };
-    if (!yml.empty()) report(zc::write_opencv_yaml(yml, r, info, &err), yml);
-    if (!ros.empty()) report(zc::write_ros_yaml(ros, r, info, "zcal", &err), ros);
-    if (!plots.empty()) {
-        ::mkdir(plots.c_str(), 0777);  // an existing folder is fine; other failures show when writing
-        std::string title = r.solver + ", " + zc::dist_name(o.opt.dist) + ": " + o.corners;
-        std::string p1 = plots + "/rms_per_view.png", p2 = plots + "/residuals.png", p3 = plots + "/distortion.png";
-        report(zc::plot_view_rms(p1, r, title, &err), p1);
-        report(zc::plot_residuals(p2, set, r, images, &err), p2);
-        report(zc::plot_distortion(p3, r.camera, set.width, set.height,
-                                   "distortion field, " + r.solver + ", " + zc::dist_name(o.opt.dist), &err),
-               p3);
-    }
-    return rc;
+    if (!stage_calibration(out, set, r, info, o, w, &announce, &err)) return output_failed(out, err, true);
+    return finish_outputs(out, "zcal-cli", announce);
 }
 
 int cmd_compare(Common &o, int cv_iter) {
@@ -198,7 +262,7 @@ int cmd_compare(Common &o, int cv_iter) {
     }
     if (!cv_views.empty()) {
         c.opencv = zc::run_opencv(cv_set, cv_views, o.opt, 1);  // for reference only when zcal failed
-        if (c.zcal.ok) {
+        if (c.zcal.ok && c.opencv.status != zc::kStatusTooLargeForOpenCv) {
             if (c.default_threads > 1) c.opencv_mt = zc::run_opencv(cv_set, cv_views, o.opt, c.default_threads);
             c.opencv_lu = zc::run_opencv(cv_set, cv_views, o.opt, 1, true);
         }
@@ -212,29 +276,29 @@ int cmd_compare(Common &o, int cv_iter) {
         std::cerr << "zcal-cli: zcal calibration failed: " << c.zcal.status << "\n";
         return kExitCalibFailed;
     }
+    if (c.opencv_not_run) {
+        std::cerr << "zcal-cli: " << c.not_judged_why << "; no verdict (exit 3)\n";
+        return kExitCalibFailed;
+    }
     if (c.judged && !c.agree) {
-        std::cerr << "zcal-cli: zcal and OpenCV disagree beyond the tolerances\n";
+        std::cerr << "zcal-cli: zcal and OpenCV disagree";
+        for (const std::string &f : c.failures) std::cerr << "; " << f;
+        std::cerr << "\n";
         return kExitDisagree;
     }
     return kExitOk;
 }
 
-// Write a corner file to path, or to stdout when path is empty.
-int write_corner_output(const std::string &path, const zc::CornerSet &set, const std::vector<std::string> &comments,
-                        int decimals) {
+// A corner file staged in out, or written to stdout when path is empty.
+bool corner_output(zc::OutputFiles &out, const std::string &path, const zc::CornerSet &set,
+                   const std::vector<std::string> &comments, int decimals, std::string *err) {
     if (path.empty()) {
-        zc::write_corners(std::cout, set, comments, decimals);
-        std::cout.flush();
-        return std::cout ? kExitOk : kExitBadInput;
+        zc::write_corners(std::cout, set, comments, decimals);  // checked by finish_outputs
+        return true;
     }
-    std::ofstream f(path);
-    zc::write_corners(f, set, comments, decimals);
-    f.close();
-    if (!f) {
-        std::cerr << "zcal-cli: cannot write " << path << "\n";
-        return kExitBadInput;
-    }
-    return kExitOk;
+    std::ostringstream os;
+    zc::write_corners(os, set, comments, decimals);
+    return out.add(path, os.str(), err);
 }
 
 int cmd_detect(const std::vector<std::string> &images, const std::string &pattern, const std::string &detector,
@@ -243,29 +307,34 @@ int cmd_detect(const std::vector<std::string> &images, const std::string &patter
         std::cerr << "zcal-cli: --pattern must be CxR with 2..200 inner corners each, e.g. 9x6\n";
         return kExitBadInput;
     }
+    const bool files = !draw_dir.empty() || !det_out.empty();
+    zc::OutputFiles out;
+    std::string err;
+    if (!draw_dir.empty() && !out.make_dir(draw_dir, &err)) return output_failed(out, err, files);
     dopt.sector_based = detector == "sb";
     dopt.draw_dir = draw_dir;
-    if (!draw_dir.empty()) {
-        ::mkdir(draw_dir.c_str(), 0777);
-    }
+    dopt.drawings = &out;
     zc::DetectReport rep;
     zc::CornerSet set = zc::detect_boards(images, dopt, &rep);
     std::cerr << "detect: board found in " << set.views.size() << " of " << images.size() << " images\n";
     for (const std::string &s : rep.skipped) std::cerr << "detect: no board in " << s << " (skipped)\n";
     for (const std::string &s : rep.unreadable) std::cerr << "detect: cannot use " << s << "\n";
-    for (const std::string &s : rep.draw_failed) std::cerr << "detect: cannot write " << s << "\n";
-    if (!rep.unreadable.empty() || !rep.draw_failed.empty()) return kExitBadInput;
+    for (const std::string &s : rep.draw_failed) std::cerr << "detect: " << s << "\n";
+    if (!rep.unreadable.empty() || !rep.draw_failed.empty()) return output_failed(out, "", files);
     if (set.views.empty()) {
         std::cerr << "zcal-cli: no board found in any image\n";
+        out.discard();
         return kExitCalibFailed;
     }
     std::vector<std::string> comments = {
         std::string("zcal-cli detect: ") + (dopt.sector_based ? "findChessboardCornersSB" : "findChessboardCorners + cornerSubPix") +
             ", pattern " + pattern + ", square " + zc::format_shortest(dopt.square),
         "<view> <X> <Y> <u> <v>"};
-    int rc = write_corner_output(det_out, set, comments, 6);
-    if (rc == kExitOk && !det_out.empty()) std::cerr << "detect: wrote " << det_out << "\n";
-    return rc;
+    std::vector<std::string> announce;
+    if (!draw_dir.empty()) announce.push_back(std::to_string(set.views.size()) + " pictures into " + draw_dir);
+    if (!det_out.empty()) announce.push_back(det_out);
+    if (!corner_output(out, det_out, set, comments, 6, &err)) return output_failed(out, err, files);
+    return finish_outputs(out, "detect", announce);
 }
 
 int cmd_synth(zc::SynthOptions sopt, const std::string &board, const std::string &size, const std::string &lens,
@@ -321,7 +390,35 @@ int cmd_synth(zc::SynthOptions sopt, const std::string &board, const std::string
         for (double d : poses[k].tvec) p += " " + zc::format_shortest(d);
         comments.push_back(p);
     }
-    return write_corner_output(syn_out, set, comments, -1);
+    zc::OutputFiles out;
+    if (!corner_output(out, syn_out, set, comments, -1, &err)) return output_failed(out, err, true);
+    return finish_outputs(out, "synth", {});
+}
+
+// The image format follows the output's extension; PNG when it has none.
+std::string image_ext(const std::string &path) {
+    std::size_t slash = path.find_last_of('/'), dot = path.find_last_of('.');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash) || dot + 1 == path.size())
+        return ".png";
+    return path.substr(dot);
+}
+
+// How much of the picture lies beyond the valid radius, and where that radius comes from.
+void report_radius(const zc::UndistortStats &st, const std::string &cam_path, const zc::Camera &cam) {
+    if (st.beyond == 0) return;
+    char b[320];
+    std::snprintf(b, sizeof b, "%.2f%% of the output lies beyond the lens's valid radius %.4f (normalised, %.1f px "
+                               "from the principal point), drawn black; the radius is ",
+                  100.0 * st.beyond / st.pixels, st.radius, st.radius_px);
+    std::string from = cam_path + "'s valid_radius";
+    if (!st.file_radius_used) {
+        char v[64];
+        std::snprintf(v, sizeof v, "%.6g", cam.valid_radius);
+        from = "where the coefficients fold (" +
+               (cam.valid_radius > 0 ? cam_path + "'s valid_radius " + v + " lies beyond it)"
+                                     : cam_path + " has no valid_radius)");
+    }
+    std::cerr << "zcal-cli: undistort: " << b << from << "\n";
 }
 
 int cmd_undistort(const std::string &und_cam, const std::string &und_in, const std::string &und_out) {
@@ -336,17 +433,23 @@ int cmd_undistort(const std::string &und_cam, const std::string &und_in, const s
     for (double d : {cam.fx, cam.fy, cam.cx, cam.cy, cam.skew, cam.dist[0], cam.dist[1], cam.dist[2], cam.dist[3], cam.dist[4]})
         std::cerr << " " << zc::format_shortest(d);
     std::cerr << "\n";
-    if (!zc::undistort_image(und_in, und_out, cam, w, h, &err)) {
+    zc::ImageBytes img;
+    zc::UndistortStats st;
+    if (!zc::undistort_image(und_in, cam, w, h, image_ext(und_out), &img, &st, &err)) {
         std::cerr << "zcal-cli: undistort: " << err << "\n";
+        std::cerr << "zcal-cli: no output file written\n";
         return kExitBadInput;
     }
-    std::cerr << "zcal-cli: wrote " << und_out << "\n";
-    return kExitOk;
+    report_radius(st, und_cam, cam);
+    zc::OutputFiles out;
+    if (!out.add(und_out, img.data(), img.size(), &err)) return output_failed(out, err, true);
+    return finish_outputs(out, "zcal-cli", {und_out});
 }
 
 }  // namespace
 
 int main(int argc, char **argv) {
+    zc::CheckedStdout checked_stdout;
     CLI::App app{"zcal-cli: chessboard detection, zcal calibration, comparison with OpenCV.\n"
                  "Library precision: " +
                  std::string(zc::zcal_precision())};
@@ -367,17 +470,19 @@ int main(int argc, char **argv) {
     detect->add_option("-o,--output", det_out, "corner file to write (default: stdout)");
     detect->add_flag("-q,--quiet", dopt.quiet, "no progress on stderr");
     detect->add_option("IMAGES", images, "images")->required();
+    detect->footer(kRulesHelp);
 
     // calibrate
     CLI::App *calibrate = app.add_subcommand("calibrate", "run zcal on a corner file");
     Common cal;
     add_common(calibrate, &cal);
-    std::string yml, ros, plots, image_dir;
-    calibrate->add_option("-o,--output", yml, "write the calibration as OpenCV FileStorage YAML");
-    calibrate->add_option("--ros", ros, "write the calibration as ROS camera_info YAML");
-    calibrate->add_option("--plots", plots, "write rms_per_view.png, residuals.png, distortion.png into DIR");
-    calibrate->add_option("--images", image_dir, "directory of the view images (background of residuals.png)");
-    calibrate->footer(kFormatHelp);
+    CalibrateOutputs cal_out;
+    calibrate->add_option("-o,--output", cal_out.yml, "write the calibration as OpenCV FileStorage YAML");
+    calibrate->add_option("--ros", cal_out.ros, "write the calibration as ROS camera_info YAML");
+    calibrate->add_option("--plots", cal_out.plots, "write rms_per_view.png, residuals.png, distortion.png into DIR");
+    calibrate->add_option("--images", cal_out.images, "directory of the view images (background of residuals.png)");
+    const std::string format_and_rules = std::string(kFormatHelp) + kRulesHelp;
+    calibrate->footer(format_and_rules);
 
     // compare
     CLI::App *compare = app.add_subcommand("compare", "run zcal and cv::calibrateCamera on the same data");
@@ -387,7 +492,7 @@ int main(int argc, char **argv) {
     compare->add_option("--cv-iter", cv_iter, "OpenCV TermCriteria max count (EPS is DBL_EPSILON)")
         ->capture_default_str()
         ->check(CLI::Range(1, 100000));
-    compare->footer(kFormatHelp);
+    compare->footer(format_and_rules);
 
     // synth
     CLI::App *synth = app.add_subcommand("synth", "write a synthetic corner file from a known camera");
@@ -405,40 +510,53 @@ int main(int argc, char **argv) {
     synth->add_option("--outliers", sopt.outliers, "move this many points by 15..30 px")->check(CLI::Range(0, 1000000));
     synth->add_option("--max-tilt", sopt.max_tilt_deg, "largest board tilt, degrees")->capture_default_str()->check(CLI::Range(0.0, 70.0));
     synth->add_option("-o,--output", syn_out, "corner file to write (default: stdout)");
+    synth->footer(kRulesHelp);
 
     // undistort
     CLI::App *undist = app.add_subcommand("undistort", "write an undistorted image");
     std::string und_cam, und_in, und_out;
     undist->add_option("--camera", und_cam, "calibration YAML (from calibrate -o)")->required();
-    undist->add_option("-o,--output", und_out, "output image (PNG)")->required();
+    undist->add_option("-o,--output", und_out, "output image; the format follows its extension (PNG when it has none)")
+        ->required();
     undist->add_option("IMAGE", und_in, "input image")->required();
+    undist->footer(std::string(R"(Pixels beyond the lens's valid radius are drawn black: the file's valid_radius, or
+where the coefficients fold if that is nearer (OpenCV's own files have none). stderr
+says how much of the picture that is (exit 0); a picture that would be entirely
+black is refused and not written (exit 2).
+)") + kRulesHelp);
 
-    app.footer(kFormatHelp);
+    app.footer(format_and_rules);
+    // Nothing in run() should throw; if something does (out of memory, an
+    // OpenCV error), say so and exit with a status instead of aborting.
+    auto run = [&]() -> int {
+        try {
+            if (*detect) return cmd_detect(images, pattern, detector, draw_dir, det_out, dopt);
+            if (*calibrate) return cmd_calibrate(cal, cal_out);
+            if (*compare) return cmd_compare(cmp, cv_iter);
+            if (*synth) return cmd_synth(sopt, board, size, lens, cam_s, dist_s, syn_out);
+            if (*undist) return cmd_undistort(und_cam, und_in, und_out);
+        } catch (const std::bad_alloc &) {
+            std::cerr << "zcal-cli: out of memory\n";
+            return kExitCalibFailed;
+        } catch (const std::exception &e) {
+            std::cerr << "zcal-cli: " << e.what() << "\n";
+            return kExitBadInput;
+        }
+        return kExitBadInput;
+    };
+    int rc = kExitBadInput;
     try {
         app.parse(argc, argv);
+        rc = run();
     } catch (const CLI::CallForHelp &e) {
-        return app.exit(e);
+        rc = app.exit(e);
     } catch (const CLI::CallForAllHelp &e) {
-        return app.exit(e);
+        rc = app.exit(e);
     } catch (const CLI::ParseError &e) {
         app.exit(e);
-        return kExitBadInput;
+        rc = kExitBadInput;
     }
-
-    // Nothing below should throw; if something does (out of memory, an OpenCV
-    // error), say so and exit with a status instead of aborting.
-    try {
-        if (*detect) return cmd_detect(images, pattern, detector, draw_dir, det_out, dopt);
-        if (*calibrate) return cmd_calibrate(cal, yml, ros, plots, image_dir);
-        if (*compare) return cmd_compare(cmp, cv_iter);
-        if (*synth) return cmd_synth(sopt, board, size, lens, cam_s, dist_s, syn_out);
-        if (*undist) return cmd_undistort(und_cam, und_in, und_out);
-    } catch (const std::bad_alloc &) {
-        std::cerr << "zcal-cli: out of memory\n";
-        return kExitCalibFailed;
-    } catch (const std::exception &e) {
-        std::cerr << "zcal-cli: " << e.what() << "\n";
-        return kExitBadInput;
-    }
-    return kExitBadInput;
+    // Whatever went to stdout (a table, JSON, a corner file, --help) must have arrived.
+    if (!stdout_ok() && rc == kExitOk) rc = kExitBadInput;
+    return rc;
 }

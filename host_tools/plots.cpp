@@ -46,14 +46,20 @@ void label(cv::Mat &img, const std::string &s, cv::Point p, double scale = 0.5) 
     cv::putText(img, s, p, kFont, scale, kWhite, 1, cv::LINE_AA);
 }
 
-bool save(const std::string &path, const cv::Mat &img, std::string *err) {
+bool have_writer(const std::string &ext, std::string *err) {
+    if (cv::haveImageWriter("x" + ext)) return true;
+    *err = "OpenCV has no image writer for '" + ext + "' (use .png, .jpg, .tif, ...)";
+    return false;
+}
+
+bool encode(const cv::Mat &img, const std::string &ext, ImageBytes *out, std::string *err) {
     try {
-        if (cv::imwrite(path, img)) return true;
+        if (cv::imencode(ext, img, *out)) return true;
     } catch (const cv::Exception &e) {
-        *err = e.what();
+        *err = "cannot encode the picture as " + ext + ": " + e.err;
         return false;
     }
-    *err = "cannot write " + path;
+    *err = "cannot encode the picture as " + ext;
     return false;
 }
 
@@ -83,7 +89,7 @@ cv::Scalar view_color(std::size_t k, std::size_t n) {
 
 }  // namespace
 
-bool plot_view_rms(const std::string &path, const CalibResult &r, const std::string &title, std::string *err) {
+bool plot_view_rms(const CalibResult &r, const std::string &title, ImageBytes *png, std::string *err) {
     const int row = 26, left = 150, right = 90, top = 60, width = 900;
     const int n = static_cast<int>(r.views.size());
     const int height = top + row * n + 50;
@@ -115,11 +121,11 @@ bool plot_view_rms(const std::string &path, const CalibResult &r, const std::str
     }
     int xr = xpos(r.rms);
     for (int y = top - 6; y < top + row * n + 2; y += 8) cv::line(img, cv::Point(xr, y), cv::Point(xr, y + 4), kBlack, 1);
-    return save(path, img, err);
+    return encode(img, ".png", png, err);
 }
 
-bool plot_residuals(const std::string &path, const CornerSet &set, const CalibResult &r,
-                    const std::string &image_dir, std::string *err) {
+bool plot_residuals(const CornerSet &set, const CalibResult &r, const std::string &image_dir, ImageBytes *png,
+                    std::string *err) {
     const double scale = set.width < 1000 ? 2.0 : 1.0;  // canvas pixels per image pixel
     const int W = static_cast<int>(std::lround(set.width * scale)), H = static_cast<int>(std::lround(set.height * scale));
     zcal_camera cam = to_zcal(r.camera);
@@ -229,10 +235,10 @@ bool plot_residuals(const std::string &path, const CornerSet &set, const CalibRe
     label(out, "residual vectors of " + std::to_string(r.views.size()) + " views, " + r.solver +
                    (bg.empty() ? "" : " (" + bg + ")"),
           cv::Point(12, 24), 0.6);
-    return save(path, out, err);
+    return encode(out, ".png", png, err);
 }
 
-bool plot_distortion(const std::string &path, const Camera &c, int width, int height, const std::string &title,
+bool plot_distortion(const Camera &c, int width, int height, const std::string &title, ImageBytes *png,
                      std::string *err) {
     zcal_camera cam = to_zcal(c);
     const double scale = width < 1000 ? 2.0 : 1.0;
@@ -303,11 +309,57 @@ bool plot_distortion(const std::string &path, const Camera &c, int width, int he
     text(img, "0", cv::Point(bx - 4, by - 6), 0.45);
     text(img, fmt("%g px", top), cv::Point(bx + bw - 30, by - 6), 0.45);
     text(img, fmt("max %.2f px", mmax), cv::Point(bx + bw / 2 - 40, by + bh + 15), 0.42);
-    return save(path, img, err);
+    return encode(img, ".png", png, err);
 }
 
-bool undistort_image(const std::string &in, const std::string &out, const Camera &c, int expect_width,
-                     int expect_height, std::string *err) {
+namespace {
+
+// The valid radius for undistortion: the camera's own when set and inside the
+// fold of its coefficients, else the fold.
+bool undistort_radius(const Camera &c, UndistortStats *st, std::string *err) {
+    zcal_camera cam = to_zcal(c);
+    cam.valid_radius = 0;
+    zcal_real fold = 0;
+    if (zcal_camera_valid_radius(&cam, &fold, nullptr) != ZCAL_OK) {
+        *err = "the distortion coefficients are beyond any lens (the radial model overflows)";
+        return false;
+    }
+    st->fold = fold;
+    st->folds = fold < ZCAL_VALID_RADIUS_MAX;
+    st->file_radius_used = c.valid_radius > 0 && c.valid_radius < st->fold;
+    st->radius = st->file_radius_used ? c.valid_radius : st->fold;
+    st->radius_px = c.fx * st->radius;
+    return true;
+}
+
+// Where each output pixel comes from in the input; -1 (black) beyond the valid radius.
+void undistort_maps(const Camera &c, const cv::Size &size, cv::Mat *mx, cv::Mat *my, UndistortStats *count) {
+    zcal_camera cam = to_zcal(c);
+    cam.valid_radius = static_cast<zcal_real>(count->radius);
+    *mx = cv::Mat(size, CV_32F);
+    *my = cv::Mat(size, CV_32F);
+    for (int i = 0; i < size.height; ++i)
+        for (int j = 0; j < size.width; ++j) {
+            // Output pixel (j, i) is ideal: look up where the lens put it in the input.
+            double y = (i - c.cy) / c.fy, x = (j - c.cx - c.skew * y) / c.fx;
+            zcal_real xy[2] = {static_cast<zcal_real>(x), static_cast<zcal_real>(y)}, uv[2];
+            zcal_status s = zcal_camera_distort(&cam, xy, uv);
+            bool ok = s == ZCAL_OK;
+            mx->at<float>(i, j) = ok ? static_cast<float>(uv[0]) : -1.0f;
+            my->at<float>(i, j) = ok ? static_cast<float>(uv[1]) : -1.0f;
+            if (!ok)
+                ++count->beyond;
+            else if (!(uv[0] >= -0.5 && uv[0] <= size.width - 0.5 && uv[1] >= -0.5 && uv[1] <= size.height - 0.5))
+                ++count->outside;
+        }
+    count->pixels = static_cast<std::size_t>(size.area());
+}
+
+}  // namespace
+
+bool undistort_image(const std::string &in, const Camera &c, int expect_width, int expect_height,
+                     const std::string &ext, ImageBytes *out, UndistortStats *st, std::string *err) {
+    if (!have_writer(ext, err)) return false;
     cv::Mat src = cv::imread(in, cv::IMREAD_COLOR);
     if (src.empty()) {
         *err = "cannot read " + in;
@@ -318,20 +370,23 @@ bool undistort_image(const std::string &in, const std::string &out, const Camera
                std::to_string(expect_width) + "x" + std::to_string(expect_height);
         return false;
     }
-    zcal_camera cam = to_zcal(c);
-    cv::Mat mx(src.rows, src.cols, CV_32F), my(src.rows, src.cols, CV_32F);
-    for (int i = 0; i < src.rows; ++i)
-        for (int j = 0; j < src.cols; ++j) {
-            // Output pixel (j, i) is ideal: look up where the lens put it in the input.
-            double y = (i - c.cy) / c.fy, x = (j - c.cx - c.skew * y) / c.fx;
-            zcal_real xy[2] = {static_cast<zcal_real>(x), static_cast<zcal_real>(y)}, uv[2];
-            bool ok = zcal_camera_distort(&cam, xy, uv) == ZCAL_OK;
-            mx.at<float>(i, j) = ok ? static_cast<float>(uv[0]) : -1.0f;
-            my.at<float>(i, j) = ok ? static_cast<float>(uv[1]) : -1.0f;
-        }
+    *st = UndistortStats();
+    if (!undistort_radius(c, st, err)) return false;
+    cv::Mat mx, my;
+    undistort_maps(c, src.size(), &mx, &my, st);
+    if (st->beyond + st->outside >= st->pixels) {
+        const std::string radius = "the lens's valid radius " + fmt("%.4f", st->radius) + " (normalised, " +
+                                   fmt("%.1f", st->radius_px) + " px from the principal point)";
+        *err = st->beyond == st->pixels
+                   ? "every pixel of the output lies beyond " + radius
+                   : "no pixel of the output lies both within " + radius + " and inside " + in + " (" +
+                         fmt("%.1f", 100.0 * st->beyond / st->pixels) + "% beyond the radius, the rest outside it)";
+        *err += ": the picture would be entirely black";
+        return false;
+    }
     cv::Mat dst;
     cv::remap(src, dst, mx, my, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
-    return save(out, dst, err);
+    return encode(dst, ext, out, err);
 }
 
 }  // namespace zc

@@ -83,6 +83,37 @@ std::string bar(double v, double vmax, int width) {
     return std::string(static_cast<std::size_t>(n), '#');
 }
 
+// "n/a (NaN)" / "n/a (inf)" for a number that is not finite, else printf'd.
+std::string num_or_na(const char *f, double v) {
+    if (std::isfinite(v)) return fmt(f, v);
+    return std::isnan(v) ? "n/a (NaN)" : "n/a (inf)";
+}
+
+// Why OpenCV's standard deviations can be NaN: its sigma^2 divides by N - p.
+std::string opencv_std_why(const Comparison &c) {
+    double N = c.opencv.points_used, p = c.zcal.params;
+    if (N <= p) return fmt("OpenCV's sigma^2 = sum|e|^2 / (N - p) with N - p = %.0f - %.0f <= 0", N, p);
+    return "as OpenCV returned them";
+}
+
+// OpenCV's numbers that are NaN or inf, one line per kind: none can agree.
+std::vector<std::string> nonfinite_opencv(const Comparison &c, const SolveOptions &opt) {
+    std::vector<std::string> out;
+    const CalibResult &o = c.opencv;
+    std::string names;
+    for (int i = 0; i < 10 && o.have_std; ++i)
+        if (i != 4 && is_free(opt, i) && !std::isfinite(param(o.std, i)))
+            names += std::string(names.empty() ? "" : " ") + kParamNames[i];
+    if (!names.empty())
+        out.push_back("OpenCV's standard deviations of " + names + " are not finite (" + opencv_std_why(c) + ")");
+    for (const ViewResult &v : o.views) {
+        bool finite = std::isfinite(v.rms);
+        for (int j = 0; j < 3; ++j) finite = finite && std::isfinite(v.rvec[j]) && std::isfinite(v.tvec[j]);
+        if (!finite) out.push_back("OpenCV's RMS or pose of view " + v.name + " is not finite");
+    }
+    return out;
+}
+
 }  // namespace
 
 nlohmann::json result_json(const CalibResult &r, const RunInfo &info, bool opencv) {
@@ -231,6 +262,11 @@ void judge(Comparison *c, const SolveOptions &opt) {
     c->failures.clear();
     c->judged = false;
     c->agree = false;
+    c->opencv_not_run = c->opencv.status == kStatusTooLargeForOpenCv;
+    if (c->opencv_not_run) {
+        c->not_judged_why = "OpenCV was not run: " + c->opencv.status_message;
+        return;
+    }
     if (opt.skew) {
         c->not_judged_why = "--skew has no OpenCV equivalent (OpenCV cannot estimate skew)";
         return;
@@ -252,8 +288,25 @@ void judge(Comparison *c, const SolveOptions &opt) {
     check("cy", z.cy - o.cy, t.pp_px, " px");
     for (int i = 0; i < 5; ++i) check(kParamNames[5 + i], z.dist[i] - o.dist[i], t.k_abs, "");
     check("RMS", c->zcal.rms - c->opencv.rms, t.rms_px, " px");
+    for (const std::string &f : nonfinite_opencv(*c, opt)) c->failures.push_back(f);
     c->agree = c->failures.empty();
 }
+
+namespace {
+
+// OpenCV was not run: zcal's result alone, and no verdict.
+void print_not_run(std::ostream &os, const Comparison &c) {
+    const CalibResult &z = c.zcal;
+    os << "  " << c.not_judged_why << "\n";
+    if (z.ok) {
+        const Camera &k = z.camera;
+        os << fmt("  zcal alone: fx %.6f fy %.6f cx %.6f cy %.6f RMS %.6f px\n", k.fx, k.fy, k.cx, k.cy, z.rms)
+           << fmt("    dist %.6g %.6g %.6g %.6g %.6g\n", k.dist[0], k.dist[1], k.dist[2], k.dist[3], k.dist[4]);
+    }
+    os << "\n  verdict: none: OpenCV was not run, so zcal's result is not checked against it\n";
+}
+
+}  // namespace
 
 void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info) {
     const CornerSet &s = *info.set;
@@ -279,6 +332,10 @@ void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info
         os << fmt("  OpenCV on the same views, for reference: fx %.6f fy %.6f cx %.6f cy %.6f RMS %.6f px\n", k.fx,
                   k.fy, k.cx, k.cy, o.rms)
            << fmt("    dist %.6g %.6g %.6g %.6g %.6g\n", k.dist[0], k.dist[1], k.dist[2], k.dist[3], k.dist[4]);
+    }
+    if (c.opencv_not_run) {
+        print_not_run(os, c);
+        return;
     }
     if (!o.ok && o.status != "not run") os << "  OpenCV: " << o.status << ": " << o.status_message << "\n";
     if (!z.ok || !o.ok) return;
@@ -318,13 +375,19 @@ void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info
     // sqrt((2N - p) / (N - p)). The third column applies that factor to zcal's.
     double N = z.points_used, p = z.params;
     double factor = N > p ? std::sqrt((2 * N - p) / (N - p)) : 0;
+    bool opencv_na = false;
     os << fmt("  std dev (1 sigma)  %18s %18s %20s\n", "", "", "zcal x sqrt((2N-p)/(N-p))");
     for (int i = 0; i < 10; ++i) {
         if (!is_free(info.opt, i)) continue;
-        os << fmt("  %-10s %18.4g %18s %20.4g\n", kParamNames[i], param(z.std, i),
-                  i == 4 ? "n/a" : fmt("%.4g", param(o.std, i)).c_str(), param(z.std, i) * factor);
+        double ov = param(o.std, i);
+        opencv_na = opencv_na || (i != 4 && !std::isfinite(ov));
+        os << fmt("  %-10s %18.4g %18s %20s\n", kParamNames[i], param(z.std, i),
+                  i == 4 ? "n/a" : num_or_na("%.4g", ov).c_str(),
+                  N > p ? num_or_na("%.4g", param(z.std, i) * factor).c_str() : "n/a");
     }
     os << fmt("  (N = %.0f points, p = %.0f parameters: OpenCV's sigma^2 = sum|e|^2 / (N - p), zcal's / (2N - p))\n", N, p);
+    if (opencv_na) os << "  n/a: OpenCV's standard deviations are not finite (" << opencv_std_why(c) << ")\n";
+    if (!(N > p)) os << "  n/a: no scaled column, sqrt((2N-p)/(N-p)) needs N > p\n";
     os << fmt("  %-10s %18u %18s\n", "iterations", z.iterations, "n/a");
     os << fmt("  %-10s %18.3f %18.3f   (median of %zu; OpenCV with cv::setNumThreads(%d))\n", "solve ms",
               z.solve_ms, o.solve_ms, z.times_ms.size(), o.threads);
@@ -344,8 +407,8 @@ void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info
         if (ov == o.views.end())
             os << fmt("    %-*s %12.6f %12s\n", static_cast<int>(wname), zv.name.c_str(), zv.rms, "(rejected)");
         else
-            os << fmt("    %-*s %12.6f %12.6f %11.2g\n", static_cast<int>(wname), zv.name.c_str(), zv.rms, ov->rms,
-                      std::fabs(zv.rms - ov->rms));
+            os << fmt("    %-*s %12.6f %12s %11s\n", static_cast<int>(wname), zv.name.c_str(), zv.rms,
+                      num_or_na("%.6f", ov->rms).c_str(), num_or_na("%.2g", std::fabs(zv.rms - ov->rms)).c_str());
     }
     os << "\n";
     if (!c.judged) {

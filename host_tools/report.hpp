@@ -44,13 +44,16 @@ struct Comparison {
     CalibResult opencv_lu;   // OpenCV with CALIB_USE_LU, 1 thread (its fastest solver)
     int default_threads = 0;
     Tolerances tol{};
-    bool judged = false;     // false with --skew / --robust (no OpenCV equivalent)
+    bool judged = false;     // false with --skew (no OpenCV equivalent), or OpenCV not run
+    bool opencv_not_run = false;  // OpenCV was not run (input too large for it): no verdict
     std::string not_judged_why;
     bool agree = false;
     std::vector<std::string> failures;  // one line per quantity beyond tolerance
 };
 
-// Fill judged/agree/failures from the two results.
+// Fill judged/agree/failures from the two results. A number OpenCV gives as
+// NaN or inf (a parameter, the RMS, a standard deviation, a view's RMS or
+// pose) never agrees: it is a failure, named with the reason when known.
 void judge(Comparison *c, const SolveOptions &opt);
 void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info);
 nlohmann::json comparison_json(const Comparison &c, const RunInfo &info);

@@ -30,10 +30,13 @@ void check(bool ok, const char *what) {
     if (!ok) violation(what);
 }
 
+// Lines as parse_corners counts them: "\n", "\r\n" and a lone "\r" each end one.
 std::size_t count_lines(const char *p, std::size_t n) {
     std::size_t lines = 0;
-    for (std::size_t i = 0; i < n; ++i)
-        if (p[i] == '\n') ++lines;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (p[i] == '\r' && i + 1 < n && p[i + 1] == '\n') ++i;
+        if (p[i] == '\n' || p[i] == '\r') ++lines;
+    }
     return lines + 1;
 }
 

@@ -9,7 +9,9 @@
 #  3. --skew: skew estimated, RMS not above the zero-skew RMS.
 #  4. bad input: every malformed file refused with exit 2 naming the line; views the
 #     library refuses reported by name and status, the rest calibrated (or exit 3).
-#  plus outputs (YAML read back, ROS YAML, pictures, undistort), synth, detect, CLI.
+#  plus inputs (streams, the size limit, file types, line ends), outputs (YAML read
+#  back, ROS YAML, pictures, undistort; all or nothing, write errors), compare without
+#  a verdict, the lens's valid radius, synth, detect, CLI.
 set -u
 B=${1:-build}
 CLI=$B/zcal-cli
@@ -18,8 +20,10 @@ CHK=$B/host/tests/check_results
 H=tests/host
 T=$B/host/test-out
 IMG=$B/data/opencv
+L=$B/data/left.corners
+TD=$T/data  # generated inputs that are not malformed-file fixtures ($T/*.corners are)
 rm -rf "$T"
-mkdir -p "$T"
+mkdir -p "$T" "$TD"
 pass=0
 fail=0
 xfail=0
@@ -77,6 +81,27 @@ if run 0 "$o" "$CLI" compare --repeat 5 --json "$B/data/right.corners" &&
    [ "$("$CHK" get "$o" opencv.threads)" = 1 ] && [ "$("$CHK" get "$o" agree)" = true ]; then
   ok "compare --repeat 5 --json: both sides timed 5 times, OpenCV on 1 thread, agree"
 else bad "compare --repeat 5 --json" "$o.err"; fi
+
+# 1930 views: OpenCV's dense normal matrix would pass 1 GiB, so it is not run;
+# that is no verdict (exit 3), not a disagreement.
+"$CLI" synth --board 2x2 --views 1930 --seed 3 --noise 0.1 -o "$TD/large.corners"
+o=$T/cmp_large.txt
+if run 3 "$o" "$CLI" compare "$TD/large.corners" && has "$o" "OpenCV was not run: its dense normal matrix for 1930 views" &&
+   has "$o" "verdict: none: OpenCV was not run" && ! has "$o" "DISAGREE" && ! has "$o.err" "disagree" &&
+   has "$o.err" "no verdict" && run 3 "$o.json" "$CLI" compare --json "$TD/large.corners" &&
+   [ "$("$CHK" get "$o.json" judged)" = false ] && [ "$("$CHK" get "$o.json" agree)" = null ] &&
+   [ "$("$CHK" get "$o.json" opencv.status)" = too_large_for_opencv ]; then
+  ok "compare, 1930 views (too large for OpenCV's dense solver): 'OpenCV was not run' and why, no verdict, exit 3"
+else bad "compare with OpenCV not run" "$o.err"; fi
+# 4-point views: OpenCV's sigma^2 divides by N - p < 0, its standard deviations are NaN.
+"$CLI" synth --board 2x2 --views 10 --seed 3 --noise 0.1 -o "$TD/quads.corners"
+o=$T/cmp_nan.txt
+if run 1 "$o" "$CLI" compare "$TD/quads.corners" && has "$o" "n/a (NaN)" &&
+   [ -z "$(grep -i nan "$o" | grep -v 'n/a (NaN)')" ] && has "$o" "N - p = 40 - 69 <= 0" &&
+   has "$o" "verdict: DISAGREE" && ! has "$o" "AGREE: every" &&
+   run 1 "$o.json" "$CLI" compare --json "$TD/quads.corners" && [ "$("$CHK" get "$o.json" agree)" = false ]; then
+  ok "compare, 4-point views: OpenCV's NaN standard deviations print as n/a with the reason, never agreement (exit 1)"
+else bad "compare with NaN from OpenCV" "$o.err"; fi
 
 for f in --fix-aspect --fix-principal-point "--dist none"; do
   o=$T/cmp_flag_$(echo "$f" | tr -dc 'a-z').json
@@ -158,6 +183,69 @@ o=$T/bad_missing.out
 if run 2 "$o" "$CLI" calibrate "$T/does-not-exist.corners" && has "$o.err" "cannot read"; then ok "missing file: exit 2"
 else bad "missing file" "$o.err"; fi
 
+echo "host tools: inputs read as bounded streams, named by type"
+# Endless streams run under timeout and a memory bound, so that a reader that
+# slurps fails the test instead of the machine.
+o=$T/in_stdin_cap.out
+if run 2 "$o" timeout 10 sh -c 'ulimit -v 4194304; yes "# c" | ZCAL_CLI_MAX_INPUT_BYTES=100000 "$1" calibrate -' sh "$CLI" &&
+   has "$o.err" "cannot read stdin: more than the input limit of 100000 bytes (lowered by ZCAL_CLI_MAX_INPUT_BYTES)"; then
+  ok "endless stdin ('yes | calibrate -'): stopped at the input limit, lowered to 100000 bytes, exit 2"
+else bad "stdin without a bound" "$o.err"; fi
+o=$T/in_file_cap.out
+if run 2 "$o" env ZCAL_CLI_MAX_INPUT_BYTES=1000 "$CLI" calibrate "$L" &&
+   has "$o.err" "cannot read $L: it has $(wc -c <"$L" | tr -d ' ') bytes, more than the input limit of 1000 bytes"; then
+  ok "a file over the limit: refused before reading, with its size and the limit"
+else bad "file over the limit" "$o.err"; fi
+o=$T/in_bad_limit.out
+if run 2 "$o" env ZCAL_CLI_MAX_INPUT_BYTES=1e6 "$CLI" calibrate "$L" && has "$o.err" "ZCAL_CLI_MAX_INPUT_BYTES='1e6'"; then
+  ok "a malformed ZCAL_CLI_MAX_INPUT_BYTES is refused by name"
+else bad "malformed input limit" "$o.err"; fi
+F=$TD/left.fifo
+mkfifo "$F"
+timeout 10 sh -c 'cat "$1" >"$2"' sh "$L" "$F" &
+wpid=$!
+o=$T/in_fifo.json
+if run 0 "$o" "$CLI" calibrate --json "$F" && "$CHK" same "$T/cal_left_k1k2p1p2k3.json" "$o" 0 >"$o.chk" 2>&1; then
+  ok "a FIFO (named pipe) is read as a stream: the same calibration as the file"
+else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "FIFO input" "$o.err"; fi
+kill "$wpid" 2>/dev/null
+wait "$wpid" 2>/dev/null
+o=$T/in_devnull.out
+if run 2 "$o" "$CLI" calibrate /dev/null && has "$o.err" "/dev/null: empty input (0 bytes)"; then
+  ok "/dev/null: refused as an empty input"
+else bad "/dev/null input" "$o.err"; fi
+o=$T/in_dir.out
+if run 2 "$o" "$CLI" calibrate "$T" && has "$o.err" "cannot read $T: is a directory"; then ok "a directory: refused as a directory"
+else bad "directory input" "$o.err"; fi
+o=$T/in_zero.out
+if run 2 "$o" timeout 10 sh -c 'ulimit -v 4194304; exec "$1" calibrate /dev/zero' sh "$CLI" &&
+   has "$o.err" "/dev/zero:1: invalid byte 0x00 at column 1 (a NUL byte: binary data"; then
+  ok "a character device (/dev/zero, endless NULs): read as a stream, refused at line 1 at once"
+else bad "character device input" "$o.err"; fi
+head -c 4000000 /dev/zero >"$TD/zeros.corners"
+o=$T/in_zeros.out
+if run 2 "$o" "$CLI" calibrate "$TD/zeros.corners" &&
+   has "$o.err" "zeros.corners:1: invalid byte 0x00 at column 1 (a NUL byte: binary data, not a text corner file)"; then
+  ok "4 MB of NUL bytes: refused at line 1 as binary data"
+else bad "file of zeros" "$o.err"; fi
+# The same 4 MB through a pipe with a 1 MB limit: a reader that stops at the
+# first bad line never reaches the limit.
+o=$T/in_zeros_pipe.out
+if run 2 "$o" sh -c 'head -c 4000000 /dev/zero | ZCAL_CLI_MAX_INPUT_BYTES=1000000 "$1" calibrate -' sh "$CLI" &&
+   has "$o.err" "-:1: invalid byte 0x00 at column 1" && ! has "$o.err" "input limit"; then
+  ok "4 MB of NUL bytes on stdin under a 1 MB limit: refused at line 1 before the limit (reading stops at once)"
+else bad "zeros through a pipe" "$o.err"; fi
+tr '\n' '\r' <"$L" >"$TD/left_cr.corners"
+awk '{ printf "%s\r\n", $0 }' "$L" >"$TD/left_crlf.corners"
+o=$T/in_cr.json
+if run 0 "$o" "$CLI" calibrate --json "$TD/left_cr.corners" && "$CHK" same "$T/cal_left_k1k2p1p2k3.json" "$o" 0 >"$o.chk" 2>&1 &&
+   run 0 "$o.crlf" "$CLI" calibrate --json "$TD/left_crlf.corners" &&
+   "$CHK" same "$T/cal_left_k1k2p1p2k3.json" "$o.crlf" 0 >>"$o.chk" 2>&1 &&
+   run 2 "$o.bad" sh -c 'printf "image_size 640 480\ra 0 0 1 1\ra 1 0 x 1\r" | "$1" calibrate -' sh "$CLI" &&
+   has "$o.bad.err" "-:3: u: 'x' is not a number"; then
+  ok "CR-only (old Mac) and CRLF line ends: the same calibration as LF; a refusal counts CR lines"
+else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "CR and CRLF line ends" "$o.err"; fi
+
 echo "host tools: acceptance 4, views the library refuses"
 S=$T/synth8.corners
 "$CLI" synth --views 8 --seed 3 --noise 0.1 -o "$S"
@@ -225,6 +313,53 @@ if run 0 "$o" "$CLI" calibrate -o "$T/left.yml" --ros "$T/left_ros.yaml" --plots
    png "$P/rms_per_view.png" && png "$P/residuals.png" && png "$P/distortion.png"; then
   ok "calibrate -o YAML --ros YAML --plots: files written"
 else bad "calibrate outputs" "$o.err"; fi
+A=$T/aon
+mkdir -p "$A"
+printf 'old\n' >"$A/keep.yml"
+chmod 640 "$A/keep.yml"
+o=$T/out_aon.txt
+if run 2 "$o" "$CLI" calibrate -o "$A/good.yml" --plots "$A/p" --ros "$T/no-such-dir/r.yaml" "$L" &&
+   has "$o.err" "cannot write $T/no-such-dir/r.yaml: folder $T/no-such-dir: No such file or directory" &&
+   has "$o.err" "no output file written" && ! has "$o.err" "wrote" && [ "$(ls -A "$A")" = keep.yml ]; then
+  ok "-o good.yml --plots DIR --ros into a missing folder: exit 2, none written (no YAML, no folder, no temporary file)"
+else ls -A "$A" >>"$o.err"; bad "outputs all or nothing" "$o.err"; fi
+o=$T/out_keep.txt
+if run 2 "$o" "$CLI" calibrate -o "$A/keep.yml" --ros "$A" "$L" && has "$o.err" "cannot write $A: is a directory" &&
+   [ "$(cat "$A/keep.yml")" = old ] &&
+   run 2 "$o.dup" "$CLI" calibrate -o "$A/dup.yml" --ros "$A/./dup.yml" "$L" && has "$o.dup.err" "the same file as" &&
+   [ "$(ls -A "$A")" = keep.yml ]; then
+  ok "a directory as a target, one file for two outputs: refused, the existing target left as it was"
+else bad "targets refused" "$o.err"; fi
+o=$T/out_replace.txt
+if run 0 "$o" "$CLI" calibrate -o "$A/keep.yml" --ros /dev/null "$L" && has "$A/keep.yml" "camera_matrix" &&
+   [ "$(stat -c %a "$A/keep.yml")" = 640 ] && [ "$(ls -A "$A")" = keep.yml ] && [ -c /dev/null ] &&
+   has "$o.err" "wrote /dev/null"; then
+  ok "a target replaced by rename keeps its permissions; /dev/null is written to, not replaced"
+else ls -lA "$A" >>"$o.err"; bad "replacing outputs" "$o.err"; fi
+if [ -c /dev/full ]; then
+  o=$T/out_full.txt
+  if run 2 "$o" "$CLI" calibrate -o /dev/full "$L" && has "$o.err" "cannot write /dev/full: No space left on device" &&
+     ! has "$o.err" "wrote" && run 2 "$o.u" "$CLI" undistort --camera "$A/keep.yml" -o /dev/full "$IMG/left01.jpg" &&
+     has "$o.u.err" "cannot write /dev/full: No space left on device"; then
+    ok "calibrate -o /dev/full, undistort -o /dev/full: exit 2 naming the write error, no 'wrote'"
+  else bad "-o /dev/full" "$o.err"; fi
+  o=$T/out_stdout.txt
+  if run 2 "$o" sh -c '"$1" calibrate --json "$2" >/dev/full' sh "$CLI" "$L" &&
+     has "$o.err" "cannot write stdout: No space left on device" &&
+     run 2 "$o.s" sh -c '"$1" synth >/dev/full' sh "$CLI" && has "$o.s.err" "cannot write stdout" &&
+     run 2 "$o.h" sh -c '"$1" --help >/dev/full' sh "$CLI" && has "$o.h.err" "cannot write stdout"; then
+    ok "stdout on /dev/full (calibrate --json, synth, --help): exit 2 naming stdout"
+  else bad "stdout write errors" "$o.err"; fi
+  o=$T/out_stdout_files.txt
+  if run 2 "$o" sh -c '"$1" calibrate -o "$2" "$3" >/dev/full' sh "$CLI" "$A/s.yml" "$L" && [ ! -e "$A/s.yml" ] &&
+     run 2 "$o.d" "$CLI" detect -q -o /dev/full --draw "$A/draw" "$IMG/left01.jpg" && [ ! -e "$A/draw" ] &&
+     [ "$(ls -A "$A")" = keep.yml ]; then
+    ok "stdout or -o failing: the other outputs are not written either (calibrate -o, detect --draw)"
+  else ls -A "$A" >>"$o.err"; bad "outputs with a failing stream" "$o.err"; fi
+else
+  printf '  SKIP  write errors on /dev/full (no /dev/full here)\n'
+fi
+
 o=$T/undist.txt
 fx=$("$CHK" get "$T/cal_left_k1k2p1p2k3.json" camera.fx)
 if run 0 "$o" "$CLI" undistort --camera "$T/left.yml" -o "$T/left01_undistorted.png" "$IMG/left01.jpg" &&
@@ -295,6 +430,26 @@ if run 0 "$o" "$CLI" calibrate --dist k1 -o "$T/left_k1.yml" "$B/data/left.corne
    cmp -s "$T/u_fit.png" "$T/u_none.png" && ! cmp -s "$T/u_05.png" "$T/u_none.png"; then
   ok "the YAML carries valid_radius and undistort honours it (a smaller radius changes the picture)"
 else bad "valid radius through the YAML" "$o.err"; fi
+# A hand-written camera (no valid_radius, as in OpenCV's own files) whose k1 = -1
+# folds at 1/sqrt(3) = 0.5774, inside the image: drawn within the fold, the rest
+# black, said on stderr. With the principal point far outside the image nothing
+# of it lies within the radius: refused, nothing written.
+camera_yaml() {  # K1 CX
+  printf '%%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n'
+  printf 'camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 536., 0., %s, 0., 536., 235., 0., 0., 1. ]\n' "$2"
+  printf 'distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ %s, 0., 0., 0., 0. ]\n' "$1"
+}
+camera_yaml -1 342. >"$T/fold_k1.yml"
+camera_yaml -1 -1500. >"$T/fold_off.yml"
+o=$T/undist_fold.txt
+if run 0 "$o" "$CLI" undistort --camera "$T/fold_k1.yml" -o "$T/u_fold.png" "$IMG/left01.jpg" && png "$T/u_fold.png" &&
+   has "$o.err" "of the output lies beyond the lens's valid radius 0.5774 (normalised, 309.5 px from the principal point)" &&
+   has "$o.err" "has no valid_radius" &&
+   run 2 "$o.off" "$CLI" undistort --camera "$T/fold_off.yml" -o "$T/u_off.png" "$IMG/left01.jpg" &&
+   has "$o.off.err" "beyond the lens's valid radius 0.5774" && has "$o.off.err" "would be entirely black" &&
+   [ ! -e "$T/u_off.png" ]; then
+  ok "undistort, k1 = -1 folding inside the image: drawn within radius 0.5774, how much is black said; all black: exit 2"
+else bad "undistort with a folding lens" "$o.err"; fi
 
 echo "host tools: synth"
 "$CLI" synth --views 6 --seed 9 --noise 0.3 -o "$T/s9a.corners"
