@@ -356,8 +356,8 @@ static zcal_status check_options(const zcal_options *opt)
             return ZCAL_ERR_ARG;
         }
         if ((opt->flags & ZCAL_FLAG_FIX_ASPECT) != 0u && g->fx > ZR(0) && g->fy > ZR(0) &&
-            (!zfinite(g->fx / g->fy) || !(g->fx / g->fy > ZR(0)))) {
-            return ZCAL_ERR_ARG; /* a ratio that over- or underflows */
+            !zcal_aspect_usable(g->fx / g->fy)) {
+            return ZCAL_ERR_ARG; /* a ratio whose square over- or underflows */
         }
     }
     return ZCAL_OK;
@@ -390,8 +390,11 @@ static void apply_model(const zcal_calib *s, const zcal_options *opt, zcal_camer
  * valid_radius, which the options ignore). */
 static uint32_t guess_hash(const zcal_camera *g)
 {
-    const zcal_real v[10] = {g->fx, g->fy, g->cx, g->cy, g->skew,
-                             g->dist[0], g->dist[1], g->dist[2], g->dist[3], g->dist[4]};
+    /* + 0 makes -0 and +0 one value: equal values, equal hash */
+    const zcal_real v[10] = {g->fx + ZR(0),      g->fy + ZR(0),      g->cx + ZR(0),
+                             g->cy + ZR(0),      g->skew + ZR(0),    g->dist[0] + ZR(0),
+                             g->dist[1] + ZR(0), g->dist[2] + ZR(0), g->dist[3] + ZR(0),
+                             g->dist[4] + ZR(0)};
     const unsigned char *b = (const unsigned char *)v;
     uint32_t h = 2166136261u;
     size_t k;
@@ -887,10 +890,15 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
         if (st == ZCAL_OK) {
             st = refine_run(s, opt, &tmp);
         }
+        if (st == ZCAL_OK && tmp.rms != best_rms) {
+            /* Deterministic on the library's own data: a different answer
+             * means a stored point no longer matches the homography stored
+             * with it (the workspace was written from outside). */
+            st = ZCAL_ERR_CORRUPT;
+        }
         if (st != ZCAL_OK) {
             return discard_estimate(s, st);
         }
-        ZCAL_ASSERT(tmp.rms == best_rms);
     }
     s->priv.starts = last + 1u;
     tmp.starts = last + 1u;

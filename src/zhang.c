@@ -151,6 +151,12 @@ void zcal_fixed_values(uint32_t flags, const zcal_camera *guess, uint32_t width,
     }
 }
 
+int zcal_aspect_usable(zcal_real aspect)
+{
+    const zcal_real a2 = aspect * aspect;
+    return zfinite(aspect) && aspect > ZR(0) && zfinite(a2) && a2 > ZR(0) && zfinite(ZR(1) / a2);
+}
+
 /* The fixed values, the principal point normalised. */
 static void fixed_values(uint32_t flags, const zcal_camera *guess, uint32_t width,
                          uint32_t height, const img_norm *nn, zcal_real *aspect, zcal_real *u0,
@@ -333,7 +339,7 @@ zcal_status zcal_zhang_intrinsics_strided(const zcal_real *H, size_t stride, uin
 
     make_img_norm(width, height, &nn);
     fixed_values(flags, guess, width, height, &nn, &aspect, &u0, &v0, &fcx, &fcy);
-    if (!zfinite(aspect) || !(aspect > ZR(0)) || !zfinite(u0) || !zfinite(v0)) {
+    if (!zcal_aspect_usable(aspect) || !zfinite(u0) || !zfinite(v0)) {
         return ZCAL_ERR_ARG;
     }
     /* Fix-aspect with skew is not linear in b: solve without it, impose it after. */

@@ -18,6 +18,10 @@ zcal_status zcal_zhang_intrinsics_strided(const zcal_real *H, size_t stride, uin
 void zcal_fixed_values(uint32_t flags, const zcal_camera *guess, uint32_t width, uint32_t height,
                        zcal_real *aspect, zcal_real *cx, zcal_real *cy);
 
+/* Whether a fixed aspect ratio fx / fy can be used: positive, and its square
+ * and the square's reciprocal finite and non-zero in zcal_real. */
+int zcal_aspect_usable(zcal_real aspect);
+
 /* Add one board point (X, Y, 0) observed at (u, v) to the k1 k2 least squares. */
 zcal_status zcal_radial_add_point(zcal_radial_acc *acc, const zcal_camera *cam,
                                   const zcal_view_geom *g, zcal_real X, zcal_real Y, zcal_real u,
