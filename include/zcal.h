@@ -591,7 +591,10 @@ typedef struct zcal_view_result {
  *    with their counts, stored points finite and inside the image, stored poses
  *    finite): a session or workspace changed from outside gives
  *    ZCAL_ERR_CORRUPT, never an access outside the workspace. Only the
- *    workspace pointer itself cannot be checked.
+ *    workspace pointer itself cannot be checked. One corruption shows only
+ *    while computing: a stored point changed to another value inside the image
+ *    makes zcal_calib_solve()'s final re-run of its best start differ from the
+ *    first run; that is ZCAL_ERR_CORRUPT too, and discards the estimate.
  *  - The same calls on the same data give bit-identical results.
  */
 typedef struct zcal_calib {

@@ -13,6 +13,10 @@
 #   homography  zcal_homography_estimate on arbitrary points     (double, float)
 #   calib       zcal_calib_init/add_view/solve on arbitrary data (double, float)
 #   blob        zcal_blob_read (and zcal_blob_write) on any bytes (double, float)
+#   sequence    random sequences of session calls, each checked against a
+#               shadow session (double, float)
+#   workspace   session calls on a workspace overwritten between calls
+#               (double, float)
 #   corners     zc::parse_corners from host_tools/corners.cpp    (C++)
 #
 # Every harness and the library under it are built with ASan + UBSan +
@@ -28,17 +32,20 @@ FUZZ_SAN   := -fsanitize=address,undefined,float-divide-by-zero,float-cast-overf
 FUZZ_CFLAGS := -std=c99 -g -O1 -ffp-contract=off -Wall -Wextra -Werror $(FUZZ_SAN) -Iinclude -Isrc
 FUZZ_CXXFLAGS := -std=c++17 -g -O1 -Wall -Wextra -Werror $(FUZZ_SAN) -Ihost_tools
 
-FUZZ_C_TARGETS := homography calib blob
+FUZZ_C_TARGETS := homography calib blob sequence workspace
 FUZZ_TARGETS   := $(FUZZ_C_TARGETS) corners
 # Binaries: one per C target and precision, plus the C++ parser.
 FUZZ_BINS := $(foreach t,$(FUZZ_C_TARGETS),$(FUZZ_DIR)/bin/$(t)-f64 $(FUZZ_DIR)/bin/$(t)-f32) \
              $(FUZZ_DIR)/bin/corners-host
 
-# Executions per binary for `make fuzz` (about a minute each on one core),
-# and the smoke run's bounds.
+# Executions per binary for `make fuzz` (about a minute each on one core;
+# the session targets sequence and workspace run about 500 a second, so their
+# million takes about half an hour each), and the smoke run's bounds.
 FUZZ_RUNS_homography ?= 300000
 FUZZ_RUNS_calib      ?= 30000
 FUZZ_RUNS_blob       ?= 2000000
+FUZZ_RUNS_sequence   ?= 1000000
+FUZZ_RUNS_workspace  ?= 1000000
 FUZZ_RUNS_corners    ?= 500000
 FUZZ_SEED            ?= 1
 FUZZ_SMOKE_RUNS      ?= 3000
@@ -47,6 +54,8 @@ FUZZ_SMOKE_SECONDS   ?= 8
 FUZZ_MAXLEN_homography := 4096
 FUZZ_MAXLEN_calib      := 8192
 FUZZ_MAXLEN_blob       := 512
+FUZZ_MAXLEN_sequence   := 4096
+FUZZ_MAXLEN_workspace  := 4096
 FUZZ_MAXLEN_corners    := 4096
 FUZZ_OPTS = -seed=$(FUZZ_SEED) -timeout=20 -rss_limit_mb=2048 -print_final_stats=1
 
@@ -72,6 +81,31 @@ $(FUZZ_DIR)/bin/%-f64: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h tests/suppor
 $(FUZZ_DIR)/bin/%-f32: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h tests/support/synth.c tests/support/synth.h $(FUZZ_OBJ32)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -Itests/support -fsanitize=fuzzer -DZCAL_REAL_FLOAT $< tests/support/synth.c $(FUZZ_OBJ32) -lm -o $@
+# The session harnesses (sharing tests/fuzz/fuzz_session.h) spend their time
+# in the library's arithmetic. Comparison tracing there (trace-cmp, which
+# steers the fuzzer through parsers and magic values) made them 2.8 times
+# slower (188 -> 531 executions a second, sequence-f64) for comparisons of
+# reals it cannot steer, so their library objects are built without it; the
+# harness keeps it, and coverage feedback stays on everywhere.
+FUZZ_NC_FLAGS := -fsanitize=fuzzer-no-link -fno-sanitize-coverage=trace-cmp
+FUZZ_NCOBJ64 := $(patsubst src/%.c,$(FUZZ_DIR)/obj-nc/f64/%.o,$(LIB_SRCS))
+FUZZ_NCOBJ32 := $(patsubst src/%.c,$(FUZZ_DIR)/obj-nc/f32/%.o,$(LIB_SRCS))
+.SECONDARY: $(FUZZ_NCOBJ64) $(FUZZ_NCOBJ32)
+$(FUZZ_DIR)/obj-nc/f64/%.o: src/%.c $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_NC_FLAGS) -c $< -o $@
+$(FUZZ_DIR)/obj-nc/f32/%.o: src/%.c $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_NC_FLAGS) -DZCAL_REAL_FLOAT -c $< -o $@
+FUZZ_SESSION_DEPS := tests/fuzz/fuzz_session.h tests/fuzz/fuzz_common.h tests/support/synth.c tests/support/synth.h
+FUZZ_SESSION64 := $(FUZZ_DIR)/bin/sequence-f64 $(FUZZ_DIR)/bin/workspace-f64
+FUZZ_SESSION32 := $(FUZZ_DIR)/bin/sequence-f32 $(FUZZ_DIR)/bin/workspace-f32
+$(FUZZ_SESSION64): $(FUZZ_DIR)/bin/%-f64: tests/fuzz/fuzz_%.c $(FUZZ_SESSION_DEPS) $(FUZZ_NCOBJ64)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -Itests/support -fsanitize=fuzzer $< tests/support/synth.c $(FUZZ_NCOBJ64) -lm -o $@
+$(FUZZ_SESSION32): $(FUZZ_DIR)/bin/%-f32: tests/fuzz/fuzz_%.c $(FUZZ_SESSION_DEPS) $(FUZZ_NCOBJ32)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -Itests/support -fsanitize=fuzzer -DZCAL_REAL_FLOAT $< tests/support/synth.c $(FUZZ_NCOBJ32) -lm -o $@
 $(FUZZ_DIR)/bin/corners-host: tests/fuzz/fuzz_corners.cpp host_tools/corners.cpp host_tools/corners.hpp
 	@mkdir -p $(@D)
 	$(FUZZ_CXX) $(FUZZ_CXXFLAGS) -fsanitize=fuzzer tests/fuzz/fuzz_corners.cpp host_tools/corners.cpp -o $@
@@ -118,6 +152,8 @@ define fuzz_run_all
 	    homography) runs=$(FUZZ_RUNS_homography); ml=$(FUZZ_MAXLEN_homography);; \
 	    calib)      runs=$(FUZZ_RUNS_calib);      ml=$(FUZZ_MAXLEN_calib);; \
 	    blob)       runs=$(FUZZ_RUNS_blob);       ml=$(FUZZ_MAXLEN_blob);; \
+	    sequence)   runs=$(FUZZ_RUNS_sequence);   ml=$(FUZZ_MAXLEN_sequence);; \
+	    workspace)  runs=$(FUZZ_RUNS_workspace);  ml=$(FUZZ_MAXLEN_workspace);; \
 	    *)          runs=$(FUZZ_RUNS_corners);    ml=$(FUZZ_MAXLEN_corners);; \
 	  esac; \
 	  [ -n "$(1)" ] && runs=$(1); \

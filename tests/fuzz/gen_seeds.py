@@ -66,6 +66,134 @@ def calib(d, r):
     write(d, 'raw', rnd(r, 900))
 
 
+class Seq:
+    """Bytes in the order fuzz_sequence.c / fuzz_workspace.c decode them."""
+
+    def __init__(self, r):
+        self.r = r
+        self.b = bytearray()
+
+    def u8(self, *v):
+        self.b += bytes(v)
+        return self
+
+    def u16(self, frac):                 # fz_range(lo, hi) at lo + frac (hi - lo)
+        q = int(round(frac * 65535))
+        self.b += bytes([q & 255, q >> 8])
+        return self
+
+    def rnd(self, n):
+        self.b += bytes(self.r.randrange(256) for _ in range(n))
+        return self
+
+    def config(self, views, points, grid=None):
+        # max_views, max_points, 640 x 480, grid (cols, rows, pitch 0.5 + 0.2 * 29.5)
+        self.u8(views - 1, points - 4, 72, 72)
+        if grid:
+            self.u8(1, grid[0] - 2, grid[1] - 2).u16(0.2)
+        else:
+            self.u8(0)
+        return self.u8(0, self.r.randrange(8), self.r.randrange(256))  # full workspace, skew, fill
+
+    def scene(self, grid, radial=False, cols=4):
+        self.u16(0.5).u8(2 if radial else 0).u16(0.5).u16(0.6).u16(0.4)
+        if radial:
+            self.u16(0.3).u16(0.5)           # k1 = -0.145, k2 = 0
+        if not grid:
+            self.u8(cols - 2).u16(0.3)       # board columns, pitch
+        return self
+
+    def view(self, noise=False, info=False, kind=0):
+        # add_view of a synthetic view: [op] [k] [rng seed]; kind 14 translation, 15 same pose
+        self.u8(0x10 if info else 0x00).u8((192 if noise else 0) + kind).rnd(4)
+        if kind == 14:
+            self.u16(0.8).u16(0.3).u16(0.6)
+        if noise:
+            self.u16(0.05)
+        return self
+
+    def options(self, dist=4, flags=0, iters=19, guess=0):
+        self.u8(dist, flags, 0, iters, 0, 0, 2, 0)  # robust: default k, 2 rounds
+        if flags & 0x0E:
+            self.u8(guess)
+        else:
+            self.u8(0)
+        return self
+
+    def est(self, kind, **opt):          # kind 5 initialize, 7 refine, 9 solve; new options
+        return self.u8(0x10 | kind).options(**opt)
+
+    def again(self, kind):               # the same options
+        return self.u8(kind)
+
+    def probe(self, nviews):
+        for i in range(nviews + 1):
+            self.u8(11, i)
+        return self.u8(12, 0, 1).u8(12, nviews - 1, 3).u8(13)
+
+
+def sequence(d, r):
+    def seq(views, points, grid=None, radial=False):
+        q = Seq(r).u8(0, 0x11, 0x3C, 0x00).config(views, points, grid).scene(grid, radial)
+        return q
+    q = seq(6, 20)
+    for k in range(6):
+        q.view(info=(k % 2 == 0))
+    q.est(9, dist=4, iters=29).probe(6).again(7).est(7, dist=0).again(5).again(7)
+    write(d, 'points_6views_solve_refine', bytes(q.b))
+    q = seq(5, 20, grid=(5, 4))
+    for k in range(5):
+        q.view()
+    q.est(5, dist=2, flags=0x08, guess=1).again(7).probe(5).u8(0x27).u8(0x04).again(7)
+    write(d, 'grid_5views_guess_refine_mismatch', bytes(q.b))
+    q = seq(4, 16, radial=True)
+    q.view().view(kind=14).view(kind=15).est(9, dist=2).probe(3).view().view().again(9).probe(4)
+    write(d, 'translation_only_then_good', bytes(q.b))
+    q = seq(6, 20, grid=(4, 4))
+    for k in range(6):
+        q.view(noise=True)
+    q.est(9, dist=4, flags=0x10).probe(6).est(7, dist=1, flags=0x11).probe(6)
+    write(d, 'grid_6views_noise_robust', bytes(q.b))
+    q = seq(2, 12)
+    q.view().view().view().u8(0x84, 0, 1, 2, 3, 4, 1, 1).est(9, dist=1, flags=0x06, guess=3).probe(2)
+    write(d, 'full_session_fixpp_aspect', bytes(q.b))
+    q = seq(3, 9, grid=(3, 3))
+    q.view().view().view().est(9, dist=2, flags=0x01).u8(0x0E).config(4, 12).scene(None).view().view()
+    q.again(5).again(7).probe(2)
+    write(d, 'reinit_mid_sequence', bytes(q.b))
+    q = seq(3, 12)
+    q.view().view().view()
+    for v in range(6):
+        q.u8(0x0F | (v << 4)).rnd(8)
+    q.est(9).probe(3)
+    write(d, 'null_pointers', bytes(q.b))
+    write(d, 'raw', rnd(r, 600))
+
+
+def workspace(d, r):
+    # config (see fuzz_workspace.c build()): max_views, max_points, size 640 x 480, grid, skew, fill
+    def ws(views, points, grid, skew, prep, flags=0, rounds=4):
+        q = Seq(r).u8(views - 1, points - 4, 40)
+        if grid:
+            q.u8(1, grid[0] - 2, grid[1] - 2).u16(0.2)
+        else:
+            q.u8(0)
+        q.u8(skew, r.randrange(256)).scene(grid)
+        q.u8(views)
+        for _ in range(views):
+            q.u8(r.randrange(128)).rnd(4)   # noise-free synthetic views
+        q.options(dist=2, flags=flags).u8(prep)  # 0 none, 1 initialize, 2 solve, 3 both
+        for k in range(rounds):
+            q.u8(2).rnd(12)                 # two writes
+            q.u8([2, 1, 0, 0x23][k % 4])    # solve, refine, initialize, add_view
+        return bytes(q.b)
+    write(d, 'points_4views_solved', ws(4, 12, None, 0, 2))
+    write(d, 'grid_3views_initialized_skew3', ws(3, 9, (3, 3), 3, 1))
+    write(d, 'points_6views_refined_skew5', ws(6, 20, None, 5, 3, flags=0x10))
+    write(d, 'grid_2views_views_only_skew7', ws(2, 16, (4, 4), 7, 0))
+    write(d, 'raw', rnd(r, 400))
+
+
 def blob(d):
     subprocess.check_call([sys.executable, os.path.join(HERE, 'gen_blob_vectors.py'), 'seeds', d])
 
@@ -90,6 +218,9 @@ def main():
     homography(os.path.join(root, 'homography'), r)
     calib(os.path.join(root, 'calib'), r)
     blob(os.path.join(root, 'blob'))
+    r2 = random.Random(20250101)  # the session targets' own stream: the seeds above stay as they were
+    sequence(os.path.join(root, 'sequence'), r2)
+    workspace(os.path.join(root, 'workspace'), r2)
     corners(os.path.join(root, 'corners'))
 
 
