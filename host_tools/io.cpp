@@ -330,6 +330,20 @@ bool OutputFiles::write_direct(const Entry &e, std::string *err) {
     return false;
 }
 
+// Test hook: ZCAL_CLI_TEST_FAIL_RENAME=K makes the rename of the K-th output
+// (from 0) fail with EIO, so that the roll-back can be tested (as root no
+// permission makes a rename fail).
+static std::size_t test_failing_rename() {
+    static const std::size_t k = [] {
+        const char *v = std::getenv("ZCAL_CLI_TEST_FAIL_RENAME");
+        char *end = nullptr;
+        unsigned long n = v != nullptr ? std::strtoul(v, &end, 10) : 0ul;
+        return (v != nullptr && *v != '\0' && end != nullptr && *end == '\0') ? static_cast<std::size_t>(n)
+                                                                              : static_cast<std::size_t>(-1);
+    }();
+    return k;
+}
+
 bool OutputFiles::commit(std::string *err) {
     for (const Entry &e : entries_)
         if (e.direct && !write_direct(e, err)) {
@@ -339,21 +353,49 @@ bool OutputFiles::commit(std::string *err) {
     for (std::size_t k = 0; k < entries_.size(); ++k) {
         Entry &e = entries_[k];
         if (e.direct) continue;
-        if (rename(e.temp.c_str(), e.real.c_str()) == 0) {
+        // A file about to be replaced keeps a hard link until every rename
+        // has succeeded, so that a failure puts it back.
+        struct stat st;
+        if (lstat(e.real.c_str(), &st) == 0) {
+            std::string b = e.temp;
+            b.replace(b.rfind(".zcal-tmp-"), 10, ".zcal-old-");
+            if (link(e.real.c_str(), b.c_str()) == 0) e.backup = b;
+        }
+        if (k != test_failing_rename() && rename(e.temp.c_str(), e.real.c_str()) == 0) {
             e.temp.clear();
             continue;
         }
-        int en = errno;
-        std::size_t removed = 0;
-        for (std::size_t j = 0; j < k; ++j)  // already in place: removed, so that none is left behind
-            if (!entries_[j].direct && unlink(entries_[j].real.c_str()) == 0) ++removed;
-        *err = "cannot write " + e.given + ": cannot rename " + e.temp + " to it: " + sys_error(en);
-        if (removed) *err += "; the " + std::to_string(removed) + " output file(s) already in place were removed";
+        int en = k == test_failing_rename() ? EIO : errno;
+        *err = "cannot write " + e.given + ": cannot rename " + e.temp + " to it: " + sys_error(en) +
+               "; the outputs already renamed were rolled back";
+        roll_back(k);
         discard();
         return false;
     }
+    for (Entry &e : entries_)
+        if (!e.backup.empty()) {
+            unlink(e.backup.c_str());
+            e.backup.clear();
+        }
     committed_ = true;
     return true;
+}
+
+// Undo the first `renamed` entries' renames: a replaced file gets its old
+// content back from its backup link, a new one is removed.
+void OutputFiles::roll_back(std::size_t renamed) {
+    for (std::size_t j = 0; j <= renamed && j < entries_.size(); ++j) {
+        Entry &e = entries_[j];
+        if (e.direct) continue;
+        const bool moved = e.temp.empty();
+        if (moved && !e.backup.empty()) {
+            if (rename(e.backup.c_str(), e.real.c_str()) == 0) e.backup.clear();
+        } else if (moved) {
+            unlink(e.real.c_str());
+        }
+        if (!e.backup.empty()) unlink(e.backup.c_str());  // the target was never replaced
+        e.backup.clear();
+    }
 }
 
 void OutputFiles::discard() {

@@ -74,12 +74,14 @@ private:
     struct Entry {
         std::string given, real;  // the path as given; what it resolves to
         std::string temp;         // temporary file (empty once renamed into place)
+        std::string backup;       // a hard link to the file it replaces, while commit() runs
         bool direct = false;      // a device or FIFO, written by commit() from direct_data
         std::string direct_data;
     };
     bool resolve(const std::string &path, std::string *real, std::string *err) const;
     bool stage_file(Entry *e, const void *data, std::size_t size, std::string *err);
     bool write_direct(const Entry &e, std::string *err);
+    void roll_back(std::size_t renamed);
     std::vector<Entry> entries_;
     std::vector<std::string> made_dirs_;
     bool committed_ = false;

@@ -4,6 +4,7 @@
 // (arguments, unreadable or malformed files) or an output that cannot be
 // written, 3 a calibration failed (too few usable views, the solver gave up,
 // or compare could not run OpenCV: no verdict). kRulesHelp says it for users.
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -449,6 +450,9 @@ int cmd_undistort(const std::string &und_cam, const std::string &und_in, const s
 }  // namespace
 
 int main(int argc, char **argv) {
+    // A closed pipe on stdout is a write error like any other (checked,
+    // reported, outputs discarded), not a signal that leaves temporary files.
+    std::signal(SIGPIPE, SIG_IGN);
     zc::CheckedStdout checked_stdout;
     CLI::App app{"zcal-cli: chessboard detection, zcal calibration, comparison with OpenCV.\n"
                  "Library precision: " +

@@ -14,6 +14,9 @@
 #define STAGE_INIT 1u    /* initialised: intrinsics, poses, k1 k2 */
 #define STAGE_REFINED 2u /* refined by the LM */
 
+/* Most starts one solve tries (see make_attempts). */
+#define MAX_ATTEMPTS 4u
+
 /* The public size constants must describe the private layout exactly. */
 typedef char zcal_check_global[(sizeof(zcal_ws_global) ==
                                  ZCAL_WS_GLOBAL_REALS * sizeof(zcal_real)) ? 1 : -1];
@@ -88,8 +91,8 @@ zcal_status zcal_calib_init(zcal_calib *s, const zcal_calib_config *cfg, void *w
     if (s == 0 || cfg == 0 || ws == 0) {
         return ZCAL_ERR_NULL;
     }
-    if (cfg->image_width == 0u || cfg->image_height == 0u || cfg->image_width > ZCAL_MAX_IMAGE_SIZE ||
-        cfg->image_height > ZCAL_MAX_IMAGE_SIZE) {
+    if (cfg->image_width == 0u || cfg->image_height == 0u ||
+        cfg->image_width > ZCAL_MAX_IMAGE_SIZE || cfg->image_height > ZCAL_MAX_IMAGE_SIZE) {
         return ZCAL_ERR_ARG;
     }
     if (cfg->grid != 0) {
@@ -149,7 +152,7 @@ static zcal_status session_check(const zcal_calib *s)
         t->priv.global == 0 || t->priv.reals_per_point != (grid ? 2u : 4u) ||
         t->priv.view_stride != ZCAL_WS_VIEW_BYTES(t->priv.max_points, t->priv.reals_per_point) ||
         t->priv.views != t->priv.global + sizeof(zcal_real) * ZCAL_WS_GLOBAL_REALS ||
-        (t->priv.start_flags & ~ZCAL_FLAG_USE_GUESS) != 0u || t->priv.starts > 4u ||
+        (t->priv.start_flags & ~ZCAL_FLAG_USE_GUESS) != 0u || t->priv.starts > MAX_ATTEMPTS ||
         (uint32_t)t->priv.init > (uint32_t)ZCAL_INIT_RADIAL) {
         return ZCAL_ERR_CORRUPT;
     }
@@ -175,32 +178,59 @@ static uint32_t bits_set(unsigned char b)
     return n;
 }
 
-/* View record i against what add_view and the solver write: counts within
- * the session's limits, known flags, the outlier mask agreeing with its count,
- * points finite and inside the image, stored H and pose finite. A stray write
- * into the workspace gives ZCAL_ERR_CORRUPT, never an access outside it. */
-static zcal_status view_check(const zcal_calib *s, uint32_t i)
+/* View record i's header: a point count within the session's limits (so
+ * every index derived from it stays inside the record), known flag bits,
+ * outlier and used counts within the point count. O(1). */
+static zcal_status view_header_check(const zcal_calib *s, uint32_t i)
 {
     const view_hdr *h = zcal_view_hdr(s, i);
-    const zcal_real *r = zcal_view_reals(s, i);
-    const zcal_point2 *img = zcal_view_image(s, i);
-    const unsigned char *mask = zcal_view_mask(s, i);
-    const zcal_real umax = (zcal_real)s->priv.width - ZR(0.5);
-    const zcal_real vmax = (zcal_real)s->priv.height - ZR(0.5);
-    uint32_t j, nbytes, set = 0;
     if (h->n < 4u || h->n > s->priv.max_points ||
         (s->priv.grid_cols != 0u && h->n != s->priv.grid_cols * s->priv.grid_rows) ||
-        (h->flags & ~(uint32_t)(ZCAL_VIEW_REJECTED | VIEW_H_VALID)) != 0u || h->outliers > h->n ||
-        h->used > h->n) {
+        (h->flags & ~(uint32_t)(ZCAL_VIEW_REJECTED | VIEW_H_VALID)) != 0u ||
+        h->outliers > h->n || h->used > h->n) {
         return ZCAL_ERR_CORRUPT;
     }
-    nbytes = (h->n + 7u) / 8u;
+    return ZCAL_OK;
+}
+
+/* What zcal_calib_view() reads: the header, and with an estimate the pose
+ * and the sum of squares finite. O(1). */
+static zcal_status view_result_check(const zcal_calib *s, uint32_t i)
+{
+    const zcal_real *r = zcal_view_reals(s, i);
+    zcal_status st = view_header_check(s, i);
+    if (st == ZCAL_OK && s->priv.stage != STAGE_VIEWS &&
+        (!zcal_all_finite(r + VIEW_R_POSE, 6u) || !(r[VIEW_R_SSE] >= ZR(0)) ||
+         !zfinite(r[VIEW_R_SSE]))) {
+        st = ZCAL_ERR_CORRUPT;
+    }
+    return st;
+}
+
+/* The outlier mask agrees with its count, and no bit lies past the last point. */
+static zcal_status view_mask_check(const zcal_calib *s, uint32_t i)
+{
+    const view_hdr *h = zcal_view_hdr(s, i);
+    const unsigned char *mask = zcal_view_mask(s, i);
+    const uint32_t nbytes = (h->n + 7u) / 8u;
+    uint32_t j, set = 0;
     for (j = 0; j < nbytes; ++j) {
         set += bits_set(mask[j]);
     }
-    if (set != h->outliers || (mask[nbytes - 1u] >> (h->n - 8u * (nbytes - 1u))) != 0u) {
-        return ZCAL_ERR_CORRUPT; /* a count the mask does not hold, or bits past the last point */
-    }
+    return (set == h->outliers && (mask[nbytes - 1u] >> (h->n - 8u * (nbytes - 1u))) == 0u)
+               ? ZCAL_OK
+               : ZCAL_ERR_CORRUPT;
+}
+
+/* The stored points: image points finite and inside the image, board
+ * points finite; and a stored homography finite. */
+static zcal_status view_points_check(const zcal_calib *s, uint32_t i)
+{
+    const view_hdr *h = zcal_view_hdr(s, i);
+    const zcal_point2 *img = zcal_view_image(s, i);
+    const zcal_real umax = (zcal_real)s->priv.width - ZR(0.5);
+    const zcal_real vmax = (zcal_real)s->priv.height - ZR(0.5);
+    uint32_t j;
     for (j = 0; j < h->n; ++j) {
         if (!(img[j].x >= ZR(-0.5) && img[j].x <= umax && img[j].y >= ZR(-0.5) &&
               img[j].y <= vmax)) {
@@ -210,13 +240,26 @@ static zcal_status view_check(const zcal_calib *s, uint32_t i)
     if (s->priv.grid_cols == 0u && !zcal_all_finite(&zcal_view_board(s, i)->x, 2u * h->n)) {
         return ZCAL_ERR_CORRUPT;
     }
-    if (((h->flags & VIEW_H_VALID) != 0u && !zcal_all_finite(r + VIEW_R_H, 9u)) ||
-        (s->priv.stage != STAGE_VIEWS &&
-         (!zcal_all_finite(r + VIEW_R_POSE, 6u) || !(r[VIEW_R_SSE] >= ZR(0)) ||
-          !zfinite(r[VIEW_R_SSE])))) {
+    if ((h->flags & VIEW_H_VALID) != 0u && !zcal_all_finite(zcal_view_reals(s, i) + VIEW_R_H, 9u)) {
         return ZCAL_ERR_CORRUPT;
     }
     return ZCAL_OK;
+}
+
+/* View record i against everything add_view and the solver write there. A
+ * stray write into the workspace gives ZCAL_ERR_CORRUPT, never an access
+ * outside it; values it cannot tell from the library's own (a point moved
+ * within the image) give some other documented status or another answer. */
+static zcal_status view_check(const zcal_calib *s, uint32_t i)
+{
+    zcal_status st = view_result_check(s, i);
+    if (st == ZCAL_OK) {
+        st = view_mask_check(s, i);
+    }
+    if (st == ZCAL_OK) {
+        st = view_points_check(s, i);
+    }
+    return st;
 }
 
 /* The session and every view record. */
@@ -390,14 +433,16 @@ static void apply_model(const zcal_calib *s, const zcal_options *opt, zcal_camer
  * valid_radius, which the options ignore). */
 static uint32_t guess_hash(const zcal_camera *g)
 {
-    /* + 0 makes -0 and +0 one value: equal values, equal hash */
-    const zcal_real v[10] = {g->fx + ZR(0),      g->fy + ZR(0),      g->cx + ZR(0),
-                             g->cy + ZR(0),      g->skew + ZR(0),    g->dist[0] + ZR(0),
-                             g->dist[1] + ZR(0), g->dist[2] + ZR(0), g->dist[3] + ZR(0),
-                             g->dist[4] + ZR(0)};
+    zcal_real v[10] = {g->fx, g->fy, g->cx, g->cy, g->skew,
+                       g->dist[0], g->dist[1], g->dist[2], g->dist[3], g->dist[4]};
     const unsigned char *b = (const unsigned char *)v;
     uint32_t h = 2166136261u;
     size_t k;
+    for (k = 0; k < 10u; ++k) {
+        if (v[k] == ZR(0)) {
+            v[k] = ZR(0); /* -0 and +0: equal values, one hash */
+        }
+    }
     for (k = 0; k < sizeof v; ++k) {
         h = (h ^ b[k]) * 16777619u;
     }
@@ -818,8 +863,8 @@ zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_resul
 }
 
 /* The starts a solve tries, in order: the caller's guess (if given), the
- * closed form, the radial camera, the focal search (start.c). */
-#define MAX_ATTEMPTS 4u
+ * closed form, the radial camera, the focal search (start.c); MAX_ATTEMPTS
+ * is defined at the top. */
 
 static uint32_t make_attempts(const zcal_options *opt, start_kind kinds[MAX_ATTEMPTS])
 {
@@ -925,7 +970,7 @@ zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i, zcal_view_result *o
     if (i >= s->priv.n_views) {
         return ZCAL_ERR_ARG;
     }
-    st = view_check(s, i);
+    st = view_result_check(s, i);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -958,7 +1003,7 @@ zcal_status zcal_calib_point_outlier(const zcal_calib *s, uint32_t i, uint32_t j
     if (i >= s->priv.n_views) {
         return ZCAL_ERR_ARG;
     }
-    st = view_check(s, i);
+    st = view_header_check(s, i);
     if (st != ZCAL_OK) {
         return st;
     }

@@ -391,8 +391,15 @@ zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *
         isrc.pts = image;
         isrc.cols = 0;
         isrc.pitch = ZR(0);
-        (void)make_norm(board, n, &tb); /* cannot fail: checked above */
-        (void)make_norm(&isrc, n, &ti);
+        /* cannot fail on points zcal_homography_check_points() accepted; a
+         * session's stored points changed from outside can fail here */
+        st = make_norm(board, n, &tb);
+        if (st == ZCAL_OK) {
+            st = make_norm(&isrc, n, &ti);
+        }
+        if (st != ZCAL_OK) {
+            return st;
+        }
     }
 
     zcal_qr_reset(M, 9);

@@ -56,9 +56,11 @@ zcal_status zcal_start_homographies(const zcal_calib *s)
             unsigned j;
             zcal_status st;
             zcal_view_board_src(s, i, &bs);
-            st = zcal_homography_fit(&bs, zcal_view_image(s, i), h->n, H, 0); /* checked at add_view */
+            st = zcal_homography_fit(&bs, zcal_view_image(s, i), h->n, H, 0);
             if (st != ZCAL_OK) {
-                return st;
+                /* add_view fitted these points: only a workspace written
+                 * from outside can make the refit fail */
+                return ZCAL_ERR_CORRUPT;
             }
             for (j = 0; j < 9; ++j) {
                 zcal_view_reals(s, i)[VIEW_R_H + j] = H[j];

@@ -97,8 +97,23 @@ static zcal_real *sr_view_reals(const sr_session *t, unsigned i, int grid)
     return (zcal_real *)(void *)(sr_view_record(t, i, grid) + ZCAL_WS_VIEW_HEADER);
 }
 
-/* Every call that reads the workspace refuses it with ZCAL_ERR_CORRUPT. */
-static void sr_expect_corrupt(sr_session *t, const char *what)
+/* What each call must answer on a corrupted session: the estimate calls read
+ * every record; zcal_calib_view() reads a view's header, pose and sum of
+ * squares; zcal_calib_point_outlier() its header and one mask bit. */
+#define SEE_EST 0x1u     /* initialize and solve give ZCAL_ERR_CORRUPT */
+#define SEE_REFINE 0x2u  /* refine gives ZCAL_ERR_CORRUPT */
+#define SEE_VIEW 0x4u    /* zcal_calib_view(0) gives ZCAL_ERR_CORRUPT (else ZCAL_OK) */
+#define SEE_POINT 0x8u   /* zcal_calib_point_outlier(0, 0) gives ZCAL_ERR_CORRUPT (else ZCAL_OK) */
+#define SEE_ALL (SEE_EST | SEE_REFINE | SEE_VIEW | SEE_POINT)
+
+static void sr_expect_status(const char *what, const char *call, zcal_status got, zcal_status want)
+{
+    if (got != want) {
+        fail_msg("%s: %s gave %s, expected %s", what, call, zcal_status_str(got), zcal_status_str(want));
+    }
+}
+
+static void sr_expect_corrupt(sr_session *t, const char *what, unsigned see)
 {
     zcal_options o;
     zcal_result res, before;
@@ -108,36 +123,59 @@ static void sr_expect_corrupt(sr_session *t, const char *what)
     zcal_options_default(&o);
     memset(&res, 0xA7, sizeof res);
     before = res;
+    if ((see & SEE_VIEW) == 0u) {
+        sr_expect_status(what, "view", zcal_calib_view(&t->s, 0, &vr), ZCAL_OK);
+    }
+    if ((see & SEE_POINT) == 0u) {
+        sr_expect_status(what, "point_outlier", zcal_calib_point_outlier(&t->s, 0, 0, &out), ZCAL_OK);
+    }
+    if ((see & SEE_REFINE) != 0u) {
+        sr_expect_status(what, "refine", zcal_calib_refine(&t->s, &o, &res), ZCAL_ERR_CORRUPT);
+    }
+    if ((see & SEE_VIEW) != 0u) {
+        sr_expect_status(what, "view", zcal_calib_view(&t->s, 0, &vr), ZCAL_ERR_CORRUPT);
+    }
+    if ((see & SEE_POINT) != 0u) {
+        sr_expect_status(what, "point_outlier", zcal_calib_point_outlier(&t->s, 0, 0, &out),
+                         ZCAL_ERR_CORRUPT);
+    }
     st = zcal_calib_initialize(&t->s, &o, &res);
-    if (st != ZCAL_ERR_CORRUPT) fail_msg("%s: initialize gave %s", what, zcal_status_str(st));
-    st = zcal_calib_solve(&t->s, &o, &res);
-    if (st != ZCAL_ERR_CORRUPT) fail_msg("%s: solve gave %s", what, zcal_status_str(st));
-    st = zcal_calib_refine(&t->s, &o, &res);
-    if (st != ZCAL_ERR_CORRUPT && st != ZCAL_ERR_STATE) {
-        fail_msg("%s: refine gave %s", what, zcal_status_str(st));
-    }
+    sr_expect_status(what, "initialize", st, ZCAL_ERR_CORRUPT);
+    sr_expect_status(what, "solve", zcal_calib_solve(&t->s, &o, &res), ZCAL_ERR_CORRUPT);
     assert_true(sr_same_result(&res, &before));
-    st = zcal_calib_view(&t->s, 0, &vr);
-    if (st != ZCAL_ERR_CORRUPT && st != ZCAL_ERR_STATE) {
-        fail_msg("%s: view gave %s", what, zcal_status_str(st));
-    }
-    st = zcal_calib_point_outlier(&t->s, 0, 0, &out);
-    if (st != ZCAL_ERR_CORRUPT && st != ZCAL_ERR_STATE) {
-        fail_msg("%s: point_outlier gave %s", what, zcal_status_str(st));
-    }
 }
 
-/* One corruption of view 0's record, applied to a fresh solved session. */
+/* One corruption of view 0's record. */
 typedef enum {
     C_COUNT_HUGE, C_COUNT_SMALL, C_COUNT_GRID, C_FLAGS, C_OUTLIERS, C_USED, C_MASK, C_MASK_TAIL,
-    C_POINT_NAN, C_POINT_OUT, C_BOARD_NAN, C_POSE_NAN, C_SSE_NEG, C_KINDS
+    C_POINT_NAN, C_POINT_OUT, C_BOARD_NAN, C_POSE_NAN, C_SSE_NEG, C_H_NAN, C_POINTS_SAME, C_KINDS
 } corruption;
 
-static const char *const c_names[C_KINDS] = {
-    "point count 200000", "point count 3", "point count off the grid", "unknown flag bit",
-    "outlier count > points", "used count > points", "mask bit without its count",
-    "mask bit past the last point", "image point NaN", "image point outside the image",
-    "board point NaN", "pose NaN", "negative sum of squares"};
+typedef struct corruption_case {
+    const char *name;
+    unsigned see;   /* SEE_* */
+    int before;     /* applied before the solve (views only, homographies stored) */
+} corruption_case;
+
+static const corruption_case c_cases[C_KINDS] = {
+    {"point count 200000", SEE_ALL, 0},
+    {"point count 3", SEE_ALL, 0},
+    {"point count off the grid", SEE_ALL, 0},
+    {"unknown flag bit", SEE_ALL, 0},
+    {"outlier count > points", SEE_ALL, 0},
+    {"used count > points", SEE_ALL, 0},
+    {"mask bit without its count", SEE_EST | SEE_REFINE, 0},
+    {"mask bit past the last point", SEE_EST | SEE_REFINE, 0},
+    {"image point NaN", SEE_EST | SEE_REFINE, 0},
+    {"image point outside the image", SEE_EST | SEE_REFINE, 0},
+    {"board point NaN", SEE_EST | SEE_REFINE, 0},
+    {"pose NaN", SEE_EST | SEE_REFINE | SEE_VIEW, 0},
+    {"negative sum of squares", SEE_EST | SEE_REFINE | SEE_VIEW, 0},
+    /* the stored homography, before any LM pass overwrote it */
+    {"stored homography NaN", SEE_EST, 1},
+    /* every point moved onto one pixel: finite and inside the image, so
+     * only the refit of the homography can tell (refine does not refit) */
+    {"all points on one pixel", SEE_EST, 0}};
 
 static int corrupt_view0(sr_session *t, corruption c, int grid)
 {
@@ -145,6 +183,7 @@ static int corrupt_view0(sr_session *t, corruption c, int grid)
     zcal_real *r = sr_view_reals(t, 0, grid);
     zcal_point2 *img = (zcal_point2 *)(void *)(r + ZCAL_WS_VIEW_REALS);
     unsigned char *mask = (unsigned char *)(img + (size_t)SR_POINTS * (grid ? 1u : 2u));
+    unsigned j;
     switch (c) {
     case C_COUNT_HUGE: sr_set_u32(hdr, 0, 200000u); break;
     case C_COUNT_SMALL: sr_set_u32(hdr, 0, 3u); break;
@@ -155,7 +194,9 @@ static int corrupt_view0(sr_session *t, corruption c, int grid)
     case C_MASK: mask[2] = 0x10; break;
     case C_MASK_TAIL: /* a bit past the last point: n = 47 on a board of 48 */
         if (grid) return 0;
-        sr_set_u32(hdr, 0, SR_POINTS - 1u);
+        sr_set_u32(hdr, 0, SR_POINTS - 1u); /* n */
+        sr_set_u32(hdr, 2, 1u);             /* outliers: the count agrees with the mask */
+        sr_set_u32(hdr, 3, SR_POINTS - 1u); /* used */
         mask[(SR_POINTS - 1u) / 8u] |= (unsigned char)0x80u;
         break;
     case C_POINT_NAN: img[5].x = (zcal_real)NAN; break;
@@ -163,14 +204,21 @@ static int corrupt_view0(sr_session *t, corruption c, int grid)
     case C_BOARD_NAN: if (grid) return 0; img[SR_POINTS + 2].y = (zcal_real)NAN; break;
     case C_POSE_NAN: r[2] = (zcal_real)NAN; break;
     case C_SSE_NEG: r[6] = (zcal_real)-1; break;
+    case C_H_NAN: r[7 + 4] = (zcal_real)NAN; break; /* H overlays the LM block at reals 7..15 */
+    case C_POINTS_SAME:
+        for (j = 0; j < SR_POINTS; ++j) {
+            img[j].x = 10;
+            img[j].y = 10;
+        }
+        break;
     default: return 0;
     }
     return 1;
 }
 
-/* A corrupted view record is refused by every call, whatever the stage; the
- * worst one (200000 points) used to make initialize clear a mask past the
- * end of the workspace. */
+/* A corrupted view record is refused by every call that reads it; the worst
+ * one (200000 points) used to make initialize clear a mask past the end of
+ * the workspace. */
 static void test_corrupted_view_records(void **state)
 {
     int grid;
@@ -182,14 +230,24 @@ static void test_corrupted_view_records(void **state)
             sr_session t;
             zcal_options o;
             zcal_result res;
+            int applied = 1;
             sr_open(&t, grid);
             zcal_options_default(&o);
-            ZT_STATUS(zcal_calib_solve(&t.s, &o, &res), ZCAL_OK);
+            if (c_cases[c].before) {
+                applied = corrupt_view0(&t, (corruption)c, grid);
+            }
+            ZT_STATUS(zcal_calib_solve(&t.s, &o, &res), c_cases[c].before && applied ? ZCAL_ERR_CORRUPT
+                                                                                     : ZCAL_OK);
+            if (c_cases[c].before) {
+                ZT_STATUS(zcal_calib_initialize(&t.s, &o, &res), applied ? ZCAL_ERR_CORRUPT : ZCAL_OK);
+                sr_close(&t);
+                continue;
+            }
             if (!corrupt_view0(&t, (corruption)c, grid)) {
                 sr_close(&t);
                 continue;
             }
-            sr_expect_corrupt(&t, c_names[c]);
+            sr_expect_corrupt(&t, c_cases[c].name, c_cases[c].see);
             sr_close(&t);
         }
     }
@@ -220,9 +278,9 @@ static void test_corrupted_session_struct(void **state)
         case 7: t.s.priv.width = 0u; break;
         default: t.s.priv.grid_rows = 1000u; break;
         }
-        sr_expect_corrupt(&t, "session struct");
+        sr_expect_corrupt(&t, "session struct", SEE_ALL);
         st = zcal_calib_add_view(&t.s, (k % 2u) ? NULL : sr_board[0], sr_image[0], SR_POINTS, NULL);
-        if (st != ZCAL_ERR_CORRUPT && st != ZCAL_ERR_TOO_MANY_VIEWS && st != ZCAL_ERR_ARG) {
+        if (st != ZCAL_ERR_CORRUPT) {
             fail_msg("case %u: add_view gave %s", k, zcal_status_str(st));
         }
         assert_int_equal(zcal_calib_view_count(&t.s), 0u);
@@ -296,10 +354,46 @@ static void test_refused_call_changes_nothing(void **state)
     ZT_STATUS(zcal_calib_refine(&t.s, &bad, &res), ZCAL_ERR_OPTIONS_MISMATCH);
     bad.ftol = (zcal_real)NAN;
     ZT_STATUS(zcal_calib_solve(&t.s, &bad, &res), ZCAL_ERR_NONFINITE);
+    ZT_STATUS(zcal_calib_initialize(&t.s, NULL, &res), ZCAL_ERR_NULL);
+    ZT_STATUS(zcal_calib_add_view(&t.s, NULL, sr_image[0], SR_POINTS, NULL), ZCAL_ERR_TOO_MANY_VIEWS);
+    {
+        zcal_view_result vr;
+        int out;
+        ZT_STATUS(zcal_calib_view(&t.s, SR_VIEWS, &vr), ZCAL_ERR_ARG);
+        ZT_STATUS(zcal_calib_point_outlier(&t.s, 0, SR_POINTS, &out), ZCAL_ERR_ARG);
+    }
     assert_memory_equal(&copy, &t.s, sizeof copy);
     assert_memory_equal(wcopy, t.ws, t.bytes);
     free(wcopy);
     sr_close(&t);
+
+    /* views only: refine without an estimate (STATE), a view refused on
+     * its points, and too few views for the model (one view, skew) */
+    {
+        static const zcal_grid g = {SR_COLS, SR_ROWS, 1};
+        const zcal_calib_config cfg = {2, SR_POINTS, SR_W, SR_H, &g};
+        zcal_point2 off[SR_POINTS];
+        zcal_calib s1;
+        const size_t bytes = zcal_workspace_bytes(2, SR_POINTS, 1);
+        unsigned char *ws = malloc(bytes), *wc = malloc(bytes);
+        assert_true(ws != NULL && wc != NULL);
+        ZT_STATUS(zcal_calib_init(&s1, &cfg, ws, bytes), ZCAL_OK);
+        ZT_STATUS(zcal_calib_add_view(&s1, NULL, sr_image[0], SR_POINTS, NULL), ZCAL_OK);
+        copy = s1;
+        memcpy(wc, ws, bytes);
+        memcpy(off, sr_image[1], sizeof off);
+        off[3].x = (zcal_real)(SR_W + 10);
+        ZT_STATUS(zcal_calib_add_view(&s1, NULL, off, SR_POINTS, NULL), ZCAL_ERR_OUTSIDE_IMAGE);
+        ZT_STATUS(zcal_calib_refine(&s1, &o, &res), ZCAL_ERR_STATE);
+        bad = o;
+        bad.flags = ZCAL_FLAG_SKEW;
+        ZT_STATUS(zcal_calib_solve(&s1, &bad, &res), ZCAL_ERR_TOO_FEW_VIEWS);
+        ZT_STATUS(zcal_calib_initialize(&s1, &bad, &res), ZCAL_ERR_TOO_FEW_VIEWS);
+        assert_memory_equal(&copy, &s1, sizeof copy);
+        assert_memory_equal(wc, ws, bytes);
+        free(ws);
+        free(wc);
+    }
 }
 
 /* With USE_GUESS and a K1 model the guess's k2 p1 p2 k3 are not kept: they

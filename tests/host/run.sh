@@ -330,6 +330,27 @@ if run 2 "$o" "$CLI" calibrate -o "$A/keep.yml" --ros "$A" "$L" && has "$o.err" 
    [ "$(ls -A "$A")" = keep.yml ]; then
   ok "a directory as a target, one file for two outputs: refused, the existing target left as it was"
 else bad "targets refused" "$o.err"; fi
+R=$T/rollback
+mkdir -p "$R"
+printf 'old yml\n' >"$R/a.yml"
+printf 'old ros\n' >"$R/r.yaml"
+o=$T/out_rollback.txt
+if ZCAL_CLI_TEST_FAIL_RENAME=1 run 2 "$o" "$CLI" calibrate -o "$R/a.yml" --ros "$R/r.yaml" "$L" &&
+   has "$o.err" "rolled back" && has "$o.err" "no output file written" &&
+   [ "$(cat "$R/a.yml")" = "old yml" ] && [ "$(cat "$R/r.yaml")" = "old ros" ] &&
+   [ "$(ls -A "$R" | tr '\n' ' ')" = "a.yml r.yaml " ]; then
+  ok "the second rename fails (test hook): the first target renamed back to its old content, no file left behind"
+else ls -lA "$R" >>"$o.err"; bad "rename roll-back" "$o.err"; fi
+o=$T/out_sigpipe.txt
+# stdout is a pipe whose reading end is closed before the program starts
+if python3 -c 'import os, subprocess, sys
+r, w = os.pipe(); os.close(r)
+sys.exit(subprocess.run(sys.argv[1:], stdout=w).returncode)' "$CLI" calibrate --json -o "$R/p.yml" "$L" \
+   >"$o" 2>"$o.err"; then rc=0; else rc=$?; fi
+if [ "$rc" = 2 ] && has "$o.err" "cannot write stdout: Broken pipe" && [ ! -e "$R/p.yml" ] &&
+   [ "$(ls -A "$R" | tr '\n' ' ')" = "a.yml r.yaml " ]; then
+  ok "stdout a closed pipe: exit 2 naming it (no SIGPIPE death), no output or temporary file left"
+else echo "exit $rc" >>"$o.err"; bad "closed pipe on stdout" "$o.err"; fi
 o=$T/out_replace.txt
 if run 0 "$o" "$CLI" calibrate -o "$A/keep.yml" --ros /dev/null "$L" && has "$A/keep.yml" "camera_matrix" &&
    [ "$(stat -c %a "$A/keep.yml")" = 640 ] && [ "$(ls -A "$A")" = keep.yml ] && [ -c /dev/null ] &&
