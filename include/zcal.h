@@ -591,10 +591,14 @@ typedef struct zcal_view_result {
  *    with their counts, stored points finite and inside the image, stored poses
  *    finite): a session or workspace changed from outside gives
  *    ZCAL_ERR_CORRUPT, never an access outside the workspace. Only the
- *    workspace pointer itself cannot be checked. One corruption shows only
- *    while computing: a stored point changed to another value inside the image
- *    makes zcal_calib_solve()'s final re-run of its best start differ from the
- *    first run; that is ZCAL_ERR_CORRUPT too, and discards the estimate.
+ *    workspace pointer itself cannot be checked. Only values the library
+ *    cannot have written are recognised: a stored value changed to another
+ *    plausible one (a point moved within the image, a finite pose) gives
+ *    some other documented status or another answer, never an access
+ *    outside the workspace. Two such changes show while computing, and are
+ *    ZCAL_ERR_CORRUPT that discards the estimate: stored points whose
+ *    homography no longer fits (initialize, solve), and a solve whose final
+ *    re-run of its best start differs from the first run.
  *  - The same calls on the same data give bit-identical results.
  */
 typedef struct zcal_calib {

@@ -236,9 +236,10 @@ static void call_est(fz_fn fn, const zcal_options *opt)
         fz_check_result(r, o, W.cfg.image_width, W.cfg.image_height, W.what);
     } else {
         fuzz_check(memcmp(r, &r0, sizeof r0) == 0, "%s: result written on %s", W.what, zcal_status_str(st));
-        if (st == ZCAL_ERR_CORRUPT && fn == FZ_FN_SOLVE && !snap_same()) {
-            /* found while computing (the best start's re-run gave another
-             * answer): the estimate is discarded, as for any such failure */
+        if (st == ZCAL_ERR_CORRUPT && fn != FZ_FN_REFINE && !snap_same()) {
+            /* found while computing (a homography refit that fails, or the
+             * best start's re-run giving another answer): the estimate is
+             * discarded, as for any such failure */
             zcal_view_result v;
             const zcal_status vs = zcal_calib_view(ses(), 0, &v);
             fuzz_check(vs == ZCAL_ERR_STATE, "%s: ZCAL_ERR_CORRUPT while computing left an estimate (view: %s)",
