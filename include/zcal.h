@@ -13,13 +13,14 @@
  * and none keeps state outside the objects the caller passes in.
  *
  * Precision: built with ZCAL_REAL_FLOAT everything is float32. Its domain,
- * measured (tests/test_session_rules.c, 640 x 480, 12 views, 0.2 px noise):
- * fields of view down to 9 degrees (focal 6x the image width) and board
- * squares from 1e-6 to 1e12 units solve as in double. Narrower fields of
- * view lose the intrinsics to rounding in the Schur complement (the poses
- * explain almost all of a focal change): there float may return
- * ZCAL_ERR_PARALLEL_VIEWS where double succeeds (at 8 degrees 1 scene in 10,
- * at 5 degrees 4 in 10). Use the double build for telephoto lenses.
+ * tested in both precisions (tests/test_session_rules.c, 640 x 480, 12 views,
+ * 0.2 px noise, 10 scenes each): focal lengths up to 4000 px (6.25 times the
+ * image width, a 9.1 degree field of view) and board squares from 1e-6 to
+ * 1e12 units solve, within 6 standard deviations of the truth. Narrower
+ * fields of view lose the intrinsics to rounding in the Schur complement
+ * (the poses explain almost all of a focal change): there float may return
+ * ZCAL_ERR_PARALLEL_VIEWS where double succeeds. Use the double build for
+ * telephoto lenses.
  */
 #ifndef ZCAL_H
 #define ZCAL_H
@@ -687,7 +688,8 @@ ZCAL_NODISCARD zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_optio
  * values (rules at the flags) whatever initialize was given.
  * ZCAL_FLAG_USE_GUESS chooses the start, which refine does not do: it is
  * accepted only when the estimate came from an initialize or solve given
- * USE_GUESS with a guess equal in every value (whichever start won), and
+ * USE_GUESS with a guess equal in every value (whichever start won; compared
+ * by a 32-bit hash of the ten values kept in the session), and
  * refused with ZCAL_ERR_OPTIONS_MISMATCH otherwise: the same options can be
  * given to solve and then to refine.
  * Refuses with ZCAL_ERR_PARALLEL_VIEWS or ZCAL_ERR_PURE_TRANSLATION only when

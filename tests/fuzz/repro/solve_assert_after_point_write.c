@@ -1,9 +1,12 @@
 /* Reproducer for tests/fuzz/FINDINGS.md (fuzz_workspace): a stored image
  * point changed from outside to another value inside the image (which the
- * session's checks cannot tell from a real one) makes zcal_calib_solve()
- * abort on ZCAL_ASSERT(tmp.rms == best_rms) (src/calib.c): the first start
- * uses the homography stored at add_view, the refinement overwrites it, the
- * later starts and the re-run of the best one refit it from the changed point.
+ * session's checks cannot tell from a real one) made zcal_calib_solve()
+ * abort on an assert that its re-run of the best start gives the first run's
+ * answer: the first start uses the homography stored at add_view, the
+ * refinement overwrites it, the later starts and the re-run refit it from
+ * the changed point. Now a different re-run is ZCAL_ERR_CORRUPT. Exits 1 if
+ * solve gives a status other than OK, NO_CONVERGENCE, CORRUPT or a named
+ * degeneracy, or if a failed solve left an estimate behind.
  *   make lib && cc -std=c99 -Iinclude -Isrc -Itests/support tests/fuzz/repro/solve_assert_after_point_write.c \
  *       tests/support/synth.c build/libzcal.a -lm && ./a.out
  * Private layout from src/session.h, only to place the write. */
@@ -47,8 +50,18 @@ int main(void)
         opt.max_iterations = 7;
         zt_to_zcal(&cam, &opt.guess);
         opt.guess.fx *= (zcal_real)zt_uniform(&rng, 0.7, 1.3);
-        st = zcal_calib_solve(&s, &opt, &res); /* aborts in the failing case */
-        printf("try %u: solve %s, starts %u\n", tries, zcal_status_str(st), res.starts);
+        st = zcal_calib_solve(&s, &opt, &res); /* used to abort */
+        printf("try %u: solve %s\n", tries, zcal_status_str(st));
+        if (st != ZCAL_OK && st != ZCAL_ERR_NO_CONVERGENCE && st != ZCAL_ERR_CORRUPT &&
+            st != ZCAL_ERR_PARALLEL_VIEWS && st != ZCAL_ERR_DISTORTION_NOT_INVERTIBLE) {
+            return 1;
+        }
+        if (st != ZCAL_OK) {
+            zcal_view_result vr;
+            if (zcal_calib_view(&s, 0, &vr) != ZCAL_ERR_STATE) {
+                return 1; /* a failure must discard the estimate */
+            }
+        }
     }
     return 0;
 }
