@@ -162,7 +162,9 @@ static zcal_status session_check(const zcal_calib *s)
              : (t->priv.grid_rows != 0u || t->priv.grid_pitch != ZR(0))) {
         return ZCAL_ERR_CORRUPT;
     }
-    if (t->priv.stage != STAGE_VIEWS && !zcal_camera_finite(&t->priv.camera)) {
+    if (t->priv.stage != STAGE_VIEWS &&
+        (!zcal_camera_finite(&t->priv.camera) || !zfinite(t->priv.init_rms) ||
+         !(t->priv.init_rms >= ZR(0)) || !zfinite(t->priv.structure))) {
         return ZCAL_ERR_CORRUPT;
     }
     return ZCAL_OK;
@@ -688,7 +690,15 @@ static zcal_status data_radius(const zcal_calib *s, zcal_real *out)
             if (!(Xc[2] > ZR(0))) {
                 return ZCAL_ERR_BEHIND_CAMERA; /* the LM's last pass projected it: cannot happen */
             }
-            r2max = zmax(r2max, (Xc[0] * Xc[0] + Xc[1] * Xc[1]) / (Xc[2] * Xc[2]));
+            {
+                /* normalised first: squares of huge board coordinates would overflow */
+                const zcal_real xn = Xc[0] / Xc[2], yn = Xc[1] / Xc[2];
+                const zcal_real r2 = xn * xn + yn * yn;
+                if (!zfinite(r2)) {
+                    return ZCAL_ERR_NONFINITE;
+                }
+                r2max = zmax(r2max, r2);
+            }
         }
     }
     *out = zsqrt(r2max);

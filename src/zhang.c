@@ -349,7 +349,9 @@ zcal_status zcal_zhang_intrinsics_strided(const zcal_real *H, size_t stride, uin
     if (st != ZCAL_OK) {
         return st;
     }
-    if (ok && (flags & ZCAL_FLAG_SKEW) != 0u && (flags & ZCAL_FLAG_FIX_ASPECT) != 0u) {
+    if (ok && (flags & ZCAL_FLAG_FIX_ASPECT) != 0u) {
+        /* exactly fx = aspect fy: the constraint row alone holds it only to
+         * rounding (and with skew it was left out) */
         const zcal_real f = zsqrt(out.fx * out.fy / aspect);
         out.fy = f;
         out.fx = aspect * f;
