@@ -117,7 +117,10 @@ CPPCHECK_FLAGS := --std=c99 --language=c --enable=warning,style,performance,port
                   --template='{file}:{line}: {severity}: {id}: {message}' \
                   -Iinclude -Isrc $(CPPCHECK_STDC)
 
+# The build directory starts empty each run: cppcheck 2.10's cached results
+# of an older tree gave false MISRA 5.6 / 8.5 findings in the header.
 cppcheck: $(LIB_SRCS) $(LIB_HDRS) $(MISRA_DIR)/suppressions.txt
+	@rm -rf $(CPPCHECK_OUT)
 	@mkdir -p $(CPPCHECK_OUT)/f64 $(CPPCHECK_OUT)/f32
 	@fail=0; \
 	for cfg in f64 f32; do \

@@ -961,6 +961,20 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
     return ZCAL_OK;
 }
 
+/* The checks zcal_calib_view() and zcal_calib_point_outlier() share: a
+ * sound session struct with an estimate, and view i within it. */
+static zcal_status view_query_check(const zcal_calib *s, uint32_t i)
+{
+    zcal_status st = session_check(s);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    if (s->priv.stage == STAGE_VIEWS) {
+        return ZCAL_ERR_STATE;
+    }
+    return i < s->priv.n_views ? ZCAL_OK : ZCAL_ERR_ARG;
+}
+
 zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i, zcal_view_result *out)
 {
     const view_hdr *h;
@@ -970,17 +984,10 @@ zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i, zcal_view_result *o
     if (s == 0 || out == 0) {
         return ZCAL_ERR_NULL;
     }
-    st = session_check(s);
-    if (st != ZCAL_OK) {
-        return st;
+    st = view_query_check(s, i);
+    if (st == ZCAL_OK) {
+        st = view_result_check(s, i);
     }
-    if (s->priv.stage == STAGE_VIEWS) {
-        return ZCAL_ERR_STATE;
-    }
-    if (i >= s->priv.n_views) {
-        return ZCAL_ERR_ARG;
-    }
-    st = view_result_check(s, i);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -1003,17 +1010,10 @@ zcal_status zcal_calib_point_outlier(const zcal_calib *s, uint32_t i, uint32_t j
     if (s == 0 || outlier == 0) {
         return ZCAL_ERR_NULL;
     }
-    st = session_check(s);
-    if (st != ZCAL_OK) {
-        return st;
+    st = view_query_check(s, i);
+    if (st == ZCAL_OK) {
+        st = view_header_check(s, i);
     }
-    if (s->priv.stage == STAGE_VIEWS) {
-        return ZCAL_ERR_STATE;
-    }
-    if (i >= s->priv.n_views) {
-        return ZCAL_ERR_ARG;
-    }
-    st = view_header_check(s, i);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -1021,6 +1021,7 @@ zcal_status zcal_calib_point_outlier(const zcal_calib *s, uint32_t i, uint32_t j
     if (j >= h->n) {
         return ZCAL_ERR_ARG;
     }
-    *outlier = ((h->flags & ZCAL_VIEW_REJECTED) != 0u || zcal_is_outlier(zcal_view_mask(s, i), j)) ? 1 : 0;
+    *outlier = ((h->flags & ZCAL_VIEW_REJECTED) != 0u ||
+                zcal_is_outlier(zcal_view_mask(s, i), j)) ? 1 : 0;
     return ZCAL_OK;
 }
