@@ -575,7 +575,8 @@ typedef struct zcal_view_result {
  *  - A call refused on its arguments or on the session's state (ZCAL_ERR_NULL,
  *    ZCAL_ERR_ARG, ZCAL_ERR_NONFINITE of an option, ZCAL_ERR_STATE,
  *    ZCAL_ERR_CORRUPT, ZCAL_ERR_OPTIONS_MISMATCH, ZCAL_ERR_TOO_FEW_VIEWS from
- *    the view count, ZCAL_ERR_TOO_MANY_VIEWS) changes nothing, byte for byte.
+ *    the view count (for refine, the views robust mode has not rejected),
+ *    ZCAL_ERR_TOO_MANY_VIEWS) changes nothing, byte for byte.
  *    So does a view that zcal_calib_add_view() refuses.
  *  - zcal_calib_initialize(), zcal_calib_refine() and zcal_calib_solve() that
  *    fail while computing discard the estimate: the session then holds its

@@ -163,7 +163,8 @@ static zcal_status session_check(const zcal_calib *s)
         return ZCAL_ERR_CORRUPT;
     }
     if (t->priv.stage != STAGE_VIEWS &&
-        (!zcal_camera_finite(&t->priv.camera) || !zfinite(t->priv.init_rms) ||
+        (t->priv.init == ZCAL_INIT_NONE || !zcal_camera_finite(&t->priv.camera) ||
+         !zfinite(t->priv.init_rms) ||
          !(t->priv.init_rms >= ZR(0)) || !zfinite(t->priv.structure))) {
         return ZCAL_ERR_CORRUPT;
     }

@@ -401,8 +401,10 @@ static void est_failure(fz_fn fn, zcal_status st, const zcal_options *o, unsigne
     }
     if (!ca && !cb) {
         /* nothing changed: a refusal, or a failure before any estimate */
+        /* refine counts the views robust mode has not rejected: too few of
+         * them is a refusal at entry the harness cannot predict */
         fuzz_check(entry_refusal(st, o, verdict) || (st == ZCAL_ERR_NONFINITE && (verdict & FZ_OPT_EDGE) != 0u) ||
-                       G.stage != ST_EST,
+                       (fn == FZ_FN_REFINE && st == ZCAL_ERR_TOO_FEW_VIEWS) || G.stage != ST_EST,
                    "%s failed with %s while computing and kept the estimate", name, zcal_status_str(st));
         return;
     }
