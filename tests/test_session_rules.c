@@ -377,6 +377,7 @@ static void test_refused_call_changes_nothing(void **state)
         const size_t bytes = zcal_workspace_bytes(2, SR_POINTS, 1);
         unsigned char *ws = malloc(bytes), *wc = malloc(bytes);
         assert_true(ws != NULL && wc != NULL);
+        memset(ws, 0x5A, bytes); /* compared bytewise below: no uninitialised bytes */
         ZT_STATUS(zcal_calib_init(&s1, &cfg, ws, bytes), ZCAL_OK);
         ZT_STATUS(zcal_calib_add_view(&s1, NULL, sr_image[0], SR_POINTS, NULL), ZCAL_OK);
         copy = s1;
