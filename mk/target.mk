@@ -27,8 +27,12 @@ TT        := tests/target
 # multi-second host cases (n = ZCAL_MAX_POINTS_PER_VIEW homography: minutes
 # under emulation), visibly (SKIPPED); the host runs cover them.
 TGT_GUEST_ENV ?= ZCAL_TEST_QUICK=1
-# Seconds before a QEMU run counts as a hang.
-TGT_TIMEOUT ?= 300
+# Seconds before a QEMU run counts as a hang. The longest program (the
+# Cortex-M0+ build's test_calib, about 140 G emulated instructions) took 210 s
+# with the other suites and two fuzzers sharing the 2 cores, and passed 300 s
+# under heavier load: a hang is endless, so the bound leaves room for a
+# loaded CI machine.
+TGT_TIMEOUT ?= 600
 # Real corner data for the end-to-end run (made by mk/host.mk from OpenCV's
 # sample images). Override to try other data: make target-test E2E_CORNERS=...
 E2E_CORNERS ?= $(BUILD)/data/left.corners
