@@ -385,7 +385,7 @@ typedef struct zcal_radial_acc {
 ZCAL_NODISCARD zcal_status zcal_radial_init(zcal_radial_acc *acc);
 
 /**
- * @brief Add one view's points to the k1, k2 least squares (lecture's D k = d).
+ * @brief Add one view's points to the k1, k2 least squares (the linear system D k = d of docs/DESIGN.md 3.3).
  * @param[in,out] acc    accumulator
  * @param[in]     cam    intrinsics (distortion ignored)
  * @param[in]     pose   board pose of the view

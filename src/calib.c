@@ -411,8 +411,9 @@ static zcal_status check_options(const zcal_options *opt)
 
 /* The model the options ask for, imposed on cam: the distortion terms it does
  * not estimate and the skew (without ZCAL_FLAG_SKEW) are 0, a fixed aspect
- * ratio or principal point takes its fixed value. */
-static void apply_model(const zcal_calib *s, const zcal_options *opt, zcal_camera *cam)
+ * ratio or principal point takes its fixed value. Returns the fixed aspect
+ * ratio fx / fy (1 when the options fix none). */
+static zcal_real apply_model(const zcal_calib *s, const zcal_options *opt, zcal_camera *cam)
 {
     zcal_real aspect, cx, cy;
     unsigned k;
@@ -430,6 +431,7 @@ static void apply_model(const zcal_calib *s, const zcal_options *opt, zcal_camer
         cam->cx = cx;
         cam->cy = cy;
     }
+    return aspect;
 }
 
 /* FNV-1a over the bytes of the guess's intrinsics and distortion (not
@@ -506,7 +508,7 @@ static zcal_status run_start(zcal_calib *s, const zcal_options *opt, start_kind 
     if (kind == START_GUESS) {
         cam = opt->guess;
         cam.valid_radius = ZR(0);
-        apply_model(s, opt, &cam);
+        (void)apply_model(s, opt, &cam);
         ik = ZCAL_INIT_GUESS;
     } else if (kind == START_CLOSED) {
         st = zcal_start_closed(s, opt, &cam, &ik);
@@ -524,7 +526,7 @@ static zcal_status run_start(zcal_calib *s, const zcal_options *opt, start_kind 
         st = zcal_start_radial(s, opt->dist, &cam);
     }
     if (st == ZCAL_OK) {
-        apply_model(s, opt, &cam); /* idempotent for the starts that honour it already */
+        (void)apply_model(s, opt, &cam); /* idempotent for the starts that honour it already */
         st = zcal_residual_pass(s, &cam, &cost, &npts);
     }
     if (st != ZCAL_OK) {
@@ -793,14 +795,12 @@ static zcal_status refine_run(zcal_calib *s, const zcal_options *opt, zcal_resul
     param_map pm;
     lm_report rep;
     domain_out dom;
-    zcal_real aspect, cx, cy;
     zcal_status st;
     uint32_t round;
     cam = s->priv.camera;
     cam.valid_radius = ZR(0); /* the solver's own projections are not limited */
-    apply_model(s, opt, &cam); /* refine's own options decide the model */
-    zcal_fixed_values(opt->flags, &opt->guess, s->priv.width, s->priv.height, &aspect, &cx, &cy);
-    zcal_param_map_make(opt, aspect, &pm);
+    /* refine's own options decide the model */
+    zcal_param_map_make(opt, apply_model(s, opt, &cam), &pm);
     for (round = 0;; ++round) {
         if (active_views(s) < min_views(opt)) {
             return ZCAL_ERR_TOO_FEW_VIEWS;

@@ -11,7 +11,7 @@
  *    h is the right singular vector of that factor for its smallest singular
  *    value (one-sided Jacobi SVD, bounded sweeps).
  * 3. Maximum likelihood: Levenberg-Marquardt on the 9 entries minimising the
- *    image-side error (the lecture's ML estimate), still in normalised
+ *    image-side error (the maximum-likelihood estimate), still in normalised
  *    coordinates (a uniform scale of the image error leaves the minimiser
  *    unchanged). The residual is invariant to h -> s h, so J h = 0 and J^T J
  *    is singular along h; adding rho h h^T / |h|^2 (rho = mean diagonal)

@@ -1,6 +1,6 @@
 /* zhang.c - Zhang's closed-form intrinsics, extrinsics from H, linear k1 k2.
  *
- * Closed form (Zhang 1998, and the lecture). With B = A^-T A^-1 symmetric,
+ * Closed form (Zhang 1998). With B = A^-T A^-1 symmetric,
  * b = (B11, B12, B22, B13, B23, B33) and h_i the i-th column of H, the
  * orthonormality of r1, r2 gives two linear constraints per view:
  *     v12^T b = 0,   (v11 - v22)^T b = 0,

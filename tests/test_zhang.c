@@ -146,7 +146,7 @@ static void test_extrinsics_exact(void **state)
     }
 }
 
-/* Radial-only lens, true intrinsics and poses: the lecture's D k = d is exact. */
+/* Radial-only lens, true intrinsics and poses: the linear D k = d is exact. */
 static void test_radial_exact(void **state)
 {
     zt_rng r;
