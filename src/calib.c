@@ -6,8 +6,10 @@
 
 #include "lens.h"
 #include "linalg.h"
+#include "refine.h"
 #include "start.h"
-#include "zhang_priv.h"
+#include "robust.h"
+#include "zhang.h"
 
 /* Session stages (zcal_calib.priv.stage). */
 #define STAGE_VIEWS 0u   /* views only: no estimate */
@@ -309,9 +311,7 @@ zcal_status zcal_calib_add_view(zcal_calib *s, const zcal_point2 *board, const z
         bs.cols = s->priv.grid_cols;
         bs.pitch = s->priv.grid_pitch;
     } else {
-        bs.pts = board;
-        bs.cols = 0;
-        bs.pitch = ZR(0);
+        zcal_board_src_points(&bs, board);
     }
     st = zcal_homography_check_points(&bs, image, n);
     if (st != ZCAL_OK) {

@@ -16,6 +16,11 @@ zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g, int wi
 /* Every member of cam finite (valid_radius included). */
 int zcal_camera_finite(const zcal_camera *cam);
 
+/* The 10-vector fx fy cx cy skew k1 k2 p1 p2 k3 (ZCAL_P_* order) of a camera,
+ * and back; from_vec sets valid_radius to 0 (not limited). */
+void zcal_camera_to_vec(const zcal_camera *c, zcal_real x[ZCAL_NUM_INTRINSICS]);
+void zcal_camera_from_vec(const zcal_real x[ZCAL_NUM_INTRINSICS], zcal_camera *c);
+
 /* Project the board point (X, Y, 0) to uv. ZCAL_ERR_BEHIND_CAMERA when
  * Zc <= 0, ZCAL_ERR_NONFINITE on overflow. */
 zcal_status zcal_project_board(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,

@@ -17,7 +17,7 @@
  *    is singular along h; adding rho h h^T / |h|^2 (rho = mean diagonal)
  *    removes that one direction without changing the step orthogonal to h.
  */
-#include "homography_priv.h"
+#include "homography.h"
 
 #include "linalg.h"
 
@@ -159,9 +159,7 @@ zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal
     if (board == 0 || image == 0) {
         return ZCAL_ERR_NULL;
     }
-    isrc.pts = image;
-    isrc.cols = 0;
-    isrc.pitch = ZR(0);
+    zcal_board_src_points(&isrc, image);
     if (n > ZCAL_MAX_POINTS_PER_VIEW) {
         return ZCAL_ERR_ARG;
     }
@@ -367,9 +365,7 @@ zcal_status zcal_homography_estimate(const zcal_point2 *board, const zcal_point2
     if (board == 0 || H == 0) {
         return ZCAL_ERR_NULL;
     }
-    b.pts = board;
-    b.cols = 0;
-    b.pitch = ZR(0);
+    zcal_board_src_points(&b, board);
     st = zcal_homography_check_points(&b, image, n);
     if (st != ZCAL_OK) {
         return st;
@@ -388,9 +384,7 @@ zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *
 
     {
         zcal_board_src isrc;
-        isrc.pts = image;
-        isrc.cols = 0;
-        isrc.pitch = ZR(0);
+        zcal_board_src_points(&isrc, image);
         /* cannot fail on points zcal_homography_check_points() accepted; a
          * session's stored points changed from outside can fail here */
         st = make_norm(board, n, &tb);

@@ -56,14 +56,6 @@ void zcal_cross3(const zcal_real a[3], const zcal_real b[3], zcal_real c[3]);
 zcal_real zcal_dot3(const zcal_real a[3], const zcal_real b[3]);
 zcal_real zcal_det3(const zcal_real A[9]);
 
-/* Nearest rotation (Frobenius) to Q: R = U V^T from the SVD Q = U S V^T,
- * with det R = +1. ZCAL_ERR_DEGENERATE_VIEW when Q has rank < 2. */
-zcal_status zcal_nearest_rotation(const zcal_real Q[9], zcal_real R[9]);
-
-/* Rodrigues vector of a rotation matrix known to be one (no checks, no
- * Jacobian): the value path of zcal_rodrigues_from_matrix(). */
-zcal_status zcal_rotation_to_rvec(const zcal_real R[9], zcal_real rvec[3]);
-
 /* 1 if all n values are finite. */
 int zcal_all_finite(const zcal_real *x, unsigned n);
 

@@ -31,39 +31,12 @@
  * exact Schur complement S, and S^-1 is the intrinsics block of (J^T J)^-1:
  * cov(a) = sigma^2 S^-1 with sigma^2 = sum |e|^2 / (2N - p_total).
  */
-#include "session.h"
+#include "refine.h"
 
 #include "linalg.h"
 
 /* Marquardt parameter below which the pose blocks are solved undamped. */
 #define LAMBDA_UNDAMPED ZR(1e-6)
-
-static void cam_to_vec(const zcal_camera *c, zcal_real x[ZCAL_NUM_INTRINSICS])
-{
-    unsigned k;
-    x[ZCAL_P_FX] = c->fx;
-    x[ZCAL_P_FY] = c->fy;
-    x[ZCAL_P_CX] = c->cx;
-    x[ZCAL_P_CY] = c->cy;
-    x[ZCAL_P_SKEW] = c->skew;
-    for (k = 0; k < 5; ++k) {
-        x[ZCAL_P_K1 + k] = c->dist[k];
-    }
-}
-
-void zcal_vec_to_cam(const zcal_real x[ZCAL_NUM_INTRINSICS], zcal_camera *c)
-{
-    unsigned k;
-    c->fx = x[ZCAL_P_FX];
-    c->fy = x[ZCAL_P_FY];
-    c->cx = x[ZCAL_P_CX];
-    c->cy = x[ZCAL_P_CY];
-    c->skew = x[ZCAL_P_SKEW];
-    for (k = 0; k < 5; ++k) {
-        c->dist[k] = x[ZCAL_P_K1 + k];
-    }
-    c->valid_radius = ZR(0);
-}
 
 void zcal_param_map_make(const zcal_options *opt, zcal_real aspect, param_map *pm)
 {
@@ -451,14 +424,14 @@ static void apply_intrinsics(const param_map *pm, const zcal_camera *cam, const 
 {
     zcal_real x[ZCAL_NUM_INTRINSICS];
     unsigned a;
-    cam_to_vec(cam, x);
+    zcal_camera_to_vec(cam, x);
     for (a = 0; a < pm->p; ++a) {
         x[pm->idx[a]] += da[a];
     }
     if (pm->fix_aspect) {
         x[ZCAL_P_FX] = pm->aspect * x[ZCAL_P_FY];
     }
-    zcal_vec_to_cam(x, out);
+    zcal_camera_from_vec(x, out);
 }
 
 /* Cost at the trial state (intrinsics ct, poses + db); *xrel gets the
@@ -650,7 +623,7 @@ static zcal_status covariance(const zcal_calib *s, const param_map *pm, zcal_rea
     if (pm->fix_aspect) {
         x[ZCAL_P_FX] = pm->aspect * x[ZCAL_P_FY];
     }
-    zcal_vec_to_cam(x, &rep->std);
+    zcal_camera_from_vec(x, &rep->std);
     rep->vif = vif;
     /* a variance inflation beyond what the working precision resolves: the
      * views do not determine the intrinsics */

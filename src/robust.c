@@ -19,7 +19,7 @@
  * |e|, then three passes of a 32-bin histogram, each narrowing the interval
  * that holds the median by 32 (relative precision 32^-3 = 3e-5).
  */
-#include "session.h"
+#include "robust.h"
 
 #define HIST_BINS 32u
 #define HIST_PASSES 3u

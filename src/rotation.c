@@ -9,6 +9,8 @@
  * from their Taylor series (4 terms each; the first omitted term is below
  * 1e-14 relative for theta < 0.1 in double, 1e-9 for theta < 0.5 in float).
  */
+#include "rotation.h"
+
 #include "linalg.h"
 
 static void skew3(const zcal_real v[3], zcal_real K[9])
@@ -209,6 +211,52 @@ zcal_status zcal_rodrigues_from_matrix(const zcal_real R[9], zcal_real rvec[3], 
     }
     for (k = 0; k < 3; ++k) {
         rvec[k] = out[k];
+    }
+    return ZCAL_OK;
+}
+
+/* Kabsch/Umeyama: R = U diag(1, 1, det(U V^T)) V^T. U's third column is
+ * taken as u1 x u2 (so det U = +1); if det V = -1 the third column of V is
+ * negated, which flips the direction belonging to the smallest singular
+ * value, the one the rank-2 data says least about. */
+zcal_status zcal_nearest_rotation(const zcal_real Q[9], zcal_real R[9])
+{
+    zcal_real A[9], V[9], sv[3], U[9];
+    unsigned i, j;
+    zcal_status st;
+    for (i = 0; i < 9; ++i) {
+        A[i] = Q[i];
+    }
+    st = zcal_svd_jacobi(A, 3, 3, V, sv, 0);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    if (!(sv[1] > ZCAL_TOL_RANK * sv[0])) {
+        return ZCAL_ERR_DEGENERATE_VIEW;
+    }
+    for (i = 0; i < 3; ++i) {
+        U[i * 3 + 0] = A[i * 3 + 0] / sv[0];
+        U[i * 3 + 1] = A[i * 3 + 1] / sv[1];
+    }
+    {
+        const zcal_real u1[3] = {U[0], U[3], U[6]};
+        const zcal_real u2[3] = {U[1], U[4], U[7]};
+        zcal_real u3[3];
+        zcal_cross3(u1, u2, u3);
+        U[2] = u3[0];
+        U[5] = u3[1];
+        U[8] = u3[2];
+    }
+    if (zcal_det3(V) < ZR(0)) {
+        V[2] = -V[2];
+        V[5] = -V[5];
+        V[8] = -V[8];
+    }
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < 3; ++j) {
+            R[i * 3 + j] =
+                U[i * 3 + 0] * V[j * 3 + 0] + U[i * 3 + 1] * V[j * 3 + 1] + U[i * 3 + 2] * V[j * 3 + 2];
+        }
     }
     return ZCAL_OK;
 }

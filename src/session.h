@@ -20,7 +20,7 @@
 #define ZCAL_SESSION_H
 
 #include "camera.h"
-#include "homography_priv.h"
+#include "homography.h"
 
 #define ZCAL_SESSION_MAGIC 0x7A63616Cu /* "zcal" */
 
@@ -33,7 +33,7 @@
 
 /* view_hdr.flags (internal bits besides the public ZCAL_VIEW_REJECTED). */
 #define VIEW_H_VALID 0x100u
-#define VIEW_TMP_POSED 0x400u    /* has a radial camera (radial.c), while that start runs */
+#define VIEW_TMP_POSED 0x400u    /* has a radial camera (start_radial.c), while that start runs */
 
 /* Largest number of free intrinsics. */
 #define ZCAL_P_MAX ZCAL_NUM_INTRINSICS
@@ -54,14 +54,6 @@ typedef struct zcal_ws_global {
     zcal_real V[36];                      /* per-view J_b^T J_b, then its scaled Cholesky factor */
     zcal_real d6[6];                      /* per-view Jacobi scaling of V */
 } zcal_ws_global;
-
-/* Which intrinsics are free, and how the 10-vector follows from them. */
-typedef struct param_map {
-    unsigned p;               /* free intrinsics */
-    unsigned idx[ZCAL_P_MAX]; /* their index in fx fy cx cy skew k1 k2 p1 p2 k3 */
-    int fix_aspect;           /* fx = aspect * fy, fy free */
-    zcal_real aspect;
-} param_map;
 
 static inline view_hdr *zcal_view_hdr(const zcal_calib *s, uint32_t i)
 {
@@ -108,9 +100,7 @@ static inline void zcal_view_board_src(const zcal_calib *s, uint32_t i, zcal_boa
         b->cols = s->priv.grid_cols;
         b->pitch = s->priv.grid_pitch;
     } else {
-        b->pts = zcal_view_board(s, i);
-        b->cols = 0;
-        b->pitch = ZR(0);
+        zcal_board_src_points(b, zcal_view_board(s, i));
     }
 }
 
@@ -131,48 +121,5 @@ static inline void zcal_pose_store(zcal_real *r, const zcal_pose *p)
         r[VIEW_R_POSE + 3u + k] = p->tvec[k];
     }
 }
-
-/* The 10-vector fx fy cx cy skew k1 k2 p1 p2 k3 -> camera. */
-void zcal_vec_to_cam(const zcal_real x[ZCAL_NUM_INTRINSICS], zcal_camera *c);
-
-/* Free parameters for the options; aspect is fx / fy when ZCAL_FLAG_FIX_ASPECT. */
-void zcal_param_map_make(const zcal_options *opt, zcal_real aspect, param_map *pm);
-
-/* Statistics of one LM run, filled by zcal_lm_run. */
-typedef struct lm_report {
-    uint32_t iterations;
-    zcal_stop_reason stop;
-    zcal_real cost;  /* final sum of squared residuals */
-    uint32_t npts;   /* points used */
-    zcal_camera std; /* standard deviations */
-    zcal_real sigma;
-    zcal_real structure; /* mean |e|^2 over half the mean |e_j - e_j'|^2 of successive points:
-                            about 1 for white residuals, large for a systematic misfit */
-    zcal_real vif;   /* largest variance inflation factor of fx fy cx cy skew */
-} lm_report;
-
-/* Levenberg-Marquardt over intrinsics and every pose (refine.c). On success
- * *cam, the poses and the per-view RMS in the workspace are updated. */
-zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map *pm,
-                        zcal_camera *cam, lm_report *rep);
-
-/* Residual (observed - projected, pixels) of point j of view i at geom. */
-zcal_status zcal_point_residual(const zcal_calib *s, uint32_t i, uint32_t j, const zcal_camera *cam,
-                                const zcal_view_geom *geom, zcal_real e[2]);
-
-/* Sum of squared residuals over the inliers of view i at pose. */
-zcal_status zcal_view_sse(const zcal_calib *s, uint32_t i, const zcal_camera *cam,
-                          const zcal_pose *pose, zcal_real *sse, uint32_t *used);
-
-/* Residual pass at the current state: sum of squares per view (into the
- * view's SSE slot) and in total; points behind the camera fail. */
-zcal_status zcal_residual_pass(const zcal_calib *s, const zcal_camera *cam, zcal_real *cost,
-                               uint32_t *npts);
-
-/* One round of outlier rejection at the current state (robust.c): marks
- * points beyond opt->robust_k robust sigmas, rejects views that lost most
- * of their points; *changed counts points and views whose state changed. */
-zcal_status zcal_robust_round(zcal_calib *s, const zcal_options *opt, const zcal_camera *cam,
-                              uint32_t *changed);
 
 #endif /* ZCAL_SESSION_H */

@@ -17,7 +17,7 @@
  *    wherever the closed form cannot (OpenCV's own start is its first
  *    candidate family: principal point at the centre).
  *
- * 3. The radial camera (radial.c): principal point, rotations and focal
+ * 3. The radial camera (start_radial.c): principal point, rotations and focal
  *    length from the directions of the points about the centre, which
  *    radial distortion does not change. It answers where the two above lead
  *    the LM into a local minimum: measured on the stress test (tests/stress),
@@ -36,7 +36,8 @@
 #include "start.h"
 
 #include "linalg.h"
-#include "zhang_priv.h"
+#include "refine.h"
+#include "zhang.h"
 
 /* Focal-length search: coarse grid f = hd 2^(k/2), k = SEARCH_K_LO..SEARCH_K_HI
  * (hd: half the image diagonal, pixels), then two refinements by 2^(+-1/4)

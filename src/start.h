@@ -8,7 +8,7 @@
 typedef enum start_kind {
     START_GUESS = 0,  /* the caller's guess (ZCAL_FLAG_USE_GUESS) */
     START_CLOSED = 1, /* Zhang's closed form, else its fallback */
-    START_RADIAL = 2, /* the radial camera: centre, poses and focal, unaffected by radial distortion (radial.c) */
+    START_RADIAL = 2, /* the radial camera: centre, poses and focal, unaffected by radial distortion (start_radial.c) */
     START_SEARCH = 3  /* focal-length search about the image centre */
 } start_kind;
 
@@ -35,7 +35,7 @@ zcal_status zcal_start_closed(const zcal_calib *s, const zcal_options *opt, zcal
 zcal_status zcal_start_search(const zcal_calib *s, const zcal_options *opt, zcal_camera *cam);
 
 /* Intrinsics (distortion zero) and every pose from the views' radial
- * cameras, which distortion cannot mislead (radial.c). */
+ * cameras, which distortion cannot mislead (start_radial.c). */
 zcal_status zcal_start_radial_camera(const zcal_calib *s, const zcal_options *opt, zcal_camera *cam);
 
 #endif /* ZCAL_START_H */

@@ -23,12 +23,13 @@
  * camera matrix too and A = N^-1 (N A). Each N H is scaled to unit norm so
  * every view weighs the same.
  */
-#include "zhang_priv.h"
+#include "zhang.h"
 
 #include <string.h>
 
 #include "camera.h"
 #include "linalg.h"
+#include "rotation.h"
 
 typedef struct {
     zcal_real s, c, d; /* normalised = (pixel - (c, d)) / s */

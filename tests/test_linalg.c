@@ -2,6 +2,7 @@
 #include "ztest.h"
 
 #include "linalg.h"
+#include "rotation.h"
 
 #ifdef ZCAL_REAL_FLOAT
 #define TOL_LA 2e-5

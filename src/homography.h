@@ -1,7 +1,7 @@
-/* homography_priv.h - private: board point sources and the checks shared by
+/* homography.h - private: board point sources and the checks shared by
  * the homography and the session. */
-#ifndef ZCAL_HOMOGRAPHY_PRIV_H
-#define ZCAL_HOMOGRAPHY_PRIV_H
+#ifndef ZCAL_HOMOGRAPHY_H
+#define ZCAL_HOMOGRAPHY_H
 
 #include "zcal_math.h"
 
@@ -12,6 +12,14 @@ typedef struct zcal_board_src {
     uint32_t cols;
     zcal_real pitch;
 } zcal_board_src;
+
+/* A board source over an array of points. */
+static inline void zcal_board_src_points(zcal_board_src *b, const zcal_point2 *pts)
+{
+    b->pts = pts;
+    b->cols = 0;
+    b->pitch = ZR(0);
+}
 
 static inline void zcal_board_get(const zcal_board_src *b, uint32_t i, zcal_point2 *p)
 {
@@ -32,4 +40,4 @@ zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal
 zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
                                 zcal_real H[9], zcal_homography_info *info);
 
-#endif /* ZCAL_HOMOGRAPHY_PRIV_H */
+#endif /* ZCAL_HOMOGRAPHY_H */

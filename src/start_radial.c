@@ -1,4 +1,4 @@
-/* radial.c - a start that strong distortion cannot mislead: the radial camera.
+/* start_radial.c - a start that strong distortion cannot mislead: the radial camera.
  *
  * With the distortion radial about the principal point c, a pixel p and its
  * board point X satisfy (p - c) = L(r) / Zc * A2 (Xc, Yc) with A2 = [[fx, s],
@@ -42,6 +42,8 @@
 #include "start.h"
 
 #include "linalg.h"
+#include "refine.h"
+#include "rotation.h"
 
 #define CENTRE_GRID 11u          /* grid points per axis */
 #define CENTRE_SPAN ZR(0.5)      /* half-width of the grid, half-diagonals */

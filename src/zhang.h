@@ -1,6 +1,6 @@
-/* zhang_priv.h - private entry points of zhang.c used by the session. */
-#ifndef ZCAL_ZHANG_PRIV_H
-#define ZCAL_ZHANG_PRIV_H
+/* zhang.h - private entry points of zhang.c used by the session. */
+#ifndef ZCAL_ZHANG_H
+#define ZCAL_ZHANG_H
 
 #include "camera.h"
 
@@ -27,4 +27,4 @@ zcal_status zcal_radial_add_point(zcal_radial_acc *acc, const zcal_camera *cam,
                                   const zcal_view_geom *g, zcal_real X, zcal_real Y, zcal_real u,
                                   zcal_real v);
 
-#endif /* ZCAL_ZHANG_PRIV_H */
+#endif /* ZCAL_ZHANG_H */

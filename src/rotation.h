@@ -1,0 +1,16 @@
+/* rotation.h - private: rotation matrices (rotation.c; the public Rodrigues
+ * conversions are declared in zcal.h). */
+#ifndef ZCAL_ROTATION_H
+#define ZCAL_ROTATION_H
+
+#include "zcal_math.h"
+
+/* Nearest rotation (Frobenius) to Q: R = U V^T from the SVD Q = U S V^T,
+ * with det R = +1. ZCAL_ERR_DEGENERATE_VIEW when Q has rank < 2. */
+zcal_status zcal_nearest_rotation(const zcal_real Q[9], zcal_real R[9]);
+
+/* Rodrigues vector of a rotation matrix known to be one (no checks, no
+ * Jacobian): the value path of zcal_rodrigues_from_matrix(). */
+zcal_status zcal_rotation_to_rvec(const zcal_real R[9], zcal_real rvec[3]);
+
+#endif /* ZCAL_ROTATION_H */
