@@ -16,6 +16,19 @@ zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g, int wi
 /* Every member of cam finite (valid_radius included). */
 int zcal_camera_finite(const zcal_camera *cam);
 
+/* The image centre in pixels ((0, 0) = centre of the top-left pixel), and
+ * the half-diagonal of the image. */
+static inline void zcal_image_centre(uint32_t width, uint32_t height, zcal_real *cx, zcal_real *cy)
+{
+    *cx = ZR(0.5) * ((zcal_real)width - ZR(1));
+    *cy = ZR(0.5) * ((zcal_real)height - ZR(1));
+}
+
+static inline zcal_real zcal_image_half_diagonal(uint32_t width, uint32_t height)
+{
+    return ZR(0.5) * zsqrt(zsq((zcal_real)width) + zsq((zcal_real)height));
+}
+
 /* The 10-vector fx fy cx cy skew k1 k2 p1 p2 k3 (ZCAL_P_* order) of a camera,
  * and back; from_vec sets valid_radius to 0 (not limited). */
 void zcal_camera_to_vec(const zcal_camera *c, zcal_real x[ZCAL_NUM_INTRINSICS]);
