@@ -20,6 +20,7 @@
 #include "homography.h"
 
 #include "linalg.h"
+#include "lm.h"
 
 typedef struct {
     zcal_real mx, my, s; /* normalised = s (p - m) */
@@ -278,83 +279,126 @@ static void normalize9(zcal_real h[9])
     }
 }
 
-/* Rejected LM steps in a row after which the ML refinement has converged
- * (lambda has grown by 10^12: no step lowers the cost). */
-#define ML_MAX_REJECTS 12u
-
-/* Levenberg-Marquardt on h. M and F are 81-real scratch buffers. */
-static zcal_status ml_refine(zcal_real h[9], const zcal_board_src *board, const zcal_point2 *image,
-                             uint32_t n, const norm2 *tb, const norm2 *ti, zcal_real *M,
-                             zcal_real *F, uint32_t *iters)
+/* Gauge term of the ML normal matrix M at h: adds rho h h^T / |h|^2 with
+ * rho the mean diagonal (lower triangle); returns |h|^2. */
+static zcal_real ml_gauge(zcal_real *M, const zcal_real h[9])
 {
-    const zcal_real small_cost = (zcal_real)n * zsq(ZR(0.25) * ZCAL_REAL_EPS);
-    zcal_real lambda = ZR(1e-3), g[9], d[9], ht[9], cost;
-    unsigned it, j, k;
-    cost = ml_cost(h, board, image, n, tb, ti);
+    zcal_real rho = ZR(0), hn = ZR(0);
+    unsigned j, k;
+    for (j = 0; j < 9; ++j) {
+        rho += M[j * 9 + j];
+        hn += h[j] * h[j];
+    }
+    rho /= ZR(9) * hn;
+    for (j = 0; j < 9; ++j) {
+        for (k = 0; k <= j; ++k) {
+            M[j * 9 + k] += rho * h[j] * h[k];
+        }
+    }
+    return hn;
+}
+
+/* One damped trial from h: solves (M + lambda diag M) d = g into F and d,
+ * ht = h + d; *step2 = |d|^2, *pred the predicted decrease (lm.h). */
+static zcal_status ml_trial(const zcal_real *M, const zcal_real g[9], const zcal_real h[9],
+                            zcal_real lambda, zcal_real *F, zcal_real ht[9], zcal_real *step2,
+                            zcal_real *pred)
+{
+    zcal_real d[9];
+    unsigned j, k;
+    for (j = 0; j < 9; ++j) {
+        for (k = 0; k <= j; ++k) {
+            F[j * 9 + k] = M[j * 9 + k];
+        }
+        F[j * 9 + j] += lambda * M[j * 9 + j];
+        ht[j] = g[j];
+    }
+    if (zcal_spd_solve_scaled(F, 9, 9, ht, d) != ZCAL_OK) {
+        return ZCAL_ERR_DEGENERATE_VIEW;
+    }
+    *step2 = ZR(0);
+    *pred = ZR(0);
+    for (j = 0; j < 9; ++j) {
+        *step2 += ht[j] * ht[j];
+        *pred += ht[j] * (g[j] + lambda * M[j * 9 + j] * ht[j]);
+        ht[j] += h[j];
+    }
+    return ZCAL_OK;
+}
+
+/* The ML problem of one view, in normalised coordinates. */
+typedef struct ml_problem {
+    const zcal_board_src *board;
+    const zcal_point2 *image;
+    uint32_t n;
+    const norm2 *tb, *ti;
+} ml_problem;
+
+/* One LM iteration from h (cost *cost): trials until one lowers the cost or
+ * a stop test holds (*done = 1: converged). M and F are 81-real scratch. */
+static zcal_status ml_iteration(const ml_problem *p, zcal_real h[9], zcal_real *cost,
+                                zcal_lm_damping *dmp, zcal_real *M, zcal_real *F, int *done)
+{
+    zcal_real g[9], ht[9], hn;
+    unsigned j;
+    (void)ml_normal(h, p->board, p->image, p->n, p->tb, p->ti, M, g);
+    hn = ml_gauge(M, h);
+    *done = 0;
+    for (;;) {
+        zcal_real ct, step2, pred;
+        if (ml_trial(M, g, h, dmp->lambda, F, ht, &step2, &pred) != ZCAL_OK) {
+            return ZCAL_ERR_DEGENERATE_VIEW;
+        }
+        ct = ml_cost(ht, p->board, p->image, p->n, p->tb, p->ti);
+        if (ct >= ZR(0) && ct < *cost) {
+            const int small = zcal_lm_small_decrease(*cost, ct, ZCAL_TOL_STEP);
+            zcal_lm_accepted(dmp, zcal_lm_gain(*cost, ct, pred));
+            for (j = 0; j < 9; ++j) {
+                h[j] = ht[j];
+            }
+            normalize9(h);
+            *cost = ct;
+            *done = zcal_lm_small_step(step2, hn, ZCAL_TOL_STEP) || small;
+            return ZCAL_OK;
+        }
+        /* Rejected: at the rounding floor the step is tiny, or no step lowers
+         * the cost any more; either is convergence. */
+        if (zcal_lm_small_step(step2, hn, ZCAL_TOL_STEP) || zcal_lm_rejected(dmp)) {
+            *done = 1;
+            return ZCAL_OK;
+        }
+    }
+}
+
+/* Levenberg-Marquardt on h (lm.h's policy). M and F are 81-real scratch. */
+static zcal_status ml_refine(zcal_real h[9], const ml_problem *p, zcal_real *M, zcal_real *F,
+                             uint32_t *iters)
+{
+    zcal_lm_damping dmp;
+    zcal_real cost = ml_cost(h, p->board, p->image, p->n, p->tb, p->ti);
+    unsigned it;
     if (cost < ZR(0)) {
         return ZCAL_ERR_DEGENERATE_VIEW;
     }
+    zcal_lm_start(&dmp, &zcal_lm_marquardt);
     for (it = 0; it < (unsigned)ZCAL_HOMOGRAPHY_MAX_ITER; ++it) {
-        zcal_real rho = ZR(0), hn = ZR(0);
-        unsigned rejects = 0;
+        int done;
+        zcal_status st;
         *iters = it;
-        if (cost <= small_cost) {
+        if (zcal_lm_cost_at_floor(cost, p->n, ZR(1))) {
             return ZCAL_OK;
         }
-        (void)ml_normal(h, board, image, n, tb, ti, M, g);
-        for (j = 0; j < 9; ++j) {
-            rho += M[j * 9 + j];
-            hn += h[j] * h[j];
+        st = ml_iteration(p, h, &cost, &dmp, M, F, &done);
+        if (st != ZCAL_OK) {
+            return st;
         }
-        rho /= ZR(9) * hn;
-        for (j = 0; j < 9; ++j) { /* gauge: + rho h h^T */
-            for (k = 0; k <= j; ++k) {
-                M[j * 9 + k] += rho * h[j] * h[k];
-            }
-        }
-        for (;;) {
-            zcal_real ct, step = ZR(0);
-            for (j = 0; j < 9; ++j) {
-                for (k = 0; k <= j; ++k) {
-                    F[j * 9 + k] = M[j * 9 + k];
-                }
-                F[j * 9 + j] += lambda * M[j * 9 + j];
-                ht[j] = g[j];
-            }
-            if (zcal_spd_solve_scaled(F, 9, 9, ht, d) != ZCAL_OK) {
-                return ZCAL_ERR_DEGENERATE_VIEW;
-            }
-            for (j = 0; j < 9; ++j) {
-                step += ht[j] * ht[j];
-                ht[j] += h[j];
-            }
-            ct = ml_cost(ht, board, image, n, tb, ti);
-            if (ct >= ZR(0) && ct < cost) {
-                const zcal_real rel = (cost - ct) / cost;
-                for (j = 0; j < 9; ++j) {
-                    h[j] = ht[j];
-                }
-                normalize9(h);
-                cost = ct;
-                lambda = zmax(lambda * ZR(0.1), ZR(1e-9));
-                if (step <= zsq(ZCAL_TOL_STEP) * hn || rel <= ZCAL_TOL_STEP) {
-                    *iters = it + 1;
-                    return ZCAL_OK;
-                }
-                break;
-            }
-            /* Rejected: at the rounding floor the step is tiny, or no step lowers
-             * the cost any more; either is convergence. */
-            ++rejects;
-            if (step <= zsq(ZCAL_TOL_STEP) * hn || rejects > ML_MAX_REJECTS) {
-                *iters = it + 1;
-                return ZCAL_OK;
-            }
-            lambda *= ZR(10);
+        if (done) {
+            *iters = it + 1;
+            return ZCAL_OK;
         }
     }
     *iters = it;
-    return cost <= small_cost ? ZCAL_OK : ZCAL_ERR_NO_CONVERGENCE;
+    return zcal_lm_cost_at_floor(cost, p->n, ZR(1)) ? ZCAL_OK : ZCAL_ERR_NO_CONVERGENCE;
 }
 
 zcal_status zcal_homography_estimate(const zcal_point2 *board, const zcal_point2 *image, uint32_t n,
@@ -373,34 +417,37 @@ zcal_status zcal_homography_estimate(const zcal_point2 *board, const zcal_point2
     return zcal_homography_fit(&b, image, n, H, info);
 }
 
-zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
-                                zcal_real H[9], zcal_homography_info *info)
+/* Both normalisations of a view's point sets. */
+static zcal_status fit_norms(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
+                             norm2 *tb, norm2 *ti)
 {
-    norm2 tb, ti;
-    zcal_real M[81], F[81], sv[9], h[9], Hn[9], T[9], tmp[9], out[9], nrm;
+    zcal_board_src isrc;
     zcal_status st;
-    unsigned sweeps = 0, j;
-    uint32_t i, iters = 0;
-
-    {
-        zcal_board_src isrc;
-        zcal_board_src_points(&isrc, image);
-        /* cannot fail on points zcal_homography_check_points() accepted; a
-         * session's stored points changed from outside can fail here */
-        st = make_norm(board, n, &tb);
-        if (st == ZCAL_OK) {
-            st = make_norm(&isrc, n, &ti);
-        }
-        if (st != ZCAL_OK) {
-            return st;
-        }
+    zcal_board_src_points(&isrc, image);
+    /* cannot fail on points zcal_homography_check_points() accepted; a
+     * session's stored points changed from outside can fail here */
+    st = make_norm(board, n, tb);
+    if (st == ZCAL_OK) {
+        st = make_norm(&isrc, n, ti);
     }
+    return st;
+}
 
+/* Normalised DLT: h (unit norm, w > 0 at the points) from the right singular
+ * vector of the smallest singular value; sv gets the singular values. M and F
+ * are 81-real scratch. */
+static zcal_status dlt(const ml_problem *p, zcal_real *M, zcal_real *F, zcal_real h[9],
+                       zcal_real sv[9], unsigned *sweeps)
+{
+    zcal_real X, Y;
+    zcal_status st;
+    unsigned j;
+    uint32_t i;
     zcal_qr_reset(M, 9);
-    for (i = 0; i < n; ++i) {
-        zcal_real X, Y, u, v;
-        board_norm(&tb, board, i, &X, &Y);
-        apply_norm(&ti, &image[i], &u, &v);
+    for (i = 0; i < p->n; ++i) {
+        zcal_real u, v;
+        board_norm(p->tb, p->board, i, &X, &Y);
+        apply_norm(p->ti, &p->image[i], &u, &v);
         {
             const zcal_real r1[9] = {X, Y, ZR(1), ZR(0), ZR(0), ZR(0), -u * X, -u * Y, -u};
             const zcal_real r2[9] = {ZR(0), ZR(0), ZR(0), X, Y, ZR(1), -v * X, -v * Y, -v};
@@ -408,7 +455,7 @@ zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *
             zcal_qr_add_row(M, 9, r2);
         }
     }
-    st = zcal_svd_jacobi(M, 9, 9, F, sv, &sweeps);
+    st = zcal_svd_jacobi(M, 9, 9, F, sv, sweeps);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -419,72 +466,99 @@ zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *
         h[j] = F[j * 9 + 8];
     }
     /* Sign: w = h7 X + h8 Y + h9 must be positive at every point. */
-    {
-        zcal_real X, Y;
-        board_norm(&tb, board, 0, &X, &Y);
-        if (h[6] * X + h[7] * Y + h[8] < ZR(0)) {
-            for (j = 0; j < 9; ++j) {
-                h[j] = -h[j];
-            }
+    board_norm(p->tb, p->board, 0, &X, &Y);
+    if (h[6] * X + h[7] * Y + h[8] < ZR(0)) {
+        for (j = 0; j < 9; ++j) {
+            h[j] = -h[j];
         }
     }
-    st = ml_refine(h, board, image, n, &tb, &ti, M, F, &iters);
-    if (st != ZCAL_OK) {
-        return st;
-    }
+    return ZCAL_OK;
+}
 
-    /* Denormalise: H = Ti^-1 Hn Tb. */
-    for (j = 0; j < 9; ++j) {
-        Hn[j] = h[j];
-    }
-    T[0] = tb.s; T[1] = ZR(0); T[2] = -tb.s * tb.mx;
-    T[3] = ZR(0); T[4] = tb.s; T[5] = -tb.s * tb.my;
+/* Pixel homography out = Ti^-1 h Tb, scaled so that out[8] = 1 unless the
+ * board origin lies (nearly) on the vanishing line compared with the points:
+ * w = h7 X + h8 Y + h9 is positive at every point, and out[8] is w at the
+ * origin; below 1e-3 of the largest w over the points the origin's pixel is
+ * meaningless and out gets unit norm. */
+static zcal_status denormalise(const ml_problem *p, const zcal_real h[9], zcal_real out[9])
+{
+    zcal_real T[9], tmp[9], nrm = ZR(0), wmax = ZR(0), sc;
+    unsigned j;
+    uint32_t i;
+    T[0] = p->tb->s; T[1] = ZR(0); T[2] = -p->tb->s * p->tb->mx;
+    T[3] = ZR(0); T[4] = p->tb->s; T[5] = -p->tb->s * p->tb->my;
     T[6] = ZR(0); T[7] = ZR(0); T[8] = ZR(1);
-    zcal_mat3_mul(Hn, T, tmp);
-    T[0] = ZR(1) / ti.s; T[1] = ZR(0); T[2] = ti.mx;
-    T[3] = ZR(0); T[4] = ZR(1) / ti.s; T[5] = ti.my;
+    zcal_mat3_mul(h, T, tmp);
+    T[0] = ZR(1) / p->ti->s; T[1] = ZR(0); T[2] = p->ti->mx;
+    T[3] = ZR(0); T[4] = ZR(1) / p->ti->s; T[5] = p->ti->my;
     zcal_mat3_mul(T, tmp, out);
-    nrm = ZR(0);
     for (j = 0; j < 9; ++j) {
         nrm += out[j] * out[j];
     }
     nrm = zsqrt(nrm);
-    /* Scale: H[8] = 1 unless the board origin lies (nearly) on the vanishing
-     * line compared with the points: w = h7 X + h8 Y + h9 is positive at every
-     * point, and H[8] is w at the origin; below 1e-3 of the largest w over
-     * the points the origin's pixel is meaningless and H gets unit norm. */
-    {
-        zcal_real wmax = ZR(0), sc;
-        for (i = 0; i < n; ++i) {
-            zcal_point2 p;
-            zcal_board_get(board, i, &p);
-            wmax = zmax(wmax, out[6] * p.x + out[7] * p.y + out[8]);
-        }
-        sc = (out[8] > ZR(1e-3) * wmax) ? out[8] : nrm;
-        for (j = 0; j < 9; ++j) {
-            out[j] /= sc;
-        }
+    for (i = 0; i < p->n; ++i) {
+        zcal_point2 q;
+        zcal_board_get(p->board, i, &q);
+        wmax = zmax(wmax, out[6] * q.x + out[7] * q.y + out[8]);
     }
-    if (!zcal_all_finite(out, 9)) {
-        return ZCAL_ERR_DEGENERATE_VIEW;
+    sc = (out[8] > ZR(1e-3) * wmax) ? out[8] : nrm;
+    for (j = 0; j < 9; ++j) {
+        out[j] /= sc;
+    }
+    return zcal_all_finite(out, 9) ? ZCAL_OK : ZCAL_ERR_DEGENERATE_VIEW;
+}
+
+/* RMS pixel error of the homography H over the view's points. */
+static zcal_real pixel_rms(const ml_problem *p, const zcal_real H[9])
+{
+    zcal_real ss = ZR(0);
+    uint32_t i;
+    for (i = 0; i < p->n; ++i) {
+        zcal_point2 q;
+        zcal_real w, eu, ev;
+        zcal_board_get(p->board, i, &q);
+        w = H[6] * q.x + H[7] * q.y + H[8];
+        eu = p->image[i].x - (H[0] * q.x + H[1] * q.y + H[2]) / w;
+        ev = p->image[i].y - (H[3] * q.x + H[4] * q.y + H[5]) / w;
+        ss += eu * eu + ev * ev;
+    }
+    return zsqrt(ss / (zcal_real)p->n);
+}
+
+zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
+                                zcal_real H[9], zcal_homography_info *info)
+{
+    norm2 tb, ti;
+    ml_problem p;
+    zcal_real M[81], F[81], sv[9], h[9], out[9];
+    zcal_status st;
+    unsigned sweeps = 0, j;
+    uint32_t iters = 0;
+
+    st = fit_norms(board, image, n, &tb, &ti);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    p.board = board;
+    p.image = image;
+    p.n = n;
+    p.tb = &tb;
+    p.ti = &ti;
+    st = dlt(&p, M, F, h, sv, &sweeps);
+    if (st == ZCAL_OK) {
+        st = ml_refine(h, &p, M, F, &iters);
+    }
+    if (st == ZCAL_OK) {
+        st = denormalise(&p, h, out);
+    }
+    if (st != ZCAL_OK) {
+        return st;
     }
     if (info != 0) {
-        zcal_real ss = ZR(0);
-        for (i = 0; i < n; ++i) {
-            zcal_point2 p;
-            zcal_real X, Y, w, eu, ev;
-            zcal_board_get(board, i, &p);
-            X = p.x;
-            Y = p.y;
-            w = out[6] * X + out[7] * Y + out[8];
-            eu = image[i].x - (out[0] * X + out[1] * Y + out[2]) / w;
-            ev = image[i].y - (out[3] * X + out[4] * Y + out[5]) / w;
-            ss += eu * eu + ev * ev;
-        }
         info->svd_sweeps = sweeps;
         info->ml_iterations = iters;
         info->rcond = sv[7] / sv[0];
-        info->rms = zsqrt(ss / (zcal_real)n);
+        info->rms = pixel_rms(&p, out);
     }
     for (j = 0; j < 9; ++j) {
         H[j] = out[j];

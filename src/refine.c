@@ -34,6 +34,8 @@
 #include "refine.h"
 
 #include "linalg.h"
+#include "lm.h"
+#include "schur.h"
 
 /* Marquardt parameter below which the pose blocks are solved undamped. */
 #define LAMBDA_UNDAMPED ZR(1e-6)
@@ -79,6 +81,9 @@ typedef struct pass_out {
 #define SSK ZCAL_P_SKEW
 #define SK1 ZCAL_P_K1
 #define NS ZCAL_NUM_INTRINSICS
+
+/* Reals of a view's LM blocks F (NS x 6) and e (6). */
+#define VIEW_LM_REALS (NS * ZCAL_SCHUR_LOCAL + ZCAL_SCHUR_LOCAL)
 
 /* Add one point to the view's blocks. The intrinsics Jacobian has a fixed
  * pattern (camera.h): u-row (xd, 0, 1, 0, yd, Du), v-row (0, yd, 0, 1, 0, Dv)
@@ -147,85 +152,10 @@ static void accumulate_point(zcal_real *restrict M, zcal_real *restrict Ud, zcal
     }
 }
 
-/* Forward and backward substitution with the scaled factor of V*. */
-static void lower_solve(const zcal_real *L, const zcal_real *d, zcal_real *x)
+/* Clear the global block and the totals before a pass. */
+static void pass_reset(zcal_ws_global *g, pass_out *o)
 {
-    unsigned i, k;
-    for (i = 0; i < 6; ++i) {
-        zcal_real v = d[i] * x[i];
-        for (k = 0; k < i; ++k) {
-            v -= L[i * 6 + k] * x[k];
-        }
-        x[i] = v / L[i * 6 + i];
-    }
-}
-
-static void upper_solve(const zcal_real *L, const zcal_real *d, zcal_real *x)
-{
-    unsigned i, k;
-    for (i = 6; i-- > 0;) {
-        zcal_real v = x[i];
-        for (k = i + 1; k < 6; ++k) {
-            v -= L[k * 6 + i] * x[k];
-        }
-        x[i] = v / L[i * 6 + i];
-    }
-    for (i = 0; i < 6; ++i) {
-        x[i] *= d[i];
-    }
-}
-
-/* End of a view: eliminate its pose. With V* = D^-1 L L^T D^-1 (Jacobi-
- * scaled Cholesky), G = L^-1 D W^T and h = L^-1 D g_b give
- *   W V*^-1 W^T = G^T G,   W V*^-1 g_b = G^T h,   g_b^T V*^-1 g_b = h^T h,
- * and then F = D L^-T G, e = D L^-T h, all in place in the view record. */
-static zcal_status eliminate_view(zcal_ws_global *g, zcal_real *F, zcal_real *E, zcal_real lambda,
-                                  zcal_real *sum_s)
-{
-    unsigned a, b, k;
-    for (k = 0; k < 6; ++k) {
-        g->V[k * 6 + k] += lambda * g->V[k * 6 + k];
-    }
-    if (zcal_spd_factor_scaled(g->V, 6, 6, g->d6) != ZCAL_OK) {
-        return ZCAL_ERR_DEGENERATE_VIEW; /* this view's pose is not determined */
-    }
-    for (a = 0; a < NS; ++a) {
-        lower_solve(g->V, g->d6, &F[a * 6]);
-    }
-    lower_solve(g->V, g->d6, E);
-    for (a = 0; a < NS; ++a) {
-        zcal_real gh = ZR(0);
-        for (b = 0; b <= a; ++b) {
-            zcal_real gg = ZR(0);
-            for (k = 0; k < 6; ++k) {
-                gg += F[a * 6 + k] * F[b * 6 + k];
-            }
-            g->M[a * NS + b] -= gg;
-        }
-        for (k = 0; k < 6; ++k) {
-            gh += F[a * 6 + k] * E[k];
-        }
-        g->rhs[a] -= gh;
-    }
-    for (k = 0; k < 6; ++k) {
-        *sum_s += E[k] * E[k];
-    }
-    for (a = 0; a < NS; ++a) {
-        upper_solve(g->V, g->d6, &F[a * 6]);
-    }
-    upper_solve(g->V, g->d6, E);
-    return ZCAL_OK;
-}
-
-/* Jacobian pass at the current state with damping lambda (see the top). */
-static zcal_status jacobian_pass(const zcal_calib *s, const param_map *pm, const zcal_camera *cam,
-                                 zcal_real lambda, pass_out *o)
-{
-    zcal_ws_global *g = zcal_global(s);
-    zcal_real gnum = ZR(0);
     unsigned a;
-    uint32_t i, j;
-
     for (a = 0; a < NS * NS; ++a) {
         g->M[a] = ZR(0);
     }
@@ -234,76 +164,98 @@ static zcal_status jacobian_pass(const zcal_calib *s, const param_map *pm, const
     }
     o->cost = o->sum_s = o->diff2 = ZR(0);
     o->npts = o->nviews = o->ndiff = 0;
+}
 
-    for (i = 0; i < s->priv.n_views; ++i) {
-        view_hdr *h = zcal_view_hdr(s, i);
-        zcal_real *r = zcal_view_reals(s, i);
-        zcal_real *F = r + VIEW_R_F, *E = r + VIEW_R_E;
-        const zcal_point2 *img = zcal_view_image(s, i);
-        const unsigned char *mask = zcal_view_mask(s, i);
-        zcal_board_src bs;
-        zcal_view_geom geom;
-        zcal_pose pose;
-        zcal_real sse = ZR(0), pu = ZR(0), pv = ZR(0);
-        uint32_t used = 0;
+/* Accumulate the points of view i at the current state into the global
+ * block and the view's blocks (V in scratch, W^T in F, g_b in E). */
+static zcal_status view_points_pass(const zcal_calib *s, uint32_t i, const zcal_camera *cam,
+                                    const zcal_view_geom *geom, zcal_real *F, zcal_real *E,
+                                    pass_out *o)
+{
+    zcal_ws_global *g = zcal_global(s);
+    view_hdr *h = zcal_view_hdr(s, i);
+    zcal_real *r = zcal_view_reals(s, i);
+    const zcal_point2 *img = zcal_view_image(s, i);
+    const unsigned char *mask = zcal_view_mask(s, i);
+    zcal_board_src bs;
+    zcal_real sse = ZR(0), pu = ZR(0), pv = ZR(0);
+    uint32_t used = 0, j;
+    zcal_view_board_src(s, i, &bs);
+    for (j = 0; j < h->n; ++j) {
+        zcal_real uv[2], eu, ev;
+        zcal_board_jac jac;
+        zcal_point2 bp;
         zcal_status st;
-
-        if ((h->flags & ZCAL_VIEW_REJECTED) != 0u) {
+        if (zcal_is_outlier(mask, j)) {
             continue;
         }
-        zcal_view_board_src(s, i, &bs);
-        zcal_pose_load(r, &pose);
-        st = zcal_view_geom_init(&pose, &geom, 1);
+        zcal_board_get(&bs, j, &bp);
+        st = zcal_project_board_jac(cam, geom, bp.x, bp.y, uv, &jac);
         if (st != ZCAL_OK) {
             return st;
         }
-        for (a = 0; a < 36; ++a) {
-            g->V[a] = ZR(0);
+        eu = img[j].x - uv[0];
+        ev = img[j].y - uv[1];
+        accumulate_point(g->M, g->Udiag, g->ga, g->V, F, E, cam, &jac, eu, ev);
+        sse += eu * eu + ev * ev;
+        if (used > 0u) {
+            o->diff2 += zsq(eu - pu) + zsq(ev - pv);
+            o->ndiff += 1u;
         }
-        for (a = 0; a < 66; ++a) { /* F (as W) and e (as g_b) overwrite H: mark it gone */
-            F[a] = ZR(0);
-        }
-        h->flags &= ~VIEW_H_VALID;
-        for (j = 0; j < h->n; ++j) {
-            zcal_real uv[2], eu, ev;
-            zcal_board_jac jac;
-            zcal_point2 bp;
-            if (zcal_is_outlier(mask, j)) {
-                continue;
-            }
-            zcal_board_get(&bs, j, &bp);
-            st = zcal_project_board_jac(cam, &geom, bp.x, bp.y, uv, &jac);
-            if (st != ZCAL_OK) {
-                return st;
-            }
-            eu = img[j].x - uv[0];
-            ev = img[j].y - uv[1];
-            accumulate_point(g->M, g->Udiag, g->ga, g->V, F, E, cam, &jac, eu, ev);
-            sse += eu * eu + ev * ev;
-            if (used > 0u) {
-                o->diff2 += zsq(eu - pu) + zsq(ev - pv);
-                o->ndiff += 1u;
-            }
-            pu = eu;
-            pv = ev;
-            ++used;
-        }
-        r[VIEW_R_SSE] = sse;
-        h->used = used;
-        o->cost += sse;
-        o->npts += used;
-        o->nviews += 1u;
-        for (a = 0; a < 6; ++a) {
-            const zcal_real vd = g->V[a * 6 + a];
-            if (vd > ZR(0)) {
-                gnum = zmax(gnum, E[a] * E[a] / vd);
-            }
-        }
-        st = eliminate_view(g, F, E, lambda, &o->sum_s);
-        if (st != ZCAL_OK) {
-            return st;
+        pu = eu;
+        pv = ev;
+        ++used;
+    }
+    r[VIEW_R_SSE] = sse;
+    h->used = used;
+    o->cost += sse;
+    o->npts += used;
+    o->nviews += 1u;
+    return ZCAL_OK;
+}
+
+/* One view of a pass: its points, then the elimination of its pose;
+ * *gnum gets the pose part of the gradient-cosine numerator. */
+static zcal_status view_pass(const zcal_calib *s, uint32_t i, const zcal_camera *cam,
+                             zcal_real lambda, pass_out *o, zcal_real *gnum)
+{
+    zcal_ws_global *g = zcal_global(s);
+    zcal_real *r = zcal_view_reals(s, i);
+    zcal_real *F = r + VIEW_R_F, *E = r + VIEW_R_E;
+    zcal_view_geom geom;
+    zcal_pose pose;
+    unsigned a;
+    zcal_status st;
+    zcal_pose_load(r, &pose);
+    st = zcal_view_geom_init(&pose, &geom, 1);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    for (a = 0; a < ZCAL_SCHUR_LOCAL * ZCAL_SCHUR_LOCAL; ++a) {
+        g->V[a] = ZR(0);
+    }
+    for (a = 0; a < VIEW_LM_REALS; ++a) { /* F (as W) and e (as g_b) overwrite H: mark it gone */
+        F[a] = ZR(0);
+    }
+    zcal_view_hdr(s, i)->flags &= ~VIEW_H_VALID;
+    st = view_points_pass(s, i, cam, &geom, F, E, o);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    for (a = 0; a < ZCAL_SCHUR_LOCAL; ++a) {
+        const zcal_real vd = g->V[a * ZCAL_SCHUR_LOCAL + a];
+        if (vd > ZR(0)) {
+            *gnum = zmax(*gnum, E[a] * E[a] / vd);
         }
     }
+    return zcal_schur_eliminate(NS, g->M, g->rhs, g->V, g->d6, F, E, lambda, &o->sum_s);
+}
+
+/* The intrinsics part of the gradient-cosine numerator: the largest
+ * g_j^2 / U_jj over the free intrinsics (fy carrying fx with a fixed aspect). */
+static zcal_real intrinsics_gnum(const zcal_ws_global *g, const param_map *pm, zcal_real gnum)
+{
+    unsigned a;
     for (a = 0; a < pm->p; ++a) {
         const unsigned c = pm->idx[a];
         zcal_real gf = g->ga[c], df = g->Udiag[c];
@@ -315,6 +267,29 @@ static zcal_status jacobian_pass(const zcal_calib *s, const param_map *pm, const
             gnum = zmax(gnum, gf * gf / df);
         }
     }
+    return gnum;
+}
+
+/* Jacobian pass at the current state with damping lambda (see the top). */
+static zcal_status jacobian_pass(const zcal_calib *s, const param_map *pm, const zcal_camera *cam,
+                                 zcal_real lambda, pass_out *o)
+{
+    zcal_ws_global *g = zcal_global(s);
+    zcal_real gnum = ZR(0);
+    unsigned a;
+    uint32_t i;
+    pass_reset(g, o);
+    for (i = 0; i < s->priv.n_views; ++i) {
+        zcal_status st;
+        if ((zcal_view_hdr(s, i)->flags & ZCAL_VIEW_REJECTED) != 0u) {
+            continue;
+        }
+        st = view_pass(s, i, cam, lambda, o, &gnum);
+        if (st != ZCAL_OK) {
+            return st;
+        }
+    }
+    gnum = intrinsics_gnum(g, pm, gnum);
     for (a = 0; a < NS; ++a) {
         g->rhs[a] += g->ga[a];
     }
@@ -405,18 +380,10 @@ static zcal_status solve_step(const zcal_calib *s, const param_map *pm, zcal_rea
     return ZCAL_OK;
 }
 
-/* Pose step of a view: db = e - F^T da10 (the same operations wherever used). */
+/* Pose step of a view: db = e - F^T da10. */
 static void view_step(const zcal_real *r, const zcal_real *da10, zcal_real db[6])
 {
-    const zcal_real *F = r + VIEW_R_F, *E = r + VIEW_R_E;
-    unsigned k, a;
-    for (k = 0; k < 6; ++k) {
-        zcal_real v = E[k];
-        for (a = 0; a < NS; ++a) {
-            v -= F[a * 6 + k] * da10[a];
-        }
-        db[k] = v;
-    }
+    zcal_schur_back(NS, r + VIEW_R_F, r + VIEW_R_E, da10, db);
 }
 
 static void apply_intrinsics(const param_map *pm, const zcal_camera *cam, const zcal_real *da,
@@ -630,25 +597,120 @@ static zcal_status covariance(const zcal_calib *s, const param_map *pm, zcal_rea
     return vif < ZR(1) / ZCAL_TOL_SINGULAR_SCHUR ? ZCAL_OK : ZCAL_ERR_SINGULAR;
 }
 
+/* Stop test after a pass: the cost at the rounding floor of the pixel scale,
+ * or the gradient cosine below gtol. */
+static zcal_stop_reason pass_stop(const pass_out *po, const zcal_options *opt, zcal_real scale)
+{
+    if (zcal_lm_cost_at_floor(po->cost, po->npts, scale)) {
+        return ZCAL_STOP_SMALL_COST;
+    }
+    if (po->gcos2 <= opt->gtol * opt->gtol) {
+        return ZCAL_STOP_GTOL;
+    }
+    return ZCAL_STOP_NONE;
+}
+
+/* A trial of the session's LM and what the tests after it need. */
+typedef struct lm_trial {
+    zcal_real da[ZCAL_P_MAX];          /* step of the free intrinsics */
+    zcal_real da10[ZCAL_NUM_INTRINSICS]; /* the same in the 10 slots */
+    zcal_real pred;                    /* predicted decrease, intrinsics part, then total */
+    zcal_real zstep;                   /* largest |da_j| sqrt(S_jj) */
+    zcal_real cost;                    /* cost at the trial state */
+    zcal_real xrel;                    /* largest relative step */
+    zcal_camera cam;                   /* intrinsics at the trial state */
+} lm_trial;
+
+/* Stop test after an accepted step: the cost at the floor, the decrease
+ * and the predicted one below ftol, or the step below xtol or below
+ * ZCAL_LM_SIGMA_STEP standard deviations of every intrinsic (sigma^2 S_jj^-1,
+ * a lower bound of the marginal variance): more iterations change nothing
+ * the data can resolve. */
+static zcal_stop_reason step_stop(const pass_out *po, const lm_trial *t, const param_map *pm,
+                                  const zcal_options *opt, zcal_real scale)
+{
+    const uint32_t pt = pm->p + 6u * po->nviews;
+    if (zcal_lm_cost_at_floor(t->cost, po->npts, scale)) {
+        return ZCAL_STOP_SMALL_COST;
+    }
+    if (zcal_lm_small_decrease(po->cost, t->cost, opt->ftol) && t->pred <= opt->ftol * po->cost) {
+        return ZCAL_STOP_FTOL;
+    }
+    if (t->xrel <= opt->xtol ||
+        (2u * po->npts > pt &&
+         zsq(t->zstep) <= zsq(ZR(ZCAL_LM_SIGMA_STEP)) * t->cost / (zcal_real)(2u * po->npts - pt))) {
+        return ZCAL_STOP_XTOL;
+    }
+    return ZCAL_STOP_NONE;
+}
+
+/* Solve the damped step and try it: 1 if it lowers the cost (t filled),
+ * 0 if it is rejected; *stop = FTOL when the model promises less than ftol
+ * (nothing left to gain: a trial there would only meet the rounding floor
+ * and be rejected). */
+static int try_step(zcal_calib *s, const param_map *pm, const zcal_options *opt,
+                    const zcal_camera *cur, zcal_real lambda, const pass_out *po, lm_trial *t,
+                    zcal_stop_reason *stop)
+{
+    t->cost = ZR(0);
+    t->xrel = ZR(0);
+    t->pred = ZR(0);
+    t->zstep = ZR(0);
+    if (solve_step(s, pm, lambda, t->da, t->da10, &t->pred, &t->zstep) != ZCAL_OK) {
+        return 0;
+    }
+    if (t->pred + po->sum_s <= opt->ftol * po->cost) {
+        *stop = ZCAL_STOP_FTOL;
+        return 0;
+    }
+    apply_intrinsics(pm, cur, t->da, &t->cam);
+    if (trial_pass(s, &t->cam, t->da10, &t->cost, &t->xrel) != ZCAL_OK || !(t->cost < po->cost)) {
+        return 0;
+    }
+    t->pred += po->sum_s;
+    t->xrel = zmax(t->xrel, intrinsics_xrel(pm, cur, t->da));
+    return 1;
+}
+
+/* The report of a run from its final undamped pass; the covariance. */
+static zcal_status lm_finish(const zcal_calib *s, const param_map *pm, const pass_out *po,
+                             uint32_t it, zcal_stop_reason stop, lm_report *rep)
+{
+    const uint32_t ptotal = pm->p + 6u * po->nviews;
+    rep->iterations = it;
+    rep->stop = stop;
+    rep->cost = po->cost;
+    rep->npts = po->npts;
+    /* Residual structure: for white noise E|e_j - e_j'|^2 = 2 E|e|^2, so this
+     * is near 1; a systematic misfit (a local minimum) is smooth across
+     * neighbouring corners and makes it large. */
+    rep->structure = (po->ndiff > 0u && po->diff2 > ZR(0))
+                         ? (po->cost / (zcal_real)po->npts) /
+                               (po->diff2 / (ZR(2) * (zcal_real)po->ndiff))
+                         : ZR(1);
+    if (2u * po->npts <= ptotal) {
+        return ZCAL_ERR_TOO_FEW_VIEWS;
+    }
+    rep->sigma = zsqrt(po->cost / (zcal_real)(2u * po->npts - ptotal));
+    return covariance(s, pm, zsq(rep->sigma), rep);
+}
+
 zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map *pm,
                         zcal_camera *cam, lm_report *rep)
 {
     const zcal_real scale = zmax((zcal_real)s->priv.width, (zcal_real)s->priv.height);
-    zcal_real lambda = ZR(1e-3), nu = ZR(2), small;
+    zcal_lm_damping dmp;
     zcal_camera cur = *cam;
     zcal_stop_reason stop = ZCAL_STOP_NONE;
     pass_out po;
-    uint32_t it = 0, rejects = 0, ptotal;
+    uint32_t it = 0;
     int fresh = 0;
     zcal_status st;
 
     rep->vif = ZR(0);
-
+    zcal_lm_start(&dmp, &zcal_lm_nielsen);
     while (stop == ZCAL_STOP_NONE) {
-        zcal_real da[ZCAL_P_MAX], da10[ZCAL_NUM_INTRINSICS], cost_t = ZR(0), xrel = ZR(0), pred = ZR(0);
-        zcal_real zstep = ZR(0);
-        zcal_camera ct;
-        int ok;
+        lm_trial t;
         if (it >= opt->max_iterations) {
             stop = ZCAL_STOP_MAX_ITER;
             break;
@@ -656,71 +718,24 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
         /* Near convergence lambda is negligible; the pose blocks are then left
          * undamped, so that this pass is also the final one if the loop stops
          * before moving (its Schur complement is the exact one). */
-        fresh = lambda < LAMBDA_UNDAMPED;
-        st = jacobian_pass(s, pm, &cur, fresh ? ZR(0) : lambda, &po);
+        fresh = dmp.lambda < LAMBDA_UNDAMPED;
+        st = jacobian_pass(s, pm, &cur, fresh ? ZR(0) : dmp.lambda, &po);
         if (st != ZCAL_OK) {
             return st;
         }
         ++it;
-        small = (zcal_real)po.npts * zsq(ZR(0.25) * ZCAL_REAL_EPS * scale);
-        if (po.cost <= small) {
-            stop = ZCAL_STOP_SMALL_COST;
+        stop = pass_stop(&po, opt, scale);
+        if (stop != ZCAL_STOP_NONE) {
             break;
         }
-        if (po.gcos2 <= opt->gtol * opt->gtol) {
-            stop = ZCAL_STOP_GTOL;
-            break;
-        }
-        ok = solve_step(s, pm, lambda, da, da10, &pred, &zstep) == ZCAL_OK;
-        if (ok && pred + po.sum_s <= opt->ftol * po.cost) {
-            /* the model promises less than ftol: nothing left to gain (a trial
-             * here would only meet the rounding floor and be rejected) */
-            stop = ZCAL_STOP_FTOL;
-            break;
-        }
-        if (ok) {
-            apply_intrinsics(pm, &cur, da, &ct);
-            ok = trial_pass(s, &ct, da10, &cost_t, &xrel) == ZCAL_OK && cost_t < po.cost;
-        }
-        if (ok) {
-            zcal_real rho, t;
-            pred += po.sum_s;
-            xrel = zmax(xrel, intrinsics_xrel(pm, &cur, da));
-            accept_poses(s, da10);
-            cur = ct;
+        if (try_step(s, pm, opt, &cur, dmp.lambda, &po, &t, &stop)) {
+            accept_poses(s, t.da10);
+            cur = t.cam;
             fresh = 0; /* moved: the last pass no longer describes the state */
-            rho = (pred > ZR(0)) ? (po.cost - cost_t) / pred : ZR(1);
-            t = ZR(2) * rho - ZR(1);
-            /* Nielsen's rule; on a run of good steps lambda may fall by 10 at
-             * once, but right after a rejection only by 3: falling by 10 there
-             * just repeats the rejection (a saw-tooth of two wasted passes
-             * per step, seen on strongly distorted lenses). */
-            lambda *= zmax(rejects > 0u ? ZR(1) / ZR(3) : ZR(0.1), ZR(1) - t * t * t);
-            lambda = zmax(lambda, ZR(1e-12));
-            nu = ZR(2);
-            rejects = 0;
-            if (cost_t <= small) {
-                stop = ZCAL_STOP_SMALL_COST;
-            } else if ((po.cost - cost_t) <= opt->ftol * po.cost && pred <= opt->ftol * po.cost) {
-                stop = ZCAL_STOP_FTOL;
-            } else if (xrel <= opt->xtol ||
-                       (2u * po.npts > pm->p + 6u * po.nviews &&
-                        zsq(zstep) <= zsq(ZR(ZCAL_LM_SIGMA_STEP)) * cost_t /
-                                          (zcal_real)(2u * po.npts - pm->p - 6u * po.nviews))) {
-                /* the step is below xtol, or below ZCAL_LM_SIGMA_STEP standard
-                 * deviations of every intrinsic (sigma^2 S_jj^-1, a lower bound
-                 * of the marginal variance): more iterations change nothing the
-                 * data can resolve */
-                stop = ZCAL_STOP_XTOL;
-            } else {
-                /* keep iterating */
-            }
-        } else {
-            lambda *= nu;
-            nu *= ZR(2);
-            if (++rejects > (uint32_t)ZCAL_LM_MAX_REJECTS || !(lambda < ZR(1e16))) {
-                stop = ZCAL_STOP_NO_PROGRESS;
-            }
+            zcal_lm_accepted(&dmp, zcal_lm_gain(po.cost, t.cost, t.pred));
+            stop = step_stop(&po, &t, pm, opt, scale);
+        } else if (stop == ZCAL_STOP_NONE && zcal_lm_rejected(&dmp)) {
+            stop = ZCAL_STOP_NO_PROGRESS;
         }
     }
     /* Final undamped pass: cost, per-view sums, and the exact Schur complement
@@ -731,22 +746,7 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
             return st;
         }
     }
-    ptotal = pm->p + 6u * po.nviews;
-    rep->iterations = it;
-    rep->stop = stop;
-    rep->cost = po.cost;
-    rep->npts = po.npts;
-    /* Residual structure: for white noise E|e_j - e_j'|^2 = 2 E|e|^2, so this
-     * is near 1; a systematic misfit (a local minimum) is smooth across
-     * neighbouring corners and makes it large. */
-    rep->structure = (po.ndiff > 0u && po.diff2 > ZR(0))
-                         ? (po.cost / (zcal_real)po.npts) / (po.diff2 / (ZR(2) * (zcal_real)po.ndiff))
-                         : ZR(1);
-    if (2u * po.npts <= ptotal) {
-        return ZCAL_ERR_TOO_FEW_VIEWS;
-    }
-    rep->sigma = zsqrt(po.cost / (zcal_real)(2u * po.npts - ptotal));
-    st = covariance(s, pm, zsq(rep->sigma), rep);
+    st = lm_finish(s, pm, &po, it, stop, rep);
     if (st != ZCAL_OK) {
         return st;
     }
