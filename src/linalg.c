@@ -1,4 +1,14 @@
-/* linalg.c - small dense kernels. See linalg.h. */
+/* linalg.c - small dense kernels: streaming Givens QR, one-sided Jacobi
+ * SVD, Jacobi-scaled Cholesky, 3x3 helpers (sizes at most ZCAL_LA_MAX).
+ *
+ * QR: each new row w is folded into the triangular R by Givens rotations,
+ * [c s; -s c] applied to (R_i., w) zeroing w_i, so R^T R + w w^T is kept
+ * factored without the tall matrix (nor A^T A, whose condition is squared).
+ * SVD (Hestenes' one-sided Jacobi): plane rotations of column pairs until
+ * the columns are orthogonal; then A V = U S, the column norms are S.
+ * SPD solves: with D = diag(A)^-1/2, D A D = L L^T has a unit diagonal, so
+ * one relative pivot test serves parameters of any units; x = D L^-T L^-1 D b.
+ */
 #include "linalg.h"
 
 void zcal_qr_reset(zcal_real *R, unsigned n)
@@ -75,6 +85,7 @@ static void rotate_cols(zcal_real *M, unsigned m, unsigned n, unsigned i, unsign
     }
 }
 
+/* Swap columns i and j of the m x n matrix M. */
 static void swap_cols(zcal_real *M, unsigned m, unsigned n, unsigned i, unsigned j)
 {
     unsigned k;
@@ -82,6 +93,91 @@ static void swap_cols(zcal_real *M, unsigned m, unsigned n, unsigned i, unsigned
         const zcal_real t = M[k * n + i];
         M[k * n + i] = M[k * n + j];
         M[k * n + j] = t;
+    }
+}
+
+/* The Jacobi rotation (c, s) that makes columns i and j of the m x n matrix
+ * A orthogonal; 0 (no rotation) when they already are to the tolerance tol,
+ * or when either column is below tiny. */
+static int jacobi_pair(const zcal_real *A, unsigned m, unsigned n, unsigned i, unsigned j,
+                       zcal_real tol, zcal_real tiny, zcal_real *c, zcal_real *s)
+{
+    zcal_real alpha = ZR(0), beta = ZR(0), gamma = ZR(0), zeta, t;
+    unsigned k;
+    for (k = 0; k < m; ++k) {
+        const zcal_real a = A[k * n + i];
+        const zcal_real b = A[k * n + j];
+        alpha += a * a;
+        beta += b * b;
+        gamma += a * b;
+    }
+    if (!(zfabs(gamma) > tol * zsqrt(alpha) * zsqrt(beta)) || !(alpha > tiny) ||
+        !(beta > tiny)) {
+        return 0;
+    }
+    zeta = (beta - alpha) / (ZR(2) * gamma);
+    if (zfabs(zeta) > ZR(1) / ZCAL_REAL_EPS) {
+        t = ZR(0.5) / zeta; /* 1 + zeta^2 would overflow; t ~ 1/(2 zeta) */
+    } else {
+        t = ZR(1) / (zfabs(zeta) + zsqrt(ZR(1) + zeta * zeta));
+        if (zeta < ZR(0)) {
+            t = -t;
+        }
+    }
+    *c = ZR(1) / zsqrt(ZR(1) + t * t);
+    *s = *c * t;
+    return 1;
+}
+
+/* One Jacobi sweep over all column pairs (i < j, row by row), rotating A
+ * and V alike; returns 1 if any pair was rotated. */
+static int jacobi_sweep(zcal_real *A, unsigned m, unsigned n, zcal_real *V, zcal_real tol,
+                        zcal_real tiny)
+{
+    unsigned i, j;
+    int rotated = 0;
+    for (i = 0; i + 1 < n; ++i) {
+        for (j = i + 1; j < n; ++j) {
+            zcal_real c, s;
+            if (!jacobi_pair(A, m, n, i, j, tol, tiny, &c, &s)) {
+                continue;
+            }
+            rotated = 1;
+            rotate_cols(A, m, n, i, j, c, s);
+            rotate_cols(V, n, n, i, j, c, s);
+        }
+    }
+    return rotated;
+}
+
+/* sv = the column norms of the m x n matrix A, then all three sorted so that
+ * sv decreases (selection sort, n is small; columns of A and V swapped to
+ * match). */
+static void sorted_singular_values(zcal_real *A, unsigned m, unsigned n, zcal_real *V,
+                                   zcal_real *sv)
+{
+    unsigned i, j, k;
+    for (i = 0; i < n; ++i) {
+        zcal_real ss = ZR(0);
+        for (k = 0; k < m; ++k) {
+            ss += A[k * n + i] * A[k * n + i];
+        }
+        sv[i] = zsqrt(ss);
+    }
+    for (i = 0; i + 1 < n; ++i) {
+        unsigned best = i;
+        for (j = i + 1; j < n; ++j) {
+            if (sv[j] > sv[best]) {
+                best = j;
+            }
+        }
+        if (best != i) {
+            const zcal_real t = sv[i];
+            sv[i] = sv[best];
+            sv[best] = t;
+            swap_cols(A, m, n, i, best);
+            swap_cols(V, n, n, i, best);
+        }
     }
 }
 
@@ -96,7 +192,7 @@ zcal_status zcal_svd_jacobi(zcal_real *A, unsigned m, unsigned n, zcal_real *V, 
 {
     const zcal_real tol = ZCAL_REAL_EPS * (zcal_real)m;
     zcal_real fro2 = ZR(0), tiny;
-    unsigned i, j, k, sweep;
+    unsigned i, sweep;
     int rotated = 1;
 
     ZCAL_ASSERT(n <= ZCAL_LA_MAX && m >= n);
@@ -116,64 +212,12 @@ zcal_status zcal_svd_jacobi(zcal_real *A, unsigned m, unsigned n, zcal_real *V, 
         V[i * n + i] = ZR(1);
     }
     for (sweep = 0; sweep < (unsigned)ZCAL_SVD_MAX_SWEEPS && rotated; ++sweep) {
-        rotated = 0;
-        for (i = 0; i + 1 < n; ++i) {
-            for (j = i + 1; j < n; ++j) {
-                zcal_real alpha = ZR(0), beta = ZR(0), gamma = ZR(0), zeta, t, c, s;
-                for (k = 0; k < m; ++k) {
-                    const zcal_real a = A[k * n + i];
-                    const zcal_real b = A[k * n + j];
-                    alpha += a * a;
-                    beta += b * b;
-                    gamma += a * b;
-                }
-                if (!(zfabs(gamma) > tol * zsqrt(alpha) * zsqrt(beta)) || !(alpha > tiny) ||
-                    !(beta > tiny)) {
-                    continue;
-                }
-                rotated = 1;
-                zeta = (beta - alpha) / (ZR(2) * gamma);
-                if (zfabs(zeta) > ZR(1) / ZCAL_REAL_EPS) {
-                    t = ZR(0.5) / zeta; /* 1 + zeta^2 would overflow; t ~ 1/(2 zeta) */
-                } else {
-                    t = ZR(1) / (zfabs(zeta) + zsqrt(ZR(1) + zeta * zeta));
-                    if (zeta < ZR(0)) {
-                        t = -t;
-                    }
-                }
-                c = ZR(1) / zsqrt(ZR(1) + t * t);
-                s = c * t;
-                rotate_cols(A, m, n, i, j, c, s);
-                rotate_cols(V, n, n, i, j, c, s);
-            }
-        }
+        rotated = jacobi_sweep(A, m, n, V, tol, tiny);
     }
     if (sweeps != 0) {
         *sweeps = sweep;
     }
-    for (i = 0; i < n; ++i) {
-        zcal_real ss = ZR(0);
-        for (k = 0; k < m; ++k) {
-            ss += A[k * n + i] * A[k * n + i];
-        }
-        sv[i] = zsqrt(ss);
-    }
-    /* Selection sort, decreasing (n is small). */
-    for (i = 0; i + 1 < n; ++i) {
-        unsigned best = i;
-        for (j = i + 1; j < n; ++j) {
-            if (sv[j] > sv[best]) {
-                best = j;
-            }
-        }
-        if (best != i) {
-            const zcal_real t = sv[i];
-            sv[i] = sv[best];
-            sv[best] = t;
-            swap_cols(A, m, n, i, best);
-            swap_cols(V, n, n, i, best);
-        }
-    }
+    sorted_singular_values(A, m, n, V, sv);
     if (rotated) {
         return ZCAL_ERR_NO_CONVERGENCE;
     }
@@ -211,6 +255,7 @@ zcal_status zcal_cholesky(zcal_real *A, unsigned n, unsigned ld)
     return ZCAL_OK;
 }
 
+/* Solve L L^T x = b in place (L lower triangular, leading dimension ld). */
 static void cholesky_solve(const zcal_real *L, unsigned n, unsigned ld, zcal_real *b)
 {
     unsigned i, k;
