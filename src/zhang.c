@@ -1,6 +1,8 @@
-/* zhang.c - Zhang's closed-form intrinsics, extrinsics from H, linear k1 k2.
+/* zhang.c - Zhang's closed-form intrinsics, its fallback, and the values the
+ * FIX flags hold (extrinsics from H: zhang_extrinsics.c; linear k1 k2:
+ * zhang_dist.c).
  *
- * Closed form (Zhang 1998). With B = A^-T A^-1 symmetric,
+ * Closed form (Zhang, MSR-TR-98-71, sec. 3.1). With B = A^-T A^-1 symmetric,
  * b = (B11, B12, B22, B13, B23, B33) and h_i the i-th column of H, the
  * orthonormality of r1, r2 gives two linear constraints per view:
  *     v12^T b = 0,   (v11 - v22)^T b = 0,
@@ -13,7 +15,8 @@
  *     aspect a = fx/fy (zero skew only): a^2 B11 - B22 = 0.
  * They are imposed exactly by writing b = Q c with Q an orthonormal basis of
  * null(C); the data rows become v^T Q and c is the null vector of the
- * reduced system (streaming QR + Jacobi SVD). Then (Zhang, appendix B):
+ * reduced system (streaming QR + Jacobi SVD). Then (Zhang, MSR-TR-98-71,
+ * appendix B):
  *     v0 = (B12 B13 - B11 B23) / (B11 B22 - B12^2)
  *     l  = B33 - (B13^2 + v0 (B12 B13 - B11 B23)) / B11
  *     alpha = sqrt(l / B11),  beta = sqrt(l B11 / (B11 B22 - B12^2))
@@ -22,23 +25,24 @@
  * centred and scaled to about [-1, 1]); N is upper triangular, so N A is a
  * camera matrix too and A = N^-1 (N A). Each N H is scaled to unit norm so
  * every view weighs the same.
+ * Fallback, when the views do not determine b (as OpenCV's
+ * initIntrinsicParams2D): principal point known, zero skew, so
+ * B = diag(1/fx^2, 1/fy^2, 1) up to scale and the same two constraints are
+ * linear in (1/fx^2, 1/fy^2): a 2x2 (or, aspect fixed, 1x1) least squares.
  */
 #include "zhang.h"
 
-#include <string.h>
-
 #include "camera.h"
 #include "linalg.h"
-#include "rotation.h"
 
 typedef struct {
     zcal_real s, c, d; /* normalised = (pixel - (c, d)) / s */
 } img_norm;
 
+/* The normalisation N: centre (c, d) = the image centre, scale s = half the larger side. */
 static void make_img_norm(uint32_t width, uint32_t height, img_norm *n)
 {
-    n->c = ZR(0.5) * ((zcal_real)width - ZR(1));
-    n->d = ZR(0.5) * ((zcal_real)height - ZR(1));
+    zcal_image_centre(width, height, &n->c, &n->d);
     n->s = ZR(0.5) * zmax((zcal_real)width, (zcal_real)height);
 }
 
@@ -65,6 +69,7 @@ static int normalise_h(const zcal_real H[9], const img_norm *n, zcal_real Hn[9])
     return 1;
 }
 
+/* Zhang's v_ij of H (see the top of the file). */
 static void vij(const zcal_real H[9], unsigned i, unsigned j, zcal_real v[6])
 {
     const zcal_real h1i = H[0 * 3 + i], h2i = H[1 * 3 + i], h3i = H[2 * 3 + i];
@@ -137,8 +142,7 @@ void zcal_fixed_values(uint32_t flags, const zcal_camera *guess, uint32_t width,
                        zcal_real *aspect, zcal_real *cx, zcal_real *cy)
 {
     *aspect = ZR(1);
-    *cx = ZR(0.5) * ((zcal_real)width - ZR(1));
-    *cy = ZR(0.5) * ((zcal_real)height - ZR(1));
+    zcal_image_centre(width, height, cx, cy);
     if (guess == 0) {
         return;
     }
@@ -158,6 +162,12 @@ int zcal_aspect_usable(zcal_real aspect)
     return zfinite(aspect) && aspect > ZR(0) && zfinite(a2) && a2 > ZR(0) && zfinite(ZR(1) / a2);
 }
 
+int zcal_pinhole_finite(const zcal_camera *cam)
+{
+    return zfinite(cam->fx) && zfinite(cam->fy) && zfinite(cam->cx) && zfinite(cam->cy) &&
+           zfinite(cam->skew);
+}
+
 /* The fixed values, the principal point normalised. */
 static void fixed_values(uint32_t flags, const zcal_camera *guess, uint32_t width,
                          uint32_t height, const img_norm *nn, zcal_real *aspect, zcal_real *u0,
@@ -168,22 +178,16 @@ static void fixed_values(uint32_t flags, const zcal_camera *guess, uint32_t widt
     *v0 = (*cy - nn->d) / nn->s;
 }
 
-/* The closed form proper, in normalised coordinates. Returns ZCAL_OK with
- * *ok = 0 when the views do not support it (rank or positive definiteness). */
-static zcal_status closed_form(const zcal_real *H, size_t stride, uint32_t n, const img_norm *nn,
-                               uint32_t flags, zcal_real aspect, zcal_real u0, zcal_real v0,
-                               zcal_camera *cam, int *ok)
+/* The rows of C (k of them, 6 reals each, returns k) for the structure the
+ * flags fix: zero skew, then the aspect, then the principal point (u0, v0). */
+static unsigned constraint_rows(uint32_t flags, zcal_real aspect, zcal_real u0, zcal_real v0,
+                                zcal_real C[24])
 {
-    zcal_real C[24], Q[36], R[36], V[36], sv[6], b[6], c[6];
-    unsigned k = 0, m, i, j;
-    uint32_t v;
-    zcal_status st;
-    const int skew = (flags & ZCAL_FLAG_SKEW) != 0u;
-    *ok = 0;
+    unsigned k = 0, i;
     for (i = 0; i < 24; ++i) {
         C[i] = ZR(0);
     }
-    if (!skew) {
+    if ((flags & ZCAL_FLAG_SKEW) == 0u) {
         C[k * 6 + 1] = ZR(1);
         ++k;
         if ((flags & ZCAL_FLAG_FIX_ASPECT) != 0u) {
@@ -202,11 +206,17 @@ static zcal_status closed_form(const zcal_real *H, size_t stride, uint32_t n, co
         C[k * 6 + 4] = ZR(1);
         ++k;
     }
-    m = 6u - k;
-    st = null_basis(C, k, Q);
-    if (st != ZCAL_OK) {
-        return st;
-    }
+    return k;
+}
+
+/* R = the m x m triangular factor of the reduced system: the two rows
+ * v12^T Q and (v11 - v22)^T Q of every normalised view. */
+static zcal_status reduced_system(const zcal_real *H, size_t stride, uint32_t n,
+                                  const img_norm *nn, const zcal_real Q[36], unsigned m,
+                                  zcal_real R[36])
+{
+    uint32_t v;
+    unsigned i, j;
     zcal_qr_reset(R, m);
     for (v = 0; v < n; ++v) {
         zcal_real Hn[9], v12[6], v11[6], v22[6], r1[6], r2[6];
@@ -227,6 +237,18 @@ static zcal_status closed_form(const zcal_real *H, size_t stride, uint32_t n, co
         zcal_qr_add_row(R, m, r1);
         zcal_qr_add_row(R, m, r2);
     }
+    return ZCAL_OK;
+}
+
+/* c = the null vector of the m x m factor R (destroyed), the right singular
+ * vector of the smallest singular value; *determined = 0 when the second
+ * smallest is also negligible (c not unique). */
+static zcal_status null_vector(zcal_real R[36], unsigned m, zcal_real c[6], int *determined)
+{
+    zcal_real V[36], sv[6];
+    unsigned j;
+    zcal_status st;
+    *determined = 0;
     if (m == 1) {
         c[0] = ZR(1);
     } else {
@@ -235,12 +257,20 @@ static zcal_status closed_form(const zcal_real *H, size_t stride, uint32_t n, co
             return st;
         }
         if (!(sv[m - 2] > ZCAL_TOL_RANK * sv[0])) {
-            return ZCAL_OK; /* b not determined: fall back */
+            return ZCAL_OK;
         }
         for (j = 0; j < m; ++j) {
             c[j] = V[j * m + (m - 1)];
         }
     }
+    *determined = 1;
+    return ZCAL_OK;
+}
+
+/* b = Q c (Q is 6 x m), signed so that B11 >= 0. */
+static void b_from_null(const zcal_real Q[36], unsigned m, const zcal_real c[6], zcal_real b[6])
+{
+    unsigned i, j;
     for (i = 0; i < 6; ++i) {
         b[i] = ZR(0);
         for (j = 0; j < m; ++j) {
@@ -252,7 +282,95 @@ static zcal_status closed_form(const zcal_real *H, size_t stride, uint32_t n, co
             b[i] = -b[i];
         }
     }
+}
+
+/* The closed form proper, in normalised coordinates. Returns ZCAL_OK with
+ * *ok = 0 when the views do not support it (rank or positive definiteness). */
+static zcal_status closed_form(const zcal_real *H, size_t stride, uint32_t n, const img_norm *nn,
+                               uint32_t flags, zcal_real aspect, zcal_real u0, zcal_real v0,
+                               zcal_camera *cam, int *ok)
+{
+    zcal_real C[24], Q[36], R[36], b[6], c[6];
+    const unsigned k = constraint_rows(flags, aspect, u0, v0, C);
+    const unsigned m = 6u - k;
+    int determined;
+    zcal_status st;
+    *ok = 0;
+    st = null_basis(C, k, Q);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    st = reduced_system(H, stride, n, nn, Q, m, R);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    st = null_vector(R, m, c, &determined);
+    if (st != ZCAL_OK || !determined) {
+        return st; /* not determined: ZCAL_OK with *ok = 0, fall back */
+    }
+    b_from_null(Q, m, c, b);
     *ok = b_to_camera(b, cam);
+    return ZCAL_OK;
+}
+
+/* Add the two rows of one normalised view Hn to the fallback's normal
+ * equations a = (a00, a01, a11, g0, g1) in (x, y) = (1/fx^2, 1/fy^2); with
+ * the aspect fixed, x = y / aspect^2 is folded into the y column. */
+static void fallback_add_view(const zcal_real Hn[9], zcal_real u0, zcal_real v0, int fix_aspect,
+                              zcal_real aspect, zcal_real a[5])
+{
+    zcal_real P[9];
+    unsigned j, r;
+    for (j = 0; j < 3; ++j) { /* shift the principal point to the origin */
+        P[0 * 3 + j] = Hn[0 * 3 + j] - u0 * Hn[2 * 3 + j];
+        P[1 * 3 + j] = Hn[1 * 3 + j] - v0 * Hn[2 * 3 + j];
+        P[2 * 3 + j] = Hn[2 * 3 + j];
+    }
+    for (r = 0; r < 2; ++r) {
+        zcal_real ax, ay, rhs;
+        if (r == 0) {
+            ax = P[0] * P[1];
+            ay = P[3] * P[4];
+            rhs = -P[6] * P[7];
+        } else {
+            ax = P[0] * P[0] - P[1] * P[1];
+            ay = P[3] * P[3] - P[4] * P[4];
+            rhs = -(P[6] * P[6] - P[7] * P[7]);
+        }
+        if (fix_aspect) { /* x = y / aspect^2 */
+            ay += ax / (aspect * aspect);
+            ax = ZR(0);
+        }
+        a[0] += ax * ax;
+        a[1] += ax * ay;
+        a[2] += ay * ay;
+        a[3] += ax * rhs;
+        a[4] += ay * rhs;
+    }
+}
+
+/* Solve the fallback's normal equations a (see fallback_add_view) for
+ * x = 1/fx^2, y = 1/fy^2, both positive and finite. */
+static zcal_status fallback_solve(const zcal_real a[5], int fix_aspect, zcal_real aspect,
+                                  zcal_real *x, zcal_real *y)
+{
+    if (fix_aspect) {
+        if (!(a[2] > ZR(0))) {
+            return ZCAL_ERR_PARALLEL_VIEWS;
+        }
+        *y = a[4] / a[2];
+        *x = *y / (aspect * aspect);
+    } else {
+        const zcal_real det = a[0] * a[2] - a[1] * a[1];
+        if (!(det > ZCAL_TOL_RANK * a[0] * a[2])) {
+            return ZCAL_ERR_PARALLEL_VIEWS;
+        }
+        *x = (a[2] * a[3] - a[1] * a[4]) / det;
+        *y = (a[0] * a[4] - a[1] * a[3]) / det;
+    }
+    if (!(*x > ZR(0)) || !(*y > ZR(0)) || !zfinite(*x) || !zfinite(*y)) {
+        return ZCAL_ERR_PARALLEL_VIEWS;
+    }
     return ZCAL_OK;
 }
 
@@ -264,58 +382,19 @@ static zcal_status fallback(const zcal_real *H, size_t stride, uint32_t n, const
                             zcal_camera *cam)
 {
     const int fix_aspect = (flags & ZCAL_FLAG_FIX_ASPECT) != 0u;
-    zcal_real a00 = ZR(0), a01 = ZR(0), a11 = ZR(0), g0 = ZR(0), g1 = ZR(0), x, y;
+    zcal_real a[5] = {ZR(0), ZR(0), ZR(0), ZR(0), ZR(0)}, x, y;
+    zcal_status st;
     uint32_t v;
-    unsigned r;
     for (v = 0; v < n; ++v) {
-        zcal_real Hn[9], P[9];
-        unsigned j;
+        zcal_real Hn[9];
         if (!normalise_h(H + (size_t)v * stride, nn, Hn)) {
             return ZCAL_ERR_DEGENERATE_VIEW;
         }
-        for (j = 0; j < 3; ++j) { /* shift the principal point to the origin */
-            P[0 * 3 + j] = Hn[0 * 3 + j] - u0 * Hn[2 * 3 + j];
-            P[1 * 3 + j] = Hn[1 * 3 + j] - v0 * Hn[2 * 3 + j];
-            P[2 * 3 + j] = Hn[2 * 3 + j];
-        }
-        for (r = 0; r < 2; ++r) {
-            zcal_real ax, ay, rhs;
-            if (r == 0) {
-                ax = P[0] * P[1];
-                ay = P[3] * P[4];
-                rhs = -P[6] * P[7];
-            } else {
-                ax = P[0] * P[0] - P[1] * P[1];
-                ay = P[3] * P[3] - P[4] * P[4];
-                rhs = -(P[6] * P[6] - P[7] * P[7]);
-            }
-            if (fix_aspect) { /* x = y / aspect^2 */
-                ay += ax / (aspect * aspect);
-                ax = ZR(0);
-            }
-            a00 += ax * ax;
-            a01 += ax * ay;
-            a11 += ay * ay;
-            g0 += ax * rhs;
-            g1 += ay * rhs;
-        }
+        fallback_add_view(Hn, u0, v0, fix_aspect, aspect, a);
     }
-    if (fix_aspect) {
-        if (!(a11 > ZR(0))) {
-            return ZCAL_ERR_PARALLEL_VIEWS;
-        }
-        y = g1 / a11;
-        x = y / (aspect * aspect);
-    } else {
-        const zcal_real det = a00 * a11 - a01 * a01;
-        if (!(det > ZCAL_TOL_RANK * a00 * a11)) {
-            return ZCAL_ERR_PARALLEL_VIEWS;
-        }
-        x = (a11 * g0 - a01 * g1) / det;
-        y = (a00 * g1 - a01 * g0) / det;
-    }
-    if (!(x > ZR(0)) || !(y > ZR(0)) || !zfinite(x) || !zfinite(y)) {
-        return ZCAL_ERR_PARALLEL_VIEWS;
+    st = fallback_solve(a, fix_aspect, aspect, &x, &y);
+    if (st != ZCAL_OK) {
+        return st;
     }
     cam->fx = ZR(1) / zsqrt(x);
     cam->fy = ZR(1) / zsqrt(y);
@@ -323,6 +402,30 @@ static zcal_status fallback(const zcal_real *H, size_t stride, uint32_t n, const
     cam->cy = v0;
     cam->skew = ZR(0);
     return ZCAL_OK;
+}
+
+/* The camera out of the normalised solve back in pixels, A = N^-1 (N A),
+ * with no distortion, and the fixed principal point and zero skew exact. */
+static void to_pixels(const img_norm *nn, uint32_t flags, zcal_real fcx, zcal_real fcy,
+                      zcal_camera *out)
+{
+    unsigned i;
+    out->fx *= nn->s;
+    out->fy *= nn->s;
+    out->skew *= nn->s;
+    out->cx = out->cx * nn->s + nn->c;
+    out->cy = out->cy * nn->s + nn->d;
+    for (i = 0; i < 5; ++i) {
+        out->dist[i] = ZR(0);
+    }
+    out->valid_radius = ZR(0);
+    if ((flags & ZCAL_FLAG_FIX_PRINCIPAL_POINT) != 0u) {
+        out->cx = fcx; /* exact, not the round trip through N */
+        out->cy = fcy;
+    }
+    if ((flags & ZCAL_FLAG_SKEW) == 0u) {
+        out->skew = ZR(0);
+    }
 }
 
 zcal_status zcal_zhang_intrinsics_strided(const zcal_real *H, size_t stride, uint32_t n,
@@ -336,7 +439,6 @@ zcal_status zcal_zhang_intrinsics_strided(const zcal_real *H, size_t stride, uin
     zcal_init_kind k = ZCAL_INIT_ZHANG;
     zcal_status st;
     int ok = 0;
-    unsigned i;
 
     make_img_norm(width, height, &nn);
     fixed_values(flags, guess, width, height, &nn, &aspect, &u0, &v0, &fcx, &fcy);
@@ -364,23 +466,7 @@ zcal_status zcal_zhang_intrinsics_strided(const zcal_real *H, size_t stride, uin
             return st;
         }
     }
-    /* Back to pixels: A = N^-1 (N A). */
-    out.fx *= nn.s;
-    out.fy *= nn.s;
-    out.skew *= nn.s;
-    out.cx = out.cx * nn.s + nn.c;
-    out.cy = out.cy * nn.s + nn.d;
-    for (i = 0; i < 5; ++i) {
-        out.dist[i] = ZR(0);
-    }
-    out.valid_radius = ZR(0);
-    if ((flags & ZCAL_FLAG_FIX_PRINCIPAL_POINT) != 0u) {
-        out.cx = fcx; /* exact, not the round trip through N */
-        out.cy = fcy;
-    }
-    if ((flags & ZCAL_FLAG_SKEW) == 0u) {
-        out.skew = ZR(0);
-    }
+    to_pixels(&nn, flags, fcx, fcy, &out);
     *cam = out;
     if (kind != 0) {
         *kind = k;
@@ -413,182 +499,4 @@ zcal_status zcal_zhang_intrinsics(const zcal_real (*H)[9], uint32_t n, uint32_t 
         return ZCAL_ERR_NONFINITE;
     }
     return zcal_zhang_intrinsics_strided(&H[0][0], 9, n, width, height, flags, guess, cam, kind);
-}
-
-zcal_status zcal_zhang_extrinsics(const zcal_camera *cam, const zcal_real H[9], zcal_pose *pose)
-{
-    zcal_real Ai[9], q[3][3], Q[9], Rm[9], rvec[3], n1, n2, l;
-    unsigned i, j;
-    zcal_status st;
-    if (cam == 0 || H == 0 || pose == 0) {
-        return ZCAL_ERR_NULL;
-    }
-    if (!zfinite(cam->fx) || !zfinite(cam->fy) || !zfinite(cam->cx) || !zfinite(cam->cy) ||
-        !zfinite(cam->skew) || !zcal_all_finite(H, 9)) {
-        return ZCAL_ERR_NONFINITE;
-    }
-    if (!(cam->fx > ZR(0)) || !(cam->fy > ZR(0))) {
-        return ZCAL_ERR_ARG;
-    }
-    /* A^-1 of [[fx s cx] [0 fy cy] [0 0 1]]. */
-    Ai[0] = ZR(1) / cam->fx;
-    Ai[1] = -cam->skew / (cam->fx * cam->fy);
-    Ai[2] = (cam->skew * cam->cy - cam->cx * cam->fy) / (cam->fx * cam->fy);
-    Ai[3] = ZR(0);
-    Ai[4] = ZR(1) / cam->fy;
-    Ai[5] = -cam->cy / cam->fy;
-    Ai[6] = ZR(0);
-    Ai[7] = ZR(0);
-    Ai[8] = ZR(1);
-    for (j = 0; j < 3; ++j) {
-        const zcal_real h[3] = {H[0 * 3 + j], H[1 * 3 + j], H[2 * 3 + j]};
-        zcal_mat3_vec(Ai, h, q[j]);
-    }
-    n1 = zsqrt(zcal_dot3(q[0], q[0]));
-    n2 = zsqrt(zcal_dot3(q[1], q[1]));
-    if (!(n1 > ZR(0)) || !(n2 > ZR(0)) || !zfinite(n1 + n2)) {
-        return ZCAL_ERR_DEGENERATE_VIEW;
-    }
-    l = ZR(2) / (n1 + n2);
-    if (q[2][2] < ZR(0)) { /* the board must lie in front of the camera */
-        l = -l;
-    }
-    {
-        zcal_real r3[3];
-        for (i = 0; i < 3; ++i) {
-            q[0][i] *= l;
-            q[1][i] *= l;
-            q[2][i] *= l;
-        }
-        zcal_cross3(q[0], q[1], r3);
-        for (i = 0; i < 3; ++i) {
-            Q[i * 3 + 0] = q[0][i];
-            Q[i * 3 + 1] = q[1][i];
-            Q[i * 3 + 2] = r3[i];
-        }
-    }
-    st = zcal_nearest_rotation(Q, Rm);
-    if (st != ZCAL_OK) {
-        return st;
-    }
-    st = zcal_rotation_to_rvec(Rm, rvec); /* Rm is a rotation by construction */
-    if (st != ZCAL_OK) {
-        return st;
-    }
-    if (!zcal_all_finite(q[2], 3)) {
-        return ZCAL_ERR_NONFINITE; /* finite but extreme H overflowed */
-    }
-    for (i = 0; i < 3; ++i) {
-        pose->rvec[i] = rvec[i];
-        pose->tvec[i] = q[2][i];
-    }
-    return ZCAL_OK;
-}
-
-zcal_status zcal_radial_init(zcal_radial_acc *acc)
-{
-    if (acc == 0) {
-        return ZCAL_ERR_NULL;
-    }
-    (void)memset(acc, 0, sizeof *acc); /* padding too: the accumulator compares bytewise */
-    acc->ata[0] = acc->ata[1] = acc->ata[2] = ZR(0);
-    acc->atb[0] = acc->atb[1] = ZR(0);
-    acc->cost = ZR(0);
-    acc->n = 0;
-    return ZCAL_OK;
-}
-
-zcal_status zcal_radial_add_point(zcal_radial_acc *acc, const zcal_camera *cam,
-                                  const zcal_view_geom *g, zcal_real X, zcal_real Y, zcal_real u,
-                                  zcal_real v)
-{
-    zcal_real Xc[3], x, y, r2, r4, du, dv, eu, ev;
-    unsigned i;
-    for (i = 0; i < 3; ++i) {
-        Xc[i] = g->R[i * 3 + 0] * X + g->R[i * 3 + 1] * Y + g->t[i];
-    }
-    if (!(Xc[2] > ZR(0))) {
-        return zfinite(Xc[2]) ? ZCAL_ERR_BEHIND_CAMERA : ZCAL_ERR_NONFINITE;
-    }
-    x = Xc[0] / Xc[2];
-    y = Xc[1] / Xc[2];
-    r2 = x * x + y * y;
-    r4 = r2 * r2;
-    du = cam->fx * x + cam->skew * y; /* ideal u - u0 */
-    dv = cam->fy * y;                 /* ideal v - v0 */
-    eu = u - (du + cam->cx);
-    ev = v - (dv + cam->cy);
-    acc->ata[0] += du * du * r4 + dv * dv * r4;
-    acc->ata[1] += du * du * r2 * r4 + dv * dv * r2 * r4;
-    acc->ata[2] += du * du * r4 * r4 + dv * dv * r4 * r4;
-    acc->atb[0] += du * r2 * eu + dv * r2 * ev;
-    acc->atb[1] += du * r4 * eu + dv * r4 * ev;
-    acc->cost += eu * eu + ev * ev;
-    acc->n += 1u;
-    return (zcal_all_finite(acc->ata, 3) && zcal_all_finite(acc->atb, 2) && zfinite(acc->cost))
-               ? ZCAL_OK
-               : ZCAL_ERR_NONFINITE;
-}
-
-zcal_status zcal_radial_add(zcal_radial_acc *acc, const zcal_camera *cam, const zcal_pose *pose,
-                            const zcal_point2 *board, const zcal_point2 *image, uint32_t n)
-{
-    zcal_view_geom g;
-    zcal_radial_acc tmp;
-    zcal_status st;
-    uint32_t i;
-    if (acc == 0 || cam == 0 || pose == 0 || board == 0 || image == 0) {
-        return ZCAL_ERR_NULL;
-    }
-    if (!zfinite(cam->fx) || !zfinite(cam->fy) || !zfinite(cam->cx) || !zfinite(cam->cy) ||
-        !zfinite(cam->skew)) {
-        return ZCAL_ERR_NONFINITE;
-    }
-    st = zcal_view_geom_init(pose, &g, 0);
-    if (st != ZCAL_OK) {
-        return st;
-    }
-    (void)memcpy(&tmp, acc, sizeof tmp); /* the accumulator changes only if the whole view is good */
-    for (i = 0; i < n; ++i) {
-        if (!zfinite(board[i].x) || !zfinite(board[i].y) || !zfinite(image[i].x) ||
-            !zfinite(image[i].y)) {
-            return ZCAL_ERR_NONFINITE;
-        }
-        st = zcal_radial_add_point(&tmp, cam, &g, board[i].x, board[i].y, image[i].x, image[i].y);
-        if (st != ZCAL_OK) {
-            return st;
-        }
-    }
-    (void)memcpy(acc, &tmp, sizeof tmp); /* bytewise: padding included */
-    return ZCAL_OK;
-}
-
-zcal_status zcal_radial_solve(const zcal_radial_acc *acc, uint32_t nk, zcal_real k[2])
-{
-    if (acc == 0 || k == 0) {
-        return ZCAL_ERR_NULL;
-    }
-    if (nk != 1u && nk != 2u) {
-        return ZCAL_ERR_ARG;
-    }
-    if (nk == 1u) {
-        if (!(acc->ata[0] > ZR(0))) {
-            return ZCAL_ERR_SINGULAR;
-        }
-        k[0] = acc->atb[0] / acc->ata[0];
-    } else {
-        const zcal_real det = acc->ata[0] * acc->ata[2] - acc->ata[1] * acc->ata[1];
-        zcal_real k1, k2;
-        if (!(det > ZCAL_TOL_RANK * acc->ata[0] * acc->ata[2])) {
-            return ZCAL_ERR_SINGULAR;
-        }
-        k1 = (acc->ata[2] * acc->atb[0] - acc->ata[1] * acc->atb[1]) / det;
-        k2 = (acc->ata[0] * acc->atb[1] - acc->ata[1] * acc->atb[0]) / det;
-        if (!zfinite(k1) || !zfinite(k2)) {
-            return ZCAL_ERR_SINGULAR;
-        }
-        k[0] = k1;
-        k[1] = k2;
-    }
-    return zfinite(k[0]) ? ZCAL_OK : ZCAL_ERR_SINGULAR;
 }

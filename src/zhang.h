@@ -1,4 +1,6 @@
-/* zhang.h - private entry points of zhang.c used by the session. */
+/* zhang.h - private: Zhang's initialisation, zhang.c (closed-form intrinsics,
+ * fixed values), zhang_extrinsics.c (pose from H) and zhang_dist.c (linear
+ * k1 k2); the public entry points are declared in zcal.h. */
 #ifndef ZCAL_ZHANG_H
 #define ZCAL_ZHANG_H
 
@@ -22,7 +24,13 @@ void zcal_fixed_values(uint32_t flags, const zcal_camera *guess, uint32_t width,
  * and the square's reciprocal finite and non-zero in zcal_real. */
 int zcal_aspect_usable(zcal_real aspect);
 
-/* Add one board point (X, Y, 0) observed at (u, v) to the k1 k2 least squares. */
+/* fx, fy, cx, cy and skew of cam all finite (the pinhole part; the
+ * distortion and valid radius are not looked at). In zhang.c, for
+ * zhang_extrinsics.c and zhang_dist.c. */
+int zcal_pinhole_finite(const zcal_camera *cam);
+
+/* Add one board point (X, Y, 0) observed at (u, v) to the k1 k2 least
+ * squares (zhang_dist.c). */
 zcal_status zcal_radial_add_point(zcal_radial_acc *acc, const zcal_camera *cam,
                                   const zcal_view_geom *g, zcal_real X, zcal_real Y, zcal_real u,
                                   zcal_real v);
