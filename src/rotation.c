@@ -8,11 +8,15 @@
  * a, b, c, d lose digits to cancellation at small angles, so there they come
  * from their Taylor series (4 terms each; the first omitted term is below
  * 1e-14 relative for theta < 0.1 in double, 1e-9 for theta < 0.5 in float).
+ * The inverse map and its Jacobian are described at rotation_log(); the
+ * nearest rotation to a 3x3 matrix (Frobenius norm) is U V^T from its SVD
+ * with the sign of det fixed (Zhang, MSR-TR-98-71, appendix C).
  */
 #include "rotation.h"
 
 #include "linalg.h"
 
+/* K = [v]x, the cross-product matrix of v (K w = v x w). */
 static void skew3(const zcal_real v[3], zcal_real K[9])
 {
     K[0] = ZR(0);
@@ -254,8 +258,8 @@ zcal_status zcal_nearest_rotation(const zcal_real Q[9], zcal_real R[9])
     }
     for (i = 0; i < 3; ++i) {
         for (j = 0; j < 3; ++j) {
-            R[i * 3 + j] =
-                U[i * 3 + 0] * V[j * 3 + 0] + U[i * 3 + 1] * V[j * 3 + 1] + U[i * 3 + 2] * V[j * 3 + 2];
+            R[i * 3 + j] = U[i * 3 + 0] * V[j * 3 + 0] + U[i * 3 + 1] * V[j * 3 + 1] +
+                           U[i * 3 + 2] * V[j * 3 + 2];
         }
     }
     return ZCAL_OK;
