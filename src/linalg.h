@@ -49,6 +49,13 @@ zcal_status zcal_spd_factor_scaled(zcal_real *A, unsigned n, unsigned ld, zcal_r
 void zcal_spd_solve_factored(const zcal_real *L, unsigned n, unsigned ld, const zcal_real *d,
                              zcal_real *b);
 
+/* The two halves of zcal_spd_solve_factored, for callers that need the
+ * intermediate y: lower b := L^-1 D b, upper b := D L^-T b. */
+void zcal_spd_solve_lower(const zcal_real *L, unsigned n, unsigned ld, const zcal_real *d,
+                          zcal_real *b);
+void zcal_spd_solve_upper(const zcal_real *L, unsigned n, unsigned ld, const zcal_real *d,
+                          zcal_real *b);
+
 /* 3x3 helpers. */
 void zcal_mat3_mul(const zcal_real A[9], const zcal_real B[9], zcal_real C[9]);
 void zcal_mat3_vec(const zcal_real A[9], const zcal_real x[3], zcal_real y[3]);

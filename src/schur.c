@@ -13,35 +13,6 @@
 
 #define NL ZCAL_SCHUR_LOCAL
 
-/* Forward substitution with the scaled factor: x = L^-1 D x. */
-static void lower_solve(const zcal_real *L, const zcal_real *d, zcal_real *x)
-{
-    unsigned i, k;
-    for (i = 0; i < NL; ++i) {
-        zcal_real v = d[i] * x[i];
-        for (k = 0; k < i; ++k) {
-            v -= L[i * NL + k] * x[k];
-        }
-        x[i] = v / L[i * NL + i];
-    }
-}
-
-/* Backward substitution with the scaled factor: x = D L^-T x. */
-static void upper_solve(const zcal_real *L, const zcal_real *d, zcal_real *x)
-{
-    unsigned i, k;
-    for (i = NL; i-- > 0;) {
-        zcal_real v = x[i];
-        for (k = i + 1; k < NL; ++k) {
-            v -= L[k * NL + i] * x[k];
-        }
-        x[i] = v / L[i * NL + i];
-    }
-    for (i = 0; i < NL; ++i) {
-        x[i] *= d[i];
-    }
-}
-
 zcal_status zcal_schur_eliminate(unsigned ng, zcal_real *M, zcal_real *rhs, zcal_real *V,
                                  zcal_real *d, zcal_real *F, zcal_real *E, zcal_real lambda,
                                  zcal_real *sum_s)
@@ -54,9 +25,9 @@ zcal_status zcal_schur_eliminate(unsigned ng, zcal_real *M, zcal_real *rhs, zcal
         return ZCAL_ERR_DEGENERATE_VIEW;
     }
     for (a = 0; a < ng; ++a) {
-        lower_solve(V, d, &F[a * NL]);
+        zcal_spd_solve_lower(V, NL, NL, d, &F[a * NL]);
     }
-    lower_solve(V, d, E);
+    zcal_spd_solve_lower(V, NL, NL, d, E);
     for (a = 0; a < ng; ++a) {
         zcal_real gh = ZR(0);
         for (b = 0; b <= a; ++b) {
@@ -75,9 +46,9 @@ zcal_status zcal_schur_eliminate(unsigned ng, zcal_real *M, zcal_real *rhs, zcal
         *sum_s += E[k] * E[k];
     }
     for (a = 0; a < ng; ++a) {
-        upper_solve(V, d, &F[a * NL]);
+        zcal_spd_solve_upper(V, NL, NL, d, &F[a * NL]);
     }
-    upper_solve(V, d, E);
+    zcal_spd_solve_upper(V, NL, NL, d, E);
     return ZCAL_OK;
 }
 
