@@ -97,11 +97,15 @@ TEST_SUITES := test-unit $(TEST_SUITES)
 -include mk/stress.mk
 -include mk/check.mk
 
-# test: deps first (serially), then every suite (in parallel with -j).
+# test: deps first (serially), then every suite in parallel: as many jobs as
+# the machine has cores unless the caller gave -j itself (make -j2 test).
+NPROC := $(shell nproc 2>/dev/null || echo 2)
 test: deps-test
-	@$(MAKE) --no-print-directory test-all
+	@start=$$(date +%s); \
+	$(MAKE) --no-print-directory $(if $(filter -j%,$(MAKEFLAGS)),,-j$(NPROC)) test-all && \
+	echo "make test: all suites passed in $$(( $$(date +%s) - start )) s"
 test-all: $(TEST_SUITES)
-	@echo "make test: all suites passed ($(TEST_SUITES))"
+	@echo "make test: suites $(TEST_SUITES)"
 
 deps:
 	@scripts/deps.sh all

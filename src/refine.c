@@ -17,17 +17,16 @@
  *     db_i = e_i - F_i da.
  *
  * One pass over the points builds U, and per view V_i, W_i, g_i in scratch;
- * at the end of each view V*_i is factored and F_i, e_i (66 reals) are kept
- * in the view record. Memory and time per iteration are therefore linear in
+ * at the end of each view the Schur engine (schur.c) factors V*_i and keeps
+ * F_i, e_i (66 reals) in the view record. Memory and time per iteration are therefore linear in
  * the number of views; S is only p x p. The step for the poses is recomputed
  * from F_i, e_i whenever it is needed (trial, then acceptance) with the same
  * operations in the same order, so it is bit-identical and never stored.
  *
  * The damping is Marquardt's (l times the diagonal), which makes the step
  * invariant to the units of each parameter; all solves are Jacobi-scaled.
- * lambda follows Nielsen's rule, with a floor of 1/10 instead of 1/3 on good
- * steps (about 2 iterations fewer on average from Zhang's start, measured over
- * 200 random cameras). At the end, one undamped pass gives the
+ * lambda, step acceptance and the generic stop tests follow the library's
+ * one LM policy (lm.c, Nielsen's schedule). At the end, one undamped pass gives the
  * exact Schur complement S, and S^-1 is the intrinsics block of (J^T J)^-1:
  * cov(a) = sigma^2 S^-1 with sigma^2 = sum |e|^2 / (2N - p_total).
  */
