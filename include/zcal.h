@@ -10,7 +10,9 @@
  *
  * Every function that can fail returns a zcal_status (ZCAL_OK = 0, errors
  * negative). Outputs are written only on success. No function allocates,
- * and none keeps state outside the objects the caller passes in.
+ * and none keeps state outside the objects the caller passes in. The status
+ * policy (what each status means, what a failed call leaves) is
+ * docs/DESIGN.md section 7; the workspace layout, section 4.
  *
  * Precision: built with ZCAL_REAL_FLOAT everything is float32. Its domain,
  * tested in both precisions (tests/test_session_rules.c, 640 x 480, 12 views,
