@@ -26,6 +26,7 @@
 #define FOLD_HALVINGS 1100u /* more than the binary exponent range of double */
 #define AREA_ROWS 1024u
 
+/* g(r) = d(r L)/dr = 1 + 3 k1 r^2 + 5 k2 r^4 + 7 k3 r^6, the slope of the radial map. */
 static zcal_real fold_slope(const zcal_real dist[5], zcal_real r)
 {
     const zcal_real r2 = r * r;
@@ -130,13 +131,22 @@ zcal_real zcal_lens_area_inside(const zcal_camera *c, uint32_t width, uint32_t h
     return zmin(ZR(1), sum / ((zcal_real)AREA_ROWS * (zcal_real)width));
 }
 
+/* 1 when k1, k2 and k3 (dist[0], dist[1], dist[4]), the only members the
+ * fold depends on, are finite. Not zcal_camera_finite(): that would also
+ * refuse a NaN fx .. skew, p1, p2 or valid_radius, which zcal.h documents
+ * zcal_camera_valid_radius() as not using. */
+static int radial_finite(const zcal_real dist[5])
+{
+    return zfinite(dist[0]) && zfinite(dist[1]) && zfinite(dist[4]);
+}
+
 zcal_status zcal_camera_valid_radius(const zcal_camera *cam, zcal_real *r, zcal_real *rd)
 {
     zcal_real f;
     if (cam == 0 || r == 0) {
         return ZCAL_ERR_NULL;
     }
-    if (!zfinite(cam->dist[0]) || !zfinite(cam->dist[1]) || !zfinite(cam->dist[4])) {
+    if (!radial_finite(cam->dist)) {
         return ZCAL_ERR_NONFINITE;
     }
     f = fold_radius(cam->dist);

@@ -81,6 +81,7 @@ static const unsigned short status_message_at[ZCAL_STATUS_COUNT] = {
 typedef char zcal_check_status_messages[(sizeof status_messages == 1323) ? 1 : -1];
 #endif
 
+/* Index of a status in the tables (0 for ZCAL_OK, 1 for -1, ...); -1 when unknown. */
 static int status_index(zcal_status st)
 {
     const int v = (int)st;
