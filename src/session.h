@@ -5,10 +5,11 @@
  *   [view record 0] ... [view record max_views-1], each view_stride bytes:
  *     view_hdr                              16 bytes (ZCAL_WS_VIEW_HEADER)
  *     reals[ZCAL_WS_VIEW_REALS]:
- *       [0..5]   pose (rvec, tvec)
- *       [6]      sum of squared residuals of the last pass (over `used` points)
- *       [7..72]  LM blocks F (10 x 6: slot-major) and e (6); before the first LM pass the
- *                homography H (9) lives at [7..15] (VIEW_H_VALID says so)
+ *       [0..5]   pose (rvec, tvec)                        VIEW_R_POSE
+ *       [6]      sum of squared residuals of the last pass (over `used` points)  VIEW_R_SSE
+ *       [7..72]  LM blocks F (10 x 6: slot-major) and e (6)  VIEW_R_F, VIEW_R_E
+ *                (VIEW_LM_REALS); before the first LM pass the homography H (9)
+ *                lives at [7..15] (VIEW_R_H; VIEW_H_VALID says so)
  *     image points  max_points zcal_point2
  *     board points  max_points zcal_point2 (sessions without a grid only)
  *     outlier mask  ceil(max_points / 8) bytes
@@ -24,19 +25,27 @@
 
 #define ZCAL_SESSION_MAGIC 0x7A63616Cu /* "zcal" */
 
+/* Largest number of free intrinsics. */
+#define ZCAL_P_MAX ZCAL_NUM_INTRINSICS
+
+/* Sizes: a pose (rvec, tvec), its 6 x 6 normal block, the distortion terms
+ * k1 k2 p1 p2 k3 of zcal_camera.dist. */
+#define ZCAL_POSE_REALS 6u
+#define ZCAL_POSE_BLOCK (ZCAL_POSE_REALS * ZCAL_POSE_REALS)
+#define ZCAL_DIST_TERMS 5u
+
+/* The view record's reals (offsets), and the size of its LM block. */
 #define VIEW_R_POSE 0u
-#define VIEW_R_SSE 6u
-#define VIEW_R_LM 7u
+#define VIEW_R_SSE (VIEW_R_POSE + ZCAL_POSE_REALS)
+#define VIEW_R_LM (VIEW_R_SSE + 1u)
 #define VIEW_R_F VIEW_R_LM            /* 10 x 6: F[a * 6 + k], a the intrinsic slot */
-#define VIEW_R_E (VIEW_R_LM + 60u)    /* 6 */
+#define VIEW_R_E (VIEW_R_LM + ZCAL_P_MAX * ZCAL_POSE_REALS) /* 6 */
 #define VIEW_R_H VIEW_R_LM            /* 9, overlays F until the first LM pass */
+#define VIEW_LM_REALS (ZCAL_P_MAX * ZCAL_POSE_REALS + ZCAL_POSE_REALS) /* F and e: 66 */
 
 /* view_hdr.flags (internal bits besides the public ZCAL_VIEW_REJECTED). */
 #define VIEW_H_VALID 0x100u
 #define VIEW_TMP_POSED 0x400u    /* has a radial camera (start_radial.c), while that start runs */
-
-/* Largest number of free intrinsics. */
-#define ZCAL_P_MAX ZCAL_NUM_INTRINSICS
 
 typedef struct view_hdr {
     uint32_t n;        /* points */
@@ -51,8 +60,8 @@ typedef struct zcal_ws_global {
     zcal_real Udiag[ZCAL_P_MAX];          /* diag(U), slots, for Marquardt damping */
     zcal_real ga[ZCAL_P_MAX];             /* J_a^T r, slots */
     zcal_real rhs[ZCAL_P_MAX];            /* J_a^T r - sum W V*^-1 J_b^T r, slots */
-    zcal_real V[36];                      /* per-view J_b^T J_b, then its scaled Cholesky factor */
-    zcal_real d6[6];                      /* per-view Jacobi scaling of V */
+    zcal_real V[ZCAL_POSE_BLOCK];         /* per-view J_b^T J_b, then its scaled Cholesky factor */
+    zcal_real d6[ZCAL_POSE_REALS];        /* per-view Jacobi scaling of V */
 } zcal_ws_global;
 
 static inline view_hdr *zcal_view_hdr(const zcal_calib *s, uint32_t i)
@@ -120,6 +129,24 @@ static inline void zcal_pose_store(zcal_real *r, const zcal_pose *p)
         r[VIEW_R_POSE + k] = p->rvec[k];
         r[VIEW_R_POSE + 3u + k] = p->tvec[k];
     }
+}
+
+/* The pose of view i prepared for projecting (dR too when with_jacobian). */
+static inline zcal_status zcal_view_geom_load(const zcal_calib *s, uint32_t i, zcal_view_geom *g,
+                                              int with_jacobian)
+{
+    zcal_pose pose;
+    zcal_pose_load(zcal_view_reals(s, i), &pose);
+    return zcal_view_geom_init(&pose, g, with_jacobian);
+}
+
+/* What a pass over the points of view i needs: its board source and its
+ * pose prepared for projecting (dR too when with_jacobian). */
+static inline zcal_status zcal_view_prepare(const zcal_calib *s, uint32_t i, zcal_board_src *b,
+                                            zcal_view_geom *g, int with_jacobian)
+{
+    zcal_view_board_src(s, i, b);
+    return zcal_view_geom_load(s, i, g, with_jacobian);
 }
 
 #endif /* ZCAL_SESSION_H */

@@ -105,10 +105,7 @@ zcal_status zcal_start_radial(const zcal_calib *s, zcal_dist_model dist, zcal_ca
         const zcal_point2 *img = zcal_view_image(s, i);
         zcal_board_src bs;
         zcal_view_geom g;
-        zcal_pose pose;
-        zcal_view_board_src(s, i, &bs);
-        zcal_pose_load(zcal_view_reals(s, i), &pose);
-        st = zcal_view_geom_init(&pose, &g, 0);
+        st = zcal_view_prepare(s, i, &bs, &g, 0);
         if (st != ZCAL_OK) {
             return st;
         }
@@ -178,21 +175,20 @@ static zcal_real search_cost(const zcal_calib *s, const zcal_options *opt, const
 
 zcal_status zcal_start_search(const zcal_calib *s, const zcal_options *opt, zcal_camera *cam)
 {
-    const zcal_real hd = ZR(0.5) * zsqrt(zsq((zcal_real)s->priv.width) + zsq((zcal_real)s->priv.height));
+    const zcal_real hd = zcal_image_half_diagonal(s->priv.width, s->priv.height);
     zcal_camera base, c, best;
     zcal_real fbest = ZR(0), cbest = ZR(-1), ratio = ZR(1.189207115002721); /* 2^(1/4) */
     const zcal_camera *fixed = zcal_start_fixed(s, opt, &base);
     int k;
     unsigned r;
     if (fixed == 0) {
-        base.fx = base.fy = ZR(1);
-        base.cx = ZR(0.5) * ((zcal_real)s->priv.width - ZR(1));
-        base.cy = ZR(0.5) * ((zcal_real)s->priv.height - ZR(1));
+        zcal_image_centre(s->priv.width, s->priv.height, &base.cx, &base.cy);
     }
+    /* a fixed aspect implies fixed != 0: base.fx / base.fy is then its ratio */
     base.fx = ((opt->flags & ZCAL_FLAG_FIX_ASPECT) != 0u) ? base.fx / base.fy : ZR(1);
     base.fy = ZR(1);
     base.skew = ZR(0);
-    for (r = 0; r < 5u; ++r) {
+    for (r = 0; r < ZCAL_DIST_TERMS; ++r) {
         base.dist[r] = ZR(0);
     }
     base.valid_radius = ZR(0);

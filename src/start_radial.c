@@ -6,8 +6,8 @@
  * whatever L is. For a plane (X = (X, Y, 1) on the board) that is a 2 x 3
  * "radial camera" P = A2 [r1 r2 t]_(rows 1, 2) with
  *     (u - cu) (p2 . X) - (v - cv) (p1 . X) = 0        (one row per point),
- * linear in P (Thirthala and Pollefeys' 1D radial camera; Hartley and Kang
- * find the centre of distortion from the same constraint). So:
+ * linear in P; and only the true centre lets one P explain every point of a
+ * view, so the same constraint also finds the centre. So:
  *
  * 1. Centre. For a candidate c every view's P is the null vector of its rows
  *    (streaming QR, Jacobi SVD of the 6 x 6 factor) and the smallest singular
@@ -36,8 +36,9 @@
  *    eliminated by a QR of its rows (the rows left over are folded into the
  *    3-unknown system). The two signs of (c1, c2) fit a view equally well
  *    (the mirrored tilt flips w, and the fit follows with -f, -t_z); the one
- *    whose own small fit has f > 0 is the board in front of the camera. Then every pose is complete,
- *    fy = f hd, fx = a fy, and k1 k2 follow linearly (start.c).
+ *    whose own small fit has f > 0 is the board in front of the camera.
+ *    Then every pose is complete, fy = f hd, fx = a fy, and k1 k2 follow
+ *    linearly (start.c).
  */
 #include "start.h"
 
@@ -49,6 +50,7 @@
 #define CENTRE_SPAN ZR(0.5)      /* half-width of the grid, half-diagonals */
 #define CENTRE_REFINES 8u        /* pattern-search halvings */
 #define RADIAL_MIN_POINTS 8u     /* fewest points for a view's radial camera */
+#define RADIAL_P 6u              /* entries of a radial camera P (2 x 3, row-major) */
 
 /* Scratch in a view's LM block while the start runs (the LM overwrites it):
  * after the homography (9 reals), the view's rotation (9) and the first row
@@ -91,11 +93,11 @@ static void radial_board_norm(const zcal_calib *s, uint32_t i, zcal_real *mx, zc
  * coordinates: P (6, normalised board coordinates) and the residual (the
  * smallest singular value squared). 0 when the view cannot give one. */
 static int view_radial(const zcal_calib *s, uint32_t i, const radial_geom *g, zcal_real cu,
-                       zcal_real cv, zcal_real P[6], zcal_real *res)
+                       zcal_real cv, zcal_real P[RADIAL_P], zcal_real *res)
 {
     const view_hdr *h = zcal_view_hdr(s, i);
     const zcal_point2 *img = zcal_view_image(s, i);
-    zcal_real R[36], V[36], sv[6], mx, my, sc;
+    zcal_real R[RADIAL_P * RADIAL_P], V[RADIAL_P * RADIAL_P], sv[RADIAL_P], mx, my, sc;
     zcal_board_src bs;
     uint32_t j;
     unsigned k;
@@ -104,7 +106,7 @@ static int view_radial(const zcal_calib *s, uint32_t i, const radial_geom *g, zc
     }
     radial_board_norm(s, i, &mx, &my, &sc);
     zcal_view_board_src(s, i, &bs);
-    zcal_qr_reset(R, 6);
+    zcal_qr_reset(R, RADIAL_P);
     for (j = 0; j < h->n; ++j) {
         zcal_point2 p;
         zcal_real X, Y, du, dv;
@@ -114,17 +116,19 @@ static int view_radial(const zcal_calib *s, uint32_t i, const radial_geom *g, zc
         du = (img[j].x - g->c0u) / g->hd - cu;
         dv = (img[j].y - g->c0v) / g->hd - cv;
         {
-            const zcal_real row[6] = {-dv * X, -dv * Y, -dv, du * X, du * Y, du};
-            zcal_qr_add_row(R, 6, row);
+            const zcal_real row[RADIAL_P] = {-dv * X, -dv * Y, -dv, du * X, du * Y, du};
+            zcal_qr_add_row(R, RADIAL_P, row);
         }
     }
-    if (zcal_svd_jacobi(R, 6, 6, V, sv, 0) != ZCAL_OK || !(sv[4] > ZCAL_TOL_RANK * sv[0])) {
+    /* P: the right singular vector of the smallest singular value (the last) */
+    if (zcal_svd_jacobi(R, RADIAL_P, RADIAL_P, V, sv, 0) != ZCAL_OK ||
+        !(sv[RADIAL_P - 2u] > ZCAL_TOL_RANK * sv[0])) {
         return 0;
     }
-    for (k = 0; k < 6u; ++k) {
-        P[k] = V[k * 6u + 5u];
+    for (k = 0; k < RADIAL_P; ++k) {
+        P[k] = V[k * RADIAL_P + (RADIAL_P - 1u)];
     }
-    *res = sv[5] * sv[5];
+    *res = sv[RADIAL_P - 1u] * sv[RADIAL_P - 1u];
     return 1;
 }
 
@@ -135,7 +139,7 @@ static int view_radial(const zcal_calib *s, uint32_t i, const radial_geom *g, zc
 static zcal_real centre_cost(const zcal_calib *s, const radial_geom *g, zcal_real cu, zcal_real cv,
                              uint32_t *nfail)
 {
-    zcal_real sum = ZR(0), P[6], r;
+    zcal_real sum = ZR(0), P[RADIAL_P], r;
     uint32_t i;
     *nfail = 0;
     for (i = 0; i < s->priv.n_views; ++i) {
@@ -204,7 +208,7 @@ static int upgrade(const zcal_calib *s, uint32_t i, const radial_geom *g, zcal_r
 {
     const view_hdr *h = zcal_view_hdr(s, i);
     const zcal_point2 *img = zcal_view_image(s, i);
-    zcal_real P[6], Q[6], mx, my, sc, res, al, be, ga, m, c1, c2, sm, dot = ZR(0);
+    zcal_real P[RADIAL_P], Q[RADIAL_P], mx, my, sc, res, al, be, ga, m, c1, c2, sm, dot = ZR(0);
     zcal_board_src bs;
     uint32_t j;
     unsigned k;
@@ -227,7 +231,7 @@ static int upgrade(const zcal_calib *s, uint32_t i, const radial_geom *g, zcal_r
         dot += ((img[j].x - g->c0u) / g->hd - cu) * (P[0] * p.x + P[1] * p.y + P[2]) +
                ((img[j].y - g->c0v) / g->hd - cv) * (P[3] * p.x + P[4] * p.y + P[5]);
     }
-    for (k = 0; k < 6u; ++k) {
+    for (k = 0; k < RADIAL_P; ++k) {
         Q[k] = (dot < ZR(0)) ? -P[k] : P[k];
     }
     for (k = 0; k < 3u; ++k) {
@@ -419,7 +423,7 @@ static zcal_real focal_cost(const zcal_calib *s, const zcal_options *opt, const 
     unsigned k;
     cam->fy = fp;
     cam->fx = g->aspect * fp;
-    for (k = 0; k < 5u; ++k) {
+    for (k = 0; k < ZCAL_DIST_TERMS; ++k) {
         cam->dist[k] = ZR(0);
     }
     if (!poses_for_focal(s, g, cu, cv, fp / g->hd, cam) ||
@@ -522,9 +526,8 @@ zcal_status zcal_start_radial_camera(const zcal_calib *s, const zcal_options *op
     zcal_real cu = ZR(0), cv = ZR(0), f0, fbest = ZR(0), cbest = ZR(-1), ratio;
     int k;
     unsigned r;
-    g.c0u = ZR(0.5) * ((zcal_real)s->priv.width - ZR(1));
-    g.c0v = ZR(0.5) * ((zcal_real)s->priv.height - ZR(1));
-    g.hd = ZR(0.5) * zsqrt(zsq((zcal_real)s->priv.width) + zsq((zcal_real)s->priv.height));
+    zcal_image_centre(s->priv.width, s->priv.height, &g.c0u, &g.c0v);
+    g.hd = zcal_image_half_diagonal(s->priv.width, s->priv.height);
     g.aspect = (fixed != 0 && (opt->flags & ZCAL_FLAG_FIX_ASPECT) != 0u) ? fixed->fx / fixed->fy : ZR(1);
     if (fixed != 0 && (opt->flags & ZCAL_FLAG_FIX_PRINCIPAL_POINT) != 0u) {
         cu = (fixed->cx - g.c0u) / g.hd;
