@@ -1,6 +1,7 @@
 /* calib.c - the calibration session: workspace, views, and the pipeline
- * (homographies -> closed form -> extrinsics -> k1 k2 -> LM -> checks). */
-#include "session.h"
+ * (homographies -> closed form -> extrinsics -> k1 k2 -> LM -> checks).
+ * The entry checks of every call are in calib_check.c. */
+#include "calib.h"
 
 #include <string.h>
 
@@ -11,26 +12,21 @@
 #include "robust.h"
 #include "zhang.h"
 
-/* Session stages (zcal_calib.priv.stage). */
-#define STAGE_VIEWS 0u   /* views only: no estimate */
-#define STAGE_INIT 1u    /* initialised: intrinsics, poses, k1 k2 */
-#define STAGE_REFINED 2u /* refined by the LM */
-
-/* Most starts one solve tries (see make_attempts). */
-#define MAX_ATTEMPTS 4u
-
 /* The public size constants must describe the private layout exactly. */
 typedef char zcal_check_global[(sizeof(zcal_ws_global) ==
                                  ZCAL_WS_GLOBAL_REALS * sizeof(zcal_real)) ? 1 : -1];
 typedef char zcal_check_hdr[(sizeof(view_hdr) == ZCAL_WS_VIEW_HEADER) ? 1 : -1];
 typedef char zcal_check_point[(sizeof(zcal_point2) == 2u * sizeof(zcal_real)) ? 1 : -1];
-typedef char zcal_check_lm[(VIEW_R_E + 6u == ZCAL_WS_VIEW_REALS) ? 1 : -1];
+typedef char zcal_check_lm[(VIEW_R_E + ZCAL_POSE_REALS == ZCAL_WS_VIEW_REALS &&
+                            VIEW_R_LM + VIEW_LM_REALS == ZCAL_WS_VIEW_REALS) ? 1 : -1];
+typedef char zcal_check_dist[(ZCAL_P_K1 + ZCAL_DIST_TERMS == ZCAL_NUM_INTRINSICS) ? 1 : -1];
 
+/* Every member of c zero. */
 static void zero_camera(zcal_camera *c)
 {
     unsigned k;
     c->fx = c->fy = c->cx = c->cy = c->skew = ZR(0);
-    for (k = 0; k < 5; ++k) {
+    for (k = 0; k < ZCAL_DIST_TERMS; ++k) {
         c->dist[k] = ZR(0);
     }
     c->valid_radius = ZR(0);
@@ -56,18 +52,12 @@ size_t zcal_workspace_bytes(uint32_t max_views, uint32_t max_points, int grid)
 
 void zcal_options_default(zcal_options *opt)
 {
-    unsigned k;
     if (opt == 0) {
         return;
     }
     opt->dist = ZCAL_DIST_K1K2P1P2K3;
     opt->flags = 0;
-    opt->guess.fx = opt->guess.fy = ZR(0);
-    opt->guess.cx = opt->guess.cy = opt->guess.skew = ZR(0);
-    for (k = 0; k < 5; ++k) {
-        opt->guess.dist[k] = ZR(0);
-    }
-    opt->guess.valid_radius = ZR(0);
+    zero_camera(&opt->guess);
     opt->max_iterations = ZCAL_LM_DEFAULT_MAX_ITER;
 #ifdef ZCAL_REAL_FLOAT
     opt->ftol = ZR(1e-7);
@@ -124,7 +114,7 @@ zcal_status zcal_calib_init(zcal_calib *s, const zcal_calib_config *cfg, void *w
     t.priv.grid_cols = cfg->grid != 0 ? cfg->grid->cols : 0u;
     t.priv.grid_rows = cfg->grid != 0 ? cfg->grid->rows : 0u;
     t.priv.grid_pitch = cfg->grid != 0 ? cfg->grid->pitch : ZR(0);
-    t.priv.stage = STAGE_VIEWS;
+    t.priv.stage = ZCAL_STAGE_VIEWS;
     t.priv.reals_per_point = cfg->grid != 0 ? 2u : 4u;
     t.priv.view_stride = ZCAL_WS_VIEW_BYTES(cfg->max_points, t.priv.reals_per_point);
     t.priv.global = (unsigned char *)base;
@@ -136,166 +126,38 @@ zcal_status zcal_calib_init(zcal_calib *s, const zcal_calib_config *cfg, void *w
     return ZCAL_OK;
 }
 
-/* Is the session struct one zcal_calib_init() made and the library kept up?
- * ZCAL_ERR_STATE when it was never initialised, ZCAL_ERR_CORRUPT when a field
- * holds what the library never writes. Only the pointers cannot be checked
- * beyond their consistency with each other. */
-static zcal_status session_check(const zcal_calib *s)
-{
-    const zcal_calib *t = s;
-    const int grid = t->priv.grid_cols != 0u;
-    if (t->priv.magic != ZCAL_SESSION_MAGIC) {
-        return ZCAL_ERR_STATE;
-    }
-    if (t->priv.max_views < 1u || t->priv.max_views > ZCAL_MAX_VIEWS || t->priv.max_points < 4u ||
-        t->priv.max_points > ZCAL_MAX_POINTS_PER_VIEW || t->priv.n_views > t->priv.max_views ||
-        t->priv.width < 1u || t->priv.width > ZCAL_MAX_IMAGE_SIZE || t->priv.height < 1u ||
-        t->priv.height > ZCAL_MAX_IMAGE_SIZE || t->priv.stage > STAGE_REFINED ||
-        t->priv.global == 0 || t->priv.reals_per_point != (grid ? 2u : 4u) ||
-        t->priv.view_stride != ZCAL_WS_VIEW_BYTES(t->priv.max_points, t->priv.reals_per_point) ||
-        t->priv.views != t->priv.global + sizeof(zcal_real) * ZCAL_WS_GLOBAL_REALS ||
-        (t->priv.start_flags & ~ZCAL_FLAG_USE_GUESS) != 0u || t->priv.starts > MAX_ATTEMPTS ||
-        (uint32_t)t->priv.init > (uint32_t)ZCAL_INIT_RADIAL) {
-        return ZCAL_ERR_CORRUPT;
-    }
-    if (grid ? (t->priv.grid_rows < 2u || t->priv.grid_cols < 2u ||
-                (uint64_t)t->priv.grid_cols * t->priv.grid_rows > t->priv.max_points ||
-                !zfinite(t->priv.grid_pitch) || !(t->priv.grid_pitch > ZR(0)))
-             : (t->priv.grid_rows != 0u || t->priv.grid_pitch != ZR(0))) {
-        return ZCAL_ERR_CORRUPT;
-    }
-    if (t->priv.stage != STAGE_VIEWS &&
-        (t->priv.init == ZCAL_INIT_NONE || !zcal_camera_finite(&t->priv.camera) ||
-         !zfinite(t->priv.init_rms) ||
-         !(t->priv.init_rms >= ZR(0)) || !zfinite(t->priv.structure))) {
-        return ZCAL_ERR_CORRUPT;
-    }
-    return ZCAL_OK;
-}
-
-static uint32_t bits_set(unsigned char b)
-{
-    uint32_t n = 0;
-    unsigned k;
-    for (k = 0; k < 8u; ++k) {
-        n += ((unsigned)b >> k) & 1u;
-    }
-    return n;
-}
-
-/* View record i's header: a point count within the session's limits (so
- * every index derived from it stays inside the record), known flag bits,
- * outlier and used counts within the point count. O(1). */
-static zcal_status view_header_check(const zcal_calib *s, uint32_t i)
-{
-    const view_hdr *h = zcal_view_hdr(s, i);
-    if (h->n < 4u || h->n > s->priv.max_points ||
-        (s->priv.grid_cols != 0u && h->n != s->priv.grid_cols * s->priv.grid_rows) ||
-        (h->flags & ~(uint32_t)(ZCAL_VIEW_REJECTED | VIEW_H_VALID)) != 0u ||
-        h->outliers > h->n || h->used > h->n) {
-        return ZCAL_ERR_CORRUPT;
-    }
-    return ZCAL_OK;
-}
-
-/* What zcal_calib_view() reads: the header, and with an estimate the pose
- * and the sum of squares finite. O(1). */
-static zcal_status view_result_check(const zcal_calib *s, uint32_t i)
-{
-    const zcal_real *r = zcal_view_reals(s, i);
-    zcal_status st = view_header_check(s, i);
-    if (st == ZCAL_OK && s->priv.stage != STAGE_VIEWS &&
-        (!zcal_all_finite(r + VIEW_R_POSE, 6u) || !(r[VIEW_R_SSE] >= ZR(0)) ||
-         !zfinite(r[VIEW_R_SSE]))) {
-        st = ZCAL_ERR_CORRUPT;
-    }
-    return st;
-}
-
-/* The outlier mask agrees with its count, and no bit lies past the last point. */
-static zcal_status view_mask_check(const zcal_calib *s, uint32_t i)
-{
-    const view_hdr *h = zcal_view_hdr(s, i);
-    const unsigned char *mask = zcal_view_mask(s, i);
-    const uint32_t nbytes = (h->n + 7u) / 8u;
-    uint32_t j, set = 0;
-    for (j = 0; j < nbytes; ++j) {
-        set += bits_set(mask[j]);
-    }
-    return (set == h->outliers && (mask[nbytes - 1u] >> (h->n - 8u * (nbytes - 1u))) == 0u)
-               ? ZCAL_OK
-               : ZCAL_ERR_CORRUPT;
-}
-
-/* The stored points: image points finite and inside the image, board
- * points finite; and a stored homography finite. */
-static zcal_status view_points_check(const zcal_calib *s, uint32_t i)
-{
-    const view_hdr *h = zcal_view_hdr(s, i);
-    const zcal_point2 *img = zcal_view_image(s, i);
-    const zcal_real umax = (zcal_real)s->priv.width - ZR(0.5);
-    const zcal_real vmax = (zcal_real)s->priv.height - ZR(0.5);
-    uint32_t j;
-    for (j = 0; j < h->n; ++j) {
-        if (!(img[j].x >= ZR(-0.5) && img[j].x <= umax && img[j].y >= ZR(-0.5) &&
-              img[j].y <= vmax)) {
-            return ZCAL_ERR_CORRUPT; /* NaN fails too */
-        }
-    }
-    if (s->priv.grid_cols == 0u && !zcal_all_finite(&zcal_view_board(s, i)->x, 2u * h->n)) {
-        return ZCAL_ERR_CORRUPT;
-    }
-    if ((h->flags & VIEW_H_VALID) != 0u && !zcal_all_finite(zcal_view_reals(s, i) + VIEW_R_H, 9u)) {
-        return ZCAL_ERR_CORRUPT;
-    }
-    return ZCAL_OK;
-}
-
-/* View record i against everything add_view and the solver write there. A
- * stray write into the workspace gives ZCAL_ERR_CORRUPT, never an access
- * outside it; values it cannot tell from the library's own (a point moved
- * within the image) give some other documented status or another answer. */
-static zcal_status view_check(const zcal_calib *s, uint32_t i)
-{
-    zcal_status st = view_result_check(s, i);
-    if (st == ZCAL_OK) {
-        st = view_mask_check(s, i);
-    }
-    if (st == ZCAL_OK) {
-        st = view_points_check(s, i);
-    }
-    return st;
-}
-
-/* The session and every view record. */
-static zcal_status workspace_check(const zcal_calib *s)
-{
-    uint32_t i;
-    zcal_status st = session_check(s);
-    for (i = 0; st == ZCAL_OK && i < s->priv.n_views; ++i) {
-        st = view_check(s, i);
-    }
-    return st;
-}
-
 uint32_t zcal_calib_view_count(const zcal_calib *s)
 {
-    return (s != 0 && session_check(s) == ZCAL_OK) ? s->priv.n_views : 0u;
+    return (s != 0 && zcal_calib_session_check(s) == ZCAL_OK) ? s->priv.n_views : 0u;
 }
 
-zcal_status zcal_calib_add_view(zcal_calib *s, const zcal_point2 *board, const zcal_point2 *image,
-                                uint32_t n, zcal_homography_info *info)
+/* ZCAL_ERR_OUTSIDE_IMAGE unless every image point lies in the image (pixel
+ * centres: the image spans [-0.5, size - 0.5]). */
+static zcal_status points_inside(const zcal_calib *s, const zcal_point2 *image, uint32_t n)
+{
+    uint32_t i;
+    for (i = 0; i < n; ++i) {
+        if (image[i].x < ZR(-0.5) || image[i].y < ZR(-0.5) ||
+            image[i].x > (zcal_real)s->priv.width - ZR(0.5) ||
+            image[i].y > (zcal_real)s->priv.height - ZR(0.5)) {
+            return ZCAL_ERR_OUTSIDE_IMAGE;
+        }
+    }
+    return ZCAL_OK;
+}
+
+/* The checks of zcal_calib_add_view(), in its documented order: pointers,
+ * session, counts, room for the view, then the points (the homography's
+ * checks, inside the image). *bs gets the view's board source. */
+static zcal_status add_view_check(const zcal_calib *s, const zcal_point2 *board,
+                                  const zcal_point2 *image, uint32_t n, zcal_board_src *bs)
 {
     const int grid = s != 0 && s->priv.grid_cols != 0u;
-    zcal_real H[9];
-    zcal_board_src bs;
-    zcal_homography_info hi;
     zcal_status st;
-    uint32_t i, j;
     if (s == 0 || image == 0 || (!grid && board == 0)) {
         return ZCAL_ERR_NULL;
     }
-    st = session_check(s);
+    st = zcal_calib_session_check(s);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -307,104 +169,71 @@ zcal_status zcal_calib_add_view(zcal_calib *s, const zcal_point2 *board, const z
         return ZCAL_ERR_TOO_MANY_VIEWS;
     }
     if (grid) {
-        bs.pts = 0;
-        bs.cols = s->priv.grid_cols;
-        bs.pitch = s->priv.grid_pitch;
+        bs->pts = 0;
+        bs->cols = s->priv.grid_cols;
+        bs->pitch = s->priv.grid_pitch;
     } else {
-        zcal_board_src_points(&bs, board);
+        zcal_board_src_points(bs, board);
     }
-    st = zcal_homography_check_points(&bs, image, n);
+    st = zcal_homography_check_points(bs, image, n);
+    return st == ZCAL_OK ? points_inside(s, image, n) : st;
+}
+
+/* The next view record (index n_views) filled: its header, the reals zero
+ * but for the homography H, the image points, the board points (sessions
+ * without a grid), an empty outlier mask. */
+static void view_store(const zcal_calib *s, const zcal_point2 *board, const zcal_point2 *image,
+                       uint32_t n, const zcal_real H[9])
+{
+    const uint32_t i = s->priv.n_views;
+    view_hdr *h = zcal_view_hdr(s, i);
+    zcal_real *r = zcal_view_reals(s, i);
+    zcal_point2 *img = zcal_view_image(s, i);
+    unsigned char *mask = zcal_view_mask(s, i);
+    uint32_t j;
+    h->n = n;
+    h->flags = VIEW_H_VALID;
+    h->outliers = 0;
+    h->used = n;
+    for (j = 0; j < ZCAL_WS_VIEW_REALS; ++j) {
+        r[j] = ZR(0);
+    }
+    for (j = 0; j < 9; ++j) {
+        r[VIEW_R_H + j] = H[j];
+    }
+    for (j = 0; j < n; ++j) {
+        img[j] = image[j];
+    }
+    if (s->priv.grid_cols == 0u) {
+        zcal_point2 *bd = zcal_view_board(s, i);
+        for (j = 0; j < n; ++j) {
+            bd[j] = board[j];
+        }
+    }
+    for (j = 0; j < (n + 7u) / 8u; ++j) {
+        mask[j] = 0;
+    }
+}
+
+zcal_status zcal_calib_add_view(zcal_calib *s, const zcal_point2 *board, const zcal_point2 *image,
+                                uint32_t n, zcal_homography_info *info)
+{
+    zcal_real H[9];
+    zcal_board_src bs;
+    zcal_homography_info hi;
+    zcal_status st = add_view_check(s, board, image, n, &bs);
     if (st != ZCAL_OK) {
         return st;
-    }
-    for (i = 0; i < n; ++i) { /* pixel centres: the image spans [-0.5, size - 0.5] */
-        if (image[i].x < ZR(-0.5) || image[i].y < ZR(-0.5) ||
-            image[i].x > (zcal_real)s->priv.width - ZR(0.5) ||
-            image[i].y > (zcal_real)s->priv.height - ZR(0.5)) {
-            return ZCAL_ERR_OUTSIDE_IMAGE;
-        }
     }
     st = zcal_homography_fit(&bs, image, n, H, &hi); /* points checked above */
     if (st != ZCAL_OK) {
         return st;
     }
-    i = s->priv.n_views;
-    {
-        view_hdr *h = zcal_view_hdr(s, i);
-        zcal_real *r = zcal_view_reals(s, i);
-        zcal_point2 *img = zcal_view_image(s, i);
-        unsigned char *mask = zcal_view_mask(s, i);
-        h->n = n;
-        h->flags = VIEW_H_VALID;
-        h->outliers = 0;
-        h->used = n;
-        for (j = 0; j < ZCAL_WS_VIEW_REALS; ++j) {
-            r[j] = ZR(0);
-        }
-        for (j = 0; j < 9; ++j) {
-            r[VIEW_R_H + j] = H[j];
-        }
-        for (j = 0; j < n; ++j) {
-            img[j] = image[j];
-        }
-        if (!grid) {
-            zcal_point2 *bd = zcal_view_board(s, i);
-            for (j = 0; j < n; ++j) {
-                bd[j] = board[j];
-            }
-        }
-        for (j = 0; j < (n + 7u) / 8u; ++j) {
-            mask[j] = 0;
-        }
-    }
-    s->priv.n_views = i + 1u;
-    s->priv.stage = STAGE_VIEWS; /* the new view has no pose yet */
+    view_store(s, board, image, n, H);
+    s->priv.n_views += 1u;
+    s->priv.stage = ZCAL_STAGE_VIEWS; /* the new view has no pose yet */
     if (info != 0) {
         *info = hi;
-    }
-    return ZCAL_OK;
-}
-
-static zcal_status check_options(const zcal_options *opt)
-{
-    const uint32_t known = ZCAL_FLAG_SKEW | ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT |
-                           ZCAL_FLAG_USE_GUESS | ZCAL_FLAG_ROBUST | ZCAL_FLAG_NO_DIST_CHECK;
-    if (opt->dist != ZCAL_DIST_NONE && opt->dist != ZCAL_DIST_K1 && opt->dist != ZCAL_DIST_K1K2 &&
-        opt->dist != ZCAL_DIST_K1K2P1P2 && opt->dist != ZCAL_DIST_K1K2P1P2K3) {
-        return ZCAL_ERR_ARG;
-    }
-    if ((opt->flags & ~known) != 0u || opt->max_iterations < 1u ||
-        opt->max_iterations > ZCAL_LM_HARD_MAX_ITER) {
-        return ZCAL_ERR_ARG;
-    }
-    if (!zfinite(opt->ftol) || !zfinite(opt->xtol) || !zfinite(opt->gtol) ||
-        !zfinite(opt->robust_k) || !zfinite(opt->weak_focal) || !zfinite(opt->weak_center) ||
-        !zfinite(opt->retry_rms)) {
-        return ZCAL_ERR_NONFINITE;
-    }
-    if (opt->ftol < ZR(0) || opt->xtol < ZR(0) || opt->gtol < ZR(0) ||
-        opt->weak_focal < ZR(0) || opt->weak_center < ZR(0) || opt->retry_rms < ZR(0) ||
-        ((opt->flags & ZCAL_FLAG_ROBUST) != 0u &&
-         (!(opt->robust_k >= ZR(2)) || opt->robust_rounds < 1u || opt->robust_rounds > 100u))) {
-        return ZCAL_ERR_ARG;
-    }
-    if ((opt->flags & (ZCAL_FLAG_USE_GUESS | ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT)) != 0u) {
-        const zcal_camera *g = &opt->guess;
-        const int need_guess = (opt->flags & ZCAL_FLAG_USE_GUESS) != 0u;
-        if (need_guess || (opt->flags & ZCAL_FLAG_FIX_ASPECT) != 0u ||
-            (opt->flags & ZCAL_FLAG_FIX_PRINCIPAL_POINT) != 0u) {
-            if (!zfinite(g->fx) || !zfinite(g->fy) || !zfinite(g->cx) || !zfinite(g->cy) ||
-                !zfinite(g->skew) || !zcal_all_finite(g->dist, 5)) {
-                return ZCAL_ERR_NONFINITE;
-            }
-        }
-        if (need_guess && (!(g->fx > ZR(0)) || !(g->fy > ZR(0)))) {
-            return ZCAL_ERR_ARG;
-        }
-        if ((opt->flags & ZCAL_FLAG_FIX_ASPECT) != 0u && g->fx > ZR(0) && g->fy > ZR(0) &&
-            !zcal_aspect_usable(g->fx / g->fy)) {
-            return ZCAL_ERR_ARG; /* a ratio whose square over- or underflows */
-        }
     }
     return ZCAL_OK;
 }
@@ -417,7 +246,7 @@ static zcal_real apply_model(const zcal_calib *s, const zcal_options *opt, zcal_
 {
     zcal_real aspect, cx, cy;
     unsigned k;
-    for (k = (unsigned)opt->dist; k < 5u; ++k) {
+    for (k = (unsigned)opt->dist; k < ZCAL_DIST_TERMS; ++k) {
         cam->dist[k] = ZR(0);
     }
     if ((opt->flags & ZCAL_FLAG_SKEW) == 0u) {
@@ -438,16 +267,17 @@ static zcal_real apply_model(const zcal_calib *s, const zcal_options *opt, zcal_
  * valid_radius, which the options ignore). */
 static uint32_t guess_hash(const zcal_camera *g)
 {
-    zcal_real v[10] = {g->fx, g->fy, g->cx, g->cy, g->skew,
-                       g->dist[0], g->dist[1], g->dist[2], g->dist[3], g->dist[4]};
-    const unsigned char *b = (const unsigned char *)v;
+    zcal_real v[ZCAL_NUM_INTRINSICS];
+    const unsigned char *b;
     uint32_t h = 2166136261u;
     size_t k;
-    for (k = 0; k < 10u; ++k) {
+    zcal_camera_to_vec(g, v);
+    for (k = 0; k < ZCAL_NUM_INTRINSICS; ++k) {
         if (v[k] == ZR(0)) {
             v[k] = ZR(0); /* -0 and +0: equal values, one hash */
         }
     }
+    b = (const unsigned char *)v;
     for (k = 0; k < sizeof v; ++k) {
         h = (h ^ b[k]) * 16777619u;
     }
@@ -465,6 +295,7 @@ static uint32_t min_views(const zcal_options *opt)
     return (opt->flags & ZCAL_FLAG_SKEW) != 0u ? 3u : 2u;
 }
 
+/* Views not rejected. */
 static uint32_t active_views(const zcal_calib *s)
 {
     uint32_t i, n = 0;
@@ -535,14 +366,14 @@ static zcal_status run_start(zcal_calib *s, const zcal_options *opt, start_kind 
     s->priv.camera = cam;
     s->priv.init = ik;
     s->priv.init_rms = zsqrt(cost / (zcal_real)npts);
-    s->priv.stage = STAGE_INIT;
+    s->priv.stage = ZCAL_STAGE_INIT;
     s->priv.start_flags = opt->flags & ZCAL_FLAG_USE_GUESS;
     s->priv.guess_hash = (s->priv.start_flags != 0u) ? guess_hash(&opt->guess) : 0u;
     return ZCAL_OK;
 }
 
 /* What a call that failed while computing leaves: the views as added, no
- * estimate (stage STAGE_VIEWS), exactly what zcal_calib_add_view() leaves.
+ * estimate (stage ZCAL_STAGE_VIEWS), exactly what zcal_calib_add_view() leaves.
  * Nothing half-done can be read back or refined further. */
 static zcal_status discard_estimate(zcal_calib *s, zcal_status st)
 {
@@ -552,7 +383,7 @@ static zcal_status discard_estimate(zcal_calib *s, zcal_status st)
         zcal_view_hdr(s, i)->used = zcal_view_hdr(s, i)->n;
     }
     zero_camera(&s->priv.camera);
-    s->priv.stage = STAGE_VIEWS;
+    s->priv.stage = ZCAL_STAGE_VIEWS;
     s->priv.init = ZCAL_INIT_NONE;
     s->priv.init_rms = ZR(0);
     s->priv.starts = 0;
@@ -565,21 +396,14 @@ static zcal_status discard_estimate(zcal_calib *s, zcal_status st)
 /* Checks shared by initialize and solve. */
 static zcal_status check_solve(const zcal_calib *s, const zcal_options *opt, const zcal_result *res)
 {
-    zcal_status st;
-    if (s == 0 || opt == 0 || res == 0) {
-        return ZCAL_ERR_NULL;
-    }
-    st = workspace_check(s);
-    if (st != ZCAL_OK) {
-        return st;
-    }
-    st = check_options(opt);
+    const zcal_status st = zcal_calib_call_check(s, opt, res, 0);
     if (st != ZCAL_OK) {
         return st;
     }
     return s->priv.n_views < min_views(opt) ? ZCAL_ERR_TOO_FEW_VIEWS : ZCAL_OK;
 }
 
+/* The result of an initialisation: the start's camera and RMS, no std. */
 static void fill_init_result(const zcal_calib *s, zcal_result *res)
 {
     zcal_result out;
@@ -668,14 +492,11 @@ static zcal_status data_radius(const zcal_calib *s, zcal_real *out)
         const unsigned char *mask = zcal_view_mask(s, i);
         zcal_board_src bs;
         zcal_view_geom g;
-        zcal_pose pose;
         zcal_status st;
         if ((h->flags & ZCAL_VIEW_REJECTED) != 0u) {
             continue;
         }
-        zcal_view_board_src(s, i, &bs);
-        zcal_pose_load(zcal_view_reals(s, i), &pose);
-        st = zcal_view_geom_init(&pose, &g, 0);
+        st = zcal_view_prepare(s, i, &bs, &g, 0);
         if (st != ZCAL_OK) {
             return st;
         }
@@ -708,13 +529,14 @@ static zcal_status data_radius(const zcal_calib *s, zcal_real *out)
     return ZCAL_OK;
 }
 
-/* What the solution says about its own domain and strength (result flags,
- * valid radius). The lens is refused only when it folds within the data. */
+/* What the solution says about its own domain and strength. */
 typedef struct domain_out {
     uint32_t flags;
     zcal_real data_r, valid_r, valid_px, area;
 } domain_out;
 
+/* The domain of cam (result flags, valid radius into cam). The lens is
+ * refused only when it folds within the data. */
 static zcal_status judge_domain(const zcal_calib *s, const zcal_options *opt, zcal_camera *cam,
                                 const lm_report *rep, domain_out *d)
 {
@@ -751,6 +573,7 @@ static zcal_status judge_domain(const zcal_calib *s, const zcal_options *opt, zc
     return ZCAL_OK;
 }
 
+/* The result of a refinement from its camera, LM report and domain. */
 static void fill_result(const zcal_calib *s, const zcal_camera *cam, const lm_report *rep,
                         const param_map *pm, const domain_out *d, zcal_result *res)
 {
@@ -774,7 +597,7 @@ static void fill_result(const zcal_calib *s, const zcal_camera *cam, const lm_re
             out.outliers += h->outliers;
         }
     }
-    out.params = pm->p + 6u * out.views_used;
+    out.params = pm->p + ZCAL_POSE_REALS * out.views_used;
     out.iterations = rep->iterations;
     out.stop = rep->stop;
     out.init = s->priv.init;
@@ -839,7 +662,7 @@ static zcal_status refine_run(zcal_calib *s, const zcal_options *opt, zcal_resul
         return st;
     }
     s->priv.camera = cam;
-    s->priv.stage = STAGE_REFINED;
+    s->priv.stage = ZCAL_STAGE_REFINED;
     s->priv.structure = rep.structure;
     fill_result(s, &cam, &rep, &pm, &dom, res);
     return ZCAL_OK;
@@ -847,18 +670,7 @@ static zcal_status refine_run(zcal_calib *s, const zcal_options *opt, zcal_resul
 
 zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_result *res)
 {
-    zcal_status st;
-    if (s == 0 || opt == 0 || res == 0) {
-        return ZCAL_ERR_NULL;
-    }
-    st = workspace_check(s);
-    if (st != ZCAL_OK) {
-        return st;
-    }
-    if (s->priv.stage == STAGE_VIEWS) {
-        return ZCAL_ERR_STATE;
-    }
-    st = check_options(opt);
+    zcal_status st = zcal_calib_call_check(s, opt, res, 1);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -874,10 +686,9 @@ zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_resul
 }
 
 /* The starts a solve tries, in order: the caller's guess (if given), the
- * closed form, the radial camera, the focal search (start.c); MAX_ATTEMPTS
- * is defined at the top. */
-
-static uint32_t make_attempts(const zcal_options *opt, start_kind kinds[MAX_ATTEMPTS])
+ * closed form, the radial camera, the focal search (start.c); ZCAL_MAX_STARTS
+ * (calib.h) bounds them. */
+static uint32_t make_attempts(const zcal_options *opt, start_kind kinds[ZCAL_MAX_STARTS])
 {
     uint32_t n = 0;
     if ((opt->flags & ZCAL_FLAG_USE_GUESS) != 0u) {
@@ -903,11 +714,11 @@ static int good_enough(const zcal_calib *s, const zcal_options *opt, const zcal_
 
 zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result *res)
 {
-    start_kind kinds[MAX_ATTEMPTS];
+    start_kind kinds[ZCAL_MAX_STARTS];
     zcal_result tmp; /* the last start's result; only the best RMS is kept (stack) */
     zcal_real best_rms = ZR(0);
     zcal_status st, first = ZCAL_OK, first_refined = ZCAL_OK;
-    uint32_t n, a, best_a = MAX_ATTEMPTS, last = MAX_ATTEMPTS;
+    uint32_t n, a, best_a = ZCAL_MAX_STARTS, last = ZCAL_MAX_STARTS;
     st = check_solve(s, opt, res);
     if (st != ZCAL_OK) {
         return st;
@@ -922,7 +733,7 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
                 first_refined = st;
             }
         }
-        if (st == ZCAL_OK && (best_a == MAX_ATTEMPTS || tmp.rms < best_rms)) {
+        if (st == ZCAL_OK && (best_a == ZCAL_MAX_STARTS || tmp.rms < best_rms)) {
             best_rms = tmp.rms;
             best_a = a;
         }
@@ -933,7 +744,7 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
             break; /* the common case stops at the first start */
         }
     }
-    if (best_a == MAX_ATTEMPTS) {
+    if (best_a == ZCAL_MAX_STARTS) {
         /* What a failed solve reports: the first verdict on a refined
          * solution (a fold in the data, degenerate views judged on the Schur
          * complement, no convergence), else the first start's failure. */
@@ -962,33 +773,12 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
     return ZCAL_OK;
 }
 
-/* The checks zcal_calib_view() and zcal_calib_point_outlier() share: a
- * sound session struct with an estimate, and view i within it. */
-static zcal_status view_query_check(const zcal_calib *s, uint32_t i)
-{
-    zcal_status st = session_check(s);
-    if (st != ZCAL_OK) {
-        return st;
-    }
-    if (s->priv.stage == STAGE_VIEWS) {
-        return ZCAL_ERR_STATE;
-    }
-    return i < s->priv.n_views ? ZCAL_OK : ZCAL_ERR_ARG;
-}
-
 zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i, zcal_view_result *out)
 {
     const view_hdr *h;
     const zcal_real *r;
     zcal_view_result v;
-    zcal_status st;
-    if (s == 0 || out == 0) {
-        return ZCAL_ERR_NULL;
-    }
-    st = view_query_check(s, i);
-    if (st == ZCAL_OK) {
-        st = view_result_check(s, i);
-    }
+    const zcal_status st = zcal_calib_view_query_check(s, i, out, 1);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -1007,14 +797,7 @@ zcal_status zcal_calib_view(const zcal_calib *s, uint32_t i, zcal_view_result *o
 zcal_status zcal_calib_point_outlier(const zcal_calib *s, uint32_t i, uint32_t j, int *outlier)
 {
     const view_hdr *h;
-    zcal_status st;
-    if (s == 0 || outlier == 0) {
-        return ZCAL_ERR_NULL;
-    }
-    st = view_query_check(s, i);
-    if (st == ZCAL_OK) {
-        st = view_header_check(s, i);
-    }
+    const zcal_status st = zcal_calib_view_query_check(s, i, outlier, 0);
     if (st != ZCAL_OK) {
         return st;
     }
