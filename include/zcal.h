@@ -612,7 +612,7 @@ typedef struct zcal_calib {
         uint32_t width, height;
         uint32_t grid_cols, grid_rows;
         zcal_real grid_pitch;
-        uint32_t stage;          /* ZCAL_STAGE_*: views only, initialised, refined (calib.c) */
+        uint32_t stage;          /* ZCAL_STAGE_*: views only, initialised, refined (src/calib.h) */
         uint32_t reals_per_point;
         size_t view_stride;
         unsigned char *global;

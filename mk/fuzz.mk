@@ -1,5 +1,5 @@
 # mk/fuzz.mk: libFuzzer harnesses (clang-14) for every entry point that
-# computes on untrusted input (docs/RELIABILITY.md item 3).
+# computes on untrusted input (docs/RELIABILITY.md, its item on untrusted input).
 #
 #   make fuzz         each target for FUZZ_RUNS_<target> executions (fixed
 #                     count, fixed seed), corpus kept in build/fuzz/corpus/

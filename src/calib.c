@@ -148,9 +148,11 @@ static zcal_status points_inside(const zcal_calib *s, const zcal_point2 *image, 
 
 /* The checks of zcal_calib_add_view(), in its documented order: pointers,
  * session, counts, room for the view, then the points (the homography's
- * checks, inside the image). *bs gets the view's board source. */
+ * checks, inside the image). *bs gets the view's board source, *norms the
+ * normalisations of its point sets (for the fit). */
 static zcal_status add_view_check(const zcal_calib *s, const zcal_point2 *board,
-                                  const zcal_point2 *image, uint32_t n, zcal_board_src *bs)
+                                  const zcal_point2 *image, uint32_t n, zcal_board_src *bs,
+                                  zcal_view_norms *norms)
 {
     const int grid = s != 0 && s->priv.grid_cols != 0u;
     zcal_status st;
@@ -175,7 +177,7 @@ static zcal_status add_view_check(const zcal_calib *s, const zcal_point2 *board,
     } else {
         zcal_board_src_points(bs, board);
     }
-    st = zcal_homography_check_points(bs, image, n);
+    st = zcal_homography_check_points(bs, image, n, norms);
     return st == ZCAL_OK ? points_inside(s, image, n) : st;
 }
 
@@ -220,12 +222,13 @@ zcal_status zcal_calib_add_view(zcal_calib *s, const zcal_point2 *board, const z
 {
     zcal_real H[9];
     zcal_board_src bs;
+    zcal_view_norms norms;
     zcal_homography_info hi;
-    zcal_status st = add_view_check(s, board, image, n, &bs);
+    zcal_status st = add_view_check(s, board, image, n, &bs, &norms);
     if (st != ZCAL_OK) {
         return st;
     }
-    st = zcal_homography_fit(&bs, image, n, H, &hi); /* points checked above */
+    st = zcal_homography_fit(&bs, image, n, &norms, H, &hi); /* points checked above */
     if (st != ZCAL_OK) {
         return st;
     }

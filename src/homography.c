@@ -22,11 +22,7 @@
 #include "linalg.h"
 #include "lm.h"
 
-typedef struct {
-    zcal_real mx, my, s; /* normalised = s (p - m) */
-} norm2;
-
-static zcal_status make_norm(const zcal_board_src *b, uint32_t n, norm2 *t)
+static zcal_status make_norm(const zcal_board_src *b, uint32_t n, zcal_point_norm *t)
 {
     zcal_real sx = ZR(0), sy = ZR(0), sd = ZR(0);
     uint32_t i;
@@ -57,13 +53,13 @@ static zcal_status make_norm(const zcal_board_src *b, uint32_t n, norm2 *t)
     return ZCAL_OK;
 }
 
-static void apply_norm(const norm2 *t, const zcal_point2 *p, zcal_real *x, zcal_real *y)
+static void apply_norm(const zcal_point_norm *t, const zcal_point2 *p, zcal_real *x, zcal_real *y)
 {
     *x = t->s * (p->x - t->mx);
     *y = t->s * (p->y - t->my);
 }
 
-static void board_norm(const norm2 *t, const zcal_board_src *b, uint32_t i, zcal_real *x,
+static void board_norm(const zcal_point_norm *t, const zcal_board_src *b, uint32_t i, zcal_real *x,
                        zcal_real *y)
 {
     zcal_point2 p;
@@ -71,10 +67,34 @@ static void board_norm(const norm2 *t, const zcal_board_src *b, uint32_t i, zcal
     apply_norm(t, &p, x, y);
 }
 
-/* Smallest over largest eigenvalue of the 2x2 scatter of normalised points. */
-static zcal_real spread_ratio(const zcal_board_src *p, uint32_t n, const norm2 *t)
+/* Both normalisations of a view's point sets. */
+static zcal_status view_norms(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
+                              zcal_view_norms *nv)
 {
-    zcal_real sxx = ZR(0), syy = ZR(0), sxy = ZR(0), tr, det, disc, l1, l2;
+    zcal_board_src isrc;
+    zcal_status st;
+    zcal_board_src_points(&isrc, image);
+    st = make_norm(board, n, &nv->board);
+    if (st == ZCAL_OK) {
+        st = make_norm(&isrc, n, &nv->image);
+    }
+    return st;
+}
+
+/* Larger eigenvalue l1 of the symmetric 2x2 [cxx cxy; cxy cyy] and its
+ * determinant (= l1 l2, so l2 = det / l1 without cancellation). */
+static zcal_real scatter_l1(zcal_real cxx, zcal_real cyy, zcal_real cxy, zcal_real *det)
+{
+    const zcal_real tr = cxx + cyy;
+    const zcal_real disc = zsqrt(zmax(ZR(0), ZR(0.25) * (cxx - cyy) * (cxx - cyy) + cxy * cxy));
+    *det = cxx * cyy - cxy * cxy;
+    return ZR(0.5) * tr + disc;
+}
+
+/* Smallest over largest eigenvalue of the 2x2 scatter of normalised points. */
+static zcal_real spread_ratio(const zcal_board_src *p, uint32_t n, const zcal_point_norm *t)
+{
+    zcal_real sxx = ZR(0), syy = ZR(0), sxy = ZR(0), det, l1, l2;
     uint32_t i;
     for (i = 0; i < n; ++i) {
         zcal_real x, y;
@@ -83,10 +103,7 @@ static zcal_real spread_ratio(const zcal_board_src *p, uint32_t n, const norm2 *
         syy += y * y;
         sxy += x * y;
     }
-    tr = sxx + syy;
-    det = sxx * syy - sxy * sxy;
-    disc = zsqrt(zmax(ZR(0), ZR(0.25) * (sxx - syy) * (sxx - syy) + sxy * sxy));
-    l1 = ZR(0.5) * tr + disc;
+    l1 = scatter_l1(sxx, syy, sxy, &det);
     l2 = (l1 > ZR(0)) ? det / l1 : ZR(0); /* det = l1 l2, no cancellation */
     return (l1 > ZR(0)) ? l2 / l1 : ZR(0);
 }
@@ -96,7 +113,7 @@ static zcal_real spread_ratio(const zcal_board_src *p, uint32_t n, const norm2 *
  * determined, whatever the noise makes of the DLT's singular values. O(n):
  * the second moments of the normalised points are formed once and each
  * point's own contribution is taken out in turn. */
-static int all_but_one_collinear(const zcal_board_src *p, uint32_t n, const norm2 *t)
+static int all_but_one_collinear(const zcal_board_src *p, uint32_t n, const zcal_point_norm *t)
 {
     zcal_real sx = ZR(0), sy = ZR(0), sxx = ZR(0), syy = ZR(0), sxy = ZR(0);
     uint32_t i;
@@ -111,17 +128,14 @@ static int all_but_one_collinear(const zcal_board_src *p, uint32_t n, const norm
     }
     for (i = 0; i < n; ++i) {
         const zcal_real m = (zcal_real)(n - 1u);
-        zcal_real x, y, mx, my, cxx, cyy, cxy, tr, det, disc, l1;
+        zcal_real x, y, mx, my, cxx, cyy, cxy, det, l1;
         board_norm(t, p, i, &x, &y);
         mx = (sx - x) / m;
         my = (sy - y) / m;
         cxx = (sxx - x * x) / m - mx * mx;
         cyy = (syy - y * y) / m - my * my;
         cxy = (sxy - x * y) / m - mx * my;
-        tr = cxx + cyy;
-        det = cxx * cyy - cxy * cxy;
-        disc = zsqrt(zmax(ZR(0), ZR(0.25) * (cxx - cyy) * (cxx - cyy) + cxy * cxy));
-        l1 = ZR(0.5) * tr + disc;
+        l1 = scatter_l1(cxx, cyy, cxy, &det);
         if (!(l1 > ZR(0)) || !(det / l1 > ZCAL_TOL_COLLINEAR * l1)) {
             return 1;
         }
@@ -132,7 +146,7 @@ static int all_but_one_collinear(const zcal_board_src *p, uint32_t n, const norm
 /* Any two points closer than ZCAL_TOL_DUP (normalised units)? O(n^2),
  * bounded by n, on the raw coordinates with the tolerance scaled back.
  * Grid boards are distinct by construction (pitch > 0) and not checked. */
-static int has_duplicates(const zcal_board_src *p, uint32_t n, const norm2 *t)
+static int has_duplicates(const zcal_board_src *p, uint32_t n, const zcal_point_norm *t)
 {
     const zcal_real tol = ZCAL_TOL_DUP / t->s;
     uint32_t i, j;
@@ -151,9 +165,9 @@ static int has_duplicates(const zcal_board_src *p, uint32_t n, const norm2 *t)
 }
 
 zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal_point2 *image,
-                                         uint32_t n)
+                                         uint32_t n, zcal_view_norms *norms)
 {
-    norm2 tb, ti;
+    zcal_view_norms nv;
     zcal_board_src isrc;
     zcal_status st;
     uint32_t i;
@@ -174,24 +188,24 @@ zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal
             return ZCAL_ERR_NONFINITE;
         }
     }
-    st = make_norm(board, n, &tb);
-    if (st == ZCAL_OK) {
-        st = make_norm(&isrc, n, &ti);
-    }
+    st = view_norms(board, image, n, &nv);
     if (st != ZCAL_OK) {
         return st;
     }
-    if (has_duplicates(board, n, &tb) || has_duplicates(&isrc, n, &ti)) {
+    if (has_duplicates(board, n, &nv.board) || has_duplicates(&isrc, n, &nv.image)) {
         return ZCAL_ERR_DUPLICATE_POINTS;
     }
-    if (!(spread_ratio(board, n, &tb) > ZCAL_TOL_COLLINEAR)) {
+    if (!(spread_ratio(board, n, &nv.board) > ZCAL_TOL_COLLINEAR)) {
         return ZCAL_ERR_COLLINEAR;
     }
-    if (!(spread_ratio(&isrc, n, &ti) > ZCAL_TOL_COLLINEAR)) {
+    if (!(spread_ratio(&isrc, n, &nv.image) > ZCAL_TOL_COLLINEAR)) {
         return ZCAL_ERR_EDGE_ON;
     }
-    if (all_but_one_collinear(board, n, &tb) || all_but_one_collinear(&isrc, n, &ti)) {
+    if (all_but_one_collinear(board, n, &nv.board) || all_but_one_collinear(&isrc, n, &nv.image)) {
         return ZCAL_ERR_DEGENERATE_VIEW;
+    }
+    if (norms != 0) {
+        *norms = nv;
     }
     return ZCAL_OK;
 }
@@ -199,7 +213,7 @@ zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal
 /* Cost sum |e|^2 of h (normalised coordinates); -1 if some point maps to
  * w <= 0 (the point crosses the vanishing line: not a valid board view). */
 static zcal_real ml_cost(const zcal_real h[9], const zcal_board_src *board, const zcal_point2 *image,
-                         uint32_t n, const norm2 *tb, const norm2 *ti)
+                         uint32_t n, const zcal_point_norm *tb, const zcal_point_norm *ti)
 {
     zcal_real cost = ZR(0);
     uint32_t i;
@@ -220,7 +234,7 @@ static zcal_real ml_cost(const zcal_real h[9], const zcal_board_src *board, cons
 
 /* Normal equations of the ML problem at h: A (9x9, full), g = J^T r; returns cost. */
 static zcal_real ml_normal(const zcal_real h[9], const zcal_board_src *board, const zcal_point2 *image,
-                           uint32_t n, const norm2 *tb, const norm2 *ti, zcal_real *A, zcal_real *g)
+                           uint32_t n, const zcal_point_norm *tb, const zcal_point_norm *ti, zcal_real *A, zcal_real *g)
 {
     zcal_real cost = ZR(0);
     uint32_t i;
@@ -331,7 +345,7 @@ typedef struct ml_problem {
     const zcal_board_src *board;
     const zcal_point2 *image;
     uint32_t n;
-    const norm2 *tb, *ti;
+    const zcal_point_norm *tb, *ti;
 } ml_problem;
 
 /* One LM iteration from h (cost *cost): trials until one lowers the cost or
@@ -405,32 +419,17 @@ zcal_status zcal_homography_estimate(const zcal_point2 *board, const zcal_point2
                                      zcal_real H[9], zcal_homography_info *info)
 {
     zcal_board_src b;
+    zcal_view_norms nv;
     zcal_status st;
     if (board == 0 || H == 0) {
         return ZCAL_ERR_NULL;
     }
     zcal_board_src_points(&b, board);
-    st = zcal_homography_check_points(&b, image, n);
+    st = zcal_homography_check_points(&b, image, n, &nv);
     if (st != ZCAL_OK) {
         return st;
     }
-    return zcal_homography_fit(&b, image, n, H, info);
-}
-
-/* Both normalisations of a view's point sets. */
-static zcal_status fit_norms(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
-                             norm2 *tb, norm2 *ti)
-{
-    zcal_board_src isrc;
-    zcal_status st;
-    zcal_board_src_points(&isrc, image);
-    /* cannot fail on points zcal_homography_check_points() accepted; a
-     * session's stored points changed from outside can fail here */
-    st = make_norm(board, n, tb);
-    if (st == ZCAL_OK) {
-        st = make_norm(&isrc, n, ti);
-    }
-    return st;
+    return zcal_homography_fit(&b, image, n, &nv, H, info);
 }
 
 /* Normalised DLT: h (unit norm, w > 0 at the points) from the right singular
@@ -526,24 +525,31 @@ static zcal_real pixel_rms(const ml_problem *p, const zcal_real H[9])
 }
 
 zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
-                                zcal_real H[9], zcal_homography_info *info)
+                                const zcal_view_norms *norms, zcal_real H[9],
+                                zcal_homography_info *info)
 {
-    norm2 tb, ti;
+    zcal_view_norms nv;
+    const zcal_view_norms *vn = norms;
     ml_problem p;
     zcal_real M[81], F[81], sv[9], h[9], out[9];
     zcal_status st;
     unsigned sweeps = 0, j;
     uint32_t iters = 0;
 
-    st = fit_norms(board, image, n, &tb, &ti);
-    if (st != ZCAL_OK) {
-        return st;
+    if (vn == 0) {
+        /* cannot fail on points zcal_homography_check_points() accepted; a
+         * session's stored points changed from outside can fail here */
+        st = view_norms(board, image, n, &nv);
+        if (st != ZCAL_OK) {
+            return st;
+        }
+        vn = &nv;
     }
     p.board = board;
     p.image = image;
     p.n = n;
-    p.tb = &tb;
-    p.ti = &ti;
+    p.tb = &vn->board;
+    p.ti = &vn->image;
     st = dlt(&p, M, F, h, sv, &sweeps);
     if (st == ZCAL_OK) {
         st = ml_refine(h, &p, M, F, &iters);

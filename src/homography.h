@@ -31,13 +31,26 @@ static inline void zcal_board_get(const zcal_board_src *b, uint32_t i, zcal_poin
     }
 }
 
-/* Count, finiteness, duplicates, collinearity (board) and edge-on (image),
- * in that order; the statuses of zcal_homography_estimate(). */
-zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal_point2 *image,
-                                         uint32_t n);
+/* Hartley normalisation of a point set: normalised = s (p - m). */
+typedef struct zcal_point_norm {
+    zcal_real mx, my, s;
+} zcal_point_norm;
 
-/* The estimate proper, on points zcal_homography_check_points() accepted. */
+/* The normalisations of a view's board and image points. */
+typedef struct zcal_view_norms {
+    zcal_point_norm board, image;
+} zcal_view_norms;
+
+/* Count, finiteness, duplicates, collinearity (board) and edge-on (image),
+ * in that order; the statuses of zcal_homography_estimate(). On success
+ * *norms (if not NULL) gets the normalisations, for zcal_homography_fit(). */
+zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal_point2 *image,
+                                         uint32_t n, zcal_view_norms *norms);
+
+/* The estimate proper, on points zcal_homography_check_points() accepted;
+ * norms are the normalisations it gave, or NULL to compute them again. */
 zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
-                                zcal_real H[9], zcal_homography_info *info);
+                                const zcal_view_norms *norms, zcal_real H[9],
+                                zcal_homography_info *info);
 
 #endif /* ZCAL_HOMOGRAPHY_H */

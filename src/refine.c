@@ -80,9 +80,11 @@ typedef struct pass_out {
 #define SSK ZCAL_P_SKEW
 #define SK1 ZCAL_P_K1
 #define NS ZCAL_NUM_INTRINSICS
+#define NP ZCAL_POSE_REALS
 
-/* Reals of a view's LM blocks F (NS x 6) and e (6). */
-#define VIEW_LM_REALS (NS * ZCAL_SCHUR_LOCAL + ZCAL_SCHUR_LOCAL)
+#if ZCAL_SCHUR_LOCAL != ZCAL_POSE_REALS
+#error "the Schur engine's local block must be a pose"
+#endif
 
 /* Add one point to the view's blocks. The intrinsics Jacobian has a fixed
  * pattern (camera.h): u-row (xd, 0, 1, 0, yd, Du), v-row (0, yd, 0, 1, 0, Dv)
@@ -96,9 +98,9 @@ static void accumulate_point(zcal_real *restrict M, zcal_real *restrict Ud, zcal
                              zcal_real eu, zcal_real ev)
 {
     const zcal_real xd = j->xd, yd = j->yd;
-    zcal_real Du[5], Dv[5];
+    zcal_real Du[ZCAL_DIST_TERMS], Dv[ZCAL_DIST_TERMS];
     unsigned i, k, b;
-    for (i = 0; i < 5; ++i) {
+    for (i = 0; i < ZCAL_DIST_TERMS; ++i) {
         Du[i] = cam->fx * j->dxk[i] + cam->skew * j->dyk[i];
         Dv[i] = cam->fy * j->dyk[i];
     }
@@ -121,7 +123,7 @@ static void accumulate_point(zcal_real *restrict M, zcal_real *restrict Ud, zcal
     ga[SCX] += eu;
     ga[SCY] += ev;
     ga[SSK] += yd * eu;
-    for (i = 0; i < 5; ++i) {
+    for (i = 0; i < ZCAL_DIST_TERMS; ++i) {
         zcal_real *row = &M[(SK1 + i) * NS];
         row[SFX] += Du[i] * xd;
         row[SFY] += Dv[i] * yd;
@@ -134,18 +136,18 @@ static void accumulate_point(zcal_real *restrict M, zcal_real *restrict Ud, zcal
         Ud[SK1 + i] += Du[i] * Du[i] + Dv[i] * Dv[i];
         ga[SK1 + i] += Du[i] * eu + Dv[i] * ev;
     }
-    for (k = 0; k < 6; ++k) {
+    for (k = 0; k < NP; ++k) {
         const zcal_real pu = j->pu[k], pv = j->pv[k];
-        W[SFX * 6 + k] += xd * pu;
-        W[SFY * 6 + k] += yd * pv;
-        W[SCX * 6 + k] += pu;
-        W[SCY * 6 + k] += pv;
-        W[SSK * 6 + k] += yd * pu;
-        for (i = 0; i < 5; ++i) {
-            W[(SK1 + i) * 6 + k] += Du[i] * pu + Dv[i] * pv;
+        W[SFX * NP + k] += xd * pu;
+        W[SFY * NP + k] += yd * pv;
+        W[SCX * NP + k] += pu;
+        W[SCY * NP + k] += pv;
+        W[SSK * NP + k] += yd * pu;
+        for (i = 0; i < ZCAL_DIST_TERMS; ++i) {
+            W[(SK1 + i) * NP + k] += Du[i] * pu + Dv[i] * pv;
         }
         for (b = 0; b <= k; ++b) {
-            V[k * 6 + b] += pu * j->pu[b] + pv * j->pv[b];
+            V[k * NP + b] += pu * j->pu[b] + pv * j->pv[b];
         }
         gb[k] += pu * eu + pv * ev;
     }
@@ -222,15 +224,12 @@ static zcal_status view_pass(const zcal_calib *s, uint32_t i, const zcal_camera 
     zcal_real *r = zcal_view_reals(s, i);
     zcal_real *F = r + VIEW_R_F, *E = r + VIEW_R_E;
     zcal_view_geom geom;
-    zcal_pose pose;
     unsigned a;
-    zcal_status st;
-    zcal_pose_load(r, &pose);
-    st = zcal_view_geom_init(&pose, &geom, 1);
+    zcal_status st = zcal_view_geom_load(s, i, &geom, 1);
     if (st != ZCAL_OK) {
         return st;
     }
-    for (a = 0; a < ZCAL_SCHUR_LOCAL * ZCAL_SCHUR_LOCAL; ++a) {
+    for (a = 0; a < ZCAL_POSE_BLOCK; ++a) {
         g->V[a] = ZR(0);
     }
     for (a = 0; a < VIEW_LM_REALS; ++a) { /* F (as W) and e (as g_b) overwrite H: mark it gone */
@@ -241,8 +240,8 @@ static zcal_status view_pass(const zcal_calib *s, uint32_t i, const zcal_camera 
     if (st != ZCAL_OK) {
         return st;
     }
-    for (a = 0; a < ZCAL_SCHUR_LOCAL; ++a) {
-        const zcal_real vd = g->V[a * ZCAL_SCHUR_LOCAL + a];
+    for (a = 0; a < NP; ++a) {
+        const zcal_real vd = g->V[a * NP + a];
         if (vd > ZR(0)) {
             *gnum = zmax(*gnum, E[a] * E[a] / vd);
         }
@@ -252,8 +251,10 @@ static zcal_status view_pass(const zcal_calib *s, uint32_t i, const zcal_camera 
 
 /* The intrinsics part of the gradient-cosine numerator: the largest
  * g_j^2 / U_jj over the free intrinsics (fy carrying fx with a fixed aspect). */
-static zcal_real intrinsics_gnum(const zcal_ws_global *g, const param_map *pm, zcal_real gnum)
+static zcal_real intrinsics_gnum(const zcal_ws_global *g, const param_map *pm,
+                                 zcal_real pose_gnum)
 {
+    zcal_real gnum = pose_gnum;
     unsigned a;
     for (a = 0; a < pm->p; ++a) {
         const unsigned c = pm->idx[a];
@@ -380,7 +381,7 @@ static zcal_status solve_step(const zcal_calib *s, const param_map *pm, zcal_rea
 }
 
 /* Pose step of a view: db = e - F^T da10. */
-static void view_step(const zcal_real *r, const zcal_real *da10, zcal_real db[6])
+static void view_step(const zcal_real *r, const zcal_real *da10, zcal_real db[NP])
 {
     zcal_schur_back(NS, r + VIEW_R_F, r + VIEW_R_E, da10, db);
 }
@@ -411,7 +412,7 @@ static zcal_status trial_pass(const zcal_calib *s, const zcal_camera *ct, const 
     for (i = 0; i < s->priv.n_views; ++i) {
         const zcal_real *r = zcal_view_reals(s, i);
         zcal_pose pose;
-        zcal_real db[6], tn, sse;
+        zcal_real db[NP], tn, sse;
         uint32_t used;
         zcal_status st;
         if ((zcal_view_hdr(s, i)->flags & ZCAL_VIEW_REJECTED) != 0u) {
@@ -446,12 +447,12 @@ static void accept_poses(const zcal_calib *s, const zcal_real *da10)
     unsigned k;
     for (i = 0; i < s->priv.n_views; ++i) {
         zcal_real *r = zcal_view_reals(s, i);
-        zcal_real db[6];
+        zcal_real db[NP];
         if ((zcal_view_hdr(s, i)->flags & ZCAL_VIEW_REJECTED) != 0u) {
             continue;
         }
         view_step(r, da10, db);
-        for (k = 0; k < 6; ++k) {
+        for (k = 0; k < NP; ++k) {
             r[VIEW_R_POSE + k] += db[k];
         }
     }
@@ -628,7 +629,7 @@ typedef struct lm_trial {
 static zcal_stop_reason step_stop(const pass_out *po, const lm_trial *t, const param_map *pm,
                                   const zcal_options *opt, zcal_real scale)
 {
-    const uint32_t pt = pm->p + 6u * po->nviews;
+    const uint32_t pt = pm->p + NP * po->nviews;
     if (zcal_lm_cost_at_floor(t->cost, po->npts, scale)) {
         return ZCAL_STOP_SMALL_COST;
     }
@@ -675,7 +676,7 @@ static int try_step(zcal_calib *s, const param_map *pm, const zcal_options *opt,
 static zcal_status lm_finish(const zcal_calib *s, const param_map *pm, const pass_out *po,
                              uint32_t it, zcal_stop_reason stop, lm_report *rep)
 {
-    const uint32_t ptotal = pm->p + 6u * po->nviews;
+    const uint32_t ptotal = pm->p + NP * po->nviews;
     rep->iterations = it;
     rep->stop = stop;
     rep->cost = po->cost;
@@ -735,6 +736,8 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
             stop = step_stop(&po, &t, pm, opt, scale);
         } else if (stop == ZCAL_STOP_NONE && zcal_lm_rejected(&dmp)) {
             stop = ZCAL_STOP_NO_PROGRESS;
+        } else {
+            /* rejected: try again with more damping, or FTOL set by try_step */
         }
     }
     /* Final undamped pass: cost, per-view sums, and the exact Schur complement

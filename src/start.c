@@ -57,7 +57,7 @@ zcal_status zcal_start_homographies(const zcal_calib *s)
             unsigned j;
             zcal_status st;
             zcal_view_board_src(s, i, &bs);
-            st = zcal_homography_fit(&bs, zcal_view_image(s, i), h->n, H, 0);
+            st = zcal_homography_fit(&bs, zcal_view_image(s, i), h->n, 0, H, 0);
             if (st != ZCAL_OK) {
                 /* add_view fitted these points: only a workspace written
                  * from outside can make the refit fail */

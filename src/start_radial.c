@@ -6,8 +6,10 @@
  * whatever L is. For a plane (X = (X, Y, 1) on the board) that is a 2 x 3
  * "radial camera" P = A2 [r1 r2 t]_(rows 1, 2) with
  *     (u - cu) (p2 . X) - (v - cv) (p1 . X) = 0        (one row per point),
- * linear in P; and only the true centre lets one P explain every point of a
- * view, so the same constraint also finds the centre. So:
+ * linear in P (the 1D radial camera of Thirthala and Pollefeys, ICCV 2005);
+ * and only the true centre lets one P explain every point of a view, so the
+ * same constraint also finds the centre (as in Hartley and Kang, TPAMI 2007;
+ * both in docs/DESIGN.md, references). So:
  *
  * 1. Centre. For a candidate c every view's P is the null vector of its rows
  *    (streaming QR, Jacobi SVD of the 6 x 6 factor) and the smallest singular

@@ -245,14 +245,13 @@ static zcal_status reduced_system(const zcal_real *H, size_t stride, uint32_t n,
  * smallest is also negligible (c not unique). */
 static zcal_status null_vector(zcal_real R[36], unsigned m, zcal_real c[6], int *determined)
 {
-    zcal_real V[36], sv[6];
-    unsigned j;
-    zcal_status st;
     *determined = 0;
     if (m == 1) {
         c[0] = ZR(1);
     } else {
-        st = zcal_svd_jacobi(R, m, m, V, sv, 0);
+        zcal_real V[36], sv[6];
+        unsigned j;
+        const zcal_status st = zcal_svd_jacobi(R, m, m, V, sv, 0);
         if (st != ZCAL_OK) {
             return st;
         }
