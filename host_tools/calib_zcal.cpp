@@ -109,13 +109,10 @@ void set_status(CalibResult *r, zcal_status st) {
     r->status_message = zcal_status_message(st);
 }
 
-}  // namespace
-
-CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
-    CalibResult r;
-    r.solver = std::string("zcal (") + zcal_precision() + ")";
-
-    std::vector<ViewData> data(set.views.size());
+// The views as zcal points (board, image), rounded through float first when
+// asked; returns the size of the largest view (at least 4).
+std::size_t load_views(const CornerSet &set, const SolveOptions &opt, std::vector<ViewData> *data) {
+    data->assign(set.views.size(), ViewData());
     std::size_t max_points = 4;
     for (std::size_t i = 0; i < set.views.size(); ++i) {
         const CornerView &v = set.views[i];
@@ -129,37 +126,39 @@ CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
                 u = fu;
                 w = fw;
             }
-            data[i].board.push_back(zcal_point2{static_cast<zcal_real>(p.X), static_cast<zcal_real>(p.Y)});
-            data[i].image.push_back(zcal_point2{static_cast<zcal_real>(u), static_cast<zcal_real>(w)});
+            (*data)[i].board.push_back(zcal_point2{static_cast<zcal_real>(p.X), static_cast<zcal_real>(p.Y)});
+            (*data)[i].image.push_back(zcal_point2{static_cast<zcal_real>(u), static_cast<zcal_real>(w)});
         }
     }
+    return max_points;
+}
 
-    zcal_calib_config cfg;
-    std::memset(&cfg, 0, sizeof cfg);
-    cfg.max_views = static_cast<uint32_t>(std::max<std::size_t>(1, set.views.size()));
-    cfg.max_points = static_cast<uint32_t>(max_points);
-    cfg.image_width = static_cast<uint32_t>(set.width);
-    cfg.image_height = static_cast<uint32_t>(set.height);
-    cfg.grid = nullptr;
+// Sizes the workspace for cfg into *ws; false (with r's status set) when
+// zcal refuses the sizes or they need more memory than this tool allows.
+bool allocate_workspace(const zcal_calib_config &cfg, std::vector<unsigned char> *ws, CalibResult *r) {
     std::size_t bytes = zcal_workspace_bytes(cfg.max_views, cfg.max_points, 0);
     if (bytes == 0) {
-        set_status(&r, ZCAL_ERR_ARG);
-        return r;
+        set_status(r, ZCAL_ERR_ARG);
+        return false;
     }
     // The workspace is views x the largest view: a small file with one huge
     // view and many tiny ones could ask for more memory than the host has.
     if (bytes > kMaxWorkspaceBytes) {
-        r.status = "workspace_too_large";
-        r.status_message = std::to_string(cfg.max_views) + " views x " + std::to_string(cfg.max_points) +
-                           " points (the largest view) need " + std::to_string(bytes >> 20) +
-                           " MiB of workspace, more than this tool allows (" +
-                           std::to_string(kMaxWorkspaceBytes >> 20) + " MiB)";
-        return r;
+        r->status = "workspace_too_large";
+        r->status_message = std::to_string(cfg.max_views) + " views x " + std::to_string(cfg.max_points) +
+                            " points (the largest view) need " + std::to_string(bytes >> 20) +
+                            " MiB of workspace, more than this tool allows (" +
+                            std::to_string(kMaxWorkspaceBytes >> 20) + " MiB)";
+        return false;
     }
-    std::vector<unsigned char> ws(bytes);
-    r.workspace_bytes = bytes;
-    r.have_workspace = true;
+    ws->resize(bytes);
+    r->workspace_bytes = bytes;
+    r->have_workspace = true;
+    return true;
+}
 
+// The zcal options equivalent to the tool's.
+zcal_options to_zcal_options(const SolveOptions &opt) {
     zcal_options zo;
     zcal_options_default(&zo);
     zo.dist = to_zcal(opt.dist);
@@ -169,124 +168,173 @@ CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
     if (opt.robust) zo.flags |= ZCAL_FLAG_ROBUST;
     if (opt.no_dist_check) zo.flags |= ZCAL_FLAG_NO_DIST_CHECK;
     if (opt.max_iterations > 0) zo.max_iterations = static_cast<uint32_t>(opt.max_iterations);
+    return zo;
+}
 
+// One timed run: a fresh session, every view added (refusals recorded in r),
+// then the solve (or initialize + refine for one start) into *res.
+zcal_status solve_once(const CornerSet &set, const std::vector<ViewData> &data, const zcal_calib_config &cfg,
+                       std::vector<unsigned char> *ws, const zcal_options &zo, const SolveOptions &opt,
+                       zcal_calib *s, zcal_result *res, CalibResult *r) {
+    r->refused.clear();
+    r->used_index.clear();
+    auto t0 = std::chrono::steady_clock::now();
+    zcal_status st = zcal_calib_init(s, &cfg, ws->data(), ws->size());
+    if (st != ZCAL_OK) return st;
+    for (std::size_t i = 0; i < data.size(); ++i) {
+        zcal_status vs = zcal_calib_add_view(s, data[i].board.data(), data[i].image.data(),
+                                             static_cast<uint32_t>(data[i].board.size()), nullptr);
+        if (vs == ZCAL_OK) {
+            r->used_index.push_back(i);
+        } else {
+            r->refused.push_back(RefusedView{set.views[i].name, static_cast<int>(vs),
+                                             zcal_status_str(vs), zcal_status_message(vs)});
+        }
+    }
+    std::memset(res, 0, sizeof *res);
+    if (r->used_index.empty()) {
+        st = ZCAL_ERR_TOO_FEW_VIEWS;
+    } else if (opt.one_start) {
+        st = zcal_calib_initialize(s, &zo, res);
+        if (st == ZCAL_OK) st = zcal_calib_refine(s, &zo, res);
+    } else {
+        st = zcal_calib_solve(s, &zo, res);
+    }
+    auto t1 = std::chrono::steady_clock::now();
+    r->times_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    return st;
+}
+
+// On a lens that folds inside the data: solves again with the check off (not
+// timed) so that the message names where the lens folds and how far the
+// points reach.
+void explain_fold(zcal_calib *s, const zcal_options &zo, const SolveOptions &opt, CalibResult *r) {
+    zcal_options zo2 = zo;
+    zcal_result r2;
+    zo2.flags |= ZCAL_FLAG_NO_DIST_CHECK;
+    if (zcal_calib_solve(s, &zo2, &r2) != ZCAL_OK) return;
+    r->have_fold = true;
+    r->fold_radius = r2.valid_radius;
+    r->fold_radius_px = r2.valid_radius_px;
+    r->fold_data_radius = r2.data_radius;
+    // the data radius in pixels along u: fx rd L(rd), as valid_radius_px
+    const double rd = r2.data_radius, rr = rd * rd;
+    const double L = 1 + rr * (r2.camera.dist[0] + rr * (r2.camera.dist[1] + rr * r2.camera.dist[4]));
+    r->fold_data_radius_px = r2.camera.fx * rd * L;
+    r->status_message += fold_advice(*r, opt);
+}
+
+// The solution's summary (camera, errors, counts, domain) from zcal_result.
+void copy_solution(const zcal_result &res, CalibResult *r) {
+    r->camera = from_zcal(res.camera);
+    r->std = from_zcal(res.std);
+    r->have_std = true;
+    r->rms = res.rms;
+    r->sigma = res.sigma;
+    r->init_rms = res.init_rms;
+    r->points_used = res.points_used;
+    r->outliers = res.outliers;
+    r->iterations = res.iterations;
+    r->have_iterations = true;
+    r->views_used = res.views_used;
+    r->params = res.params;
+    r->stop = zcal_stop_str(res.stop);
+    r->init = zcal_init_str(res.init);
+    r->flags = res.flags;
+    r->starts = res.starts;
+    r->data_radius = res.data_radius;
+    r->valid_radius = res.valid_radius;
+    r->valid_radius_px = res.valid_radius_px;
+    r->valid_area = res.valid_area;
+    r->have_domain = true;
+}
+
+// Used view k of a solved session into *v (with the per-point outlier marks in
+// robust mode); false, with r's status set, if the library refuses.
+bool read_view(zcal_calib *s, std::size_t k, const CornerSet &set, const SolveOptions &opt, ViewResult *v,
+               CalibResult *r) {
+    zcal_view_result vr;
+    zcal_status vs = zcal_calib_view(s, static_cast<uint32_t>(k), &vr);
+    if (vs != ZCAL_OK) {  // cannot happen after a successful solve; never print garbage
+        set_status(r, vs);
+        r->status_message = "zcal_calib_view failed after a successful solve";
+        return false;
+    }
+    v->name = set.views[r->used_index[k]].name;
+    v->rms = vr.rms;
+    for (int j = 0; j < 3; ++j) {
+        v->rvec[j] = vr.pose.rvec[j];
+        v->tvec[j] = vr.pose.tvec[j];
+    }
+    v->points = vr.points;
+    v->outliers = vr.outliers;
+    v->rejected = (vr.flags & ZCAL_VIEW_REJECTED) != 0;
+    if (!opt.robust) return true;
+    for (uint32_t j = 0; j < vr.points; ++j) {
+        int out = 0;
+        if (zcal_calib_point_outlier(s, static_cast<uint32_t>(k), j, &out) != ZCAL_OK) {
+            set_status(r, ZCAL_ERR_STATE);
+            r->status_message = "zcal_calib_point_outlier failed after a successful solve";
+            return false;
+        }
+        v->outlier.push_back(static_cast<char>(out != 0));
+    }
+    return true;
+}
+
+// "ok" promises finite numbers: check rather than trust.
+void check_finite(CalibResult *r) {
+    const Camera &c = r->camera;
+    bool finite = std::isfinite(c.fx) && std::isfinite(c.fy) && std::isfinite(c.cx) &&
+                  std::isfinite(c.cy) && std::isfinite(c.skew) && std::isfinite(r->rms);
+    for (double d : c.dist) finite = finite && std::isfinite(d);
+    if (!finite) {
+        r->ok = false;
+        r->status = "nonfinite_result";
+        r->status_message = "zcal returned ZCAL_OK with a non-finite result (library bug)";
+    }
+}
+
+}  // namespace
+
+CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
+    CalibResult r;
+    r.solver = std::string("zcal (") + zcal_precision() + ")";
+
+    std::vector<ViewData> data;
+    std::size_t max_points = load_views(set, opt, &data);
+
+    zcal_calib_config cfg;
+    std::memset(&cfg, 0, sizeof cfg);
+    cfg.max_views = static_cast<uint32_t>(std::max<std::size_t>(1, set.views.size()));
+    cfg.max_points = static_cast<uint32_t>(max_points);
+    cfg.image_width = static_cast<uint32_t>(set.width);
+    cfg.image_height = static_cast<uint32_t>(set.height);
+    cfg.grid = nullptr;
+    std::vector<unsigned char> ws;
+    if (!allocate_workspace(cfg, &ws, &r)) return r;
+
+    zcal_options zo = to_zcal_options(opt);
     int repeat = std::max(1, opt.repeat);
     zcal_calib s;
     zcal_result res;
     zcal_status st = ZCAL_OK;
     for (int rep = 0; rep < repeat; ++rep) {
-        r.refused.clear();
-        r.used_index.clear();
-        auto t0 = std::chrono::steady_clock::now();
-        st = zcal_calib_init(&s, &cfg, ws.data(), ws.size());
-        if (st != ZCAL_OK) break;
-        for (std::size_t i = 0; i < data.size(); ++i) {
-            zcal_status vs = zcal_calib_add_view(&s, data[i].board.data(), data[i].image.data(),
-                                                 static_cast<uint32_t>(data[i].board.size()), nullptr);
-            if (vs == ZCAL_OK) {
-                r.used_index.push_back(i);
-            } else {
-                r.refused.push_back(RefusedView{set.views[i].name, static_cast<int>(vs),
-                                                zcal_status_str(vs), zcal_status_message(vs)});
-            }
-        }
-        std::memset(&res, 0, sizeof res);
-        if (r.used_index.empty()) {
-            st = ZCAL_ERR_TOO_FEW_VIEWS;
-        } else if (opt.one_start) {
-            st = zcal_calib_initialize(&s, &zo, &res);
-            if (st == ZCAL_OK) st = zcal_calib_refine(&s, &zo, &res);
-        } else {
-            st = zcal_calib_solve(&s, &zo, &res);
-        }
-        auto t1 = std::chrono::steady_clock::now();
-        r.times_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        st = solve_once(set, data, cfg, &ws, zo, opt, &s, &res, &r);
         if (st != ZCAL_OK) break;  // deterministic: a failure would repeat
     }
     r.solve_ms = median(r.times_ms);
     set_status(&r, st);
-    if (st == ZCAL_ERR_DISTORTION_NOT_INVERTIBLE && !opt.no_dist_check) {
-        // Solve again with the check off (not timed): the message names where
-        // the lens folds and how far the points reach.
-        zcal_options zo2 = zo;
-        zcal_result r2;
-        zo2.flags |= ZCAL_FLAG_NO_DIST_CHECK;
-        if (zcal_calib_solve(&s, &zo2, &r2) == ZCAL_OK) {
-            r.have_fold = true;
-            r.fold_radius = r2.valid_radius;
-            r.fold_radius_px = r2.valid_radius_px;
-            r.fold_data_radius = r2.data_radius;
-            // the data radius in pixels along u: fx rd L(rd), as valid_radius_px
-            const double rd = r2.data_radius, rr = rd * rd;
-            const double L = 1 + rr * (r2.camera.dist[0] + rr * (r2.camera.dist[1] + rr * r2.camera.dist[4]));
-            r.fold_data_radius_px = r2.camera.fx * rd * L;
-            r.status_message += fold_advice(r, opt);
-        }
-    }
+    if (st == ZCAL_ERR_DISTORTION_NOT_INVERTIBLE && !opt.no_dist_check) explain_fold(&s, zo, opt, &r);
     if (st != ZCAL_OK) return r;
 
-    r.camera = from_zcal(res.camera);
-    r.std = from_zcal(res.std);
-    r.have_std = true;
-    r.rms = res.rms;
-    r.sigma = res.sigma;
-    r.init_rms = res.init_rms;
-    r.points_used = res.points_used;
-    r.outliers = res.outliers;
-    r.iterations = res.iterations;
-    r.have_iterations = true;
-    r.views_used = res.views_used;
-    r.params = res.params;
-    r.stop = zcal_stop_str(res.stop);
-    r.init = zcal_init_str(res.init);
-    r.flags = res.flags;
-    r.starts = res.starts;
-    r.data_radius = res.data_radius;
-    r.valid_radius = res.valid_radius;
-    r.valid_radius_px = res.valid_radius_px;
-    r.valid_area = res.valid_area;
-    r.have_domain = true;
+    copy_solution(res, &r);
     for (std::size_t k = 0; k < r.used_index.size(); ++k) {
-        zcal_view_result vr;
-        zcal_status vs = zcal_calib_view(&s, static_cast<uint32_t>(k), &vr);
-        if (vs != ZCAL_OK) {  // cannot happen after a successful solve; never print garbage
-            set_status(&r, vs);
-            r.status_message = "zcal_calib_view failed after a successful solve";
-            return r;
-        }
         ViewResult v;
-        v.name = set.views[r.used_index[k]].name;
-        v.rms = vr.rms;
-        for (int j = 0; j < 3; ++j) {
-            v.rvec[j] = vr.pose.rvec[j];
-            v.tvec[j] = vr.pose.tvec[j];
-        }
-        v.points = vr.points;
-        v.outliers = vr.outliers;
-        v.rejected = (vr.flags & ZCAL_VIEW_REJECTED) != 0;
-        if (opt.robust) {
-            for (uint32_t j = 0; j < vr.points; ++j) {
-                int out = 0;
-                if (zcal_calib_point_outlier(&s, static_cast<uint32_t>(k), j, &out) != ZCAL_OK) {
-                    set_status(&r, ZCAL_ERR_STATE);
-                    r.status_message = "zcal_calib_point_outlier failed after a successful solve";
-                    return r;
-                }
-                v.outlier.push_back(static_cast<char>(out != 0));
-            }
-        }
+        if (!read_view(&s, k, set, opt, &v, &r)) return r;
         r.views.push_back(v);
     }
-    // "ok" promises finite numbers: check rather than trust.
-    const Camera &c = r.camera;
-    bool finite = std::isfinite(c.fx) && std::isfinite(c.fy) && std::isfinite(c.cx) &&
-                  std::isfinite(c.cy) && std::isfinite(c.skew) && std::isfinite(r.rms);
-    for (double d : c.dist) finite = finite && std::isfinite(d);
-    if (!finite) {
-        r.ok = false;
-        r.status = "nonfinite_result";
-        r.status_message = "zcal returned ZCAL_OK with a non-finite result (library bug)";
-    }
+    check_finite(&r);
     return r;
 }
 

@@ -447,6 +447,114 @@ int cmd_undistort(const std::string &und_cam, const std::string &und_in, const s
     return finish_outputs(out, "zcal-cli", {und_out});
 }
 
+// The arguments of detect, as CLI11 fills them.
+struct DetectArgs {
+    std::string pattern = "9x6", draw_dir, out, detector = "classic";
+    std::vector<std::string> images;
+    zc::DetectOptions opt;
+};
+
+// The arguments of synth, as CLI11 fills them.
+struct SynthArgs {
+    zc::SynthOptions opt;
+    std::string board = "9x6", size = "640x480", lens = "opencv", camera, dist, out;
+};
+
+// The arguments of undistort, as CLI11 fills them.
+struct UndistortArgs {
+    std::string camera, in, out;
+};
+
+// The detect subcommand and its options, filling *a.
+CLI::App *add_detect(CLI::App &app, DetectArgs *a) {
+    CLI::App *detect = app.add_subcommand("detect", "find chessboard corners in images, write a corner file");
+    detect->add_option("--pattern", a->pattern, "inner corners per row x per column, e.g. 9x6")->capture_default_str();
+    detect->add_option("--square", a->opt.square, "square size, board units")->capture_default_str()->check(CLI::Range(1e-6, 1e5));
+    detect->add_option("--detector", a->detector, "classic (findChessboardCorners + cornerSubPix) or sb (findChessboardCornersSB)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"classic", "sb"}));
+    detect->add_option("--subpix-win", a->opt.subpix_window, "classic: cornerSubPix winSize")->capture_default_str()->check(CLI::Range(2, 50));
+    detect->add_option("--draw", a->draw_dir, "write DIR/<image>.png with the corners drawn");
+    detect->add_option("-o,--output", a->out, "corner file to write (default: stdout)");
+    detect->add_flag("-q,--quiet", a->opt.quiet, "no progress on stderr");
+    detect->add_option("IMAGES", a->images, "images")->required();
+    detect->footer(kRulesHelp);
+    return detect;
+}
+
+// The calibrate subcommand and its options, filling *cal and *out.
+CLI::App *add_calibrate(CLI::App &app, Common *cal, CalibrateOutputs *out, const std::string &footer) {
+    CLI::App *calibrate = app.add_subcommand("calibrate", "run zcal on a corner file");
+    add_common(calibrate, cal);
+    calibrate->add_option("-o,--output", out->yml, "write the calibration as OpenCV FileStorage YAML");
+    calibrate->add_option("--ros", out->ros, "write the calibration as ROS camera_info YAML");
+    calibrate->add_option("--plots", out->plots, "write rms_per_view.png, residuals.png, distortion.png into DIR");
+    calibrate->add_option("--images", out->images, "directory of the view images (background of residuals.png)");
+    calibrate->footer(footer);
+    return calibrate;
+}
+
+// The compare subcommand and its options, filling *cmp and *cv_iter.
+CLI::App *add_compare(CLI::App &app, Common *cmp, int *cv_iter, const std::string &footer) {
+    CLI::App *compare = app.add_subcommand("compare", "run zcal and cv::calibrateCamera on the same data");
+    add_common(compare, cmp);
+    compare->add_option("--cv-iter", *cv_iter, "OpenCV TermCriteria max count (EPS is DBL_EPSILON)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 100000));
+    compare->footer(footer);
+    return compare;
+}
+
+// The synth subcommand and its options, filling *a.
+CLI::App *add_synth(CLI::App &app, SynthArgs *a) {
+    CLI::App *synth = app.add_subcommand("synth", "write a synthetic corner file from a known camera");
+    zc::SynthOptions &sopt = a->opt;
+    synth->add_option("--views", sopt.views, "number of views")->capture_default_str()->check(CLI::Range(1, 65535));
+    synth->add_option("--noise", sopt.noise, "Gaussian noise sigma, pixels")->capture_default_str()->check(CLI::Range(0.0, 20.0));
+    synth->add_option("--seed", sopt.seed, "random seed")->capture_default_str();
+    synth->add_option("--board", a->board, "inner corners, CxR")->capture_default_str();
+    synth->add_option("--square", sopt.square, "square size, board units")->capture_default_str()->check(CLI::Range(1e-6, 1e5));
+    synth->add_option("--size", a->size, "image size WxH")->capture_default_str();
+    synth->add_option("--lens", a->lens, std::string("camera preset: ") + zc::lens_preset_names())->capture_default_str();
+    synth->add_option("--camera", a->camera, "fx,fy,cx,cy[,skew] (overrides the preset)");
+    synth->add_option("--dist", a->dist, "k1,k2,p1,p2,k3 (overrides the preset)");
+    synth->add_option("--outliers", sopt.outliers, "move this many points by 15..30 px")->check(CLI::Range(0, 1000000));
+    synth->add_option("--max-tilt", sopt.max_tilt_deg, "largest board tilt, degrees")->capture_default_str()->check(CLI::Range(0.0, 70.0));
+    synth->add_option("-o,--output", a->out, "corner file to write (default: stdout)");
+    synth->footer(kRulesHelp);
+    return synth;
+}
+
+// The undistort subcommand and its options, filling *a.
+CLI::App *add_undistort(CLI::App &app, UndistortArgs *a) {
+    CLI::App *undist = app.add_subcommand("undistort", "write an undistorted image");
+    undist->add_option("--camera", a->camera, "calibration YAML (from calibrate -o)")->required();
+    undist->add_option("-o,--output", a->out, "output image; the format follows its extension (PNG when it has none)")
+        ->required();
+    undist->add_option("IMAGE", a->in, "input image")->required();
+    undist->footer(std::string(R"(Pixels beyond the lens's valid radius are drawn black: the file's valid_radius, or
+where the coefficients fold if that is nearer (OpenCV's own files have none). stderr
+says how much of the picture that is (exit 0); a picture that would be entirely
+black is refused and not written (exit 2).
+)") + kRulesHelp);
+    return undist;
+}
+
+// Runs cmd; nothing in it should throw, but if something does (out of memory,
+// an OpenCV error), says so and returns an exit status instead of aborting.
+template <class Cmd>
+int run_guarded(Cmd cmd) {
+    try {
+        return cmd();
+    } catch (const std::bad_alloc &) {
+        std::cerr << "zcal-cli: out of memory\n";
+        return kExitCalibFailed;
+    } catch (const std::exception &e) {
+        std::cerr << "zcal-cli: " << e.what() << "\n";
+        return kExitBadInput;
+    }
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -458,100 +566,32 @@ int main(int argc, char **argv) {
                  "Library precision: " +
                  std::string(zc::zcal_precision())};
     app.require_subcommand(1);
-
-    // detect
-    CLI::App *detect = app.add_subcommand("detect", "find chessboard corners in images, write a corner file");
-    std::string pattern = "9x6", draw_dir, det_out, detector = "classic";
-    std::vector<std::string> images;
-    zc::DetectOptions dopt;
-    detect->add_option("--pattern", pattern, "inner corners per row x per column, e.g. 9x6")->capture_default_str();
-    detect->add_option("--square", dopt.square, "square size, board units")->capture_default_str()->check(CLI::Range(1e-6, 1e5));
-    detect->add_option("--detector", detector, "classic (findChessboardCorners + cornerSubPix) or sb (findChessboardCornersSB)")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"classic", "sb"}));
-    detect->add_option("--subpix-win", dopt.subpix_window, "classic: cornerSubPix winSize")->capture_default_str()->check(CLI::Range(2, 50));
-    detect->add_option("--draw", draw_dir, "write DIR/<image>.png with the corners drawn");
-    detect->add_option("-o,--output", det_out, "corner file to write (default: stdout)");
-    detect->add_flag("-q,--quiet", dopt.quiet, "no progress on stderr");
-    detect->add_option("IMAGES", images, "images")->required();
-    detect->footer(kRulesHelp);
-
-    // calibrate
-    CLI::App *calibrate = app.add_subcommand("calibrate", "run zcal on a corner file");
-    Common cal;
-    add_common(calibrate, &cal);
-    CalibrateOutputs cal_out;
-    calibrate->add_option("-o,--output", cal_out.yml, "write the calibration as OpenCV FileStorage YAML");
-    calibrate->add_option("--ros", cal_out.ros, "write the calibration as ROS camera_info YAML");
-    calibrate->add_option("--plots", cal_out.plots, "write rms_per_view.png, residuals.png, distortion.png into DIR");
-    calibrate->add_option("--images", cal_out.images, "directory of the view images (background of residuals.png)");
     const std::string format_and_rules = std::string(kFormatHelp) + kRulesHelp;
-    calibrate->footer(format_and_rules);
-
-    // compare
-    CLI::App *compare = app.add_subcommand("compare", "run zcal and cv::calibrateCamera on the same data");
-    Common cmp;
-    add_common(compare, &cmp);
+    DetectArgs det;
+    Common cal, cmp;
+    CalibrateOutputs cal_out;
     int cv_iter = 100;
-    compare->add_option("--cv-iter", cv_iter, "OpenCV TermCriteria max count (EPS is DBL_EPSILON)")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 100000));
-    compare->footer(format_and_rules);
-
-    // synth
-    CLI::App *synth = app.add_subcommand("synth", "write a synthetic corner file from a known camera");
-    zc::SynthOptions sopt;
-    std::string board = "9x6", size = "640x480", lens = "opencv", cam_s, dist_s, syn_out;
-    synth->add_option("--views", sopt.views, "number of views")->capture_default_str()->check(CLI::Range(1, 65535));
-    synth->add_option("--noise", sopt.noise, "Gaussian noise sigma, pixels")->capture_default_str()->check(CLI::Range(0.0, 20.0));
-    synth->add_option("--seed", sopt.seed, "random seed")->capture_default_str();
-    synth->add_option("--board", board, "inner corners, CxR")->capture_default_str();
-    synth->add_option("--square", sopt.square, "square size, board units")->capture_default_str()->check(CLI::Range(1e-6, 1e5));
-    synth->add_option("--size", size, "image size WxH")->capture_default_str();
-    synth->add_option("--lens", lens, std::string("camera preset: ") + zc::lens_preset_names())->capture_default_str();
-    synth->add_option("--camera", cam_s, "fx,fy,cx,cy[,skew] (overrides the preset)");
-    synth->add_option("--dist", dist_s, "k1,k2,p1,p2,k3 (overrides the preset)");
-    synth->add_option("--outliers", sopt.outliers, "move this many points by 15..30 px")->check(CLI::Range(0, 1000000));
-    synth->add_option("--max-tilt", sopt.max_tilt_deg, "largest board tilt, degrees")->capture_default_str()->check(CLI::Range(0.0, 70.0));
-    synth->add_option("-o,--output", syn_out, "corner file to write (default: stdout)");
-    synth->footer(kRulesHelp);
-
-    // undistort
-    CLI::App *undist = app.add_subcommand("undistort", "write an undistorted image");
-    std::string und_cam, und_in, und_out;
-    undist->add_option("--camera", und_cam, "calibration YAML (from calibrate -o)")->required();
-    undist->add_option("-o,--output", und_out, "output image; the format follows its extension (PNG when it has none)")
-        ->required();
-    undist->add_option("IMAGE", und_in, "input image")->required();
-    undist->footer(std::string(R"(Pixels beyond the lens's valid radius are drawn black: the file's valid_radius, or
-where the coefficients fold if that is nearer (OpenCV's own files have none). stderr
-says how much of the picture that is (exit 0); a picture that would be entirely
-black is refused and not written (exit 2).
-)") + kRulesHelp);
-
+    SynthArgs syn;
+    UndistortArgs und;
+    CLI::App *detect = add_detect(app, &det);
+    CLI::App *calibrate = add_calibrate(app, &cal, &cal_out, format_and_rules);
+    CLI::App *compare = add_compare(app, &cmp, &cv_iter, format_and_rules);
+    CLI::App *synth = add_synth(app, &syn);
+    CLI::App *undist = add_undistort(app, &und);
     app.footer(format_and_rules);
-    // Nothing in run() should throw; if something does (out of memory, an
-    // OpenCV error), say so and exit with a status instead of aborting.
+
     auto run = [&]() -> int {
-        try {
-            if (*detect) return cmd_detect(images, pattern, detector, draw_dir, det_out, dopt);
-            if (*calibrate) return cmd_calibrate(cal, cal_out);
-            if (*compare) return cmd_compare(cmp, cv_iter);
-            if (*synth) return cmd_synth(sopt, board, size, lens, cam_s, dist_s, syn_out);
-            if (*undist) return cmd_undistort(und_cam, und_in, und_out);
-        } catch (const std::bad_alloc &) {
-            std::cerr << "zcal-cli: out of memory\n";
-            return kExitCalibFailed;
-        } catch (const std::exception &e) {
-            std::cerr << "zcal-cli: " << e.what() << "\n";
-            return kExitBadInput;
-        }
+        if (*detect) return cmd_detect(det.images, det.pattern, det.detector, det.draw_dir, det.out, det.opt);
+        if (*calibrate) return cmd_calibrate(cal, cal_out);
+        if (*compare) return cmd_compare(cmp, cv_iter);
+        if (*synth) return cmd_synth(syn.opt, syn.board, syn.size, syn.lens, syn.camera, syn.dist, syn.out);
+        if (*undist) return cmd_undistort(und.camera, und.in, und.out);
         return kExitBadInput;
     };
     int rc = kExitBadInput;
     try {
         app.parse(argc, argv);
-        rc = run();
+        rc = run_guarded(run);
     } catch (const CLI::CallForHelp &e) {
         rc = app.exit(e);
     } catch (const CLI::CallForAllHelp &e) {

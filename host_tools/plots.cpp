@@ -124,13 +124,18 @@ bool plot_view_rms(const CalibResult &r, const std::string &title, ImageBytes *p
     return encode(img, ".png", png, err);
 }
 
-bool plot_residuals(const CornerSet &set, const CalibResult &r, const std::string &image_dir, ImageBytes *png,
-                    std::string *err) {
-    const double scale = set.width < 1000 ? 2.0 : 1.0;  // canvas pixels per image pixel
-    const int W = static_cast<int>(std::lround(set.width * scale)), H = static_cast<int>(std::lround(set.height * scale));
+namespace {
+
+// One residual: the detected point (u, v), detection minus reprojection (eu, ev), its view.
+struct Residual {
+    double u, v, eu, ev;
+    std::size_t view;
+};
+
+// The residual of every point of the solution's views that projects.
+std::vector<Residual> collect_residuals(const CornerSet &set, const CalibResult &r) {
     zcal_camera cam = to_zcal(r.camera);
-    struct Res { double u, v, eu, ev; std::size_t view; };
-    std::vector<Res> res;
+    std::vector<Residual> res;
     for (std::size_t k = 0; k < r.views.size(); ++k) {
         const CornerView &cv_ = set.views[r.used_index[k]];
         zcal_pose pose;
@@ -142,24 +147,17 @@ bool plot_residuals(const CornerSet &set, const CalibResult &r, const std::strin
             zcal_real X[3] = {static_cast<zcal_real>(p.X), static_cast<zcal_real>(p.Y), 0};
             zcal_real uv[2];
             if (zcal_camera_project(&cam, &pose, X, uv, nullptr) != ZCAL_OK) continue;
-            res.push_back(Res{p.u, p.v, p.u - uv[0], p.v - uv[1], k});
+            res.push_back(Residual{p.u, p.v, p.u - uv[0], p.v - uv[1], k});
         }
     }
-    if (res.empty()) {
-        *err = "no residuals to draw";
-        return false;
-    }
-    std::vector<double> mags;
-    for (const Res &e : res) mags.push_back(std::hypot(e.eu, e.ev));
-    std::sort(mags.begin(), mags.end());
-    double p95 = mags[std::min(mags.size() - 1, static_cast<std::size_t>(0.95 * mags.size()))];
-    // Magnification relative to the image: the typical arrow is ~12 canvas px.
-    double mag = nice_ceil(12.0 / std::max(p95 * scale, 1e-9));
-    mag = std::max(1.0, std::min(mag, 1e6));
-    const double k = mag * scale;  // canvas px per residual px
+    return res;
+}
 
+// A W x H canvas: the first view's image, faded, when image_dir has it at the
+// set's size (*bg then names it), else plain light grey.
+cv::Mat residual_canvas(const CornerSet &set, const CalibResult &r, const std::string &image_dir, int W, int H,
+                        std::string *bg) {
     cv::Mat canvas(H, W, CV_8UC3, cv::Scalar(250, 250, 250));
-    std::string bg;
     if (!image_dir.empty() && !r.views.empty()) {
         std::string p = image_dir + "/" + r.views[0].name;
         cv::Mat im = cv::imread(p, cv::IMREAD_GRAYSCALE);
@@ -168,10 +166,23 @@ bool plot_residuals(const CornerSet &set, const CalibResult &r, const std::strin
             cv::resize(im, big, cv::Size(W, H), 0, 0, cv::INTER_LINEAR);
             big.convertTo(faded, CV_8U, 0.35, 165);  // faded, so the arrows stand out
             cv::cvtColor(faded, canvas, cv::COLOR_GRAY2BGR);
-            bg = "background: " + r.views[0].name;
+            *bg = "background: " + r.views[0].name;
         }
     }
-    for (const Res &e : res) {
+    return canvas;
+}
+
+// The image panel: each residual as an arrow from the reprojection to the
+// detection, magnified so that the 95th percentile (p95) is about 12 canvas
+// pixels, with a scale bar.
+void draw_arrows(cv::Mat &canvas, const CalibResult &r, const std::vector<Residual> &res, double p95,
+                 double scale) {
+    const int H = canvas.rows;
+    // Magnification relative to the image: the typical arrow is ~12 canvas px.
+    double mag = nice_ceil(12.0 / std::max(p95 * scale, 1e-9));
+    mag = std::max(1.0, std::min(mag, 1e6));
+    const double k = mag * scale;  // canvas px per residual px
+    for (const Residual &e : res) {
         cv::Point2d a(e.u * scale, e.v * scale);
         cv::Point2d b(a.x - e.eu * k, a.y - e.ev * k);  // the reprojection, magnified
         cv::Scalar c = view_color(e.view, r.views.size());
@@ -185,12 +196,25 @@ bool plot_residuals(const CornerSet &set, const CalibResult &r, const std::strin
     cv::line(canvas, cv::Point(20, H - 20), cv::Point(20 + bl, H - 20), kBlack, 2);
     text(canvas, fmt("%g px residual", bar_px), cv::Point(28 + bl, H - 15), 0.5);
     text(canvas, fmt("residuals x%g: arrow from reprojection to detection", mag), cv::Point(20, H - 40), 0.5);
+}
 
-    // Scatter panel: every residual (eu, ev), circle at the overall RMS. The
-    // axes cover 99% of the points; the rest are drawn as rings on the border.
-    const int S = H;
+// The scatter panel's legend: a colour swatch and name for each view that fits.
+void scatter_legend(cv::Mat &sc, const CalibResult &r) {
+    const int S = sc.rows;
+    for (std::size_t vi = 0; vi < r.views.size(); ++vi) {  // legend: view colours
+        int y = 90 + 20 * static_cast<int>(vi);
+        if (y > S - 20) break;
+        cv::rectangle(sc, cv::Point(S - 150, y - 10), cv::Point(S - 138, y + 2), view_color(vi, r.views.size()), cv::FILLED);
+        const std::string &nm = r.views[vi].name;
+        std::string n = nm.size() > 16 ? nm.substr(nm.size() - 16) : nm;
+        text(sc, n, cv::Point(S - 132, y), 0.42);
+    }
+}
+
+// Scatter panel (S x S): every residual (eu, ev), circle at the overall RMS.
+// The axes cover 99% of the points (p99); the rest are drawn as rings on the border.
+cv::Mat scatter_panel(const CalibResult &r, const std::vector<Residual> &res, double p99, int S) {
     cv::Mat sc(S, S, CV_8UC3, kWhite);
-    double p99 = mags[std::min(mags.size() - 1, static_cast<std::size_t>(0.99 * mags.size()))];
     double tick;
     double lim = axis_top(std::max(std::max(p99 * 1.15, r.rms * 1.5), 1e-9), 2, &tick);
     auto sp = [&](double x, double y) {
@@ -206,7 +230,7 @@ bool plot_residuals(const CornerSet &set, const CalibResult &r, const std::strin
     cv::line(sc, sp(0, -lim), sp(0, lim), kGrey, 1);
     cv::line(sc, sp(-lim, 0), sp(lim, 0), kGrey, 1);
     int clipped = 0;
-    for (const Res &e : res) {
+    for (const Residual &e : res) {
         double m = std::max(std::fabs(e.eu), std::fabs(e.ev));
         cv::Scalar c = view_color(e.view, r.views.size());
         if (m > lim) {
@@ -222,14 +246,31 @@ bool plot_residuals(const CornerSet &set, const CalibResult &r, const std::strin
     text(sc, fmt("circle: RMS %.4f px over ", r.rms) + std::to_string(res.size()) + " points", cv::Point(12, 46), 0.5, kGrey);
     if (clipped)
         text(sc, std::to_string(clipped) + " beyond the axes, drawn as rings on the border", cv::Point(12, 66), 0.45, kGrey);
-    for (std::size_t vi = 0; vi < r.views.size(); ++vi) {  // legend: view colours
-        int y = 90 + 20 * static_cast<int>(vi);
-        if (y > S - 20) break;
-        cv::rectangle(sc, cv::Point(S - 150, y - 10), cv::Point(S - 138, y + 2), view_color(vi, r.views.size()), cv::FILLED);
-        const std::string &nm = r.views[vi].name;
-        std::string n = nm.size() > 16 ? nm.substr(nm.size() - 16) : nm;
-        text(sc, n, cv::Point(S - 132, y), 0.42);
+    scatter_legend(sc, r);
+    return sc;
+}
+
+}  // namespace
+
+bool plot_residuals(const CornerSet &set, const CalibResult &r, const std::string &image_dir, ImageBytes *png,
+                    std::string *err) {
+    const double scale = set.width < 1000 ? 2.0 : 1.0;  // canvas pixels per image pixel
+    const int W = static_cast<int>(std::lround(set.width * scale)), H = static_cast<int>(std::lround(set.height * scale));
+    std::vector<Residual> res = collect_residuals(set, r);
+    if (res.empty()) {
+        *err = "no residuals to draw";
+        return false;
     }
+    std::vector<double> mags;
+    for (const Residual &e : res) mags.push_back(std::hypot(e.eu, e.ev));
+    std::sort(mags.begin(), mags.end());
+    double p95 = mags[std::min(mags.size() - 1, static_cast<std::size_t>(0.95 * mags.size()))];
+    double p99 = mags[std::min(mags.size() - 1, static_cast<std::size_t>(0.99 * mags.size()))];
+
+    std::string bg;
+    cv::Mat canvas = residual_canvas(set, r, image_dir, W, H, &bg);
+    draw_arrows(canvas, r, res, p95, scale);
+    cv::Mat sc = scatter_panel(r, res, p99, H);
     cv::Mat out;
     cv::hconcat(canvas, sc, out);
     label(out, "residual vectors of " + std::to_string(r.views.size()) + " views, " + r.solver +

@@ -306,9 +306,9 @@ void print_not_run(std::ostream &os, const Comparison &c) {
     os << "\n  verdict: none: OpenCV was not run, so zcal's result is not checked against it\n";
 }
 
-}  // namespace
-
-void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info) {
+// The comparison's heading: the data, the model, what both solvers were given,
+// and what went wrong before any numbers (refused views, a failed zcal).
+void print_comparison_head(std::ostream &os, const Comparison &c, const RunInfo &info) {
     const CornerSet &s = *info.set;
     const CalibResult &z = c.zcal, &o = c.opencv;
     os << "zcal vs OpenCV on " << info.input
@@ -333,13 +333,11 @@ void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info
                   k.fy, k.cx, k.cy, o.rms)
            << fmt("    dist %.6g %.6g %.6g %.6g %.6g\n", k.dist[0], k.dist[1], k.dist[2], k.dist[3], k.dist[4]);
     }
-    if (c.opencv_not_run) {
-        print_not_run(os, c);
-        return;
-    }
-    if (!o.ok && o.status != "not run") os << "  OpenCV: " << o.status << ": " << o.status_message << "\n";
-    if (!z.ok || !o.ok) return;
+}
 
+// The parameters side by side with their differences and tolerances, then the RMS.
+void print_parameter_rows(std::ostream &os, const Comparison &c, const RunInfo &info) {
+    const CalibResult &z = c.zcal, &o = c.opencv;
     os << "\n" << fmt("  %-10s %18s %18s %11s %11s %12s\n", "", z.solver.c_str(), o.solver.c_str(),
                       "|diff|", "rel diff", "tolerance");
     const Tolerances &t = c.tol;
@@ -369,6 +367,11 @@ void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info
     os << fmt("  %-10s %18.10g %18.10g %11.3g %11.3g %12s\n", "RMS px", z.rms, o.rms,
               std::fabs(z.rms - o.rms), std::fabs(z.rms - o.rms) / o.rms,
               c.judged ? fmt("%.0e px", t.rms_px).c_str() : "");
+}
+
+// The standard deviations of both, and zcal's scaled to OpenCV's convention.
+void print_std_rows(std::ostream &os, const Comparison &c, const RunInfo &info) {
+    const CalibResult &z = c.zcal, &o = c.opencv;
     // OpenCV 4.6 divides by (N - p) with N the number of points, where zcal
     // (docs/DESIGN.md 3.6) divides by (2N - p), the number of residuals less the
     // parameters; OpenCV's standard deviations are therefore larger by
@@ -388,6 +391,11 @@ void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info
     os << fmt("  (N = %.0f points, p = %.0f parameters: OpenCV's sigma^2 = sum|e|^2 / (N - p), zcal's / (2N - p))\n", N, p);
     if (opencv_na) os << "  n/a: OpenCV's standard deviations are not finite (" << opencv_std_why(c) << ")\n";
     if (!(N > p)) os << "  n/a: no scaled column, sqrt((2N-p)/(N-p)) needs N > p\n";
+}
+
+// Iterations, solve times (OpenCV single-threaded, default threads, with LU) and workspace.
+void print_cost_rows(std::ostream &os, const Comparison &c) {
+    const CalibResult &z = c.zcal, &o = c.opencv;
     os << fmt("  %-10s %18u %18s\n", "iterations", z.iterations, "n/a");
     os << fmt("  %-10s %18.3f %18.3f   (median of %zu; OpenCV with cv::setNumThreads(%d))\n", "solve ms",
               z.solve_ms, o.solve_ms, z.times_ms.size(), o.threads);
@@ -397,7 +405,11 @@ void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info
     if (c.opencv_lu.ok)
         os << fmt("  %-10s %18s %18.3f   (OpenCV with CALIB_USE_LU, 1 thread)\n", "", "", c.opencv_lu.solve_ms);
     os << fmt("  %-10s %18zu %18s\n", "workspace", z.workspace_bytes, "n/a");
+}
 
+// Per-view RMS of both, matched by view name.
+void print_view_rows(std::ostream &os, const Comparison &c) {
+    const CalibResult &z = c.zcal, &o = c.opencv;
     os << "\n  per-view RMS, px:\n";
     std::size_t wname = 4;
     for (const ViewResult &v : z.views) wname = std::max(wname, v.name.size());
@@ -411,6 +423,10 @@ void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info
                       num_or_na("%.6f", ov->rms).c_str(), num_or_na("%.2g", std::fabs(zv.rms - ov->rms)).c_str());
     }
     os << "\n";
+}
+
+// The verdict line, with the failures that make a disagreement.
+void print_verdict(std::ostream &os, const Comparison &c) {
     if (!c.judged) {
         os << "  verdict: not judged: " << c.not_judged_why << "\n";
     } else if (c.agree) {
@@ -419,6 +435,24 @@ void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info
         os << "  verdict: DISAGREE:\n";
         for (const std::string &f : c.failures) os << "    " << f << "\n";
     }
+}
+
+}  // namespace
+
+void print_comparison(std::ostream &os, const Comparison &c, const RunInfo &info) {
+    const CalibResult &z = c.zcal, &o = c.opencv;
+    print_comparison_head(os, c, info);
+    if (c.opencv_not_run) {
+        print_not_run(os, c);
+        return;
+    }
+    if (!o.ok && o.status != "not run") os << "  OpenCV: " << o.status << ": " << o.status_message << "\n";
+    if (!z.ok || !o.ok) return;
+    print_parameter_rows(os, c, info);
+    print_std_rows(os, c, info);
+    print_cost_rows(os, c);
+    print_view_rows(os, c);
+    print_verdict(os, c);
 }
 
 nlohmann::json comparison_json(const Comparison &c, const RunInfo &info) {

@@ -138,6 +138,83 @@ bool radial_invertible(const Camera &c, int width, int height) {
     return false;
 }
 
+namespace {
+
+// A random board pose: tilted by at least 10 degrees (or max_tilt_deg if less),
+// turned by up to 30 degrees, filling 35-75% of the image diagonal, its centre
+// within 20% of the image size from the principal point.
+SynthView random_pose(Rng &rng, const SynthOptions &opt) {
+    const Camera &cam = opt.camera;
+    const double deg = M_PI / 180.0;
+    const double bw = (opt.cols - 1) * opt.square, bh = (opt.rows - 1) * opt.square;
+    const double board_diag = std::hypot(bw, bh), image_diag = std::hypot(opt.width, opt.height);
+    // Tilt of at least 10 degrees so that no two views are near-parallel by chance.
+    double ax, ay;
+    do {
+        ax = rng.uniform(-opt.max_tilt_deg, opt.max_tilt_deg);
+        ay = rng.uniform(-opt.max_tilt_deg, opt.max_tilt_deg);
+    } while (std::hypot(ax, ay) < std::min(10.0, opt.max_tilt_deg));
+    double az = rng.uniform(-30, 30);
+    double Rx[9], Ry[9], Rz[9], T[9], R[9];
+    rot_x(ax * deg, Rx);
+    rot_y(ay * deg, Ry);
+    rot_z(az * deg, Rz);
+    mul(Rx, Ry, T);
+    mul(T, Rz, R);
+    double fill = rng.uniform(0.35, 0.75);
+    double Z = cam.fx * board_diag / (fill * image_diag);
+    double tu = cam.cx + rng.uniform(-0.2, 0.2) * opt.width;
+    double tv = cam.cy + rng.uniform(-0.2, 0.2) * opt.height;
+    double pc[3] = {Z * (tu - cam.cx) / cam.fx, Z * (tv - cam.cy) / cam.fy, Z};
+    double cb[3] = {0.5 * bw, 0.5 * bh, 0};
+    SynthView sv;
+    sv.rvec = to_rvec(R);
+    for (int i = 0; i < 3; ++i) sv.tvec[i] = pc[i] - (R[3 * i] * cb[0] + R[3 * i + 1] * cb[1]);
+    return sv;
+}
+
+// The board's corners seen from pose sv, as view number k (from 0) into *v;
+// false as soon as one does not project at least margin pixels inside the image.
+bool board_view(const SynthOptions &opt, const SynthView &sv, int k, double margin, CornerView *v) {
+    char name[32];
+    std::snprintf(name, sizeof name, "view%02d", k + 1);
+    v->name = name;
+    bool inside = true;
+    for (int p = 0; p < opt.cols * opt.rows && inside; ++p) {
+        double X = (p % opt.cols) * opt.square, Y = (p / opt.cols) * opt.square, u, w;
+        inside = project(opt.camera, sv.rvec, sv.tvec, X, Y, &u, &w) && u >= margin &&
+                 u <= opt.width - 1 - margin && w >= margin && w <= opt.height - 1 - margin;
+        v->points.push_back(CornerPoint{X, Y, u, w});
+    }
+    return inside;
+}
+
+// Gaussian noise of sigma opt.noise on every pixel coordinate.
+void add_noise(Rng &rng, const SynthOptions &opt, CornerSet *out) {
+    for (CornerView &v : out->views)
+        for (CornerPoint &p : v.points) {
+            p.u += opt.noise * rng.gauss();
+            p.v += opt.noise * rng.gauss();
+        }
+}
+
+// opt.outliers random points moved by 15..30 px in a random direction.
+void add_outliers(Rng &rng, const SynthOptions &opt, CornerSet *out) {
+    for (int i = 0; i < opt.outliers; ++i) {
+        CornerView &v = out->views[static_cast<std::size_t>(rng.uniform() * out->views.size()) % out->views.size()];
+        CornerPoint &p = v.points[static_cast<std::size_t>(rng.uniform() * v.points.size()) % v.points.size()];
+        double a = rng.uniform(0, 2 * M_PI), r = rng.uniform(15, 30);
+        double u = p.u + r * std::cos(a), w = p.v + r * std::sin(a);
+        // Keep the file valid: an outlier that would leave the image goes the other way.
+        if (u < 0 || u > opt.width - 1) u = p.u - r * std::cos(a);
+        if (w < 0 || w > opt.height - 1) w = p.v - r * std::sin(a);
+        p.u = u;
+        p.v = w;
+    }
+}
+
+}  // namespace
+
 bool synthesize(const SynthOptions &opt, CornerSet *set, std::vector<SynthView> *poses, std::string *err) {
     if (!radial_invertible(opt.camera, opt.width, opt.height)) {
         *err = "this lens folds inside the image (r (1 + k1 r^2 + k2 r^4 + k3 r^6) stops increasing before "
@@ -149,48 +226,13 @@ bool synthesize(const SynthOptions &opt, CornerSet *set, std::vector<SynthView> 
     out.width = opt.width;
     out.height = opt.height;
     std::vector<SynthView> truth;
-    const Camera &cam = opt.camera;
-    const double deg = M_PI / 180.0;
     const double margin = 2.0 + 5.0 * opt.noise;
-    const double bw = (opt.cols - 1) * opt.square, bh = (opt.rows - 1) * opt.square;
-    const double board_diag = std::hypot(bw, bh), image_diag = std::hypot(opt.width, opt.height);
     for (int k = 0; k < opt.views; ++k) {
         bool placed = false;
         for (int attempt = 0; attempt < 2000 && !placed; ++attempt) {
-            // Tilt of at least 10 degrees so that no two views are near-parallel by chance.
-            double ax, ay;
-            do {
-                ax = rng.uniform(-opt.max_tilt_deg, opt.max_tilt_deg);
-                ay = rng.uniform(-opt.max_tilt_deg, opt.max_tilt_deg);
-            } while (std::hypot(ax, ay) < std::min(10.0, opt.max_tilt_deg));
-            double az = rng.uniform(-30, 30);
-            double Rx[9], Ry[9], Rz[9], T[9], R[9];
-            rot_x(ax * deg, Rx);
-            rot_y(ay * deg, Ry);
-            rot_z(az * deg, Rz);
-            mul(Rx, Ry, T);
-            mul(T, Rz, R);
-            double fill = rng.uniform(0.35, 0.75);
-            double Z = cam.fx * board_diag / (fill * image_diag);
-            double tu = cam.cx + rng.uniform(-0.2, 0.2) * opt.width;
-            double tv = cam.cy + rng.uniform(-0.2, 0.2) * opt.height;
-            double pc[3] = {Z * (tu - cam.cx) / cam.fx, Z * (tv - cam.cy) / cam.fy, Z};
-            double cb[3] = {0.5 * bw, 0.5 * bh, 0};
-            SynthView sv;
-            sv.rvec = to_rvec(R);
-            for (int i = 0; i < 3; ++i) sv.tvec[i] = pc[i] - (R[3 * i] * cb[0] + R[3 * i + 1] * cb[1]);
+            SynthView sv = random_pose(rng, opt);
             CornerView v;
-            char name[32];
-            std::snprintf(name, sizeof name, "view%02d", k + 1);
-            v.name = name;
-            bool inside = true;
-            for (int p = 0; p < opt.cols * opt.rows && inside; ++p) {
-                double X = (p % opt.cols) * opt.square, Y = (p / opt.cols) * opt.square, u, w;
-                inside = project(cam, sv.rvec, sv.tvec, X, Y, &u, &w) && u >= margin &&
-                         u <= opt.width - 1 - margin && w >= margin && w <= opt.height - 1 - margin;
-                v.points.push_back(CornerPoint{X, Y, u, w});
-            }
-            if (!inside) continue;
+            if (!board_view(opt, sv, k, margin, &v)) continue;
             placed = true;
             truth.push_back(sv);
             out.views.push_back(std::move(v));
@@ -201,22 +243,8 @@ bool synthesize(const SynthOptions &opt, CornerSet *set, std::vector<SynthView> 
         }
     }
     // Noise after placement, so the poses do not depend on it.
-    for (CornerView &v : out.views)
-        for (CornerPoint &p : v.points) {
-            p.u += opt.noise * rng.gauss();
-            p.v += opt.noise * rng.gauss();
-        }
-    for (int i = 0; i < opt.outliers; ++i) {
-        CornerView &v = out.views[static_cast<std::size_t>(rng.uniform() * out.views.size()) % out.views.size()];
-        CornerPoint &p = v.points[static_cast<std::size_t>(rng.uniform() * v.points.size()) % v.points.size()];
-        double a = rng.uniform(0, 2 * M_PI), r = rng.uniform(15, 30);
-        double u = p.u + r * std::cos(a), w = p.v + r * std::sin(a);
-        // Keep the file valid: an outlier that would leave the image goes the other way.
-        if (u < 0 || u > opt.width - 1) u = p.u - r * std::cos(a);
-        if (w < 0 || w > opt.height - 1) w = p.v - r * std::sin(a);
-        p.u = u;
-        p.v = w;
-    }
+    add_noise(rng, opt, &out);
+    add_outliers(rng, opt, &out);
     *set = std::move(out);
     *poses = std::move(truth);
     return true;
