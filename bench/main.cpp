@@ -430,92 +430,136 @@ int cmd_once(const std::string &solver, const std::string &corners, int synth_vi
     return g_res.ok ? 0 : 3;
 }
 
+// ---- command line ------------------------------------------------------------
+// The arguments of real, as CLI11 fills them.
+struct RealArgs {
+    std::string corners, out;
+    std::vector<std::string> models{"k1k2p1p2k3", "k1k2p1p2"};
+    bool zcal_only = false;
+    int cv_iter = 30;
+};
+
+// The arguments of once, as CLI11 fills them.
+struct OnceArgs {
+    std::string solver = "zcal", corners, dist = "k1k2p1p2k3";
+    int views = 13, cv_iter = 30, max_iter = 0;
+    double noise = 0.1;
+    unsigned long long seed = 1;
+};
+
+// The arguments of callgrind, as CLI11 fills them.
+struct CallgrindArgs {
+    std::string out, objdump;
+    int top = 15;
+};
+
+// The sweep subcommand and its options, filling *a.
+CLI::App *add_sweep(CLI::App &app, SweepArgs *a) {
+    auto *sw = app.add_subcommand("sweep", "synthetic scenes with known truth, a list of view counts");
+    sw->add_option("--views", a->views, "view counts")->delimiter(',');
+    sw->add_option("--noise", a->noise, "pixel noise sigma");
+    sw->add_option("--seed", a->seed, "scene seed");
+    sw->add_option("--lens", a->lens, "lens preset of zcal-cli synth");
+    sw->add_option("--dist", a->dist, "distortion model of both solvers");
+    sw->add_option("--cv-max-views", a->cv_max_views, "run OpenCV (1 thread) up to this many views");
+    sw->add_option("--cvd-max-views", a->cvd_max_views, "run OpenCV (default threads) up to this many views");
+    sw->add_option("--scaling", a->scaling, "view counts timed interleaved, zcal alone")->delimiter(',');
+    sw->add_option("--cv-iter", a->cv_iter, "OpenCV TermCriteria COUNT (default 30: OpenCV's own)");
+    sw->add_flag("--zcal-only", a->zcal_only, "zcal alone (the float build)");
+    sw->add_option("--out", a->out, "JSON output")->required();
+    return sw;
+}
+
+// The real subcommand and its options, filling *a.
+CLI::App *add_real(CLI::App &app, RealArgs *a) {
+    auto *re = app.add_subcommand("real", "a corner file");
+    re->add_option("corners", a->corners, "corner file")->required();
+    re->add_option("--models", a->models, "distortion models")->delimiter(',');
+    re->add_flag("--zcal-only", a->zcal_only, "zcal alone (the float build)");
+    re->add_option("--cv-iter", a->cv_iter, "OpenCV TermCriteria COUNT");
+    re->add_option("--out", a->out, "JSON output")->required();
+    return re;
+}
+
+// The once subcommand and its options, filling *a.
+CLI::App *add_once(CLI::App &app, OnceArgs *a) {
+    auto *on = app.add_subcommand("once", "one solve, for callgrind --toggle-collect=bench_measured_solve");
+    on->add_option("--solver", a->solver, "zcal | opencv | opencv-lu");
+    on->add_option("--corners", a->corners, "corner file (else a synthetic scene)");
+    on->add_option("--views", a->views, "synthetic views");
+    on->add_option("--noise", a->noise, "synthetic noise");
+    on->add_option("--seed", a->seed, "synthetic seed");
+    on->add_option("--dist", a->dist, "distortion model");
+    on->add_option("--cv-iter", a->cv_iter, "OpenCV TermCriteria COUNT");
+    on->add_option("--max-iter", a->max_iter, "zcal LM iteration bound (0: the library's default)");
+    return on;
+}
+
+// The callgrind subcommand and its options, filling *a.
+CLI::App *add_callgrind(CLI::App &app, CallgrindArgs *a) {
+    auto *cgc = app.add_subcommand("callgrind", "summarise a callgrind output: instructions, flops, top functions");
+    cgc->add_option("out", a->out, "callgrind output file")->required();
+    cgc->add_option("--objdump", a->objdump, "objdump -d of the program (with --dump-instr=yes runs: flops)");
+    cgc->add_option("--top", a->top, "functions to list");
+    return cgc;
+}
+
+// The report subcommand and its options, filling *ri.
+CLI::App *add_report(CLI::App &app, zb::ReportInputs *ri) {
+    auto *rp = app.add_subcommand("report", "bench/RESULTS.md and the plot from a run's JSON files");
+    rp->add_option("--sweep", ri->sweep64)->required();
+    rp->add_option("--sweep-f32", ri->sweep32)->required();
+    rp->add_option("--real", ri->real64)->required();
+    rp->add_option("--real-f32", ri->real32)->required();
+    rp->add_option("--callgrind", ri->callgrind, "callgrind summary (JSON)")->required();
+    rp->add_option("--outdir", ri->outdir, "where RESULTS.md and the PNG go")->required();
+    rp->add_option("--command", ri->command, "the command that regenerates it");
+    rp->add_option("--machine", ri->machine);
+    rp->add_option("--compiler", ri->compiler);
+    rp->add_option("--commit", ri->commit);
+    rp->add_option("--flags", ri->flags);
+    rp->add_flag("--full", ri->full, "OpenCV was run at every N (BENCH_FULL=1)");
+    return rp;
+}
+
+// The callgrind subcommand: totals and the top functions of one output.
+int cmd_callgrind(const CallgrindArgs &a) {
+    zb::CallgrindProfile p = zb::read_callgrind(a.out, a.objdump);
+    if (!p.ok) {
+        std::cerr << "zcal-bench: cannot read " << a.out << "\n";
+        return 2;
+    }
+    std::printf("%llu instructions, %llu flops\n", p.total_ir, p.total_flops);
+    for (int k = 0; k < a.top && k < static_cast<int>(p.functions.size()); ++k)
+        std::printf("%12llu %5.1f%% %12llu  %s\n", p.functions[k].self_ir,
+                    100.0 * p.functions[k].self_ir / p.total_ir, p.functions[k].flops,
+                    p.functions[k].name.c_str());
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
     CLI::App app{"zcal-bench: zcal vs cv::calibrateCamera (bench/run.sh drives it)"};
     app.require_subcommand(1);
-
     SweepArgs sa;
-    auto *sw = app.add_subcommand("sweep", "synthetic scenes with known truth, a list of view counts");
-    sw->add_option("--views", sa.views, "view counts")->delimiter(',');
-    sw->add_option("--noise", sa.noise, "pixel noise sigma");
-    sw->add_option("--seed", sa.seed, "scene seed");
-    sw->add_option("--lens", sa.lens, "lens preset of zcal-cli synth");
-    sw->add_option("--dist", sa.dist, "distortion model of both solvers");
-    sw->add_option("--cv-max-views", sa.cv_max_views, "run OpenCV (1 thread) up to this many views");
-    sw->add_option("--cvd-max-views", sa.cvd_max_views, "run OpenCV (default threads) up to this many views");
-    sw->add_option("--scaling", sa.scaling, "view counts timed interleaved, zcal alone")->delimiter(',');
-    sw->add_option("--cv-iter", sa.cv_iter, "OpenCV TermCriteria COUNT (default 30: OpenCV's own)");
-    sw->add_flag("--zcal-only", sa.zcal_only, "zcal alone (the float build)");
-    sw->add_option("--out", sa.out, "JSON output")->required();
-
-    std::string rc, rout;
-    std::vector<std::string> rmodels{"k1k2p1p2k3", "k1k2p1p2"};
-    bool rzo = false;
-    int rcv = 30;
-    auto *re = app.add_subcommand("real", "a corner file");
-    re->add_option("corners", rc, "corner file")->required();
-    re->add_option("--models", rmodels, "distortion models")->delimiter(',');
-    re->add_flag("--zcal-only", rzo, "zcal alone (the float build)");
-    re->add_option("--cv-iter", rcv, "OpenCV TermCriteria COUNT");
-    re->add_option("--out", rout, "JSON output")->required();
-
-    std::string osolver = "zcal", ocorners, odist = "k1k2p1p2k3";
-    int oviews = 13, ocv = 30, omax = 0;
-    double onoise = 0.1;
-    unsigned long long oseed = 1;
-    auto *on = app.add_subcommand("once", "one solve, for callgrind --toggle-collect=bench_measured_solve");
-    on->add_option("--solver", osolver, "zcal | opencv | opencv-lu");
-    on->add_option("--corners", ocorners, "corner file (else a synthetic scene)");
-    on->add_option("--views", oviews, "synthetic views");
-    on->add_option("--noise", onoise, "synthetic noise");
-    on->add_option("--seed", oseed, "synthetic seed");
-    on->add_option("--dist", odist, "distortion model");
-    on->add_option("--cv-iter", ocv, "OpenCV TermCriteria COUNT");
-    on->add_option("--max-iter", omax, "zcal LM iteration bound (0: the library's default)");
-
-    std::string cg_out, cg_obj;
-    int cg_top = 15;
-    auto *cgc = app.add_subcommand("callgrind", "summarise a callgrind output: instructions, flops, top functions");
-    cgc->add_option("out", cg_out, "callgrind output file")->required();
-    cgc->add_option("--objdump", cg_obj, "objdump -d of the program (with --dump-instr=yes runs: flops)");
-    cgc->add_option("--top", cg_top, "functions to list");
-
+    RealArgs ra;
+    OnceArgs oa;
+    CallgrindArgs ca;
     zb::ReportInputs ri;
-    auto *rp = app.add_subcommand("report", "bench/RESULTS.md and the plot from a run's JSON files");
-    rp->add_option("--sweep", ri.sweep64)->required();
-    rp->add_option("--sweep-f32", ri.sweep32)->required();
-    rp->add_option("--real", ri.real64)->required();
-    rp->add_option("--real-f32", ri.real32)->required();
-    rp->add_option("--callgrind", ri.callgrind, "callgrind summary (JSON)")->required();
-    rp->add_option("--outdir", ri.outdir, "where RESULTS.md and the PNG go")->required();
-    rp->add_option("--command", ri.command, "the command that regenerates it");
-    rp->add_option("--machine", ri.machine);
-    rp->add_option("--compiler", ri.compiler);
-    rp->add_option("--commit", ri.commit);
-    rp->add_option("--flags", ri.flags);
-    rp->add_flag("--full", ri.full, "OpenCV was run at every N (BENCH_FULL=1)");
+    auto *sw = add_sweep(app, &sa);
+    auto *re = add_real(app, &ra);
+    auto *on = add_once(app, &oa);
+    auto *cgc = add_callgrind(app, &ca);
+    auto *rp = add_report(app, &ri);
 
     CLI11_PARSE(app, argc, argv);
     try {
         if (*sw) return cmd_sweep(sa);
-        if (*re) return cmd_real(rc, rmodels, rzo, rcv, rout);
-        if (*on) return cmd_once(osolver, ocorners, oviews, onoise, oseed, odist, ocv, omax);
+        if (*re) return cmd_real(ra.corners, ra.models, ra.zcal_only, ra.cv_iter, ra.out);
+        if (*on) return cmd_once(oa.solver, oa.corners, oa.views, oa.noise, oa.seed, oa.dist, oa.cv_iter, oa.max_iter);
         if (*rp) return zb::write_report(ri);
-        if (*cgc) {
-            zb::CallgrindProfile p = zb::read_callgrind(cg_out, cg_obj);
-            if (!p.ok) {
-                std::cerr << "zcal-bench: cannot read " << cg_out << "\n";
-                return 2;
-            }
-            std::printf("%llu instructions, %llu flops\n", p.total_ir, p.total_flops);
-            for (int k = 0; k < cg_top && k < static_cast<int>(p.functions.size()); ++k)
-                std::printf("%12llu %5.1f%% %12llu  %s\n", p.functions[k].self_ir,
-                            100.0 * p.functions[k].self_ir / p.total_ir, p.functions[k].flops,
-                            p.functions[k].name.c_str());
-            return 0;
-        }
+        if (*cgc) return cmd_callgrind(ca);
     } catch (const std::exception &e) {
         std::cerr << "zcal-bench: " << e.what() << "\n";
         return 2;

@@ -84,10 +84,14 @@ std::string y_label(double v) {
     return b;
 }
 
-}  // namespace
+// Colours of the frame and its grid lines.
+const cv::Scalar kGrid(232, 232, 232), kMinor(244, 244, 244), kAxis(60, 60, 60), kInk(40, 40, 40);
 
-bool write_plot(const std::string &path, const std::string &title, const std::vector<Series> &series,
-                const std::vector<std::string> &footnotes) {
+// The plot area inside the margins.
+cv::Rect plot_frame() { return cv::Rect(kLeft, kTop, kW - kLeft - kRight, kH - kTop - kBottom); }
+
+// Log axes covering every positive point of the series with a margin; false if there is none.
+bool fit_axes(const std::vector<Series> &series, Axes *ax) {
     double ymin = 1e300, ymax = 0, xmin = 1e300, xmax = 0;
     for (const Series &s : series)
         for (std::size_t i = 0; i < s.x.size(); ++i) {
@@ -98,41 +102,42 @@ bool write_plot(const std::string &path, const std::string &title, const std::ve
             xmax = std::max(xmax, s.x[i]);
         }
     if (!(ymax > 0)) return false;
-    Axes ax;
-    ax.x0 = std::log10(xmin / 1.25);
-    ax.x1 = std::log10(xmax * 1.25);
-    ax.y0 = std::floor(std::log10(ymin) - 0.15);
-    ax.y1 = std::ceil(std::log10(ymax) + 0.15);
+    ax->x0 = std::log10(xmin / 1.25);
+    ax->x1 = std::log10(xmax * 1.25);
+    ax->y0 = std::floor(std::log10(ymin) - 0.15);
+    ax->y1 = std::ceil(std::log10(ymax) + 0.15);
+    return true;
+}
 
-    cv::Mat img(kH, kW, CV_8UC3, cv::Scalar(255, 255, 255));
-    const cv::Scalar grid(232, 232, 232), minor(244, 244, 244), axis(60, 60, 60), ink(40, 40, 40);
-    const cv::Rect frame(kLeft, kTop, kW - kLeft - kRight, kH - kTop - kBottom);
-
-    // grid: y decades and 2, 5 between; x at 1-2-5 steps
+// The grid, ticks and tick labels: y decades and 2..9 between; x at 1-2-5 steps; then the frame.
+void draw_grid(cv::Mat &img, const Axes &ax) {
+    const cv::Rect frame = plot_frame();
     for (int d = static_cast<int>(ax.y0); d < static_cast<int>(ax.y1); ++d)
         for (int m = 2; m <= 9; ++m) {
             cv::Point p = ax.map(std::pow(10, ax.x0), m * std::pow(10.0, d));
-            cv::line(img, cv::Point(frame.x, p.y), cv::Point(frame.x + frame.width, p.y), minor, 1);
+            cv::line(img, cv::Point(frame.x, p.y), cv::Point(frame.x + frame.width, p.y), kMinor, 1);
         }
     for (int d = static_cast<int>(ax.y0); d <= static_cast<int>(ax.y1); ++d) {
         double v = std::pow(10.0, d);
         cv::Point p = ax.map(std::pow(10, ax.x0), v);
-        cv::line(img, cv::Point(frame.x, p.y), cv::Point(frame.x + frame.width, p.y), grid, 1);
-        cv::line(img, cv::Point(frame.x - 6, p.y), cv::Point(frame.x, p.y), axis, 1);
-        text(img, y_label(v), cv::Point(frame.x - 10, p.y), 0.55, ink, 1, 2, true);
+        cv::line(img, cv::Point(frame.x, p.y), cv::Point(frame.x + frame.width, p.y), kGrid, 1);
+        cv::line(img, cv::Point(frame.x - 6, p.y), cv::Point(frame.x, p.y), kAxis, 1);
+        text(img, y_label(v), cv::Point(frame.x - 10, p.y), 0.55, kInk, 1, 2, true);
     }
     for (int d = 0; d <= 4; ++d)
         for (int m : {1, 2, 5}) {
             double v = m * std::pow(10.0, d);
             if (std::log10(v) < ax.x0 || std::log10(v) > ax.x1) continue;
             cv::Point p = ax.map(v, std::pow(10, ax.y0));
-            cv::line(img, cv::Point(p.x, frame.y), cv::Point(p.x, frame.y + frame.height), m == 1 ? grid : minor, 1);
-            cv::line(img, cv::Point(p.x, frame.y + frame.height), cv::Point(p.x, frame.y + frame.height + 6), axis, 1);
-            text(img, std::to_string(static_cast<int>(v)), cv::Point(p.x, frame.y + frame.height + 26), 0.55, ink, 1, 1);
+            cv::line(img, cv::Point(p.x, frame.y), cv::Point(p.x, frame.y + frame.height), m == 1 ? kGrid : kMinor, 1);
+            cv::line(img, cv::Point(p.x, frame.y + frame.height), cv::Point(p.x, frame.y + frame.height + 6), kAxis, 1);
+            text(img, std::to_string(static_cast<int>(v)), cv::Point(p.x, frame.y + frame.height + 26), 0.55, kInk, 1, 1);
         }
-    cv::rectangle(img, frame, axis, 1);
+    cv::rectangle(img, frame, kAxis, 1);
+}
 
-    // series: lines first, then markers and tags on top
+// The series: lines first, then markers and tags on top.
+void draw_series(cv::Mat &img, const Axes &ax, const std::vector<Series> &series) {
     for (const Series &s : series)
         for (std::size_t i = 1; i < s.x.size(); ++i)
             if (s.y[i - 1] > 0 && s.y[i] > 0)
@@ -151,13 +156,16 @@ bool write_plot(const std::string &path, const std::string &title, const std::ve
                 text(img, s.tags[i], o, 0.55, bgr(s.bgr));
             }
         }
+}
 
-    // legend, top left inside the frame
+// The legend, top left inside the frame: a line sample, marker and name per series.
+void draw_legend(cv::Mat &img, const std::vector<Series> &series) {
+    const cv::Rect frame = plot_frame();
     int ly = frame.y + 28, lx = frame.x + 18, lw = 0;
     for (const Series &s : series) lw = std::max(lw, cv::getTextSize(s.name, kFont, 0.55, 1, nullptr).width);
     cv::rectangle(img, cv::Rect(lx - 10, ly - 20, lw + 74, 28 * static_cast<int>(series.size()) + 8),
                   cv::Scalar(255, 255, 255), cv::FILLED);
-    cv::rectangle(img, cv::Rect(lx - 10, ly - 20, lw + 74, 28 * static_cast<int>(series.size()) + 8), grid, 1);
+    cv::rectangle(img, cv::Rect(lx - 10, ly - 20, lw + 74, 28 * static_cast<int>(series.size()) + 8), kGrid, 1);
     for (const Series &s : series) {
         cv::Point a(lx, ly - 5), b(lx + 44, ly - 5);
         if (s.dashed) {
@@ -167,20 +175,23 @@ bool write_plot(const std::string &path, const std::string &title, const std::ve
             cv::line(img, a, b, bgr(s.bgr), 2, cv::LINE_AA);
         }
         if (s.marker >= 0) marker(img, cv::Point(lx + 22, ly - 5), s.marker, bgr(s.bgr));
-        text(img, s.name, cv::Point(lx + 56, ly), 0.55, ink);
+        text(img, s.name, cv::Point(lx + 56, ly), 0.55, kInk);
         ly += 28;
     }
+}
 
-    // titles and axis labels
-    text(img, title, cv::Point(kW / 2, 40), 0.75, ink, 1, 1);
+// The title, the axis labels (y rotated) and the footnotes, last one lowest.
+void draw_labels(cv::Mat &img, const std::string &title, const std::vector<std::string> &footnotes) {
+    const cv::Rect frame = plot_frame();
+    text(img, title, cv::Point(kW / 2, 40), 0.75, kInk, 1, 1);
     text(img, "views of the 9 x 6 board (log scale)", cv::Point(frame.x + frame.width / 2, kH - kBottom + 58), 0.62,
-         ink, 1, 1);
+         kInk, 1, 1);
     {
         const std::string yl = "solve time per calibration (log scale)";
         int base = 0;
         cv::Size sz = cv::getTextSize(yl, kFont, 0.62, 1, &base);
         cv::Mat t(sz.height + base + 8, sz.width + 8, CV_8UC3, cv::Scalar(255, 255, 255));
-        cv::putText(t, yl, cv::Point(4, sz.height + 4), kFont, 0.62, ink, 1, cv::LINE_AA);
+        cv::putText(t, yl, cv::Point(4, sz.height + 4), kFont, 0.62, kInk, 1, cv::LINE_AA);
         cv::Mat r;
         cv::rotate(t, r, cv::ROTATE_90_COUNTERCLOCKWISE);
         int x = 18, y = frame.y + frame.height / 2 - r.rows / 2;
@@ -191,6 +202,19 @@ bool write_plot(const std::string &path, const std::string &title, const std::ve
         text(img, *it, cv::Point(16, fy), 0.45, cv::Scalar(90, 90, 90));
         fy -= 20;
     }
+}
+
+}  // namespace
+
+bool write_plot(const std::string &path, const std::string &title, const std::vector<Series> &series,
+                const std::vector<std::string> &footnotes) {
+    Axes ax;
+    if (!fit_axes(series, &ax)) return false;
+    cv::Mat img(kH, kW, CV_8UC3, cv::Scalar(255, 255, 255));
+    draw_grid(img, ax);
+    draw_series(img, ax, series);
+    draw_legend(img, series);
+    draw_labels(img, title, footnotes);
     return cv::imwrite(path, img);
 }
 
