@@ -238,131 +238,180 @@ void run_zcal(const zs::Problem &p, Row *r) {
 #endif
 }
 
-}  // namespace
-
-int main(int argc, char **argv) {
+// The command line.
+struct Args {
     std::uint64_t count = 100, first = 0, seed = 1;
     int threads = 2;
     std::string out_path, ref_path;
     bool quiet = false, shallow = false;
+};
+
+// Reads the command line into *a; false (after saying why) on a wrong argument.
+bool parse_args(int argc, char **argv, Args *a) {
     for (int i = 1; i < argc; ++i) {
-        std::string a = argv[i];
+        std::string arg = argv[i];
         auto next = [&]() -> std::string {
             if (i + 1 >= argc) {
-                std::cerr << "stress: " << a << " needs a value\n";
+                std::cerr << "stress: " << arg << " needs a value\n";
                 std::exit(2);
             }
             return argv[++i];
         };
-        if (a == "--count") count = std::stoull(next());
-        else if (a == "--first") first = std::stoull(next());
-        else if (a == "--seed") seed = std::stoull(next());
-        else if (a == "--threads") threads = std::max(1, std::stoi(next()));
-        else if (a == "--out") out_path = next();
-        else if (a == "--ref") ref_path = next();
-        else if (a == "--quiet") quiet = true;
-        else if (a == "--shallow") shallow = true;
+        if (arg == "--count") a->count = std::stoull(next());
+        else if (arg == "--first") a->first = std::stoull(next());
+        else if (arg == "--seed") a->seed = std::stoull(next());
+        else if (arg == "--threads") a->threads = std::max(1, std::stoi(next()));
+        else if (arg == "--out") a->out_path = next();
+        else if (arg == "--ref") a->ref_path = next();
+        else if (arg == "--quiet") a->quiet = true;
+        else if (arg == "--shallow") a->shallow = true;
         else {
-            std::cerr << "stress: unknown argument " << a << "\n";
-            return 2;
+            std::cerr << "stress: unknown argument " << arg << "\n";
+            return false;
         }
     }
+    return true;
+}
+
+// The problem's own columns of its row.
+Row problem_row(const zs::Problem &p, std::uint64_t id) {
+    Row r;
+    r.id = id;
+    r.width = p.set.width;
+    r.height = p.set.height;
+    r.views = static_cast<int>(p.set.views.size());
+    r.points = static_cast<int>(p.set.total_points());
+    r.model = zc::dist_name(p.model);
+    r.fx = p.truth.fx;
+    r.k1 = p.truth.dist[0];
+    r.k2 = p.truth.dist[1];
+    r.r_fold = p.r_fold;
+    r.r_obs = p.r_obs;
+    r.max_tilt = p.max_tilt;
+    r.shallow = p.shallow;
+    r.pp_off = std::max(std::fabs(p.truth.cx - 0.5 * (p.set.width - 1)) / p.set.width,
+                        std::fabs(p.truth.cy - 0.5 * (p.set.height - 1)) / p.set.height);
+    return r;
+}
+
+// The reference columns of r: OpenCV from its own start and from the truth
+// (double build), or the double build's row from ref (float build; false
+// when ref has no row for this problem).
+bool reference(const zs::Problem &p, const std::map<std::uint64_t, Row> &ref, Row *r) {
+#ifdef ZCAL_STRESS_NO_OPENCV
+    (void)p;
+    auto it = ref.find(r->id);
+    if (it == ref.end()) return false;
+    const Row &q = it->second;
+    r->cv_rms = q.cv_rms;
+    r->cv_fx = q.cv_fx;
+    r->cvt_rms = q.cvt_rms;
+    r->cvt_fx = q.cvt_fx;
+    r->cv_sfx = q.cv_sfx;
+    r->ref_rms = q.ref_rms;
+    r->ref_fx = q.ref_fx;
+    r->ref_rel_sfx = q.ref_rel_sfx;
+    r->d_status = q.d_status;
+    r->d_rms = q.d_rms;
+    r->d_fx = q.d_fx;
+#else
+    (void)ref;
+    run_cv(p, nullptr, &r->cv_rms, &r->cv_fx, &r->cv_sfx);
+    double sfx_t;
+    run_cv(p, &p.truth, &r->cvt_rms, &r->cvt_fx, &sfx_t);
+    const bool own_lower = std::isfinite(r->cv_rms) && !(r->cvt_rms < r->cv_rms);
+    r->ref_rms = own_lower ? r->cv_rms : r->cvt_rms;
+    r->ref_fx = own_lower ? r->cv_fx : r->cvt_fx;
+    r->ref_rel_sfx = (own_lower ? r->cv_sfx : sfx_t) / r->ref_fx;
+#endif
+    return true;
+}
+
+// The problems of one run, shared by the worker threads.
+struct Run {
+    const Args &a;
+    const std::map<std::uint64_t, Row> &ref;
+    std::vector<Row> rows;
+    std::vector<char> have;
+    std::atomic<std::uint64_t> next{0}, done{0}, gen_failed{0};
+    std::mutex mu;
+    std::chrono::steady_clock::time_point t_start = std::chrono::steady_clock::now();
+    Run(const Args &args, const std::map<std::uint64_t, Row> &r)
+        : a(args), ref(r), rows(args.count), have(args.count, 0) {}
+};
+
+// Problem k of the run: generated, referenced and solved into run->rows[k].
+void solve_problem(Run *run, std::uint64_t k) {
+    const Args &a = run->a;
+    zs::Problem p;
+    std::string err;
+    zs::GenOptions go;
+    if (a.shallow) go.shallow_share = 1;  // the weak family: every board tilted 3..12 degrees
+    if (!zs::generate(go, a.seed, a.first + k, &p, &err)) {
+        std::lock_guard<std::mutex> lock(run->mu);
+        std::fprintf(stderr, "stress: problem %llu not generated: %s\n",
+                     static_cast<unsigned long long>(a.first + k), err.c_str());
+        ++run->gen_failed;
+        return;
+    }
+    Row r = problem_row(p, a.first + k);
+    if (!reference(p, run->ref, &r)) return;
+    run_zcal(p, &r);
+    std::lock_guard<std::mutex> lock(run->mu);
+    run->rows[k] = r;
+    run->have[k] = 1;
+    std::uint64_t d = ++run->done;
+    if (!a.quiet && (d % 50 == 0 || d == a.count)) {
+        double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - run->t_start).count();
+        std::fprintf(stderr, "stress: %llu/%llu problems, %.0f s\n", static_cast<unsigned long long>(d),
+                     static_cast<unsigned long long>(a.count), s);
+    }
+}
+
+// The header and the rows of the solved problems, to path (stdout if empty);
+// false if path cannot be written.
+bool write_rows(const std::string &path, const Run &run) {
+    std::ofstream of;
+    std::ostream *os = &std::cout;
+    if (!path.empty()) {
+        of.open(path);
+        if (!of) {
+            std::cerr << "stress: cannot write " << path << "\n";
+            return false;
+        }
+        os = &of;
+    }
+    *os << kHeader << '\n';
+    for (std::uint64_t k = 0; k < run.a.count; ++k)
+        if (run.have[k]) write_row(*os, run.rows[k]);
+    return true;
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    Args a;
+    if (!parse_args(argc, argv, &a)) return 2;
     std::map<std::uint64_t, Row> ref;
 #ifdef ZCAL_STRESS_NO_OPENCV
-    if (ref_path.empty() || !read_ref(ref_path, &ref)) {
+    if (a.ref_path.empty() || !read_ref(a.ref_path, &ref)) {
         std::cerr << "stress (float): --ref FILE from the double build is required and must be readable\n";
         return 2;
     }
 #else
     cv::setNumThreads(1);
 #endif
-    std::vector<Row> rows(count);
-    std::vector<char> have(count, 0);
-    std::atomic<std::uint64_t> next{0}, done{0}, gen_failed{0};
-    std::mutex mu;
-    auto t_start = std::chrono::steady_clock::now();
-    auto worker = [&]() {
+    Run run(a, ref);
+    auto worker = [&run]() {
         for (;;) {
-            std::uint64_t k = next.fetch_add(1);
-            if (k >= count) return;
-            zs::Problem p;
-            std::string err;
-            zs::GenOptions go;
-            if (shallow) go.shallow_share = 1;  // the weak family: every board tilted 3..12 degrees
-            if (!zs::generate(go, seed, first + k, &p, &err)) {
-                std::lock_guard<std::mutex> lock(mu);
-                std::fprintf(stderr, "stress: problem %llu not generated: %s\n",
-                             static_cast<unsigned long long>(first + k), err.c_str());
-                ++gen_failed;
-                continue;
-            }
-            Row r;
-            r.id = first + k;
-            r.width = p.set.width;
-            r.height = p.set.height;
-            r.views = static_cast<int>(p.set.views.size());
-            r.points = static_cast<int>(p.set.total_points());
-            r.model = zc::dist_name(p.model);
-            r.fx = p.truth.fx;
-            r.k1 = p.truth.dist[0];
-            r.k2 = p.truth.dist[1];
-            r.r_fold = p.r_fold;
-            r.r_obs = p.r_obs;
-            r.max_tilt = p.max_tilt;
-            r.shallow = p.shallow;
-            r.pp_off = std::max(std::fabs(p.truth.cx - 0.5 * (p.set.width - 1)) / p.set.width,
-                                std::fabs(p.truth.cy - 0.5 * (p.set.height - 1)) / p.set.height);
-#ifdef ZCAL_STRESS_NO_OPENCV
-            auto it = ref.find(r.id);
-            if (it == ref.end()) continue;
-            const Row &q = it->second;
-            r.cv_rms = q.cv_rms;
-            r.cv_fx = q.cv_fx;
-            r.cvt_rms = q.cvt_rms;
-            r.cvt_fx = q.cvt_fx;
-            r.cv_sfx = q.cv_sfx;
-            r.ref_rms = q.ref_rms;
-            r.ref_fx = q.ref_fx;
-            r.ref_rel_sfx = q.ref_rel_sfx;
-            r.d_status = q.d_status;
-            r.d_rms = q.d_rms;
-            r.d_fx = q.d_fx;
-#else
-            run_cv(p, nullptr, &r.cv_rms, &r.cv_fx, &r.cv_sfx);
-            double sfx_t;
-            run_cv(p, &p.truth, &r.cvt_rms, &r.cvt_fx, &sfx_t);
-            const bool own_lower = std::isfinite(r.cv_rms) && !(r.cvt_rms < r.cv_rms);
-            r.ref_rms = own_lower ? r.cv_rms : r.cvt_rms;
-            r.ref_fx = own_lower ? r.cv_fx : r.cvt_fx;
-            r.ref_rel_sfx = (own_lower ? r.cv_sfx : sfx_t) / r.ref_fx;
-#endif
-            run_zcal(p, &r);
-            std::lock_guard<std::mutex> lock(mu);
-            rows[k] = r;
-            have[k] = 1;
-            std::uint64_t d = ++done;
-            if (!quiet && (d % 50 == 0 || d == count)) {
-                double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-                std::fprintf(stderr, "stress: %llu/%llu problems, %.0f s\n", static_cast<unsigned long long>(d),
-                             static_cast<unsigned long long>(count), s);
-            }
+            std::uint64_t k = run.next.fetch_add(1);
+            if (k >= run.a.count) return;
+            solve_problem(&run, k);
         }
     };
     std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+    for (int t = 0; t < a.threads; ++t) pool.emplace_back(worker);
     for (std::thread &t : pool) t.join();
-    std::ofstream of;
-    std::ostream *os = &std::cout;
-    if (!out_path.empty()) {
-        of.open(out_path);
-        if (!of) {
-            std::cerr << "stress: cannot write " << out_path << "\n";
-            return 2;
-        }
-        os = &of;
-    }
-    *os << kHeader << '\n';
-    for (std::uint64_t k = 0; k < count; ++k)
-        if (have[k]) write_row(*os, rows[k]);
-    return gen_failed == 0 ? 0 : 1;
+    if (!write_rows(a.out_path, run)) return 2;
+    return run.gen_failed == 0 ? 0 : 1;
 }
