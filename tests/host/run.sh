@@ -522,7 +522,7 @@ if run 0 "$o" "$CLI" detect --pattern 9x6 --draw "$D" "$IMG/left01.jpg" "$IMG/le
    [ "$(grep -c '^left01.jpg ' "$o")" = 54 ] && [ "$(grep -c '^right03.jpg ' "$o")" = 54 ] &&
    has "$o" "left01.jpg 0 0 244.405273 94.136856" && has "$o.err" "[3/3]" &&
    png "$D/left01.png" && png "$D/right03.png"; then
-  ok "detect (classic): 54 corners per image, docs/DESIGN.md example point, progress, overlays"
+  ok "detect (classic): 54 corners per image, the example point of docs/DESIGN.md section 5, progress, overlays"
 else bad "detect classic" "$o.err"; fi
 o=$T/det_sb.corners
 if run 0 "$o" "$CLI" detect --detector sb "$IMG/left03.jpg" "$IMG/left06.jpg" "$IMG/left12.jpg" &&

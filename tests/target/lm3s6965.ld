@@ -1,7 +1,9 @@
 /* QEMU lm3s6965evb run with -cpu cortex-m0: an ARMv6-M core model with
    64 KiB of SRAM at 0x20000000 and 256 KiB of flash at 0. Used for the
-   Cortex-M0+ build's unit tests that do not fit the microbit's 16 KiB
-   (tests/target/exclude-microbit.txt). */
+   Cortex-M0+ build's unit tests that do not fit the microbit's 16 KiB:
+   tests/target/tools/link_fit.sh links each test program for the first
+   board whose RAM holds it (microbit.ld, then this one; mk/target.mk,
+   m0p_FIT) and tests/target/tools/run_all.sh runs it there. */
 MEMORY
 {
     FLASH (rx)  : ORIGIN = 0x00000000, LENGTH = 256K
