@@ -3,7 +3,6 @@
  * the workspace contract. */
 #include "ztest.h"
 
-#include <stdlib.h>
 #include <string.h>
 
 #define NV ZCAL_TEST_MAX_VIEWS
@@ -670,14 +669,6 @@ static void test_fold_inside_data(void **state)
     assert_true((res.flags & ZCAL_RESULT_FOLD_IN_DATA) == 0u);
 }
 
-/* Under emulation and valgrind (ZCAL_TEST_QUICK) the statistical tests that
- * need hundreds of solves are skipped, visibly; the host run covers them. */
-static int quick(void)
-{
-    const char *q = getenv("ZCAL_TEST_QUICK");
-    return q != NULL && q[0] != '\0' && q[0] != '0';
-}
-
 /* Fixed geometry, repeated noise: the spread of fx, fy, cx, cy, k1 over the
  * draws divided by the mean standard deviation zcal reports stays within
  * [0.8, 1.25] (200 draws: the ratio's own sampling error is about 5%). Two
@@ -736,7 +727,9 @@ static void test_sigma_is_true(void **state)
     const zt_camera plain = {800, 810, 330, 235, 0, {-0.25, 0.08, 1e-3, -5e-4, 0}, 640, 480};
     const zt_camera wide = {560, 565, 715, 410, 0, {-0.42, 0.16, 8e-4, -6e-4, 0}, 1280, 960};
     (void)state;
-    if (quick() || NV < 10) {
+    /* Under emulation and valgrind (ZCAL_TEST_QUICK, zt_quick) the statistical
+     * tests that need hundreds of solves are skipped, visibly; the host run covers them. */
+    if (zt_quick() || NV < 10) {
         print_message("ZCAL_TEST_QUICK or a small build: the %u-draw sigma test is skipped here\n", SIGMA_DRAWS);
         return;
     }

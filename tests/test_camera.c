@@ -2,7 +2,6 @@
 #include "ztest.h"
 
 #include <float.h>
-#include <stdlib.h>
 #include <string.h>
 
 /* Reference projection of a general 3-D point, double. */
@@ -269,8 +268,7 @@ static void test_valid_radius_brute_force(void **state)
 #define BF_FINE 64u
 #define BF_STEPS (1024u * BF_FINE)
     const double M = (double)ZCAL_VALID_RADIUS_MAX, h = M / BF_STEPS;
-    const char *q = getenv("ZCAL_TEST_QUICK");
-    const unsigned n = (q != NULL && q[0] != '\0' && q[0] != '0') ? 150u : 1500u;
+    const unsigned n = zt_quick() ? 150u : 1500u;
     unsigned t, folds = 0, none = 0, narrow = 0, ambiguous = 0;
     double worst = 0.0;
     zt_rng rg;

@@ -30,6 +30,7 @@
 
 #include "scene4.h"
 #include "zcal.h"
+#include "ztest.h"
 
 /* ==== The scene: tests/support/scene4.c =================================== */
 
@@ -578,14 +579,6 @@ static void test_rodrigues_contract(void **state)
 
 /* ==== Homography ===================================================================== */
 
-static int quick_mode(void)
-{
-    /* The valgrind run sets ZCAL_TEST_QUICK: it skips the one multi-second
-     * case (n = ZCAL_MAX_POINTS_PER_VIEW), which the plain and ASan runs cover. */
-    const char *q = getenv("ZCAL_TEST_QUICK");
-    return q != NULL && q[0] != '\0' && q[0] != '0';
-}
-
 static void test_homography_contract(void **state)
 {
     zcal_point2 b[ZS_NP], im[ZS_NP];
@@ -637,7 +630,9 @@ static void test_homography_max_points(void **state)
 #ifdef ZCAL_TEST_SMALL
     skip();
 #endif
-    if (quick_mode()) {
+    /* The valgrind run sets ZCAL_TEST_QUICK (zt_quick): it skips the one multi-second
+     * case (n = ZCAL_MAX_POINTS_PER_VIEW), which the plain and ASan runs cover. */
+    if (zt_quick()) {
         print_message("ZCAL_TEST_QUICK: n = %u skipped\n", (unsigned)n);
         skip();
     }
