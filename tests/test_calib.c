@@ -77,6 +77,9 @@ static void test_recovery_noise_free(void **state)
 static void test_noise_and_uncertainty(void **state)
 {
     static const double sigmas[] = {0.1, 0.5, 1.0};
+    /* Under emulation and valgrind (zt_quick) two trials per case: every code
+     * path runs, the statistics are asserted by the plain and ASan runs. */
+    const unsigned trials = zt_quick() && ZCAL_TEST_NOISE_TRIALS > 2 ? 2u : ZCAL_TEST_NOISE_TRIALS;
     const unsigned nviews[] = {5, NV >= 12 ? 10 : 6, NV};
     const zt_camera cam = {800, 810, 330, 235, 0, {-0.25, 0.08, 1e-3, -5e-4, 0}, 640, 480};
     unsigned si, vi, t, k;
@@ -87,7 +90,7 @@ static void test_noise_and_uncertainty(void **state)
             double e2 = 0.0, z2[8] = {0};
             zt_rng r;
             zt_seed(&r, 51 + si);
-            for (t = 0; t < ZCAL_TEST_NOISE_TRIALS; ++t) {
+            for (t = 0; t < trials; ++t) {
                 zcal_calib s;
                 zcal_options o;
                 zcal_result res;
@@ -112,23 +115,23 @@ static void test_noise_and_uncertainty(void **state)
                 e2 += zt_rel(est[0], tr[0]) * zt_rel(est[0], tr[0]);
                 ZT_NEAR(res.sigma, sigmas[si], 0.1 * sigmas[si]);
             }
-            e2 = sqrt(e2 / ZCAL_TEST_NOISE_TRIALS);
+            e2 = sqrt(e2 / trials);
             print_message("noise %.1f px, %2u views: RMS relative fx error %.2e; RMS z-scores fx %.2f fy %.2f cx %.2f cy %.2f k1 %.2f k2 %.2f p1 %.2f p2 %.2f\n",
-                          sigmas[si], nviews[vi], e2, sqrt(z2[0] / ZCAL_TEST_NOISE_TRIALS),
-                          sqrt(z2[1] / ZCAL_TEST_NOISE_TRIALS), sqrt(z2[2] / ZCAL_TEST_NOISE_TRIALS),
-                          sqrt(z2[3] / ZCAL_TEST_NOISE_TRIALS), sqrt(z2[4] / ZCAL_TEST_NOISE_TRIALS),
-                          sqrt(z2[5] / ZCAL_TEST_NOISE_TRIALS), sqrt(z2[6] / ZCAL_TEST_NOISE_TRIALS),
-                          sqrt(z2[7] / ZCAL_TEST_NOISE_TRIALS));
+                          sigmas[si], nviews[vi], e2, sqrt(z2[0] / trials),
+                          sqrt(z2[1] / trials), sqrt(z2[2] / trials),
+                          sqrt(z2[3] / trials), sqrt(z2[4] / trials),
+                          sqrt(z2[5] / trials), sqrt(z2[6] / trials),
+                          sqrt(z2[7] / trials));
             /* a statistical property: asserted only with enough trials (not in the
              * ZCAL_TEST_SMALL smoke build for 16 KiB targets) */
-            if (ZCAL_TEST_NOISE_TRIALS >= 10) {
+            if (trials >= 10) {
                 assert_true(e2 < prev);
             }
             prev = e2;
             for (k = 0; k < 8; ++k) {
                 /* chi-square with N trials: RMS z is 1 +- ~1/sqrt(2N); 0.6..1.5 is > 4 sigma for N = 20 */
-                const double zr = sqrt(z2[k] / ZCAL_TEST_NOISE_TRIALS);
-                if (ZCAL_TEST_NOISE_TRIALS >= 20 && !(zr > 0.6 && zr < 1.5)) {
+                const double zr = sqrt(z2[k] / trials);
+                if (trials >= 20 && !(zr > 0.6 && zr < 1.5)) {
                     fail_msg("parameter %u: RMS z-score %.2f: standard deviations not calibrated", k, zr);
                 }
             }

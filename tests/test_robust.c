@@ -78,10 +78,13 @@ static zcal_status solve(zcal_calib *s, uint32_t flags, zcal_result *res)
  * 0.5 px, and flags at least 90% of the displaced corners. */
 static void test_displaced_corners(void **state)
 {
+    /* five data sets; under emulation and valgrind (zt_quick) two, every
+     * assertion still made on each */
+    const unsigned trials = zt_quick() ? 2u : 5u;
     zt_rng r;
     unsigned trial;
     (void)state;
-    for (trial = 0; trial < 5; ++trial) {
+    for (trial = 0; trial < trials; ++trial) {
         zcal_calib s;
         zcal_result clean, plain, robust;
         unsigned n, v, j, flagged = 0, false_pos = 0;
