@@ -4,6 +4,11 @@
 #  - builds clean with the strict warning set (-Werror);
 #  - no allocator symbol among the undefined symbols (nm -u);
 #  - .data + .bss of the library objects is 0 bytes.
+# And for the source tree:
+#  - no function in src/ longer than ZCAL_MAX_FUNCTION_LINES (80) lines, from
+#    its first line to its closing brace (house style: both at column 0);
+#  - the source map in docs/DESIGN.md (section 1.1) names every file of src/,
+#    and every file it names exists.
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
 cd "$top"
@@ -26,5 +31,26 @@ for cc in gcc clang; do
     done
   done
 done
-[ $fail = 0 ] && echo "lib-check: gcc+clang x -O0,-O2 x double,float: clean build, no allocator, .data+.bss = 0"
+
+maxlines=${ZCAL_MAX_FUNCTION_LINES:-80}
+long=$(awk -v limit="$maxlines" '
+  /^[A-Za-z_]/ && !/^(typedef|struct|enum|union)/ && !/;[ \t]*$/ { if (!inhdr) { hstart = FNR; inhdr = 1 } }
+  /^\{/ { start = hstart; inhdr = 0 }
+  /;[ \t]*$/ && !/^ / { inhdr = 0 }
+  /^\}/ { if (start) { n = FNR - start + 1; if (n > max) max = n
+                        if (n > limit) printf "  %s:%d: function of %d lines\n", FILENAME, start, n; start = 0 }
+          inhdr = 0 }
+  END { printf "longest %d\n", max }' src/*.c)
+longest=$(echo "$long" | sed -n 's/^longest //p')
+if echo "$long" | grep -q ': function of'; then
+  echo "check_lib: functions in src/ over $maxlines lines:"; echo "$long" | grep ': function of'; fail=1
+fi
+mapped=$(sed -n '/^### 1.1 Structure/,/^## /p' docs/DESIGN.md | sed -n 's/^| `\([A-Za-z0-9_.]*\)` |.*/\1/p' | sort)
+present=$(cd src && ls | sort)
+if [ "$mapped" != "$present" ]; then
+  echo "check_lib: docs/DESIGN.md section 1.1 and src/ differ (< in the map only, > in src/ only):"
+  echo "$mapped" > build/check/map.txt; echo "$present" > build/check/src.txt
+  diff build/check/map.txt build/check/src.txt | grep '^[<>]' | sed 's/^/  /'; fail=1
+fi
+[ $fail = 0 ] && echo "lib-check: gcc+clang x -O0,-O2 x double,float: clean build, no allocator, .data+.bss = 0; longest function in src/ $longest lines (limit $maxlines); docs/DESIGN.md source map = src/ ($(echo "$present" | wc -l) files)"
 exit $fail
