@@ -16,14 +16,29 @@ HOST_CXXFLAGS := -std=c++17 $(OPT) -Wall -Wextra -Werror -Wshadow -MMD -MP \
 HOST_LIBS     := -lopencv_calib3d -lopencv_imgproc -lopencv_imgcodecs -lopencv_core -lm
 
 HOST_SRCS  := $(sort $(wildcard host_tools/*.cpp))
-HOST_OBJ64 := $(patsubst host_tools/%.cpp,$(BUILD)/host/f64/%.o,$(HOST_SRCS))
-HOST_OBJ32 := $(patsubst host_tools/%.cpp,$(BUILD)/host/f32/%.o,$(HOST_SRCS))
+# The sources that see zcal_real are compiled for each precision; the others
+# once, for both programs. When a shared object is built, its source's
+# preprocessed text in the two precisions is compared: a source that starts
+# to depend on the precision stops the build and names itself.
+HOST_PREC_SRCS   := host_tools/calib_zcal.cpp host_tools/plots.cpp host_tools/report.cpp
+HOST_COMMON_SRCS := $(filter-out $(HOST_PREC_SRCS),$(HOST_SRCS))
+HOST_OBJC  := $(patsubst host_tools/%.cpp,$(BUILD)/host/common/%.o,$(HOST_COMMON_SRCS))
+HOST_OBJ64 := $(patsubst host_tools/%.cpp,$(BUILD)/host/f64/%.o,$(HOST_PREC_SRCS)) $(HOST_OBJC)
+HOST_OBJ32 := $(patsubst host_tools/%.cpp,$(BUILD)/host/f32/%.o,$(HOST_PREC_SRCS)) $(HOST_OBJC)
+HOST_CPPFLAGS_E := $(filter-out -MMD -MP,$(HOST_CXXFLAGS))
 ZCAL_CLI   := $(BUILD)/zcal-cli
 ZCAL_CLI32 := $(BUILD)/zcal-cli-f32
 
 .PHONY: host host-test
 host: $(ZCAL_CLI) $(ZCAL_CLI32)
 
+$(BUILD)/host/common/%.o: host_tools/%.cpp
+	@mkdir -p $(@D)
+	@$(CXX) $(HOST_CPPFLAGS_E) -E $< -o $@.e64 && $(CXX) $(HOST_CPPFLAGS_E) -DZCAL_REAL_FLOAT -E $< -o $@.e32 && \
+	  cmp -s $@.e64 $@.e32 || { echo "mk/host.mk: $< depends on the precision: add it to HOST_PREC_SRCS" >&2; \
+	  rm -f $@.e64 $@.e32; exit 1; }
+	@rm -f $@.e64 $@.e32
+	$(CXX) $(HOST_CXXFLAGS) -c $< -o $@
 $(BUILD)/host/f64/%.o: host_tools/%.cpp
 	@mkdir -p $(@D)
 	$(CXX) $(HOST_CXXFLAGS) -c $< -o $@
@@ -35,7 +50,7 @@ $(ZCAL_CLI): $(HOST_OBJ64) $(LIB64)
 $(ZCAL_CLI32): $(HOST_OBJ32) $(LIB32)
 	$(CXX) $(HOST_OBJ32) $(LIB32) $(HOST_LIBS) -o $@
 
--include $(HOST_OBJ64:.o=.d) $(HOST_OBJ32:.o=.d)
+-include $(sort $(HOST_OBJ64:.o=.d) $(HOST_OBJ32:.o=.d))
 
 # ---- sample corner files (OpenCV's left*/right*.jpg, 9x6 inner corners) ------
 # build/data/left.corners is also the input of the Cortex-M end-to-end test.

@@ -123,9 +123,13 @@ static void test_many_points(void **state)
     const zt_pose p = {{0.3, -0.2, 0.1}, {-60, -40, 150}};
     double Ht[9];
     zcal_real H[9];
+    /* Under emulation and valgrind (zt_quick) an eighth of a large set (still
+     * rows of 200): the duplicate check is O(n^2); the plain and ASan runs
+     * take them all. */
+    const unsigned n = zt_quick() && BIG_N >= 8000u ? BIG_N / 8u : BIG_N;
     unsigned i;
     (void)state;
-    for (i = 0; i < BIG_N; ++i) {
+    for (i = 0; i < n; ++i) {
         double u, v;
         const double X = (i % 200) * 0.6, Y = (i / 200) * 0.8;
         assert_true(zt_project(&c, &p, X, Y, &u, &v));
@@ -134,7 +138,7 @@ static void test_many_points(void **state)
         big_i[i].x = (zcal_real)u;
         big_i[i].y = (zcal_real)v;
     }
-    ZT_STATUS(zcal_homography_estimate(big_b, big_i, BIG_N, H, NULL), ZCAL_OK);
+    ZT_STATUS(zcal_homography_estimate(big_b, big_i, n, H, NULL), ZCAL_OK);
     zt_homography(&c, &p, Ht);
     assert_true(h_distance(H, Ht, 120, 80) < ZT_TOL_H_PX * 20);
 }

@@ -12,7 +12,9 @@
  * The calibration session gets the same treatment for the grid pitch, a
  * sample of board and image coordinates (first, middle and last point of
  * the first and the last view) and every real of zcal_options that the
- * chosen flags make it use.
+ * chosen flags make it use. Under emulation and valgrind (zt_quick) each
+ * value and coordinate is put at one of those six places, a different one
+ * for each pair, so that every value, coordinate and place is still used.
  *
  * Uses only the CMocka subset that also runs on Cortex-M under QEMU. The
  * data are synthetic views computed here in double.
@@ -27,6 +29,7 @@
 #include <string.h>
 
 #include "scene4.h"
+#include "ztest.h"
 #include "zcal.h"
 
 /* ==== The scene (tests/support/scene4.c), with a full lens for projection ==== */
@@ -551,6 +554,9 @@ static void test_nonfinite_session_points(void **state)
                     zcal_homography_info info, info0;
                     unsigned v;
                     const char *what = c == 0 ? "board x" : c == 1 ? "board y" : c == 2 ? "image x" : "image y";
+                    if (zt_quick() && vi * 3u + pi != ((unsigned)k * 4u + c) % 6u) {
+                        continue;
+                    }
                     assert_int_equal(zcal_calib_init(&s, &cfg, tn_ws, sizeof tn_ws), ZCAL_OK);
                     for (v = 0; v < ZS_NV; v++) {
                         zcal_status st;
