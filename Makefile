@@ -61,12 +61,25 @@ TEST_CFLAGS  := -std=c99 -Wall -Wextra -Werror -Wno-float-conversion \
                 -ffp-contract=off $(OPT) -Iinclude -Isrc -Itests -Itests/support -D_POSIX_C_SOURCE=200809L
 TEST_LIBS    := -lcmocka -lm
 
-$(BUILD)/tests/f64/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/support/*.h) $(LIB64)
+# The support code (synthetic scenes, helpers) is compiled once per precision.
+TEST_SUPPORT_HDRS := $(wildcard tests/support/*.h)
+TEST_SUP64 := $(patsubst tests/support/%.c,$(BUILD)/tests/support-f64/%.o,$(TEST_SUPPORT))
+TEST_SUP32 := $(patsubst tests/support/%.c,$(BUILD)/tests/support-f32/%.o,$(TEST_SUPPORT))
+$(BUILD)/tests/support-f64/%.o: tests/support/%.c $(TEST_SUPPORT_HDRS) $(LIB_HDRS)
 	@mkdir -p $(@D)
-	$(CC) $(TEST_CFLAGS) $< $(TEST_SUPPORT) $(LIB64) $(TEST_LIBS) -o $@
-$(BUILD)/tests/f32/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/support/*.h) $(LIB32)
+	$(CC) $(TEST_CFLAGS) -c $< -o $@
+$(BUILD)/tests/support-f32/%.o: tests/support/%.c $(TEST_SUPPORT_HDRS) $(LIB_HDRS)
 	@mkdir -p $(@D)
-	$(CC) $(TEST_CFLAGS) -DZCAL_REAL_FLOAT $< $(TEST_SUPPORT) $(LIB32) $(TEST_LIBS) -o $@
+	$(CC) $(TEST_CFLAGS) -DZCAL_REAL_FLOAT -c $< -o $@
+
+.SECONDARY: $(TEST_SUP64) $(TEST_SUP32)
+
+$(BUILD)/tests/f64/%: tests/%.c $(TEST_SUP64) $(TEST_SUPPORT_HDRS) $(LIB64)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $< $(TEST_SUP64) $(LIB64) $(TEST_LIBS) -o $@
+$(BUILD)/tests/f32/%: tests/%.c $(TEST_SUP32) $(TEST_SUPPORT_HDRS) $(LIB32)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) -DZCAL_REAL_FLOAT $< $(TEST_SUP32) $(LIB32) $(TEST_LIBS) -o $@
 
 # The README's usage example, cut out of README.md and compiled as it stands.
 $(BUILD)/readme/example.c: README.md

@@ -44,12 +44,23 @@ $(ASAN_LIB32): $(ASAN_OBJ32)
 	@rm -f $@
 	$(AR) rcs $@ $^
 
-$(ASAN_DIR)/tests/asan-f64/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/support/*.h) $(ASAN_LIB64)
+ASAN_SUP64 := $(patsubst tests/support/%.c,$(ASAN_DIR)/support-f64/%.o,$(TEST_SUPPORT))
+ASAN_SUP32 := $(patsubst tests/support/%.c,$(ASAN_DIR)/support-f32/%.o,$(TEST_SUPPORT))
+$(ASAN_DIR)/support-f64/%.o: tests/support/%.c $(TEST_SUPPORT_HDRS) $(LIB_HDRS)
 	@mkdir -p $(@D)
-	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) $< $(TEST_SUPPORT) $(ASAN_LIB64) $(TEST_LIBS) -o $@
-$(ASAN_DIR)/tests/asan-f32/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/support/*.h) $(ASAN_LIB32)
+	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) -c $< -o $@
+$(ASAN_DIR)/support-f32/%.o: tests/support/%.c $(TEST_SUPPORT_HDRS) $(LIB_HDRS)
 	@mkdir -p $(@D)
-	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) -DZCAL_REAL_FLOAT $< $(TEST_SUPPORT) $(ASAN_LIB32) $(TEST_LIBS) -o $@
+	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) -DZCAL_REAL_FLOAT -c $< -o $@
+
+.SECONDARY: $(ASAN_SUP64) $(ASAN_SUP32)
+
+$(ASAN_DIR)/tests/asan-f64/%: tests/%.c $(ASAN_SUP64) $(TEST_SUPPORT_HDRS) $(ASAN_LIB64)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) $< $(ASAN_SUP64) $(ASAN_LIB64) $(TEST_LIBS) -o $@
+$(ASAN_DIR)/tests/asan-f32/%: tests/%.c $(ASAN_SUP32) $(TEST_SUPPORT_HDRS) $(ASAN_LIB32)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) -DZCAL_REAL_FLOAT $< $(ASAN_SUP32) $(ASAN_LIB32) $(TEST_LIBS) -o $@
 
 # The blob test once more with -fshort-enums, library and test alike: the
 # enum layout of arm-none-eabi (AAPCS). The public enums are int-sized on

@@ -25,12 +25,16 @@ static void init_session(zcal_calib *s, const zt_camera *c, uint32_t nv)
 static void test_recovery_noise_free(void **state)
 {
     const unsigned nviews = NV < 12 ? NV : 12;
+    /* under emulation and valgrind (zt_quick) the first quarter of the
+     * cameras; the plain and ASan runs take them all */
+    const unsigned cameras =
+        zt_quick() && ZCAL_TEST_CAMERAS >= 8 ? ZCAL_TEST_CAMERAS / 4u : ZCAL_TEST_CAMERAS;
     double worst[10] = {0}, worst_all = 0.0;
     unsigned c, k, max_it = 0, sum_it = 0;
     zt_rng r;
     (void)state;
     zt_seed(&r, 50);
-    for (c = 0; c < ZCAL_TEST_CAMERAS; ++c) {
+    for (c = 0; c < cameras; ++c) {
         const int skew = (c % 2) == 1;
         zt_camera cam;
         zcal_calib s;
@@ -64,11 +68,11 @@ static void test_recovery_noise_free(void **state)
         assert_true(res.init == ZCAL_INIT_ZHANG);
         assert_true(res.stop != ZCAL_STOP_NONE && res.stop != ZCAL_STOP_MAX_ITER);
     }
-    print_message("%s, %d cameras x %u views, noise-free: worst error %.2g (fx %.1g fy %.1g cx %.1g "
+    print_message("%s, %u cameras x %u views, noise-free: worst error %.2g (fx %.1g fy %.1g cx %.1g "
                   "cy %.1g skew %.1g k1 %.1g k2 %.1g p1 %.1g p2 %.1g k3 %.1g); LM iterations mean %.1f max %u\n",
-                  ZT_PREC, ZCAL_TEST_CAMERAS, nviews, worst_all, worst[0], worst[1], worst[2], worst[3],
+                  ZT_PREC, cameras, nviews, worst_all, worst[0], worst[1], worst[2], worst[3],
                   worst[4], worst[5], worst[6], worst[7], worst[8], worst[9],
-                  (double)sum_it / ZCAL_TEST_CAMERAS, max_it);
+                  (double)sum_it / cameras, max_it);
 }
 
 /* With 0.1-1 px noise the error shrinks as views are added, and the
@@ -77,9 +81,9 @@ static void test_recovery_noise_free(void **state)
 static void test_noise_and_uncertainty(void **state)
 {
     static const double sigmas[] = {0.1, 0.5, 1.0};
-    /* Under emulation and valgrind (zt_quick) two trials per case: every code
+    /* Under emulation and valgrind (zt_quick) one trial per case: every code
      * path runs, the statistics are asserted by the plain and ASan runs. */
-    const unsigned trials = zt_quick() && ZCAL_TEST_NOISE_TRIALS > 2 ? 2u : ZCAL_TEST_NOISE_TRIALS;
+    const unsigned trials = zt_quick() ? 1u : ZCAL_TEST_NOISE_TRIALS;
     const unsigned nviews[] = {5, NV >= 12 ? 10 : 6, NV};
     const zt_camera cam = {800, 810, 330, 235, 0, {-0.25, 0.08, 1e-3, -5e-4, 0}, 640, 480};
     unsigned si, vi, t, k;
