@@ -92,7 +92,7 @@ $(BUILD)/readme/example_f32: $(BUILD)/readme/example.c $(LIB32)
 	$(CC) -std=c99 -pedantic -Wall -Wextra -Werror -DZCAL_REAL_FLOAT -Iinclude $< $(LIB32) -lm -o $@
 
 test-unit: $(TEST_BINS64) $(TEST_BINS32) $(BUILD)/readme/example $(BUILD)/readme/example_f32
-	@scripts/run_tests.sh $(TEST_BINS64) $(TEST_BINS32) $(BUILD)/readme/example $(BUILD)/readme/example_f32
+	@ZCAL_TEST_JOBS=$(NPROC) scripts/run_tests.sh $(TEST_BINS64) $(TEST_BINS32) $(BUILD)/readme/example $(BUILD)/readme/example_f32
 
 # Library hygiene: both compilers, -O0 and -O2, no allocator, no .data/.bss,
 # no VLA, no recursion (call graph), no double in the float build's solver.
@@ -117,7 +117,10 @@ test: deps-test
 	@start=$$(date +%s); \
 	$(MAKE) --no-print-directory $(if $(filter -j%,$(MAKEFLAGS)),,-j$(NPROC)) test-all && \
 	echo "make test: all suites passed in $$(( $$(date +%s) - start )) s"
-test-all: $(TEST_SUITES)
+# The unit tests first (the first verdict comes within a minute), then the
+# longest chain (the emulated targets), then the rest.
+TEST_ORDER := test-unit target-test test-valgrind test-asan host-test
+test-all: $(foreach s,$(TEST_ORDER),$(filter $(s),$(TEST_SUITES))) $(filter-out $(TEST_ORDER),$(TEST_SUITES))
 	@echo "make test: suites $(TEST_SUITES)"
 
 deps:

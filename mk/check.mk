@@ -77,7 +77,7 @@ $(ASAN_DIR)/tests/asan-short-enums-f32/test_blob: tests/test_blob.c $(LIB_SRCS) 
 
 test-asan: $(ASAN_BINS64) $(ASAN_BINS32) $(SHORT_ENUM_BINS)
 	@echo "test-asan: ASan + UBSan (-fno-sanitize-recover=all), double and float (+ test_blob with -fshort-enums)"
-	@env $(ASAN_ENV) scripts/run_tests.sh $(ASAN_BINS64) $(ASAN_BINS32) $(SHORT_ENUM_BINS)
+	@env $(ASAN_ENV) ZCAL_TEST_JOBS=$(NPROC) scripts/run_tests.sh $(ASAN_BINS64) $(ASAN_BINS32) $(SHORT_ENUM_BINS)
 
 # ---- valgrind ----------------------------------------------------------------
 # The normal (-O2 -g) test executables, both precisions, one after the other.

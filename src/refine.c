@@ -637,8 +637,8 @@ static zcal_stop_reason step_stop(const pass_out *po, const lm_trial *t, const p
         return ZCAL_STOP_FTOL;
     }
     if (t->xrel <= opt->xtol ||
-        (2u * po->npts > pt &&
-         zsq(t->zstep) <= zsq(ZR(ZCAL_LM_SIGMA_STEP)) * t->cost / (zcal_real)(2u * po->npts - pt))) {
+        (2u * po->npts > pt && zsq(t->zstep) <= zsq(ZR(ZCAL_LM_SIGMA_STEP)) * t->cost /
+                                                    (zcal_real)(2u * po->npts - pt))) {
         return ZCAL_STOP_XTOL;
     }
     return ZCAL_STOP_NONE;
@@ -648,9 +648,9 @@ static zcal_stop_reason step_stop(const pass_out *po, const lm_trial *t, const p
  * 0 if it is rejected; *stop = FTOL when the model promises less than ftol
  * (nothing left to gain: a trial there would only meet the rounding floor
  * and be rejected). */
-static int try_step(zcal_calib *s, const param_map *pm, const zcal_options *opt,
-                    const zcal_camera *cur, zcal_real lambda, const pass_out *po, lm_trial *t,
-                    zcal_stop_reason *stop)
+static ZCAL_NOINLINE int try_step(zcal_calib *s, const param_map *pm, const zcal_options *opt,
+                                  const zcal_camera *cur, zcal_real lambda, const pass_out *po,
+                                  lm_trial *t, zcal_stop_reason *stop)
 {
     t->cost = ZR(0);
     t->xrel = ZR(0);
@@ -672,9 +672,11 @@ static int try_step(zcal_calib *s, const param_map *pm, const zcal_options *opt,
     return 1;
 }
 
-/* The report of a run from its final undamped pass; the covariance. */
-static zcal_status lm_finish(const zcal_calib *s, const param_map *pm, const pass_out *po,
-                             uint32_t it, zcal_stop_reason stop, lm_report *rep)
+/* The report of a run from its final undamped pass; the covariance (its
+ * buffers kept off the stack of the LM loop). */
+static ZCAL_NOINLINE zcal_status lm_finish(const zcal_calib *s, const param_map *pm,
+                                           const pass_out *po, uint32_t it, zcal_stop_reason stop,
+                                           lm_report *rep)
 {
     const uint32_t ptotal = pm->p + NP * po->nviews;
     rep->iterations = it;

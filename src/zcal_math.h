@@ -60,6 +60,15 @@
  * ever used; see the Makefile). */
 #define zfinite(x) (isfinite(x) != 0)
 
+/* Keeps a helper out of its caller's stack frame: for helpers with large
+ * locals that are not on the caller's deepest call path (the worst-case stack
+ * is the sum of the frames along that path). */
+#if defined(__GNUC__) || defined(__clang__)
+#define ZCAL_NOINLINE __attribute__((noinline))
+#else
+#define ZCAL_NOINLINE
+#endif
+
 static inline zcal_real zmax(zcal_real a, zcal_real b) { return a > b ? a : b; }
 static inline zcal_real zmin(zcal_real a, zcal_real b) { return a < b ? a : b; }
 static inline zcal_real zsq(zcal_real a) { return a * a; }

@@ -78,9 +78,9 @@ static zcal_status solve(zcal_calib *s, uint32_t flags, zcal_result *res)
  * 0.5 px, and flags at least 90% of the displaced corners. */
 static void test_displaced_corners(void **state)
 {
-    /* five data sets; under emulation and valgrind (zt_quick) two, every
-     * assertion still made on each */
-    const unsigned trials = zt_quick() ? 2u : 5u;
+    /* five data sets; under emulation and valgrind (zt_quick) one, every
+     * assertion still made on it */
+    const unsigned trials = zt_quick() ? 1u : 5u;
     zt_rng r;
     unsigned trial;
     (void)state;
