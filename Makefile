@@ -34,7 +34,7 @@ OBJ32    := $(patsubst src/%.c,$(BUILD)/obj/f32/%.o,$(LIB_SRCS))
 LIB64    := $(BUILD)/libzcal.a
 LIB32    := $(BUILD)/libzcal_f32.a
 
-.PHONY: all lib test test-all test-unit deps clean demo
+.PHONY: all lib test test-all test-rest test-unit deps clean demo
 all: lib
 lib: $(LIB64) $(LIB32)
 
@@ -114,14 +114,18 @@ TEST_SUITES := test-unit $(TEST_SUITES)
 # the machine has cores unless the caller gave -j itself (make -j2 test).
 NPROC := $(shell nproc 2>/dev/null || echo 2)
 test: deps-test
-	@start=$$(date +%s); \
-	$(MAKE) --no-print-directory $(if $(filter -j%,$(MAKEFLAGS)),,-j$(NPROC)) test-all && \
-	echo "make test: all suites passed in $$(( $$(date +%s) - start )) s"
-# The unit tests first (the first verdict comes within a minute), then the
-# longest chain (the emulated targets), then the rest.
-TEST_ORDER := test-unit target-test test-valgrind test-asan host-test
-test-all: $(foreach s,$(TEST_ORDER),$(filter $(s),$(TEST_SUITES))) $(filter-out $(TEST_ORDER),$(TEST_SUITES))
-	@echo "make test: suites $(TEST_SUITES)"
+	@start=$$(date +%s); j='$(if $(filter -j%,$(MAKEFLAGS)),,-j$(NPROC))'; \
+	$(MAKE) --no-print-directory $$j test-unit && \
+	$(MAKE) --no-print-directory $$j test-rest && \
+	echo "make test: all suites passed in $$(( $$(date +%s) - start )) s ($(TEST_SUITES))"
+# The unit tests alone first (the first verdict within a minute of a fresh
+# clone), then the others together, the longest chain (the emulated targets)
+# first.
+TEST_ORDER := target-test test-valgrind test-asan host-test
+test-rest: $(foreach s,$(TEST_ORDER),$(filter $(s),$(TEST_SUITES))) \
+           $(filter-out test-unit $(TEST_ORDER),$(TEST_SUITES))
+test-all: test-unit test-rest
+	@echo "make test-all: suites $(TEST_SUITES)"
 
 deps:
 	@scripts/deps.sh all

@@ -81,6 +81,12 @@ static void test_recovery_noise_free(void **state)
 static void test_noise_and_uncertainty(void **state)
 {
     static const double sigmas[] = {0.1, 0.5, 1.0};
+#ifdef ZCAL_TEST_SMALL
+    /* soft float on the smallest core: one noise level under zt_quick */
+    const unsigned nsig = zt_quick() ? 1u : (unsigned)(sizeof sigmas / sizeof sigmas[0]);
+#else
+    const unsigned nsig = (unsigned)(sizeof sigmas / sizeof sigmas[0]);
+#endif
     /* Under emulation and valgrind (zt_quick) one trial per case: every code
      * path runs, the statistics are asserted by the plain and ASan runs. */
     const unsigned trials = zt_quick() ? 1u : ZCAL_TEST_NOISE_TRIALS;
@@ -88,7 +94,7 @@ static void test_noise_and_uncertainty(void **state)
     const zt_camera cam = {800, 810, 330, 235, 0, {-0.25, 0.08, 1e-3, -5e-4, 0}, 640, 480};
     unsigned si, vi, t, k;
     (void)state;
-    for (si = 0; si < sizeof sigmas / sizeof sigmas[0]; ++si) {
+    for (si = 0; si < nsig; ++si) {
         double prev = 1e30;
         for (vi = 0; vi < sizeof nviews / sizeof nviews[0]; ++vi) {
             double e2 = 0.0, z2[8] = {0};
