@@ -25,10 +25,10 @@ static void init_session(zcal_calib *s, const zt_camera *c, uint32_t nv)
 static void test_recovery_noise_free(void **state)
 {
     const unsigned nviews = NV < 12 ? NV : 12;
-    /* under emulation and valgrind (zt_quick) the first quarter of the
+    /* under emulation and valgrind (zt_quick) the first tenth of the
      * cameras; the plain and ASan runs take them all */
     const unsigned cameras =
-        zt_quick() && ZCAL_TEST_CAMERAS >= 8 ? ZCAL_TEST_CAMERAS / 4u : ZCAL_TEST_CAMERAS;
+        zt_quick() && ZCAL_TEST_CAMERAS >= 20 ? ZCAL_TEST_CAMERAS / 10u : ZCAL_TEST_CAMERAS;
     double worst[10] = {0}, worst_all = 0.0;
     unsigned c, k, max_it = 0, sum_it = 0;
     zt_rng r;
