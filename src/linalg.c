@@ -255,38 +255,6 @@ zcal_status zcal_cholesky(zcal_real *A, unsigned n, unsigned ld)
     return ZCAL_OK;
 }
 
-void zcal_spd_solve_lower(const zcal_real *L, unsigned n, unsigned ld, const zcal_real *d,
-                          zcal_real *b)
-{
-    unsigned i, k;
-    for (i = 0; i < n; ++i) {
-        b[i] *= d[i];
-    }
-    for (i = 0; i < n; ++i) { /* L y = D b */
-        zcal_real v = b[i];
-        for (k = 0; k < i; ++k) {
-            v -= L[i * ld + k] * b[k];
-        }
-        b[i] = v / L[i * ld + i];
-    }
-}
-
-void zcal_spd_solve_upper(const zcal_real *L, unsigned n, unsigned ld, const zcal_real *d,
-                          zcal_real *b)
-{
-    unsigned i, k;
-    for (i = n; i-- > 0;) { /* L^T x = y */
-        zcal_real v = b[i];
-        for (k = i + 1; k < n; ++k) {
-            v -= L[k * ld + i] * b[k];
-        }
-        b[i] = v / L[i * ld + i];
-    }
-    for (i = 0; i < n; ++i) {
-        b[i] *= d[i];
-    }
-}
-
 zcal_status zcal_spd_factor_scaled(zcal_real *A, unsigned n, unsigned ld, zcal_real *d)
 {
     unsigned i, j;

@@ -50,11 +50,40 @@ void zcal_spd_solve_factored(const zcal_real *L, unsigned n, unsigned ld, const 
                              zcal_real *b);
 
 /* The two halves of zcal_spd_solve_factored, for callers that need the
- * intermediate y: lower b := L^-1 D b, upper b := D L^-T b. */
-void zcal_spd_solve_lower(const zcal_real *L, unsigned n, unsigned ld, const zcal_real *d,
-                          zcal_real *b);
-void zcal_spd_solve_upper(const zcal_real *L, unsigned n, unsigned ld, const zcal_real *d,
-                          zcal_real *b);
+ * intermediate y: lower b := L^-1 D b, upper b := D L^-T b. Inline, so that
+ * a caller with a fixed n (the Schur engine's 6 x 6 blocks) gets them
+ * specialised. */
+static inline void zcal_spd_solve_lower(const zcal_real *L, unsigned n, unsigned ld,
+                                        const zcal_real *d, zcal_real *b)
+{
+    unsigned i, k;
+    for (i = 0; i < n; ++i) {
+        b[i] *= d[i];
+    }
+    for (i = 0; i < n; ++i) { /* L y = D b */
+        zcal_real v = b[i];
+        for (k = 0; k < i; ++k) {
+            v -= L[i * ld + k] * b[k];
+        }
+        b[i] = v / L[i * ld + i];
+    }
+}
+
+static inline void zcal_spd_solve_upper(const zcal_real *L, unsigned n, unsigned ld,
+                                        const zcal_real *d, zcal_real *b)
+{
+    unsigned i, k;
+    for (i = n; i-- > 0;) { /* L^T x = y */
+        zcal_real v = b[i];
+        for (k = i + 1; k < n; ++k) {
+            v -= L[k * ld + i] * b[k];
+        }
+        b[i] = v / L[i * ld + i];
+    }
+    for (i = 0; i < n; ++i) {
+        b[i] *= d[i];
+    }
+}
 
 /* 3x3 helpers. */
 void zcal_mat3_mul(const zcal_real A[9], const zcal_real B[9], zcal_real C[9]);
