@@ -8,7 +8,7 @@
 #  - no function in src/ longer than ZCAL_MAX_FUNCTION_LINES (80) lines, from
 #    its first line to its closing brace (house style: both at column 0);
 #  - the source map in docs/DESIGN.md (section 1.1) names every file of src/,
-#    and every file it names exists.
+#    and every file it names exists; README.md's src/ map names every file.
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
 cd "$top"
@@ -52,5 +52,9 @@ if [ "$mapped" != "$present" ]; then
   echo "$mapped" > build/check/map.txt; echo "$present" > build/check/src.txt
   diff build/check/map.txt build/check/src.txt | grep '^[<>]' | sed 's/^/  /'; fail=1
 fi
-[ $fail = 0 ] && echo "lib-check: gcc+clang x -O0,-O2 x double,float: clean build, no allocator, .data+.bss = 0; longest function in src/ $longest lines (limit $maxlines); docs/DESIGN.md source map = src/ ($(echo "$present" | wc -l) files)"
+readme_map=$(sed -n '/^| `src\/` file | what |/,/^$/p' README.md)
+for f in $present; do
+  echo "$readme_map" | grep -q "\`$f\`" || { echo "check_lib: README.md's src/ map does not name $f"; fail=1; }
+done
+[ $fail = 0 ] && echo "lib-check: gcc+clang x -O0,-O2 x double,float: clean build, no allocator, .data+.bss = 0; longest function in src/ $longest lines (limit $maxlines); docs/DESIGN.md and README.md source maps = src/ ($(echo "$present" | wc -l) files)"
 exit $fail
