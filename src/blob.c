@@ -375,9 +375,9 @@ static int reals_all_finite(const zcal_real r[ZCAL_BLOB_NUM_REALS])
 
 /* 1 when the stored codes of the three enums are valid. Checked on the raw
  * u32, before any conversion to an enum type: an enum may be narrower than
- * 32 bits (with -fshort-enums, arm-none-eabi's default, an enum without the
- * *_FORCE_INT32 members of zcal.h is one byte), and converting 0x80000005
- * to a one-byte zcal_dist_model would give the valid 5. init_max is the last
+ * 32 bits (with -fshort-enums, arm-none-eabi's default, an enum without a
+ * *_FORCE_INT32 member like zcal.h's is one byte), and converting 0x80000005
+ * to such a one-byte model enum would give the valid 5. init_max is the last
  * init kind the blob's version knows: version 1 was defined before the
  * search and radial starts, and a reader of version 1 must not accept a code
  * no version-1 writer could have meant. */

@@ -8,7 +8,8 @@
  * count; stored values finite and image points inside the image) and the
  * options. A session or workspace written from outside therefore gives
  * ZCAL_ERR_CORRUPT (or ZCAL_ERR_STATE when it was never initialised), never
- * an access outside the workspace. Nothing here computes: only comparisons.
+ * an access outside the workspace. Nothing here computes a result: only
+ * comparisons (and the aspect ratio of a guess, to judge it).
  */
 #include "calib.h"
 

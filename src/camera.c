@@ -92,33 +92,6 @@ static zcal_status project_core(const zcal_camera *cam, const zcal_real Xc[3], z
     return ZCAL_OK;
 }
 
-void zcal_camera_to_vec(const zcal_camera *c, zcal_real x[ZCAL_NUM_INTRINSICS])
-{
-    unsigned k;
-    x[ZCAL_P_FX] = c->fx;
-    x[ZCAL_P_FY] = c->fy;
-    x[ZCAL_P_CX] = c->cx;
-    x[ZCAL_P_CY] = c->cy;
-    x[ZCAL_P_SKEW] = c->skew;
-    for (k = 0; k < 5; ++k) {
-        x[ZCAL_P_K1 + k] = c->dist[k];
-    }
-}
-
-void zcal_camera_from_vec(const zcal_real x[ZCAL_NUM_INTRINSICS], zcal_camera *c)
-{
-    unsigned k;
-    c->fx = x[ZCAL_P_FX];
-    c->fy = x[ZCAL_P_FY];
-    c->cx = x[ZCAL_P_CX];
-    c->cy = x[ZCAL_P_CY];
-    c->skew = x[ZCAL_P_SKEW];
-    for (k = 0; k < 5; ++k) {
-        c->dist[k] = x[ZCAL_P_K1 + k];
-    }
-    c->valid_radius = ZR(0);
-}
-
 int zcal_camera_finite(const zcal_camera *cam)
 {
     return zfinite(cam->fx) && zfinite(cam->fy) && zfinite(cam->cx) && zfinite(cam->cy) &&

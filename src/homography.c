@@ -233,8 +233,9 @@ static zcal_real ml_cost(const zcal_real h[9], const zcal_board_src *board, cons
 }
 
 /* Normal equations of the ML problem at h: A (9x9, full), g = J^T r; returns cost. */
-static zcal_real ml_normal(const zcal_real h[9], const zcal_board_src *board, const zcal_point2 *image,
-                           uint32_t n, const zcal_point_norm *tb, const zcal_point_norm *ti, zcal_real *A, zcal_real *g)
+static zcal_real ml_normal(const zcal_real h[9], const zcal_board_src *board,
+                           const zcal_point2 *image, uint32_t n, const zcal_point_norm *tb,
+                           const zcal_point_norm *ti, zcal_real *A, zcal_real *g)
 {
     zcal_real cost = ZR(0);
     uint32_t i;
@@ -280,6 +281,7 @@ static zcal_real ml_normal(const zcal_real h[9], const zcal_board_src *board, co
     return cost;
 }
 
+/* h scaled to unit norm. */
 static void normalize9(zcal_real h[9])
 {
     zcal_real s = ZR(0);
@@ -312,8 +314,9 @@ static zcal_real ml_gauge(zcal_real *M, const zcal_real h[9])
     return hn;
 }
 
-/* One damped trial from h: solves (M + lambda diag M) d = g into F and d,
- * ht = h + d; *step2 = |d|^2, *pred the predicted decrease (lm.h). */
+/* One damped trial from h: factors M + lambda diag M in F and solves it for
+ * the step d, then ht = h + d; *step2 = |d|^2, *pred the predicted decrease
+ * (lm.h). */
 static zcal_status ml_trial(const zcal_real *M, const zcal_real g[9], const zcal_real h[9],
                             zcal_real lambda, zcal_real *F, zcal_real ht[9], zcal_real *step2,
                             zcal_real *pred)
@@ -365,7 +368,7 @@ static zcal_status ml_iteration(const ml_problem *p, zcal_real h[9], zcal_real *
         }
         ct = ml_cost(ht, p->board, p->image, p->n, p->tb, p->ti);
         if (ct >= ZR(0) && ct < *cost) {
-            const int small = zcal_lm_small_decrease(*cost, ct, ZCAL_TOL_STEP);
+            const int small = zcal_lm_small_relative_decrease(*cost, ct, ZCAL_TOL_STEP);
             zcal_lm_accepted(dmp, zcal_lm_gain(*cost, ct, pred));
             for (j = 0; j < 9; ++j) {
                 h[j] = ht[j];

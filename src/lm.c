@@ -11,14 +11,14 @@
  */
 #include "lm.h"
 
-/* Beyond this Marquardt parameter no step of any use is left. */
-#define ZCAL_LM_LAMBDA_MAX ZR(1e16)
+/* Fields: lambda0, shrink, shrink_after_reject, lambda_min, grow0, grow_rate,
+ * lambda_max, max_rejects, use_gain. */
+const zcal_lm_schedule zcal_lm_nielsen = {ZR(1e-3), ZR(0.1), ZR(1) / ZR(3),
+                                          ZR(1e-12), ZR(2), ZR(2), ZR(1e16),
+                                          (uint32_t)ZCAL_LM_MAX_REJECTS, 1};
 
-const zcal_lm_schedule zcal_lm_nielsen = {ZR(1e-3), ZR(0.1),  ZR(1) / ZR(3), ZR(1e-12),
-                                          ZR(2),    ZR(2),    (uint32_t)ZCAL_LM_MAX_REJECTS, 1};
-
-const zcal_lm_schedule zcal_lm_marquardt = {ZR(1e-3), ZR(0.1), ZR(0.1), ZR(1e-9),
-                                            ZR(10),   ZR(1),   12u,     0};
+const zcal_lm_schedule zcal_lm_marquardt = {ZR(1e-3), ZR(0.1), ZR(0.1), ZR(1e-9), ZR(10), ZR(1),
+                                            ZR(0), 12u, 0};
 
 void zcal_lm_start(zcal_lm_damping *d, const zcal_lm_schedule *rule)
 {
@@ -53,11 +53,23 @@ int zcal_lm_rejected(zcal_lm_damping *d)
     d->lambda *= d->nu;
     d->nu *= d->rule->grow_rate;
     ++d->rejects;
-    return d->rejects > d->rule->max_rejects || !(d->lambda < ZCAL_LM_LAMBDA_MAX);
+    return d->rejects > d->rule->max_rejects ||
+           (d->rule->lambda_max > ZR(0) && !(d->lambda < d->rule->lambda_max));
 }
+
 int zcal_lm_small_decrease(zcal_real cost, zcal_real cost_new, zcal_real tol)
 {
     return (cost - cost_new) <= tol * cost;
+}
+
+int zcal_lm_small_relative_decrease(zcal_real cost, zcal_real cost_new, zcal_real tol)
+{
+    return (cost - cost_new) / cost <= tol;
+}
+
+int zcal_lm_small_prediction(zcal_real pred, zcal_real cost, zcal_real tol)
+{
+    return pred <= tol * cost;
 }
 
 int zcal_lm_small_step(zcal_real step2, zcal_real size2, zcal_real tol)

@@ -26,8 +26,8 @@
  *       shrink is shrink_after_reject on the first step after a rejection;
  *       then lambda = max(lambda, lambda_min), nu = grow0;
  *   rejected trial: lambda *= nu, nu *= grow_rate;
- *       more than max_rejects in a row, or lambda >= ZCAL_LM_LAMBDA_MAX: no
- *       step lowers the cost any more. */
+ *       more than max_rejects in a row, or lambda >= lambda_max (when set):
+ *       no step lowers the cost any more. */
 typedef struct zcal_lm_schedule {
     zcal_real lambda0;             /* Marquardt parameter of the first trial */
     zcal_real shrink;              /* on a run of accepted steps */
@@ -35,6 +35,7 @@ typedef struct zcal_lm_schedule {
     zcal_real lambda_min;
     zcal_real grow0;               /* first growth factor after an accepted step */
     zcal_real grow_rate;           /* growth of the growth factor per rejection */
+    zcal_real lambda_max;          /* no step of use beyond this lambda; 0: no such bound */
     uint32_t max_rejects;
     int use_gain;                  /* 1: Nielsen's gain-ratio rule; 0: fixed factors */
 } zcal_lm_schedule;
@@ -47,9 +48,11 @@ typedef struct zcal_lm_schedule {
 extern const zcal_lm_schedule zcal_lm_nielsen;
 
 /* The homography's maximum-likelihood refinement: Marquardt's fixed factors
- * (1/10 down, 10 up). Its problem is 9 unknowns started by the DLT, a few
- * iterations; moving it to Nielsen's rule changes results only at the
- * rounding level, which is reason enough not to move it without need. */
+ * (1/10 down, 10 up), 12 rejections in a row (lambda grown by 10^12: no step
+ * lowers the cost), no bound on lambda. Its problem is 9 unknowns started by
+ * the DLT, a few iterations; Nielsen's rule would end it elsewhere within the
+ * stop tolerance, not bit for bit, and so change every calibration's last
+ * digits for no gain. */
 extern const zcal_lm_schedule zcal_lm_marquardt;
 
 /* Damping state of one LM run. */
@@ -76,6 +79,14 @@ int zcal_lm_rejected(zcal_lm_damping *d);
 
 /* Stop test: the decrease cost - cost_new is at most tol * cost. */
 int zcal_lm_small_decrease(zcal_real cost, zcal_real cost_new, zcal_real tol);
+
+/* The same test in the division form, (cost - cost_new) / cost <= tol
+ * (cost > 0), which the homography refinement has always used: the two can
+ * differ in the last bit, and the homography keeps its decisions. */
+int zcal_lm_small_relative_decrease(zcal_real cost, zcal_real cost_new, zcal_real tol);
+
+/* Stop test: a predicted decrease pred is at most tol * cost. */
+int zcal_lm_small_prediction(zcal_real pred, zcal_real cost, zcal_real tol);
 
 /* Stop test: a step of squared norm step2 is at most tol times a typical
  * size of squared norm size2. */

@@ -18,16 +18,16 @@
  *
  * One pass over the points builds U, and per view V_i, W_i, g_i in scratch;
  * at the end of each view the Schur engine (schur.c) factors V*_i and keeps
- * F_i, e_i (66 reals) in the view record. Memory and time per iteration are therefore linear in
- * the number of views; S is only p x p. The step for the poses is recomputed
+ * F_i, e_i (66 reals) in the view record. Memory and time per iteration are
+ * therefore linear in the number of views; S is only p x p. The step for the poses is recomputed
  * from F_i, e_i whenever it is needed (trial, then acceptance) with the same
  * operations in the same order, so it is bit-identical and never stored.
  *
  * The damping is Marquardt's (l times the diagonal), which makes the step
  * invariant to the units of each parameter; all solves are Jacobi-scaled.
  * lambda, step acceptance and the generic stop tests follow the library's
- * one LM policy (lm.c, Nielsen's schedule). At the end, one undamped pass gives the
- * exact Schur complement S, and S^-1 is the intrinsics block of (J^T J)^-1:
+ * one LM policy (lm.c, Nielsen's schedule). At the end, one undamped pass
+ * gives the exact Schur complement S, and S^-1 is the intrinsics block of (J^T J)^-1:
  * cov(a) = sigma^2 S^-1 with sigma^2 = sum |e|^2 / (2N - p_total).
  */
 #include "refine.h"
@@ -386,6 +386,8 @@ static void view_step(const zcal_real *r, const zcal_real *da10, zcal_real db[NP
     zcal_schur_back(NS, r + VIEW_R_F, r + VIEW_R_E, da10, db);
 }
 
+/* The intrinsics moved by the free step da (fx following fy with a fixed
+ * aspect ratio). */
 static void apply_intrinsics(const param_map *pm, const zcal_camera *cam, const zcal_real *da,
                              zcal_camera *out)
 {
@@ -441,6 +443,7 @@ static zcal_status trial_pass(const zcal_calib *s, const zcal_camera *ct, const 
     return ZCAL_OK;
 }
 
+/* Every active view's pose moved by its step for da10. */
 static void accept_poses(const zcal_calib *s, const zcal_real *da10)
 {
     uint32_t i;
@@ -612,13 +615,13 @@ static zcal_stop_reason pass_stop(const pass_out *po, const zcal_options *opt, z
 
 /* A trial of the session's LM and what the tests after it need. */
 typedef struct lm_trial {
-    zcal_real da[ZCAL_P_MAX];          /* step of the free intrinsics */
+    zcal_real da[ZCAL_P_MAX];            /* step of the free intrinsics */
     zcal_real da10[ZCAL_NUM_INTRINSICS]; /* the same in the 10 slots */
-    zcal_real pred;                    /* predicted decrease, intrinsics part, then total */
-    zcal_real zstep;                   /* largest |da_j| sqrt(S_jj) */
-    zcal_real cost;                    /* cost at the trial state */
-    zcal_real xrel;                    /* largest relative step */
-    zcal_camera cam;                   /* intrinsics at the trial state */
+    zcal_real pred;                      /* predicted decrease, intrinsics part, then total */
+    zcal_real zstep;                     /* largest |da_j| sqrt(S_jj) */
+    zcal_real cost;                      /* cost at the trial state */
+    zcal_real xrel;                      /* largest relative step */
+    zcal_camera cam;                     /* intrinsics at the trial state */
 } lm_trial;
 
 /* Stop test after an accepted step: the cost at the floor, the decrease
@@ -633,7 +636,8 @@ static zcal_stop_reason step_stop(const pass_out *po, const lm_trial *t, const p
     if (zcal_lm_cost_at_floor(t->cost, po->npts, scale)) {
         return ZCAL_STOP_SMALL_COST;
     }
-    if (zcal_lm_small_decrease(po->cost, t->cost, opt->ftol) && t->pred <= opt->ftol * po->cost) {
+    if (zcal_lm_small_decrease(po->cost, t->cost, opt->ftol) &&
+        zcal_lm_small_prediction(t->pred, po->cost, opt->ftol)) {
         return ZCAL_STOP_FTOL;
     }
     if (t->xrel <= opt->xtol ||
@@ -659,7 +663,7 @@ static ZCAL_NOINLINE int try_step(zcal_calib *s, const param_map *pm, const zcal
     if (solve_step(s, pm, lambda, t->da, t->da10, &t->pred, &t->zstep) != ZCAL_OK) {
         return 0;
     }
-    if (t->pred + po->sum_s <= opt->ftol * po->cost) {
+    if (zcal_lm_small_prediction(t->pred + po->sum_s, po->cost, opt->ftol)) {
         *stop = ZCAL_STOP_FTOL;
         return 0;
     }
