@@ -30,34 +30,10 @@ static inline zcal_real zcal_image_half_diagonal(uint32_t width, uint32_t height
 }
 
 /* The 10-vector fx fy cx cy skew k1 k2 p1 p2 k3 (ZCAL_P_* order) of a camera,
- * and back; from_vec sets valid_radius to 0 (not limited). Inline, so that
- * code which needs only these (the blob reader) links nothing of camera.c. */
-static inline void zcal_camera_to_vec(const zcal_camera *c, zcal_real x[ZCAL_NUM_INTRINSICS])
-{
-    unsigned k;
-    x[ZCAL_P_FX] = c->fx;
-    x[ZCAL_P_FY] = c->fy;
-    x[ZCAL_P_CX] = c->cx;
-    x[ZCAL_P_CY] = c->cy;
-    x[ZCAL_P_SKEW] = c->skew;
-    for (k = 0; k < 5; ++k) {
-        x[ZCAL_P_K1 + k] = c->dist[k];
-    }
-}
-
-static inline void zcal_camera_from_vec(const zcal_real x[ZCAL_NUM_INTRINSICS], zcal_camera *c)
-{
-    unsigned k;
-    c->fx = x[ZCAL_P_FX];
-    c->fy = x[ZCAL_P_FY];
-    c->cx = x[ZCAL_P_CX];
-    c->cy = x[ZCAL_P_CY];
-    c->skew = x[ZCAL_P_SKEW];
-    for (k = 0; k < 5; ++k) {
-        c->dist[k] = x[ZCAL_P_K1 + k];
-    }
-    c->valid_radius = ZR(0);
-}
+ * and back; from_vec sets valid_radius to 0 (not limited). In camera_vec.c,
+ * so that code which needs only these (the blob reader) links nothing else. */
+void zcal_camera_to_vec(const zcal_camera *c, zcal_real x[ZCAL_NUM_INTRINSICS]);
+void zcal_camera_from_vec(const zcal_real x[ZCAL_NUM_INTRINSICS], zcal_camera *c);
 
 /* Project the board point (X, Y, 0) to uv. ZCAL_ERR_BEHIND_CAMERA when
  * Zc <= 0, ZCAL_ERR_NONFINITE on overflow. */
