@@ -170,13 +170,7 @@ static zcal_status add_view_check(const zcal_calib *s, const zcal_point2 *board,
     if (s->priv.n_views >= s->priv.max_views) {
         return ZCAL_ERR_TOO_MANY_VIEWS;
     }
-    if (grid) {
-        bs->pts = 0;
-        bs->cols = s->priv.grid_cols;
-        bs->pitch = s->priv.grid_pitch;
-    } else {
-        zcal_board_src_points(bs, board);
-    }
+    zcal_session_board_src(s, board, bs);
     st = zcal_homography_check_points(bs, image, n, norms);
     return st == ZCAL_OK ? points_inside(s, image, n) : st;
 }

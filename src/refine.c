@@ -600,6 +600,12 @@ static zcal_status covariance(const zcal_calib *s, const param_map *pm, zcal_rea
     return vif < ZR(1) / ZCAL_TOL_SINGULAR_SCHUR ? ZCAL_OK : ZCAL_ERR_SINGULAR;
 }
 
+/* Unknowns of the problem the pass saw: the free intrinsics and 6 per view. */
+static uint32_t unknowns(const param_map *pm, const pass_out *po)
+{
+    return pm->p + NP * po->nviews;
+}
+
 /* Stop test after a pass: the cost at the rounding floor of the pixel scale,
  * or the gradient cosine below gtol. */
 static zcal_stop_reason pass_stop(const pass_out *po, const zcal_options *opt, zcal_real scale)
@@ -632,7 +638,7 @@ typedef struct lm_trial {
 static zcal_stop_reason step_stop(const pass_out *po, const lm_trial *t, const param_map *pm,
                                   const zcal_options *opt, zcal_real scale)
 {
-    const uint32_t pt = pm->p + NP * po->nviews;
+    const uint32_t pt = unknowns(pm, po);
     if (zcal_lm_cost_at_floor(t->cost, po->npts, scale)) {
         return ZCAL_STOP_SMALL_COST;
     }
@@ -682,7 +688,7 @@ static ZCAL_NOINLINE zcal_status lm_finish(const zcal_calib *s, const param_map 
                                            const pass_out *po, uint32_t it, zcal_stop_reason stop,
                                            lm_report *rep)
 {
-    const uint32_t ptotal = pm->p + NP * po->nviews;
+    const uint32_t ptotal = unknowns(pm, po);
     rep->iterations = it;
     rep->stop = stop;
     rep->cost = po->cost;

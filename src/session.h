@@ -101,16 +101,23 @@ static inline zcal_ws_global *zcal_global(const zcal_calib *s)
     return (zcal_ws_global *)(void *)s->priv.global;
 }
 
-/* Board source of view i. */
-static inline void zcal_view_board_src(const zcal_calib *s, uint32_t i, zcal_board_src *b)
+/* Board source of the session: its grid, or else the points pts. */
+static inline void zcal_session_board_src(const zcal_calib *s, const zcal_point2 *pts,
+                                          zcal_board_src *b)
 {
     if (s->priv.grid_cols != 0u) {
         b->pts = 0;
         b->cols = s->priv.grid_cols;
         b->pitch = s->priv.grid_pitch;
     } else {
-        zcal_board_src_points(b, zcal_view_board(s, i));
+        zcal_board_src_points(b, pts);
     }
+}
+
+/* Board source of view i: the grid, or its stored board points. */
+static inline void zcal_view_board_src(const zcal_calib *s, uint32_t i, zcal_board_src *b)
+{
+    zcal_session_board_src(s, zcal_view_board(s, i), b);
 }
 
 static inline void zcal_pose_load(const zcal_real *r, zcal_pose *p)

@@ -25,10 +25,7 @@ static void init_session(zcal_calib *s, const zt_camera *c, uint32_t nv)
 static void test_recovery_noise_free(void **state)
 {
     const unsigned nviews = NV < 12 ? NV : 12;
-    /* under emulation and valgrind (zt_quick) the first tenth of the
-     * cameras; the plain and ASan runs take them all */
-    const unsigned cameras =
-        zt_quick() && ZCAL_TEST_CAMERAS >= 20 ? ZCAL_TEST_CAMERAS / 10u : ZCAL_TEST_CAMERAS;
+    const unsigned cameras = ZT_COUNT(ZCAL_TEST_CAMERAS, ZCAL_TEST_QUICK_CAMERAS);
     double worst[10] = {0}, worst_all = 0.0;
     unsigned c, k, max_it = 0, sum_it = 0;
     zt_rng r;
@@ -81,15 +78,10 @@ static void test_recovery_noise_free(void **state)
 static void test_noise_and_uncertainty(void **state)
 {
     static const double sigmas[] = {0.1, 0.5, 1.0};
-#ifdef ZCAL_TEST_SMALL
-    /* soft float on the smallest core: one noise level under zt_quick */
-    const unsigned nsig = zt_quick() ? 1u : (unsigned)(sizeof sigmas / sizeof sigmas[0]);
-#else
-    const unsigned nsig = (unsigned)(sizeof sigmas / sizeof sigmas[0]);
-#endif
-    /* Under emulation and valgrind (zt_quick) one trial per case: every code
-     * path runs, the statistics are asserted by the plain and ASan runs. */
-    const unsigned trials = zt_quick() ? 1u : ZCAL_TEST_NOISE_TRIALS;
+    /* under zt_quick every code path runs, the statistics are asserted by the
+     * plain and ASan runs */
+    const unsigned nsig = ZT_COUNT(sizeof sigmas / sizeof sigmas[0], ZCAL_TEST_QUICK_NOISE_LEVELS);
+    const unsigned trials = ZT_COUNT(ZCAL_TEST_NOISE_TRIALS, ZCAL_TEST_QUICK_NOISE_TRIALS);
     const unsigned nviews[] = {5, NV >= 12 ? 10 : 6, NV};
     const zt_camera cam = {800, 810, 330, 235, 0, {-0.25, 0.08, 1e-3, -5e-4, 0}, 640, 480};
     unsigned si, vi, t, k;

@@ -268,11 +268,7 @@ static void test_valid_radius_brute_force(void **state)
 #define BF_FINE 64u
 #define BF_STEPS (1024u * BF_FINE)
     const double M = (double)ZCAL_VALID_RADIUS_MAX, h = M / BF_STEPS;
-#ifdef ZCAL_TEST_SMALL
-    const unsigned n = zt_quick() ? 50u : 1500u; /* soft float on the smallest core: a third */
-#else
-    const unsigned n = zt_quick() ? 150u : 1500u;
-#endif
+    const unsigned n = ZT_COUNT(1500u, ZCAL_TEST_QUICK_LENSES);
     unsigned t, folds = 0, none = 0, narrow = 0, ambiguous = 0;
     double worst = 0.0;
     zt_rng rg;

@@ -123,10 +123,8 @@ static void test_many_points(void **state)
     const zt_pose p = {{0.3, -0.2, 0.1}, {-60, -40, 150}};
     double Ht[9];
     zcal_real H[9];
-    /* Under emulation and valgrind (zt_quick) an eighth of a large set (still
-     * rows of 200): the duplicate check is O(n^2); the plain and ASan runs
-     * take them all. */
-    const unsigned n = zt_quick() && BIG_N >= 8000u ? BIG_N / 8u : BIG_N;
+    /* the duplicate check is O(n^2): fewer points under zt_quick */
+    const unsigned n = ZT_COUNT(BIG_N, ZCAL_TEST_QUICK_BIG_POINTS);
     unsigned i;
     (void)state;
     for (i = 0; i < n; ++i) {

@@ -80,7 +80,7 @@ static void test_displaced_corners(void **state)
 {
     /* five data sets; under emulation and valgrind (zt_quick) one, every
      * assertion still made on it */
-    const unsigned trials = zt_quick() ? 1u : 5u;
+    const unsigned trials = ZT_COUNT(5u, 1u);
     zt_rng r;
     unsigned trial;
     (void)state;

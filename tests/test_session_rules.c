@@ -659,11 +659,7 @@ static void test_documented_domain(void **state)
 {
     static const double focal[3] = {1500, 2500, 4000};
     static const double pitch[4] = {1e-6, 1e3, 1e9, 1e12};
-#ifdef ZCAL_TEST_SMALL
-    const unsigned scenes = zt_quick() ? 1u : 10u; /* soft float on the smallest core */
-#else
-    const unsigned scenes = zt_quick() ? 2u : 10u;
-#endif
+    const unsigned scenes = ZT_COUNT(10u, ZCAL_TEST_QUICK_SCENES);
     unsigned k, seed;
     (void)state;
     for (seed = 1; seed <= scenes; ++seed) {

@@ -55,6 +55,9 @@
  * emulation and valgrind, statistical cases run fewer draws. */
 int zt_quick(void);
 
+/* A loop count: full normally, quick under zt_quick() (test_config.h). */
+#define ZT_COUNT(full, quick) (zt_quick() ? (unsigned)(quick) : (unsigned)(full))
+
 /* Add nviews random views of a cols x rows board (pitch 1) to a session.
  * Poses are written to poses[] when not NULL. Returns the number added. */
 unsigned zt_add_views(zcal_calib *s, const zt_camera *cam, unsigned nviews, unsigned cols,
