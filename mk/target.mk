@@ -33,6 +33,9 @@ TGT_GUEST_ENV ?= ZCAL_TEST_QUICK=1
 # under heavier load: a hang is endless, so the bound leaves room for a
 # loaded CI machine.
 TGT_TIMEOUT ?= 600
+# Unit-test programs of one target run this many at a time (the M0+ ones
+# are a long serial chain otherwise).
+TGT_JOBS ?= 2
 # Real corner data for the end-to-end run (made by mk/host.mk from OpenCV's
 # sample images). Override to try other data: make target-test E2E_CORNERS=...
 E2E_CORNERS ?= $(BUILD)/data/left.corners
@@ -210,7 +213,7 @@ target-selftest-$(1): $$(foreach m,0 1 2 3 4 5 6,$(TGT)/$(1)/selftest/selftest-$
 target-$(1): $(TGT)/$(1)/lib-check.txt $(TGT)/$(1)/lib-check-min.txt $(TGT)/$(1)/stack-graph.txt $(TGT)/$(1)/desc.txt
 
 target-unit-$(1): target-$(1) $$($(1)_TESTS) $(TGT)/icount.so
-	@ZT_ICOUNT_PLUGIN=$(TGT)/icount.so $(TT)/tools/run_all.sh $(1) $$($(1)_BOARD) $(TGT_TIMEOUT) $(TGT)/$(1)/unit-summary.txt $$($(1)_TESTS)
+	@ZT_JOBS=$(TGT_JOBS) ZT_ICOUNT_PLUGIN=$(TGT)/icount.so $(TT)/tools/run_all.sh $(1) $$($(1)_BOARD) $(TGT_TIMEOUT) $(TGT)/$(1)/unit-summary.txt $$($(1)_TESTS)
 
 target-e2e-$(1): target-$(1) $(TGT)/$(1)/e2e.elf $(TGT)/$(1)/stack-elf.txt $(TGT)/icount.so
 	@$(TT)/run.sh $$($(1)_BOARD) $(TGT)/$(1)/e2e.elf $(TGT)/$(1)/e2e.log $(TGT_TIMEOUT) \
