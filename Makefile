@@ -115,9 +115,8 @@ TEST_SUITES := test-unit $(TEST_SUITES)
 NPROC := $(shell nproc 2>/dev/null || echo 2)
 test: deps-test
 	@start=$$(date +%s); j='$(if $(filter -j%,$(MAKEFLAGS)),,-j$(NPROC))'; \
-	j1='$(if $(filter -j%,$(MAKEFLAGS)),,-j$(shell echo $$(($(NPROC) + 1))))'; \
 	$(MAKE) --no-print-directory $$j test-unit && \
-	$(MAKE) --no-print-directory $$j1 test-rest && \
+	$(MAKE) --no-print-directory $$j test-rest && \
 	echo "make test: all suites passed in $$(( $$(date +%s) - start )) s ($(TEST_SUITES))"
 # The unit tests alone first (the first verdict within a minute of a fresh
 # clone), then the others together, the longest chain (the emulated targets)

@@ -11,7 +11,10 @@ endif
 # Debian's OpenCV components ship no opencv4.pc (only the umbrella
 # libopencv-dev does), so the include path and the modules are named here.
 # -isystem: the same path as -I, without warnings from OpenCV's headers.
-HOST_CXXFLAGS := -std=c++17 $(OPT) -Wall -Wextra -Werror -Wshadow -MMD -MP \
+# Line tables only (-g1): backtraces and gdb lines, without the full debug
+# information that makes the CLI11/OpenCV-heavy sources compile a third slower.
+HOST_OPT ?= $(filter-out -g,$(OPT)) -g1
+HOST_CXXFLAGS := -std=c++17 $(HOST_OPT) -Wall -Wextra -Werror -Wshadow -MMD -MP \
                  -Iinclude -Ihost_tools -isystem /usr/include/opencv4 $(EXTRA_CXXFLAGS)
 HOST_LIBS     := -lopencv_calib3d -lopencv_imgproc -lopencv_imgcodecs -lopencv_core -lm
 
