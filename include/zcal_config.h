@@ -105,6 +105,24 @@ typedef double zcal_real;
 #define ZCAL_FOLD_MARGIN 0.05
 #endif
 
+/** Pose (zcal_pose.h): default LM iterations per solution. From IPPE's start
+ *  a pose converges in a few iterations; the bound only stops a hopeless one. */
+#ifndef ZCAL_POSE_DEFAULT_MAX_ITER
+#define ZCAL_POSE_DEFAULT_MAX_ITER 50
+#endif
+
+/** Pose: the second planar solution is called ambiguous (ZCAL_POSE_AMBIGUOUS)
+ *  when its RMS is at most this many times the best one's. */
+#ifndef ZCAL_POSE_AMBIGUITY_RATIO
+#define ZCAL_POSE_AMBIGUITY_RATIO 2
+#endif
+
+/** Undistortion map (zcal_undistort.h): fractional bits of a map node's
+ *  source coordinates (signed 32-bit fixed point). */
+#ifndef ZCAL_MAP_FRAC_BITS
+#define ZCAL_MAP_FRAC_BITS 12
+#endif
+
 /** Largest number of points per view (index fits the workspace layout). */
 #ifndef ZCAL_MAX_POINTS_PER_VIEW
 #define ZCAL_MAX_POINTS_PER_VIEW 65535u
@@ -133,6 +151,12 @@ typedef double zcal_real;
 #endif
 
 /* ---- Nonsense combinations -------------------------------------------------- */
+#if ZCAL_POSE_DEFAULT_MAX_ITER < 1 || ZCAL_POSE_DEFAULT_MAX_ITER > ZCAL_LM_HARD_MAX_ITER
+#error "ZCAL_POSE_DEFAULT_MAX_ITER must be in 1..ZCAL_LM_HARD_MAX_ITER"
+#endif
+#if ZCAL_MAP_FRAC_BITS < 5 || ZCAL_MAP_FRAC_BITS > 16
+#error "ZCAL_MAP_FRAC_BITS must be in 5..16"
+#endif
 #if ZCAL_SVD_MAX_SWEEPS < 1
 #error "ZCAL_SVD_MAX_SWEEPS must be at least 1"
 #endif
