@@ -17,6 +17,10 @@
 #               shadow session (double, float)
 #   workspace   session calls on a workspace overwritten between calls
 #               (double, float)
+#   pose        zcal_pose_planar/points and zcal_undistort_points on arbitrary
+#               and synthetic views (double, float)
+#   umap        the new camera, the undistortion map and the streaming remap
+#               on arbitrary cameras and sizes (double, float)
 #   corners     zc::parse_corners from host_tools/corners.cpp    (C++)
 #
 # Every harness and the library under it are built with ASan + UBSan +
@@ -32,7 +36,7 @@ FUZZ_SAN   := -fsanitize=address,undefined,float-divide-by-zero,float-cast-overf
 FUZZ_CFLAGS := -std=c99 -g -O1 -ffp-contract=off -Wall -Wextra -Werror $(FUZZ_SAN) -Iinclude -Isrc
 FUZZ_CXXFLAGS := -std=c++17 -g -O1 -Wall -Wextra -Werror $(FUZZ_SAN) -Ihost_tools
 
-FUZZ_C_TARGETS := homography calib blob sequence workspace
+FUZZ_C_TARGETS := homography calib blob sequence workspace pose umap
 FUZZ_TARGETS   := $(FUZZ_C_TARGETS) corners
 # Binaries: one per C target and precision, plus the C++ parser.
 FUZZ_BINS := $(foreach t,$(FUZZ_C_TARGETS),$(FUZZ_DIR)/bin/$(t)-f64 $(FUZZ_DIR)/bin/$(t)-f32) \
@@ -47,6 +51,8 @@ FUZZ_RUNS_blob       ?= 2000000
 FUZZ_RUNS_sequence   ?= 1000000
 FUZZ_RUNS_workspace  ?= 1000000
 FUZZ_RUNS_corners    ?= 500000
+FUZZ_RUNS_pose       ?= 100000
+FUZZ_RUNS_umap       ?= 100000
 FUZZ_SEED            ?= 1
 FUZZ_SMOKE_RUNS      ?= 3000
 FUZZ_SMOKE_SECONDS   ?= 8
@@ -57,6 +63,8 @@ FUZZ_MAXLEN_blob       := 512
 FUZZ_MAXLEN_sequence   := 4096
 FUZZ_MAXLEN_workspace  := 4096
 FUZZ_MAXLEN_corners    := 4096
+FUZZ_MAXLEN_pose       := 4096
+FUZZ_MAXLEN_umap       := 1024
 FUZZ_OPTS = -seed=$(FUZZ_SEED) -timeout=20 -rss_limit_mb=2048 -print_final_stats=1
 
 # target name of a binary path: build/fuzz/bin/calib-f32 -> calib
@@ -154,6 +162,8 @@ define fuzz_run_all
 	    blob)       runs=$(FUZZ_RUNS_blob);       ml=$(FUZZ_MAXLEN_blob);; \
 	    sequence)   runs=$(FUZZ_RUNS_sequence);   ml=$(FUZZ_MAXLEN_sequence);; \
 	    workspace)  runs=$(FUZZ_RUNS_workspace);  ml=$(FUZZ_MAXLEN_workspace);; \
+	    pose)       runs=$(FUZZ_RUNS_pose);       ml=$(FUZZ_MAXLEN_pose);; \
+	    umap)       runs=$(FUZZ_RUNS_umap);       ml=$(FUZZ_MAXLEN_umap);; \
 	    *)          runs=$(FUZZ_RUNS_corners);    ml=$(FUZZ_MAXLEN_corners);; \
 	  esac; \
 	  [ -n "$(1)" ] && runs=$(1); \

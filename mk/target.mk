@@ -248,6 +248,31 @@ $(TGT)/e2e/e2e_ref.h: $(TGT)/e2e/e2e_ref
 	$< > $@.tmp
 	@mv $@.tmp $@
 
+# ---- using the calibration: pose, undistortion map, remap of a frame -------
+# On the boards with room for a 640x480 frame (and its two outputs): the
+# Cortex-M4F and M7. The Cortex-M0+ runs the same calls in its unit tests.
+USE_TARGETS := m4f m7
+$(TGT)/use/use_ref: $(TT)/use/use_ref.c $(TT)/use/use_frame.h $(TGT)/e2e/e2e_data.h $(TGT)/e2e/e2e_ref.h $(LIB64) $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(HOST_CC) -std=c99 -Wall -Wextra -Werror -ffp-contract=off -O2 -Iinclude -I$(TGT)/e2e -I$(TT)/use $< $(LIB64) -lm -o $@
+$(TGT)/use/use_ref.h: $(TGT)/use/use_ref
+	$< > $@.tmp
+	@mv $@.tmp $@
+
+define USE_RULES
+$(TGT)/$(1)/use.elf: $(TT)/use/use_target.c $(TT)/use/use_frame.h $(TGT)/use/use_ref.h $(TGT)/e2e/e2e_data.h $(TGT)/e2e/e2e_ref.h $$($(1)_RT) $$($(1)_LIB) $$($(1)_LD) $(TT)/sections.ld $(LIB_HDRS) $(TT)/rt.h
+	@mkdir -p $$(@D)
+	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) -std=c99 -Wall -Wextra -Werror -Wdouble-promotion -ffp-contract=off -Os -g \
+	  -Iinclude -I$(TT) -I$(TT)/use -I$(TGT)/e2e -I$(TGT)/use -DZT_BOARD='"$$($(1)_BOARD)"' -c $$< -o $$(@:.elf=.o)
+	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$(@:.elf=.o) $$($(1)_LIB) -lm -o $$@
+.PHONY: target-use-$(1)
+target-use-$(1): target-$(1) $(TGT)/$(1)/use.elf $(TGT)/icount.so
+	@$(TT)/run.sh $$($(1)_BOARD) $(TGT)/$(1)/use.elf $(TGT)/$(1)/use.log $(TGT_TIMEOUT) \
+	  -plugin $(TGT)/icount.so,out=$(TGT)/$(1)/use.icount,mark=$$$$($(ARM_NM) $(TGT)/$(1)/use.elf | awk '$$$$3 == "zt_mark" {print $$$$1}')
+target-test-$(1): target-use-$(1)
+endef
+$(foreach t,$(USE_TARGETS),$(eval $(call USE_RULES,$(t))))
+
 # ---- all of it, then the figures --------------------------------------------
 target-test: $(addprefix target-test-,$(TARGETS))
 	@$(TT)/tools/report.sh $(TGT) $(TARGETS) > $(TGT)/report.md

@@ -31,6 +31,8 @@
 #include "scene4.h"
 #include "ztest.h"
 #include "zcal.h"
+#include "zcal_pose.h"
+#include "zcal_undistort.h"
 
 /* ==== The scene (tests/support/scene4.c), with a full lens for projection ==== */
 
@@ -682,6 +684,280 @@ static void test_nonfinite_session_options(void **state)
     end();
 }
 
+
+/* ==== Using a calibration: pose, points, new camera, map ===================== */
+
+/* The points of a view that get each value: all of them normally; under
+ * emulation and valgrind (zt_quick) the first, a middle and the last. */
+static unsigned use_points(unsigned *idx)
+{
+    unsigned n = 0, p;
+    for (p = 0; p < ZS_NP; p++) {
+        if (!zt_quick() || p == 0u || p == ZS_NP / 2u || p == ZS_NP - 1u) idx[n++] = p;
+    }
+    return n;
+}
+
+static void use_camera(zcal_camera *c)
+{
+    zcal_real vr = 0;
+    zs_camera(c);
+    assert_int_equal(zcal_camera_valid_radius(c, &vr, NULL), ZCAL_OK);
+    c->valid_radius = vr;
+}
+
+static int pose_result_finite(const zcal_pose_result *r)
+{
+    uint32_t s;
+    if (r->count < 1u || r->count > ZCAL_POSE_MAX_SOLUTIONS) return 0;
+    for (s = 0; s < r->count; s++) {
+        const zcal_pose_solution *p = &r->sol[s];
+        if (!all_finite(p->pose.rvec, 3) || !all_finite(p->pose.tvec, 3) || !finite_r(p->rms) ||
+            !all_finite(p->cov, 36)) return 0;
+    }
+    return 1;
+}
+
+static const zcal_status doc_pose[] = {
+    ZCAL_ERR_NULL, ZCAL_ERR_ARG, ZCAL_ERR_TOO_FEW_POINTS, ZCAL_ERR_NONFINITE, ZCAL_ERR_DUPLICATE_POINTS,
+    ZCAL_ERR_COLLINEAR, ZCAL_ERR_EDGE_ON, ZCAL_ERR_BEYOND_VALID_RADIUS, ZCAL_ERR_DEGENERATE_VIEW,
+    ZCAL_ERR_BEHIND_CAMERA, ZCAL_ERR_NO_CONVERGENCE, ZCAL_ERR_SINGULAR};
+
+/* Object points of view 2 lifted off the board plane (a 3-D target), and their pixels. */
+static void use_object(zcal_point3 *obj, zcal_point2 *im)
+{
+    zcal_camera cam;
+    zcal_pose pose;
+    zcal_point2 b[ZS_NP], i2[ZS_NP];
+    unsigned p;
+    zs_camera(&cam);
+    zs_pose(2, &pose);
+    zs_view(2, b, i2);
+    for (p = 0; p < ZS_NP; p++) {
+        zcal_real X[3], uv[2];
+        obj[p].x = b[p].x;
+        obj[p].y = b[p].y;
+        obj[p].z = (zcal_real)(((p * 7u) % 5u) * 8u) - (zcal_real)16;
+        X[0] = obj[p].x;
+        X[1] = obj[p].y;
+        X[2] = obj[p].z;
+        assert_int_equal(zcal_camera_project(&cam, &pose, X, uv, NULL), ZCAL_OK);
+        im[p].x = uv[0];
+        im[p].y = uv[1];
+    }
+}
+
+/* One pose call (planar or 3-D) with value k at slot `what` (already placed). */
+static void pose_call(int three_d, const zcal_camera *cam, const zcal_point2 *b, const zcal_point3 *obj,
+                      const zcal_point2 *im, const zcal_pose_options *opt, const char *what, int k)
+{
+    zcal_pose_result res, res0;
+    zcal_status st;
+    memset(&res, PAT, sizeof res);
+    memcpy(&res0, &res, sizeof res);
+    st = three_d ? zcal_pose_points(cam, obj, im, ZS_NP, opt, &res) : zcal_pose_planar(cam, b, im, ZS_NP, opt, &res);
+    verdict(three_d ? "zcal_pose_points" : "zcal_pose_planar", what, k, 1, st, doc_pose, NLIST(doc_pose),
+            pose_result_finite(&res), memcmp(&res, &res0, sizeof res) == 0);
+}
+
+static void test_nonfinite_pose(void **state)
+{
+    static const char *const opt_name[8] = {"guess r0", "guess r1", "guess r2", "guess t0", "guess t1", "guess t2",
+                                            "sigma", "ambiguity_ratio"};
+    unsigned idx[ZS_NP], np = use_points(idx);
+    int k, i, three_d;
+    (void)state;
+    begin();
+    for (three_d = 0; three_d < 2; three_d++) {
+        for (k = 0; k < NVALS; k++) {
+            for (i = 0; i < CAM_REALS + 8 + (int)(np * 5u); i++) {
+                zcal_camera cam;
+                zcal_real *cs[CAM_REALS];
+                zcal_point2 b[ZS_NP], im[ZS_NP];
+                zcal_point3 obj[ZS_NP];
+                zcal_pose_options opt;
+                const char *what;
+                char buf[16];
+                use_camera(&cam);
+                camera_slots(&cam, cs);
+                zs_view(2, b, im);
+                if (three_d) use_object(obj, im);
+                zcal_pose_options_default(&opt);
+                if (i < CAM_REALS) {
+                    *cs[i] = val(k);
+                    what = cam_name[i];
+                } else if (i < CAM_REALS + 8) {
+                    const int q = i - CAM_REALS;
+                    if (q < 6) {
+                        opt.flags = ZCAL_POSE_USE_GUESS;
+                        zs_pose(2, &opt.guess);
+                        if (q < 3) opt.guess.rvec[q] = val(k); else opt.guess.tvec[q - 3] = val(k);
+                    } else if (q == 6) {
+                        opt.sigma = val(k);
+                    } else {
+                        opt.ambiguity_ratio = val(k);
+                    }
+                    what = opt_name[q];
+                } else {
+                    const unsigned q = (unsigned)(i - CAM_REALS - 8), p = idx[q / 5u], c = q % 5u;
+                    if (c == 4u && !three_d) continue; /* no Z on a plane */
+                    if (c == 0u) { if (three_d) obj[p].x = val(k); else b[p].x = val(k); }
+                    else if (c == 1u) { if (three_d) obj[p].y = val(k); else b[p].y = val(k); }
+                    else if (c == 2u) im[p].x = val(k);
+                    else if (c == 3u) im[p].y = val(k);
+                    else obj[p].z = val(k);
+                    buf[0] = c < 2u || c == 4u ? 'o' : 'i';
+                    buf[1] = (char)('0' + p / 10u);
+                    buf[2] = (char)('0' + p % 10u);
+                    buf[3] = c == 4u ? 'z' : (c % 2u) ? 'y' : 'x';
+                    buf[4] = '\0';
+                    what = buf;
+                }
+                pose_call(three_d, &cam, b, obj, im, &opt, what, k);
+            }
+        }
+    }
+    end();
+}
+
+/* zcal_undistort_points: a bad camera or new camera fails the call; a bad
+ * point is that point's own status (NaN out), the others done. */
+static void test_nonfinite_undistort_points(void **state)
+{
+    static const zcal_status doc_call[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG};
+    unsigned idx[ZS_NP], np = use_points(idx);
+    int k, i;
+    (void)state;
+    begin();
+    for (k = 0; k < NVALS; k++) {
+        for (i = 0; i < 2 * CAM_REALS + (int)(np * 2u); i++) {
+            zcal_camera cam, ncam;
+            zcal_real *cs[CAM_REALS], *ns[CAM_REALS];
+            zcal_point2 b[ZS_NP], im[ZS_NP], out[ZS_NP], out0[ZS_NP];
+            zcal_status pst[ZS_NP], st;
+            uint32_t refused = 77, bad = 0, p;
+            int point = -1;
+            const char *what;
+            use_camera(&cam);
+            memset(&ncam, 0, sizeof ncam);
+            ncam.fx = 500;
+            ncam.fy = 500;
+            ncam.cx = 320;
+            ncam.cy = 240;
+            camera_slots(&cam, cs);
+            camera_slots(&ncam, ns);
+            zs_view(1, b, im);
+            if (i < CAM_REALS) {
+                *cs[i] = val(k);
+                what = cam_name[i];
+            } else if (i < 2 * CAM_REALS) {
+                *ns[i - CAM_REALS] = val(k);
+                what = cam_name[i - CAM_REALS];
+            } else {
+                const unsigned q = (unsigned)(i - 2 * CAM_REALS);
+                point = (int)idx[q / 2u];
+                if (q % 2u) im[point].y = val(k); else im[point].x = val(k);
+                what = q % 2u ? "point y" : "point x";
+            }
+            memset(out, PAT, sizeof out);
+            memcpy(out0, out, sizeof out);
+            st = zcal_undistort_points(&cam, im, ZS_NP, &ncam, out, &refused, pst);
+            if (st != ZCAL_OK) {
+                verdict("zcal_undistort_points", what, k, 1, st, doc_call, NLIST(doc_call), 1,
+                        memcmp(out, out0, sizeof out) == 0);
+                continue;
+            }
+            verdict("zcal_undistort_points", what, k, point < 0, st, doc_call, NLIST(doc_call), 1, 1);
+            for (p = 0; p < ZS_NP; p++) {
+                const int ok = pst[p] == ZCAL_OK;
+                bad += !ok;
+                if (ok != (finite_r(out[p].x) && finite_r(out[p].y)))
+                    VIOLATION("zcal_undistort_points, %s = %s: point %u status %s with output %g %g\n", what,
+                              val_name[k], (unsigned)p, zcal_status_str(pst[p]), (double)out[p].x, (double)out[p].y);
+                if ((int)p == point && nonfinite_val(k) && ok)
+                    VIOLATION("zcal_undistort_points, %s = %s: non-finite point accepted\n", what, val_name[k]);
+                if ((int)p != point && !ok)
+                    VIOLATION("zcal_undistort_points, %s = %s: point %u refused (%s)\n", what, val_name[k],
+                              (unsigned)p, zcal_status_str(pst[p]));
+            }
+            if (bad != refused)
+                VIOLATION("zcal_undistort_points, %s = %s: %u refused, statuses say %u\n", what, val_name[k],
+                          (unsigned)refused, (unsigned)bad);
+        }
+    }
+    end();
+}
+
+static void test_nonfinite_new_camera_and_map(void **state)
+{
+    static const zcal_status doc_new[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG,
+                                          ZCAL_ERR_BEYOND_VALID_RADIUS};
+    static const zcal_status doc_init[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG};
+    static const zcal_status doc_row[] = {ZCAL_ERR_NULL, ZCAL_ERR_ARG, ZCAL_ERR_CORRUPT};
+    static zcal_map_node row[ZCAL_MAP_NODES(ZS_W, 4)], row0[ZCAL_MAP_NODES(ZS_W, 4)];
+    int k, i;
+    (void)state;
+    begin();
+    for (k = 0; k < NVALS; k++) {
+        for (i = 0; i < 3 * CAM_REALS + 1; i++) {
+            zcal_camera cam, ncam, out, out0;
+            zcal_real *cs[CAM_REALS], *ns[CAM_REALS], alpha = 0;
+            zcal_rect roi, roi0;
+            zcal_umap m, m0;
+            zcal_status st;
+            const char *what;
+            use_camera(&cam);
+            assert_int_equal(zcal_undistort_new_camera(&cam, ZS_W, ZS_H, 0, 0, 0, &ncam, NULL), ZCAL_OK);
+            camera_slots(&cam, cs);
+            camera_slots(&ncam, ns);
+            if (i == 3 * CAM_REALS) {
+                alpha = val(k);
+                what = "alpha";
+            } else if (i < CAM_REALS) {
+                *cs[i] = val(k);
+                what = cam_name[i];
+            } else if (i < 2 * CAM_REALS) {
+                *ns[i - CAM_REALS] = val(k);
+                what = cam_name[i - CAM_REALS];
+            } else {
+                what = cam_name[i - 2 * CAM_REALS]; /* injected into the map after init, below */
+            }
+            if (i < CAM_REALS || i == 3 * CAM_REALS) {
+                memset(&out, PAT, sizeof out);
+                memset(&roi, PAT, sizeof roi);
+                out0 = out;
+                roi0 = roi;
+                st = zcal_undistort_new_camera(&cam, ZS_W, ZS_H, alpha, 0, 0, &out, &roi);
+                verdict("zcal_undistort_new_camera", what, k, 1, st, doc_new, NLIST(doc_new),
+                        finite_r(out.fx) && finite_r(out.fy) && finite_r(out.cx) && finite_r(out.cy),
+                        memcmp(&out, &out0, sizeof out) == 0 && memcmp(&roi, &roi0, sizeof roi) == 0);
+                if (i == 3 * CAM_REALS) continue;
+            }
+            memset(&m, PAT, sizeof m);
+            m0 = m;
+            st = zcal_umap_init(&m, &cam, &ncam, ZS_W, ZS_H, ZS_W, ZS_H, 4);
+            if (i < 2 * CAM_REALS) {
+                verdict("zcal_umap_init", what, k, 1, st, doc_init, NLIST(doc_init), 1,
+                        memcmp(&m, &m0, sizeof m) == 0);
+                continue;
+            }
+            assert_int_equal(st, ZCAL_OK);
+            {   /* a map changed from outside: its cameras' reals */
+                zcal_real *ms[CAM_REALS];
+                const int q = i - 2 * CAM_REALS;
+                camera_slots(q % 2 ? &m.new_cam : &m.cam, ms);
+                *ms[q] = val(k);
+            }
+            memset(row, PAT, sizeof row);
+            memcpy(row0, row, sizeof row);
+            st = zcal_umap_row(&m, 3, row, NULL);
+            verdict("zcal_umap_row (map changed after init)", what, k, 1, st, doc_row, NLIST(doc_row), 1,
+                    memcmp(row, row0, sizeof row) == 0);
+        }
+    }
+    end();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -693,6 +969,9 @@ int main(void)
         cmocka_unit_test(test_nonfinite_session_points),
         cmocka_unit_test(test_nonfinite_session_pitch),
         cmocka_unit_test(test_nonfinite_session_options),
+        cmocka_unit_test(test_nonfinite_pose),
+        cmocka_unit_test(test_nonfinite_undistort_points),
+        cmocka_unit_test(test_nonfinite_new_camera_and_map),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

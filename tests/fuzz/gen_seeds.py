@@ -212,6 +212,26 @@ def corners(d):
     write(d, 'split_view', b'image_size 9 9\na 0 0 1 1\nb 0 0 1 1\na 1 1 2 2\n')
 
 
+def pose(d, r):
+    # [mode] [count] [options byte] then generator bytes (see fuzz_pose.c):
+    # modes 0 raw, 1 planar projection, 2 3-D projection, 3 special camera;
+    # 0x20 NULL options, 0x40 raw points through the 3-D call
+    for mode, count, opts in ((1, 54, 0), (1, 20, 0), (1, 4, 0), (2, 30, 0), (2, 8, 0),
+                              (1, 54, 1), (1, 35, 2), (3, 24, 0), (0, 12, 0), (0x40, 10, 0),
+                              (0x21, 48, 0), (1, 40, 12)):
+        write(d, 'mode%d_n%d_o%d' % (mode, count, opts), bytes([mode, count, opts]) + rnd(r, 900))
+    write(d, 'too_many', bytes([0x81, 252, 0]))
+    write(d, 'too_few', bytes([1, 3, 0]) + rnd(r, 60))
+
+
+def umap(d, r):
+    # [mode] then camera, sizes, step, border, alpha, frame bytes (see fuzz_umap.c)
+    for mode in (0, 0, 0, 1, 2):
+        write(d, 'mode%d_%d' % (mode, len(os.listdir(d)) if os.path.isdir(d) else 0),
+              bytes([mode]) + rnd(r, 700))
+    write(d, 'small', bytes([0]) + rnd(r, 40) + bytes([20, 40, 0, 20, 30, 0, 20, 40, 0, 20, 30, 0, 10, 3, 0]))
+
+
 def main():
     root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(HERE, 'corpus')
     r = random.Random(20240607)
@@ -222,6 +242,9 @@ def main():
     sequence(os.path.join(root, 'sequence'), r2)
     workspace(os.path.join(root, 'workspace'), r2)
     corners(os.path.join(root, 'corners'))
+    r3 = random.Random(20261215)  # the use-the-calibration targets' own stream
+    pose(os.path.join(root, 'pose'), r3)
+    umap(os.path.join(root, 'umap'), r3)
 
 
 if __name__ == '__main__':

@@ -19,6 +19,41 @@ goal() { # value limit -> "met" or "missed by X"
   awk -v v="$1" -v l="$2" -v u="$3" 'BEGIN { if (v <= l) printf "met (%s%% of the goal)", int(100 * v / l + 0.5); else printf "**missed** by %s %s (%d%%)", v - l, u, int(100 * (v - l) / l + 0.5) }'
 }
 fig() { sed -n "s/^zt-fig $1 //p" "$2" | tail -n 1; }
+# Rows of the "use the calibration" run (tests/target/use/use_target.c):
+# marks in pairs, two per view's pose, then undistort_points, new_camera,
+# umap_init, strip_rows, map_rows, remap_frame.
+use_rows() {
+  t=$1 d=$2 L=$3
+  nviews=$(fig pose_views "$d/use.log")
+  set -- $(sed -n 's/^mark //p' "$d/use.icount")
+  need=$((2 * nviews + 12))
+  if [ $# -lt $need ]; then echo "report: $d/use.icount: $# marks, $need expected" >&2; return 1; fi
+  marks="$*"
+  pair() { echo "$marks" | awk -v k="$1" '{ print $(2 * k + 2) - $(2 * k + 1) }'; }
+  pose0=$(pair 0)
+  posemax=$(echo "$marks" | awk -v n="$nviews" '{ m = 0; for (k = 0; k < n; k++) { v = $(2 * k + 2) - $(2 * k + 1); if (v > m) m = v } print m }')
+  k=$nviews
+  i_und=$(pair $k) i_ncam=$(pair $((k + 1))) i_init=$(pair $((k + 2))) i_strip=$(pair $((k + 3)))
+  i_rows=$(pair $((k + 4))) i_remap=$(pair $((k + 5)))
+  w=$(fig remap_width "$d/use.log") h=$(fig remap_height "$d/use.log")
+  ppx=$(awk -v i="$i_remap" -v n=$((w * h)) 'BEGIN { printf "%.1f", i / n }')
+  ppx_int=$(awk -v i="$i_remap" -v n=$((w * h)) 'BEGIN { printf "%d", i / n + 0.999 }')
+  nodes=$(fig map_nodes "$d/use.log")
+  strip=$(fig strip_rows "$d/use.log") span=$(fig span_max "$d/use.log")
+  st_remap=$(fig remap_state_bytes "$d/use.log") st_map=$(fig map_state_bytes "$d/use.log")
+  nrows=$(fig node_rows_bytes "$d/use.log") ring=$(fig ring_bytes "$d/use.log") tab=$(fig table_bytes "$d/use.log")
+  sk() { awk -v n="$1" '$1 == "zt-fig" && $2 == "stack" && $3 == n { print $4 }' "$d/use.log" | tail -n 1; }
+  ok=$(grep -c '^use: PASS' "$d/use.log")
+  g() { [ "$t" = m4f ] && echo "$1" || echo "—"; }
+  echo "| Planar pose, 54-point view, both solutions refined (view 1; slowest of $nviews views) | $(num $pose0) ($(num $posemax)) instructions | $(g "≤ 300 k: $(goal $posemax 300000 instructions)") | \`make target-use-$t\` → marks in $L/use.icount (tests/target/use/use_target.c) |"
+  echo "| Undistortion of 54 points / new camera matrix (alpha 0) | $(num $i_und) / $(num $i_ncam) instructions | — | same |"
+  echo "| Map set-up / ring size (walks the map) / every grid row ($nodes nodes, 16-px grid) | $(num $i_init) / $(num $i_strip) / $(num $i_rows) instructions | — | same |"
+  echo "| Remap of a ${w}×${h} 8-bit frame, map rows generated on the way | $(num $i_remap) instructions = $ppx per output pixel | $(g "≤ 30: $(goal $ppx_int 30 instructions)") | same |"
+  echo "| Map generation RAM: two grid rows + map + remap state | $nrows + $st_map + $st_remap B; stack $(sk zcal_umap_row) B | ≤ two grid rows + a constant | same, \`zt-fig\` lines in $L/use.log |"
+  echo "| Remap RAM, sample camera: ring of $strip source rows × $w + row table + the above | $(num $ring) + $tab + $((nrows + st_map + st_remap)) B; stack $(sk zcal_remap_row) B | ≤ the largest vertical spread of one output row + 2 = $span rows: $( [ "$strip" -le "$span" ] && echo met || echo "**missed** by $((strip - span)) rows") | same |"
+  echo "| Stack: pose / undistort points / new camera (measured) | $(sk zcal_pose_planar) / $(sk zcal_undistort_points) / $(sk zcal_undistort_new_camera) B | — | same |"
+  echo "| Use run checked against host double (poses of $nviews views, new camera, frame; streamed = whole-frame) | $( [ "$ok" -ge 1 ] && echo pass || echo '**fail**') | pass | $L/use.log |"
+}
 
 nv=$(sed -n 's/^zt-fig views //p' "$dir/$1/e2e.log" 2>/dev/null | tail -n 1)
 np=$(sed -n 's/^e2e: .*, \([0-9]*\) views, \([0-9]*\) points.*/\2/p' "$dir/$1/e2e.log" 2>/dev/null | tail -n 1)
@@ -73,7 +108,7 @@ for t in "$@"; do
   # The static bound must hold the measurement: a measured call deeper than
   # the bound from the disassembly means the analysis missed something.
   over=$(awk -v E="$d/stack-elf.txt" 'BEGIN { while ((getline l < E) > 0) { split(l, a, " "); if (a[1] == "entry") e[a[2]] = a[3] } }
-    $1 == "zt-fig" && $2 == "stack" && ($3 in e) && $4 > e[$3] { printf " %s (measured %s > bound %s)", $3, $4, e[$3] }' "$d/e2e.log")
+    $1 == "zt-fig" && $2 == "stack" && ($3 in e) && $4 > e[$3] { printf " %s (measured %s > bound %s)", $3, $4, e[$3] }' "$d/e2e.log" $( [ -s "$d/use.log" ] && echo "$d/use.log"))
   if [ -n "$over" ]; then echo "report: $t: stack measured above the static bound:$over" >&2; fail=1; fi
   wc_graph=$(awk '$1 == "entry" && $3 > m { m = $3; n = $2 } END { print m + 0, n }' "$d/stack-graph.txt")
   wc_elf=$(awk '$1 == "entry" && $3 > m { m = $3; n = $2 } END { print m + 0, n }' "$d/stack-elf.txt")
@@ -111,6 +146,10 @@ for t in "$@"; do
   if [ -s "$d/unit-summary.txt" ]; then
     echo "| Unit-test programs passed | $(sed -n 's/^passed //p' "$d/unit-summary.txt") | all | \`make target-unit-$t\` |"
   fi
+  if [ -s "$d/use.log" ] && [ -s "$d/use.icount" ]; then
+    use_rows "$t" "$d" "$L" || fail=1
+  fi
+  echo "| Flash of the modules for using a calibration (text + rodata) | $(awk '$1 == "size" && $3 ~ /^(pose|undistort|umap|remap)/ { printf "%s%s %d B", (n++ ? ", " : ""), $3, $4 + $5 }' "$d/lib-check.txt") | — | \`make target-$t\` → $L/lib-check.txt |"
   echo
   echo "What dominates ($t):"
   echo
@@ -122,11 +161,12 @@ for t in "$@"; do
   echo
   echo "| Entry point | call graph (library) | disassembly (all code) | measured |"
   echo "|---|---:|---:|---:|"
-  awk -v G="$d/stack-graph.txt" -v E="$d/stack-elf.txt" -v L="$d/e2e.log" '
+  awk -v G="$d/stack-graph.txt" -v E="$d/stack-elf.txt" -v L="$d/e2e.log" -v U="$( [ -s "$d/use.log" ] && echo "$d/use.log")" '
     BEGIN {
       while ((getline l < G) > 0) { split(l, a, " "); if (a[1] == "entry") { g[a[2]] = a[3]; order[++n] = a[2] } }
       while ((getline l < E) > 0) { split(l, a, " "); if (a[1] == "entry") e[a[2]] = a[3] }
       while ((getline l < L) > 0) { split(l, a, " "); if (a[1] == "zt-fig" && a[2] == "stack") m[a[3]] = a[4] }
+      while (U != "" && (getline l < U) > 0) { split(l, a, " "); if (a[1] == "zt-fig" && a[2] == "stack") m[a[3]] = a[4] }
       for (i = 1; i <= n; i++) { f = order[i]; printf "| %s | %s | %s | %s |\n", f, g[f], (f in e ? e[f] : "—"), (f in m ? m[f] : "—") }
       if ("calibration_total" in m) printf "| whole calibration (init + add_view + solve) | | | %s |\n", m["calibration_total"]
     }'
