@@ -282,33 +282,48 @@ zcal_status zcal_camera_distort(const zcal_camera *cam, const zcal_real xy[2], z
     return ZCAL_OK;
 }
 
-/* Newton on f(x, y) = distort(x, y) - (xd, yd), started at (xd, yd). With a
- * valid radius, a pixel the lens cannot reach inside it (distorted radius
- * beyond r L(r) at the valid radius, with a margin for the tangential terms
- * that Newton's own check below then settles) is refused before iterating, so
- * Newton never wanders onto the folded branch. */
-zcal_status zcal_camera_undistort(const zcal_camera *cam, const zcal_real uv[2], zcal_real xy[2])
+zcal_status zcal_camera_undistort_prepare(const zcal_camera *cam, zcal_real *lim2)
 {
-    zcal_real td[2], x, y;
-    unsigned it;
-    if (cam == 0 || uv == 0 || xy == 0) {
-        return ZCAL_ERR_NULL;
-    }
-    if (!zcal_camera_finite(cam) || !zcal_all_finite(uv, 2)) {
+    if (!zcal_camera_finite(cam)) {
         return ZCAL_ERR_NONFINITE;
     }
     if (!(zfabs(cam->fx) > ZR(0)) || !(zfabs(cam->fy) > ZR(0)) || !radius_ok(cam)) {
         return ZCAL_ERR_ARG;
     }
-    td[1] = (uv[1] - cam->cy) / cam->fy;
-    td[0] = (uv[0] - cam->cx - cam->skew * td[1]) / cam->fx;
+    *lim2 = ZR(0);
     if (cam->valid_radius > ZR(0)) {
+        /* r L(r) at the valid radius, plus a margin for the tangential terms
+         * (at most 3 (|p1| + |p2|) r^2 in either coordinate) */
         const zcal_real rdv = zcal_lens_radial(cam->dist, cam->valid_radius);
         const zcal_real tang = ZR(3) * (zfabs(cam->dist[2]) + zfabs(cam->dist[3])) *
                                cam->valid_radius * cam->valid_radius;
-        if (!(td[0] * td[0] + td[1] * td[1] <= zsq(rdv + tang))) {
-            return ZCAL_ERR_BEYOND_VALID_RADIUS;
-        }
+        *lim2 = zsq(rdv + tang);
+    }
+    return ZCAL_OK;
+}
+
+/* Newton on f(x, y) = distort(x, y) - (xd, yd), started at (xd, yd). With a
+ * valid radius, a pixel the lens cannot reach inside it (distorted radius
+ * beyond r L(r) at the valid radius, with a margin for the tangential terms
+ * that Newton's own check below then settles: lim2 of
+ * zcal_camera_undistort_prepare()) is refused before iterating, so Newton
+ * never wanders onto the folded branch. The stop rule: a step below
+ * ZCAL_TOL_STEP relative. Newton converges quadratically away from the fold,
+ * so the point it returns is exact to rounding; at the fold itself (a
+ * double root) it converges linearly with ratio 1/2 and the last step bounds
+ * the error. */
+zcal_status zcal_camera_undistort_one(const zcal_camera *cam, zcal_real lim2,
+                                      const zcal_real uv[2], zcal_real xy[2])
+{
+    zcal_real td[2], x, y;
+    unsigned it;
+    if (!zcal_all_finite(uv, 2)) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    td[1] = (uv[1] - cam->cy) / cam->fy;
+    td[0] = (uv[0] - cam->cx - cam->skew * td[1]) / cam->fx;
+    if (cam->valid_radius > ZR(0) && !(td[0] * td[0] + td[1] * td[1] <= lim2)) {
+        return ZCAL_ERR_BEYOND_VALID_RADIUS;
     }
     x = td[0];
     y = td[1];
@@ -338,4 +353,22 @@ zcal_status zcal_camera_undistort(const zcal_camera *cam, const zcal_real uv[2],
         }
     }
     return ZCAL_ERR_NO_CONVERGENCE;
+}
+
+/* A non-finite point is ZCAL_ERR_NONFINITE whatever the camera, as it always was. */
+zcal_status zcal_camera_undistort(const zcal_camera *cam, const zcal_real uv[2], zcal_real xy[2])
+{
+    zcal_real lim2;
+    zcal_status st;
+    if (cam == 0 || uv == 0 || xy == 0) {
+        return ZCAL_ERR_NULL;
+    }
+    if (!zcal_all_finite(uv, 2)) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    st = zcal_camera_undistort_prepare(cam, &lim2);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    return zcal_camera_undistort_one(cam, lim2, uv, xy);
 }

@@ -56,6 +56,16 @@ typedef struct zcal_board_jac {
 zcal_status zcal_project_board_jac(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,
                                    zcal_real Y, zcal_real uv[2], zcal_board_jac *j);
 
+/* zcal_camera_undistort() in two parts, so that a batch checks the camera
+ * once. prepare: the camera checks (ZCAL_ERR_NONFINITE, then ZCAL_ERR_ARG)
+ * and lim2, the squared distorted normalised radius beyond which a pixel is
+ * refused before iterating (0 when valid_radius is 0: not used). one: the
+ * rest for one pixel, given a camera prepare accepted (ZCAL_ERR_NONFINITE for
+ * a non-finite pixel, then the statuses of zcal_camera_undistort()). */
+zcal_status zcal_camera_undistort_prepare(const zcal_camera *cam, zcal_real *lim2);
+zcal_status zcal_camera_undistort_one(const zcal_camera *cam, zcal_real lim2,
+                                      const zcal_real uv[2], zcal_real xy[2]);
+
 /* Lens map on normalised coordinates: (x, y) -> (xd, yd), and its 2x2
  * Jacobian D (row-major) when D is not NULL. */
 void zcal_distort_normalized(const zcal_real dist[5], zcal_real x, zcal_real y, zcal_real xd[2],
