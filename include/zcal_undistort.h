@@ -40,14 +40,15 @@ extern "C" {
  * @param[in]  n            number of points (0 allowed)
  * @param[in]  new_cam      NULL: out in normalised coordinates (x, y) = (Xc/Zc, Yc/Zc);
  *                          else out in pixels of this pinhole camera (fx fy cx cy skew;
- *                          its distortion must be zero)
+ *                          its distortion must be zero, its valid_radius is not used)
  * @param[out] out          n points
  * @param[out] refused      points that could not be undistorted, or NULL
  * @param[out] point_status n statuses (ZCAL_OK, ZCAL_ERR_BEYOND_VALID_RADIUS,
  *                          ZCAL_ERR_NONFINITE, ZCAL_ERR_SINGULAR,
  *                          ZCAL_ERR_NO_CONVERGENCE), or NULL
- * @return ZCAL_OK (check *refused); ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE (a
- *         camera value); ZCAL_ERR_ARG (fx or fy zero, valid_radius negative,
+ * @return ZCAL_OK (check *refused); ZCAL_ERR_NULL (cam, in or out, even
+ *         with n 0); ZCAL_ERR_NONFINITE (a camera value); ZCAL_ERR_ARG (fx or
+ *         fy zero, valid_radius negative,
  *         new_cam with distortion or zero focal length). On an error nothing
  *         is written.
  */
@@ -72,19 +73,27 @@ typedef struct zcal_rect {
  * between, a linear blend of the two. The source image is sampled on a 9 x 9
  * grid of points along and inside its border, as OpenCV does; points beyond
  * the camera's valid radius are left out, so with a lens that folds inside
- * the image alpha 1 keeps what lies inside the valid radius.
+ * the image alpha 1 keeps the samples that lie inside the valid radius (the
+ * border between them can reach further out: docs/UNDISTORT.md).
  *
  * @param[in]  cam        calibrated camera
  * @param[in]  width      source image width, pixels (1..ZCAL_MAX_IMAGE_SIZE)
  * @param[in]  height     source image height, pixels
  * @param[in]  alpha      0..1
- * @param[in]  new_width  output image width, pixels (0: width)
- * @param[in]  new_height output image height, pixels (0: height)
+ * @param[in]  new_width  output image width, pixels (0: width); at least 2
+ * @param[in]  new_height output image height, pixels (0: height); at least 2
  * @param[out] new_cam    pinhole camera (no skew, no distortion, valid_radius 0)
  * @param[out] valid      rectangle of the output with only valid pixels, or NULL
- * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE; ZCAL_ERR_ARG (sizes,
- *         alpha, fx or fy zero); ZCAL_ERR_BEYOND_VALID_RADIUS (too few sample
- *         points inside the valid radius to bound the image).
+ * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_NONFINITE (a camera value, alpha,
+ *         or a new camera beyond the range of zcal_real); ZCAL_ERR_ARG (sizes,
+ *         alpha, fx or fy not positive, valid_radius negative);
+ *         ZCAL_ERR_BEYOND_VALID_RADIUS (too few sample points inside the
+ *         valid radius to bound the image: a side of the grid without one);
+ *         ZCAL_ERR_DISTORTION_NOT_INVERTIBLE (the undistorted border columns
+ *         or rows cross: no rectangle inside them); ZCAL_ERR_NO_CONVERGENCE,
+ *         ZCAL_ERR_SINGULAR (a sample cannot be undistorted: a lens that folds
+ *         inside the image, the camera without a valid radius).
+ *         On an error nothing is written.
  */
 ZCAL_NODISCARD zcal_status zcal_undistort_new_camera(const zcal_camera *cam, uint32_t width,
                                                      uint32_t height, zcal_real alpha,
