@@ -891,7 +891,8 @@ static void test_nonfinite_undistort_points(void **state)
 static void test_nonfinite_new_camera_and_map(void **state)
 {
     static const zcal_status doc_new[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG,
-                                          ZCAL_ERR_BEYOND_VALID_RADIUS};
+                                          ZCAL_ERR_BEYOND_VALID_RADIUS, ZCAL_ERR_DISTORTION_NOT_INVERTIBLE,
+                                          ZCAL_ERR_NO_CONVERGENCE, ZCAL_ERR_SINGULAR};
     static const zcal_status doc_init[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG};
     static const zcal_status doc_row[] = {ZCAL_ERR_NULL, ZCAL_ERR_ARG, ZCAL_ERR_CORRUPT};
     static zcal_map_node row[ZCAL_MAP_NODES(ZS_W, 4)], row0[ZCAL_MAP_NODES(ZS_W, 4)];

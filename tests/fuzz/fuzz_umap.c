@@ -34,7 +34,9 @@ static zcal_map_node nodes[2 * FZ_NODES_MAX];
 
 static const zcal_status init_documented[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG};
 static const zcal_status newcam_documented[] = {ZCAL_ERR_NULL, ZCAL_ERR_NONFINITE, ZCAL_ERR_ARG,
-                                                ZCAL_ERR_BEYOND_VALID_RADIUS};
+                                                ZCAL_ERR_BEYOND_VALID_RADIUS,
+                                                ZCAL_ERR_DISTORTION_NOT_INVERTIBLE,
+                                                ZCAL_ERR_NO_CONVERGENCE, ZCAL_ERR_SINGULAR};
 
 static void source_camera(fz_in *in, uint32_t mode, zcal_camera *z)
 {
@@ -161,7 +163,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     roi0 = roi;
     st = zcal_undistort_new_camera(&cam, sw, sh, (zcal_real)fz_range(&in, -0.2, 1.2),
                                    fz_u8(&in) < 128u ? 0u : dw, fz_u8(&in) < 128u ? 0u : dh, &ncam, &roi);
-    fuzz_check(fz_status_in(st, newcam_documented, 4), "new_camera: %s", zcal_status_str(st));
+    fuzz_check(fz_status_in(st, newcam_documented, 7), "new_camera: %s", zcal_status_str(st));
     if (!camera_finite(&cam)) fuzz_check(st != ZCAL_OK, "new_camera: non-finite camera accepted");
     if (st != ZCAL_OK) {
         fuzz_check(memcmp(&ncam, &ncam0, sizeof ncam) == 0 && memcmp(&roi, &roi0, sizeof roi) == 0,
