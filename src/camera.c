@@ -256,6 +256,48 @@ zcal_status zcal_project_board_jac(const zcal_camera *cam, const zcal_view_geom 
     return ZCAL_OK;
 }
 
+zcal_status zcal_project_point_local_jac(const zcal_camera *cam, const zcal_view_geom *g,
+                                         const zcal_real X[3], zcal_real uv[2], zcal_real pu[6],
+                                         zcal_real pv[6])
+{
+    zcal_real Y[3], iz, x, y, p[2], D[4], a00, a01, a10, a11;
+    unsigned i;
+    for (i = 0; i < 3; ++i) {
+        Y[i] = g->R[i * 3 + 0] * X[0] + g->R[i * 3 + 1] * X[1] + g->R[i * 3 + 2] * X[2];
+    }
+    if (!(Y[2] + g->t[2] > ZR(0))) {
+        return zfinite(Y[2] + g->t[2]) ? ZCAL_ERR_BEHIND_CAMERA : ZCAL_ERR_NONFINITE;
+    }
+    iz = ZR(1) / (Y[2] + g->t[2]);
+    x = (Y[0] + g->t[0]) * iz;
+    y = (Y[1] + g->t[1]) * iz;
+    zcal_distort_normalized(cam->dist, x, y, p, D);
+    uv[0] = cam->fx * p[0] + cam->skew * p[1] + cam->cx;
+    uv[1] = cam->fy * p[1] + cam->cy;
+    if (!zfinite(uv[0]) || !zfinite(uv[1])) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    /* d(u,v)/dXc = [[fx, s], [0, fy]] D iz [[1, 0, -x], [0, 1, -y]] (as project_core) */
+    a00 = (cam->fx * D[0] + cam->skew * D[2]) * iz;
+    a01 = (cam->fx * D[1] + cam->skew * D[3]) * iz;
+    a10 = cam->fy * D[2] * iz;
+    a11 = cam->fy * D[3] * iz;
+    pu[3] = a00;
+    pu[4] = a01;
+    pu[5] = -(a00 * x + a01 * y);
+    pv[3] = a10;
+    pv[4] = a11;
+    pv[5] = -(a10 * x + a11 * y);
+    /* dXc/dw = -[Y]x, so du/dw = a_u^T (-[Y]x) = (Y x a_u)^T */
+    pu[0] = Y[1] * pu[5] - Y[2] * pu[4];
+    pu[1] = Y[2] * pu[3] - Y[0] * pu[5];
+    pu[2] = Y[0] * pu[4] - Y[1] * pu[3];
+    pv[0] = Y[1] * pv[5] - Y[2] * pv[4];
+    pv[1] = Y[2] * pv[3] - Y[0] * pv[5];
+    pv[2] = Y[0] * pv[4] - Y[1] * pv[3];
+    return ZCAL_OK;
+}
+
 zcal_status zcal_camera_distort(const zcal_camera *cam, const zcal_real xy[2], zcal_real uv[2])
 {
     zcal_real d[2], u, v;

@@ -56,6 +56,17 @@ typedef struct zcal_board_jac {
 zcal_status zcal_project_board_jac(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,
                                    zcal_real Y, zcal_real uv[2], zcal_board_jac *j);
 
+/* Project the point X (model frame, any Z) and fill the rows pu, pv of
+ * d(u, v) / d(w, tvec) for the pose perturbed as R <- exp([w]x) R,
+ * t <- t + dt (a rotation increment on the left, in the camera frame):
+ * du/dw = Y x a_u with Y = R X and a_u = du/dXc, du/dt = a_u (likewise v).
+ * Cheaper than the Rodrigues chain per point; the pose refinement turns the
+ * sums into rvec coordinates once per pass. g->dR is not needed. Statuses of
+ * zcal_project_board(). */
+zcal_status zcal_project_point_local_jac(const zcal_camera *cam, const zcal_view_geom *g,
+                                         const zcal_real X[3], zcal_real uv[2], zcal_real pu[6],
+                                         zcal_real pv[6]);
+
 /* Lens map on normalised coordinates: (x, y) -> (xd, yd), and its 2x2
  * Jacobian D (row-major) when D is not NULL. */
 void zcal_distort_normalized(const zcal_real dist[5], zcal_real x, zcal_real y, zcal_real xd[2],

@@ -1,0 +1,107 @@
+/* pose_dlt.c - the normalised DLT of a pose start, streamed: the plane's
+ * homography (m = 3: rows of H act on (X, Y, 1)) or the 3 x 4 [R | t] of
+ * general points (m = 4: on (X, Y, Z, 1)).
+ *
+ * With p the homogeneous model point and (x, y) the undistorted image point
+ * (both normalised), the unknown rows h1, h2, h3 (m values each) satisfy
+ *     p.h1 - x p.h3 = 0,    p.h2 - y p.h3 = 0,
+ * the system A h = 0. The first equation never involves h2 nor the second
+ * h1: A^T A has zero blocks, and everything it holds is in the moments of
+ * the one row w = [p, -x p, -y p] per point. So w alone is folded into a
+ * 3m x 3m triangular factor by Givens rotations (zcal_qr_add_row: memory
+ * independent of n, condition number not squared; 3m rotations a point
+ * where A's two rows would take 4m):
+ *     R = [R11 R1x R1y; 0 Rxx Rxy; 0 0 Ryy],   R^T R = sum w w^T.
+ * For any h3 the best h1 solves P^T P h1 = P^T X P h3, i.e.
+ * h1 = -R11^-1 R1x h3, and h2 = -R11^-1 R1y h3 (P the matrix of the p, X and
+ * Y the diagonals of the x and y). What is left, the Schur complement
+ *     S = P^T (X^2 + Y^2) P - P^T X P (P^T P)^-1 P^T X P - (the same in Y),
+ * is, block by block from R^T R, Rxx^T Rxx + Rxy^T Rxy + Ryy^T Ryy: the
+ * rows of those three blocks are folded into an m x m factor, and h3 is its
+ * right singular vector of the smallest singular value (zcal_svd_jacobi).
+ * This is the DLT with the constraint |h3| = 1 instead of |h| = 1: the same
+ * answer on exact data, an equally valid algebraic fit on noisy data (h3 is
+ * the projective row, never near zero for points in front: its last value
+ * is the depth, or w, at the centroid), and the refinement fits the pixels
+ * afterwards. The SVD is m x m instead of 3m x 3m (for the plane, 3 x 3
+ * instead of 9 x 9: a small fraction of the work).
+ */
+#include "pose.h"
+
+#include "linalg.h"
+
+void zcal_pose_dlt_reset(zcal_real *F, unsigned m)
+{
+    zcal_qr_reset(F, 3u * m);
+}
+
+void zcal_pose_dlt_add(zcal_real *F, unsigned m, const zcal_real P[3], const zcal_real x[2])
+{
+    zcal_real row[12];
+    unsigned k;
+    for (k = 0; k < m; ++k) {
+        const zcal_real p = (k + 1u < m) ? P[k] : ZR(1);
+        row[k] = p;
+        row[m + k] = -x[0] * p;
+        row[2u * m + k] = -x[1] * p;
+    }
+    zcal_qr_add_row(F, 3u * m, row);
+}
+
+/* Solve the upper triangular R11 y = -R1b h3, R1b the m x m block of the
+ * first block row at column offset off. */
+static void block_solve(const zcal_real *R, unsigned m, unsigned ld, unsigned off,
+                        const zcal_real *h3, zcal_real *y)
+{
+    unsigned i, k;
+    for (i = m; i-- > 0;) {
+        zcal_real v = ZR(0);
+        for (k = 0; k < m; ++k) {
+            v -= R[i * ld + off + k] * h3[k];
+        }
+        for (k = i + 1; k < m; ++k) {
+            v -= R[i * ld + k] * y[k];
+        }
+        y[i] = v / R[i * ld + i];
+    }
+}
+
+zcal_status zcal_pose_dlt_solve(zcal_real *F, unsigned m, zcal_real *h)
+{
+    const unsigned ld = 3u * m;
+    zcal_real Rc[16], V[16], sv[4], f2 = ZR(0), scale;
+    unsigned r, k;
+    zcal_status st;
+    if (!zcal_all_finite(F, ld * ld)) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    for (k = 0; k < ld * ld; ++k) {
+        f2 += F[k] * F[k];
+    }
+    scale = zsqrt(f2);
+    for (k = 0; k < m; ++k) {
+        if (!(zfabs(F[k * ld + k]) > ZCAL_TOL_RANK * scale)) {
+            return ZCAL_ERR_DEGENERATE_VIEW;
+        }
+    }
+    /* S = Rxx^T Rxx + Rxy^T Rxy + Ryy^T Ryy: fold the rows of the three blocks */
+    zcal_qr_reset(Rc, m);
+    for (r = m; r < 2u * m; ++r) {
+        zcal_qr_add_row(Rc, m, &F[r * ld + m]);
+        zcal_qr_add_row(Rc, m, &F[r * ld + 2u * m]);
+        zcal_qr_add_row(Rc, m, &F[(r + m) * ld + 2u * m]);
+    }
+    st = zcal_svd_jacobi(Rc, m, m, V, sv, 0);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    if (!(sv[m - 2u] > ZCAL_TOL_RANK * scale)) {
+        return ZCAL_ERR_DEGENERATE_VIEW; /* null space of dimension >= 2 */
+    }
+    for (k = 0; k < m; ++k) {
+        h[2u * m + k] = V[k * m + (m - 1u)];
+    }
+    block_solve(F, m, ld, m, &h[2u * m], h);
+    block_solve(F, m, ld, 2u * m, &h[2u * m], &h[m]);
+    return zcal_all_finite(h, 3u * m) ? ZCAL_OK : ZCAL_ERR_DEGENERATE_VIEW;
+}
