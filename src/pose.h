@@ -84,7 +84,8 @@ void zcal_pose_dlt_add(zcal_real *F, unsigned m, const zcal_real P[3], const zca
 zcal_status zcal_pose_dlt_solve(zcal_real *F, unsigned m, zcal_real *h);
 
 /* Finite values, the normalisations, duplicates, and (solved as a plane)
- * collinear plane points, in that order (pose_points.c). */
+ * collinear plane points (ZCAL_ERR_COLLINEAR) or all but one collinear
+ * (ZCAL_ERR_DEGENERATE_VIEW), in that order (pose_points.c). */
 zcal_status zcal_pose_prepare(const zcal_camera *cam, const zcal_pose_src *s, int as_plane,
                               zcal_pose_norm *nm);
 

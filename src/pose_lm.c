@@ -222,15 +222,18 @@ static void apply_step(const zcal_pose *x, const zcal_real delta[NP], zcal_pose 
 
 /* Relative tolerance of the FTOL tests at cost: ZCAL_TOL_STEP, or the
  * rounding resolution of the cost when that is coarser. Each residual
- * carries a rounding error of about half an ulp of the pixel scale,
- * eps scale / 2, independent from point to point, which moves the cost by
- * about 2 |e| eps scale / 2 = sqrt(cost) eps scale: a decrease (actual or
- * predicted) below that is rounding, not progress (in float, with residuals
- * of a few tenths of a pixel, it is above ZCAL_TOL_STEP; trials there only
- * meet the floor and are rejected). */
+ * carries a rounding error de of about eps times the pixel scale (a few
+ * half-ulps through the projection), independent from point to point, so
+ * the cost sum e^2 moves by 2 sum e de, of standard deviation about
+ * sqrt(cost) eps scale; four of those: a decrease (actual or predicted)
+ * below it is rounding, not progress. In float, at the rounding floor of a
+ * noise-free view or with residuals of a few tenths of a pixel, this is
+ * above ZCAL_TOL_STEP, and trials there only meet the floor and are
+ * rejected, each costing a whole pass (the cost never rises early enough to
+ * stop it). */
 static zcal_real ftol_at(zcal_real cost, zcal_real scale)
 {
-    const zcal_real noise = zsqrt(cost) * ZCAL_REAL_EPS * scale;
+    const zcal_real noise = ZR(4) * zsqrt(cost) * ZCAL_REAL_EPS * scale;
     return cost > ZR(0) ? zmax(ZCAL_TOL_STEP, noise / cost) : ZCAL_TOL_STEP;
 }
 

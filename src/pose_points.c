@@ -157,6 +157,27 @@ static zcal_real scatter_ratio(zcal_real sxx, zcal_real syy, zcal_real sxy)
     return (l1 > ZR(0)) ? (sxx * syy - sxy * sxy) / (l1 * l1) : ZR(0);
 }
 
+/* Is there a point whose removal leaves the other plane points collinear?
+ * Then no four are in general position and no homography is determined.
+ * Without the point q_i (d = q_i - m) the scatter about the new centroid is
+ * S - n / (n - 1) d d^T: one pass, no point stored. */
+static int all_but_one_collinear(const zcal_pose_src *s, const spread *sp)
+{
+    const zcal_real c = (zcal_real)s->n / (zcal_real)(s->n - 1u);
+    uint32_t i;
+    for (i = 0; i < s->n; ++i) {
+        zcal_real X[3], d0, d1;
+        model_point(s, 1, i, X);
+        d0 = X[0] - sp->m[0];
+        d1 = X[1] - sp->m[1];
+        if (!(scatter_ratio(sp->sxx - c * d0 * d0, sp->syy - c * d1 * d1, sp->sxy - c * d0 * d1) >
+              ZCAL_TOL_COLLINEAR)) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
 static zcal_status check_finite(const zcal_pose_src *s)
 {
     uint32_t i;
@@ -204,6 +225,9 @@ zcal_status zcal_pose_prepare(const zcal_camera *cam, const zcal_pose_src *s, in
     }
     if (as_plane && !(scatter_ratio(sp.sxx, sp.syy, sp.sxy) > ZCAL_TOL_COLLINEAR)) {
         return ZCAL_ERR_COLLINEAR;
+    }
+    if (as_plane && all_but_one_collinear(s, &sp)) {
+        return ZCAL_ERR_DEGENERATE_VIEW;
     }
     return ZCAL_OK;
 }
