@@ -8,16 +8,16 @@
  * ones are solved as a plane in the frame of their plane; others get the
  * 12-unknown DLT of [R | t] (pose_init3d.c) and the same refinement.
  *
- * The solutions: a refinement that fails (a point behind the camera at the
- * start, max_iterations reached, a singular covariance) drops its start.
- * Two survivors are sorted by RMS; when they are one minimum reached twice
- * (the flipped start of a strongly foreshortened view can slide to the true
- * pose) the second is dropped. The test: between two distinct minima the
- * cost rises (the halfway pose fits worse than both), within one basin it
- * does not (a convex bowl: the halfway cost is at most the larger one).
- * ZCAL_POSE_AMBIGUOUS when the second RMS is at most ambiguity_ratio times
- * the first, the first taken at least at the rounding floor of the pixel
- * coordinates (two fits at the floor are both exact).
+ * The solutions: a start with a point behind the camera, or whose
+ * refinement fails (max_iterations reached, a singular covariance), is
+ * dropped. The starts are refined in the order of their start cost, the
+ * likelier first. When the flipped start of a strongly foreshortened view is
+ * no minimum of its own, its refinement slides into the first solution's
+ * basin: it stops there (pose_lm.c's basin test) and only one solution is
+ * returned. Two survivors are sorted by RMS; ZCAL_POSE_AMBIGUOUS when the
+ * second RMS is at most ambiguity_ratio times the first, the first taken at
+ * least at the rounding floor of the pixel coordinates (two fits at the
+ * floor are both exact).
  */
 #include "pose.h"
 
@@ -129,46 +129,45 @@ static unsigned start_order(const zcal_camera *cam, const zcal_pose_src *s, cons
     return kept;
 }
 
-/* Refine every start, keep the survivors, order and judge them, and fill
- * *res (only on success). */
+/* Refine every start, keep the survivors, order and judge them. *res is
+ * written from the first success on, which makes the call a success (a
+ * later start can only be dropped): a failed call leaves it untouched. */
 static zcal_status finish(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose_norm *nm,
                           const zcal_pose_options *o, const zcal_pose *start, unsigned ns,
                           zcal_pose_result *res)
 {
-    zcal_pose_result out;
+    zcal_pose_solution sol;
     zcal_pose_basin basin;
     zcal_pose_normal at[ZCAL_POSE_MAX_SOLUTIONS];
     zcal_status fail = ZCAL_ERR_BEHIND_CAMERA;
-    unsigned order[ZCAL_POSE_MAX_SOLUTIONS], k, kept;
-    out.count = 0;
-    out.flags = 0;
+    unsigned order[ZCAL_POSE_MAX_SOLUTIONS], k, kept, count = 0;
     basin.set = 0;
     kept = start_order(cam, s, start, ns, at, order, &fail);
     for (k = 0; k < kept; ++k) {
         const unsigned j = order[k];
-        const zcal_status st =
-            zcal_pose_refine(cam, s, nm, o, &start[j], &at[j], &basin, &out.sol[out.count]);
+        const zcal_status st = zcal_pose_refine(cam, s, nm, o, &start[j], &at[j], &basin, &sol);
         if (st == ZCAL_OK && !basin.merged) {
-            ++out.count;
+            res->sol[count++] = sol;
         } else if (st != ZCAL_OK && failure_rank(st) > failure_rank(fail)) {
             fail = st;
         }
     }
-    if (out.count == 0u) {
+    if (count == 0u) {
         return fail;
     }
-    if (out.count == 2u) {
-        if (out.sol[1].rms < out.sol[0].rms) {
-            const zcal_pose_solution t = out.sol[0];
-            out.sol[0] = out.sol[1];
-            out.sol[1] = t;
+    res->count = count;
+    res->flags = 0;
+    if (count == 2u) {
+        if (res->sol[1].rms < res->sol[0].rms) {
+            sol = res->sol[0];
+            res->sol[0] = res->sol[1];
+            res->sol[1] = sol;
         }
-        if (out.sol[1].rms <=
-            o->ambiguity_ratio * zmax(out.sol[0].rms, ZCAL_POSE_RMS_FLOOR(nm->scale))) {
-            out.flags |= ZCAL_POSE_AMBIGUOUS;
+        if (res->sol[1].rms <=
+            o->ambiguity_ratio * zmax(res->sol[0].rms, ZCAL_POSE_RMS_FLOOR(nm->scale))) {
+            res->flags |= ZCAL_POSE_AMBIGUOUS;
         }
     }
-    *res = out;
     return ZCAL_OK;
 }
 

@@ -342,8 +342,9 @@ static void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, const zcal_
     }
 }
 
-/* sigma^2 N^-1 into cov (6 x 6, both triangles). */
-static zcal_status covariance(const zcal_pose_normal *cur, zcal_real sigma2, zcal_real cov[NP * NP])
+/* sigma^2 N^-1 into cov (6 x 6, both triangles); its buffers kept off the
+ * frame of the LM loop. */
+static ZCAL_NOINLINE zcal_status covariance(const zcal_pose_normal *cur, zcal_real sigma2, zcal_real cov[NP * NP])
 {
     zcal_real F[NP * NP], W[NP * NP], d[NP];
     unsigned a, b, k;

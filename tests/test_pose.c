@@ -465,6 +465,17 @@ static void test_planar_statuses(void **state)
         FAILS(zcal_pose_planar(&s.zc, b4, i4, 4, NULL, &res), ZCAL_ERR_DEGENERATE_VIEW);
     }
 #undef FAILS
+    /* the fewest points: the board's four corners solve, noise-free, exactly */
+    {
+        const unsigned idx[4] = {0, ZCAL_TEST_COLS - 1u, NPTS - 1u, NPTS - ZCAL_TEST_COLS};
+        zcal_point2 b4[4], i4[4];
+        for (k = 0; k < 4; ++k) {
+            b4[k] = s.board[idx[k]];
+            i4[k] = s.image[idx[k]];
+        }
+        ZT_STATUS(zcal_pose_planar(&s.zc, b4, i4, 4, NULL, &res), ZCAL_OK);
+        check_recovered(&res.sol[0].pose, &s.p, ZT_TOL_POSE_ROT, ZT_TOL_POSE_T);
+    }
     /* and the view itself solves */
     ZT_STATUS(zcal_pose_planar(&s.zc, s.board, s.image, NPTS, NULL, &res), ZCAL_OK);
 }
