@@ -1,7 +1,8 @@
 /* pose.h - private: what the pose files share (pose.c: the public calls and
  * the choice among solutions; pose_points.c: the point checks, the
- * normalisations and the undistortion pass; pose_ippe.c: the planar start;
- * pose_init3d.c: the start for general points; pose_lm.c: the refinement). */
+ * normalisations and the undistortion pass; pose_dlt.c: the streamed DLT;
+ * pose_ippe.c: the planar start; pose_init3d.c: the start for general
+ * points; pose_lm.c: the refinement). docs/POSE.md describes the method. */
 #ifndef ZCAL_POSE_PRIV_H
 #define ZCAL_POSE_PRIV_H
 
@@ -75,13 +76,13 @@ typedef struct zcal_pose_norm {
 /* Reals of the DLT factor for block size m: a 3m x 3m triangle. */
 #define ZCAL_POSE_DLT_REALS(m) (9u * (m) * (m))
 
-/* Clear the factors; fold in one correspondence (the normalised model point
+/* Clear the factor; fold in one correspondence (the normalised model point
  * P, of which the first m - 1 values are used, and image point x); solve for
- * the 3m unknowns h (rows h1, h2, h3), destroying nothing but needing the
- * factors finite. ZCAL_ERR_DEGENERATE_VIEW when they do not determine h. */
+ * the 3m unknowns h (rows h1, h2, h3) from it (ZCAL_ERR_NONFINITE when it is
+ * not finite, ZCAL_ERR_DEGENERATE_VIEW when it does not determine h). */
 void zcal_pose_dlt_reset(zcal_real *F, unsigned m);
 void zcal_pose_dlt_add(zcal_real *F, unsigned m, const zcal_real P[3], const zcal_real x[2]);
-zcal_status zcal_pose_dlt_solve(zcal_real *F, unsigned m, zcal_real *h);
+zcal_status zcal_pose_dlt_solve(const zcal_real *F, unsigned m, zcal_real *h);
 
 /* Finite values, the normalisations, duplicates, and (solved as a plane)
  * collinear plane points (ZCAL_ERR_COLLINEAR) or all but one collinear
@@ -111,12 +112,12 @@ zcal_status zcal_pose_undistort_pass(const zcal_camera *cam, const zcal_pose_src
 
 /* The two IPPE starts from the homography's DLT factors and the
  * translation sums, in the model frame (pose_ippe.c). */
-zcal_status zcal_pose_ippe(zcal_real *F, const zcal_pose_tsums *ts, const zcal_pose_src *s,
+zcal_status zcal_pose_ippe(const zcal_real *F, const zcal_pose_tsums *ts, const zcal_pose_src *s,
                            const zcal_pose_norm *nm, zcal_pose start[2]);
 
 /* The start of general points from the factors of their [R | t] DLT
  * (pose_init3d.c). */
-zcal_status zcal_pose_dlt3d(zcal_real *F, const zcal_pose_norm *nm, zcal_pose *start);
+zcal_status zcal_pose_dlt3d(const zcal_real *F, const zcal_pose_norm *nm, zcal_pose *start);
 
 /* Pose of plane coordinates (R, t) carried to the model frame of s. */
 zcal_status zcal_pose_from_plane(const zcal_pose_src *s, const zcal_real R[9],

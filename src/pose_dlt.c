@@ -66,7 +66,7 @@ static void block_solve(const zcal_real *R, unsigned m, unsigned ld, unsigned of
     }
 }
 
-zcal_status zcal_pose_dlt_solve(zcal_real *F, unsigned m, zcal_real *h)
+zcal_status zcal_pose_dlt_solve(const zcal_real *F, unsigned m, zcal_real *h)
 {
     const unsigned ld = 3u * m;
     zcal_real Rc[16], V[16], sv[4], f2 = ZR(0), scale;

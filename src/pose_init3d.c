@@ -36,7 +36,7 @@ static void denormalise(const zcal_real pn[12], const zcal_pose_norm *nm, zcal_r
     }
 }
 
-zcal_status zcal_pose_dlt3d(zcal_real *F, const zcal_pose_norm *nm, zcal_pose *start)
+zcal_status zcal_pose_dlt3d(const zcal_real *F, const zcal_pose_norm *nm, zcal_pose *start)
 {
     zcal_real pn[12], P[12], M[9], Rot[9], lambda = ZR(0), depth;
     unsigned r, c;

@@ -149,7 +149,7 @@ static void ls_translation(const zcal_pose_tsums *ts, uint32_t n, const zcal_rea
     }
 }
 
-zcal_status zcal_pose_ippe(zcal_real *F, const zcal_pose_tsums *ts, const zcal_pose_src *s,
+zcal_status zcal_pose_ippe(const zcal_real *F, const zcal_pose_tsums *ts, const zcal_pose_src *s,
                            const zcal_pose_norm *nm, zcal_pose start[2])
 {
     zcal_real h[9], H[9], Rv[9], A[4], C[4], Rk[9], t[3], gamma, b0, b1;
