@@ -238,8 +238,9 @@ static zcal_real ftol_at(zcal_real cost, zcal_real scale)
 }
 
 /* Stop tests after a trial from (x, cur) to cost_new was accepted. */
-static zcal_stop_reason step_stop(const zcal_pose *x, const zcal_pose_normal *cur, zcal_real cost_new,
-                                  const pose_trial *t, uint32_t n, zcal_real scale)
+static zcal_stop_reason step_stop(const zcal_pose *x, const zcal_pose_normal *cur,
+                                  zcal_real cost_new, const pose_trial *t, uint32_t n,
+                                  zcal_real scale)
 {
     const zcal_real t2 = x->tvec[0] * x->tvec[0] + x->tvec[1] * x->tvec[1] +
                          x->tvec[2] * x->tvec[2];
@@ -253,7 +254,8 @@ static zcal_stop_reason step_stop(const zcal_pose *x, const zcal_pose_normal *cu
         zcal_lm_small_prediction(t->pred, cur->cost, ftol)) {
         return ZCAL_STOP_FTOL;
     }
-    if ((zcal_lm_small_step(r2, ZR(1), ZCAL_TOL_STEP) && zcal_lm_small_step(d2, t2, ZCAL_TOL_STEP)) ||
+    if ((zcal_lm_small_step(r2, ZR(1), ZCAL_TOL_STEP) &&
+         zcal_lm_small_step(d2, t2, ZCAL_TOL_STEP)) ||
         zcal_lm_small_step(zsq(t->zstep), cost_new / (zcal_real)(2u * n - NP),
                            ZR(ZCAL_LM_SIGMA_STEP))) {
         return ZCAL_STOP_XTOL;
@@ -344,7 +346,8 @@ static void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, const zcal_
 
 /* sigma^2 N^-1 into cov (6 x 6, both triangles); its buffers kept off the
  * frame of the LM loop. */
-static ZCAL_NOINLINE zcal_status covariance(const zcal_pose_normal *cur, zcal_real sigma2, zcal_real cov[NP * NP])
+static ZCAL_NOINLINE zcal_status covariance(const zcal_pose_normal *cur, zcal_real sigma2,
+                                            zcal_real cov[NP * NP])
 {
     zcal_real F[NP * NP], W[NP * NP], d[NP];
     unsigned a, b, k;
