@@ -77,9 +77,19 @@ $(HOST_TEST_BIN)/test_corners: tests/host/test_corners.cpp host_tools/corners.cp
 $(HOST_TEST_BIN)/check_results: tests/host/check_results.cpp
 	@mkdir -p $(@D)
 	$(CXX) -std=c++17 $(OPT) -Wall -Wextra -Werror tests/host/check_results.cpp -o $@
+# The calls that use a calibration (pose, undistortion, map, remap) against
+# OpenCV: one program per precision, on the library of that precision.
+$(HOST_TEST_BIN)/check_use: tests/host/check_use.cpp $(LIB64)
+	@mkdir -p $(@D)
+	$(CXX) $(HOST_CXXFLAGS) $< $(LIB64) $(HOST_LIBS) -o $@
+$(HOST_TEST_BIN)/check_use_f32: tests/host/check_use.cpp $(LIB32)
+	@mkdir -p $(@D)
+	$(CXX) $(HOST_CXXFLAGS) -DZCAL_REAL_FLOAT $< $(LIB32) $(HOST_LIBS) -o $@
+-include $(HOST_TEST_BIN)/check_use.d $(HOST_TEST_BIN)/check_use_f32.d
 
 TEST_SUITES += host-test
 host-test: $(ZCAL_CLI) $(ZCAL_CLI32) $(HOST_TEST_BIN)/test_corners $(HOST_TEST_BIN)/check_results \
+           $(HOST_TEST_BIN)/check_use $(HOST_TEST_BIN)/check_use_f32 \
            $(BUILD)/data/left.corners $(BUILD)/data/right.corners
 	@tests/host/run.sh $(BUILD)
 

@@ -11,7 +11,9 @@
 #     library refuses reported by name and status, the rest calibrated (or exit 3).
 #  plus inputs (streams, the size limit, file types, line ends), outputs (YAML read
 #  back, ROS YAML, pictures, undistort; all or nothing, write errors), compare without
-#  a verdict, the lens's valid radius, synth, detect, CLI.
+#  a verdict, the lens's valid radius, synth, detect, CLI;
+#  and the library's calls that use a calibration (pose, undistorted points, map,
+#  remap) against OpenCV, in both precisions (check_use, check_use_f32).
 set -u
 B=${1:-build}
 CLI=$B/zcal-cli
@@ -46,7 +48,8 @@ run() {
 has() { grep -F -q -- "$2" "$1"; }  # has FILE TEXT
 png() { [ -s "$1" ] && [ "$(head -c 4 "$1" | od -An -c | tr -d ' ')" = "211PNG" ]; }
 
-for f in "$CLI" "$CLI32" "$CHK" "$B/host/tests/test_corners" "$B/data/left.corners" "$B/data/right.corners"; do
+for f in "$CLI" "$CLI32" "$CHK" "$B/host/tests/test_corners" "$B/host/tests/check_use" "$B/host/tests/check_use_f32" \
+         "$B/data/left.corners" "$B/data/right.corners"; do
   [ -e "$f" ] || { echo "host-test: $f is missing (run make host-test)"; exit 1; }
 done
 
@@ -555,6 +558,16 @@ else bad "--dist k9" "$T/cli3.err"; fi
 if run 0 "$T/cli4" "$CLI" calibrate --help && has "$T/cli4" "|X|, |Y| <= 1e6" && has "$T/cli4" "1024 characters"; then
   ok "calibrate --help documents the accepted ranges"
 else bad "--help" "$T/cli4.err"; fi
+
+echo "use the calibration: agreement with OpenCV"
+# Every figure is printed with its bound (the lines under each PASS / FAIL);
+# the program exits 1 when one is missed.
+for prog in check_use check_use_f32; do
+  o=$T/$prog.txt
+  if run 0 "$o" "$B/host/tests/$prog" "$B"; then ok "$prog: $(tail -n 1 "$o")"
+  else bad "$prog: $(tail -n 1 "$o")" "$o.err"; fi
+  grep -v '^verdict' "$o" | sed 's/^/        /'
+done
 
 echo "host tools: $pass passed, $fail failed, $xfail expected failures (output in $T)"
 [ "$fail" = 0 ]
