@@ -888,7 +888,8 @@ MapError map_error(const Camera &cam, const zcal_camera &nc, uint32_t step_log2,
             int x = static_cast<int>(i << step_log2), y = static_cast<int>(j << step_log2);
             if (x >= cam.width || y >= cam.height) continue;
             const zcal_map_node &n = mp.nodes[static_cast<size_t>(j) * nx + i];
-            bool inside = std::hypot((x - ncx) / nfx, (y - ncy) / nfy) < rv;
+            // (a node within 1e-4 of the radius may fall either side of it by rounding)
+            bool inside = std::hypot((x - ncx) / nfx, (y - ncy) / nfy) < (1 - 1e-4) * rv;
             if (n.u == ZCAL_MAP_INVALID) {
                 if (inside) ++e.invalid_inside;
                 continue;
