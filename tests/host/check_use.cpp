@@ -79,7 +79,6 @@ const double kSigmaLo = 0.8, kSigmaHi = 1.25;  // spread / predicted standard de
 const double kCvConverged = 1e-10;  // OpenCV's last refinement may move its answer this much
 const double kMapSample = 0.05;    // px, step 16
 const double kMapStrong = 0.1;     // px, step 16
-const double kNodePx = 1e-3;       // px: a node against OpenCV's map at the node's pixel
 const double kRemapShare = 0.999;  // share of pixels within 1 grey level
 
 int g_figures = 0;
@@ -858,6 +857,7 @@ bool build_map(const Camera &cam, const zcal_camera &nc, uint32_t step_log2, Map
 
 struct MapError {
     double max = 0, p999 = 0, node_max = 0;
+    int max_x = 0, max_y = 0;
     size_t inside = 0, no_value = 0, invalid_inside = 0;
 };
 
@@ -878,6 +878,11 @@ MapError map_error(const Camera &cam, const zcal_camera &nc, uint32_t step_log2,
             }
             err.push_back(std::hypot(mp.mx.at<float>(y, x) - cx.at<float>(y, x),
                                      mp.my.at<float>(y, x) - cy.at<float>(y, x)));
+            if (err.back() > e.max) {
+                e.max = err.back();
+                e.max_x = x;
+                e.max_y = y;
+            }
         }
     }
     // The nodes themselves, at the output pixels they stand for.
@@ -897,10 +902,7 @@ MapError map_error(const Camera &cam, const zcal_camera &nc, uint32_t step_log2,
             e.node_max = std::max(e.node_max, std::hypot(n.u * scale - cx.at<float>(y, x), n.v * scale - cy.at<float>(y, x)));
         }
     }
-    if (!err.empty()) {
-        e.max = *std::max_element(err.begin(), err.end());
-        e.p999 = percentile(err, 0.999);
-    }
+    if (!err.empty()) e.p999 = percentile(err, 0.999);
     return e;
 }
 
@@ -1041,16 +1043,17 @@ void map_camera(const Camera &cam, double bound16, const std::vector<std::pair<s
             std::snprintf(head, sizeof head, "map, %s, step %2u: vs initUndistortRectifyMap over %zu pixels inside",
                           what, 1u << lg, e.inside - e.no_value);
             if (lg == 4) {
-                figure(e.max <= bound16, "%s: max %.4f px, 99.9th percentile %.4f px (max <= %.2f)", head, e.max,
-                       e.p999, bound16);
+                figure(e.max <= bound16, "%s: max %.4f px at (%d, %d), 99.9th percentile %.4f px (max <= %.2f)", head,
+                       e.max, e.max_x, e.max_y, e.p999, bound16);
             } else {
-                info("%s: max %.4f px, 99.9th percentile %.4f px", head, e.max, e.p999);
+                info("%s: max %.4f px at (%d, %d), 99.9th percentile %.4f px", head, e.max, e.max_x, e.max_y, e.p999);
             }
             if (lg == 4) {
-                figure(e.node_max <= kNodePx && e.invalid_inside == 0,
-                       "map, %s, step 16: the nodes vs OpenCV's map at their pixels: max %.1e px (<= %.0e); "
-                       "invalid nodes inside the valid radius %zu (<= 0)",
-                       what, e.node_max, kNodePx, e.invalid_inside);
+                figure(e.invalid_inside == 0, "map, %s, step 16: invalid nodes inside the valid radius: %zu (<= 0)",
+                       what, e.invalid_inside);
+                info("map, %s, step 16: the nodes vs OpenCV's map at their own pixels: max %.4f px (zcal lowers "
+                     "each node by half its cell's curvature error)",
+                     what, e.node_max);
                 info("map, %s, step 16: %u invalid nodes, %zu pixels inside the radius without a value (a node of "
                      "their cell is beyond it)",
                      what, mp.invalid_nodes, e.no_value);
