@@ -63,6 +63,15 @@
 
 namespace {
 
+// Pose differences in zcal's standard deviations (pose_report): double, 10 x
+// ZCAL_LM_SIGMA_STEP (its LM stops once a step is below 1e-3 of them); float,
+// 0.1 (it stops when the cost no longer resolves a relative decrease of
+// ZCAL_TOL_STEP = 2e-6, a step of sqrt(2e-6 (2n - 6)) = 0.015 of them for n = 54).
+#ifdef ZCAL_REAL_FLOAT
+const double kPoseSd = 0.1;
+#else
+const double kPoseSd = 10 * ZCAL_LM_SIGMA_STEP;
+#endif
 #ifdef ZCAL_REAL_FLOAT
 const char *const kPrecision = "float";
 const double kPoseRot = 1e-4;     // rad
@@ -448,8 +457,26 @@ struct PoseStats {
     double cv_moved_r = 0, cv_moved_t = 0;  // the last solvePnPRefineLM run's move
     int cv_runs = 0;                         // solvePnPRefineLM runs needed at most
     double drms = 0;  // |RMS zcal - RMS OpenCV| of the best solution
-    std::string worst_view;
+    double best_sd = 0, second_sd = 0;  // the differences in zcal's standard deviations (Mahalanobis)
+    int ambiguous = 0;                  // compared views zcal flags ZCAL_POSE_AMBIGUOUS
+    double amb_r = 0, amb_t = 0;        // their second solutions' differences
+    std::string worst_view, second_worst;  // second_worst: that view's RMS, zcal's iterations and stop
 };
+
+// The difference between two poses in zcal's standard deviations: sqrt(d' C^-1 d)
+// over the 6 parameters, d = (rvec, tvec) difference, C zcal's covariance.
+double in_sd(const zcal_pose_solution &z, const Pose &c) {
+    cv::Matx66d C;
+    cv::Vec6d d;
+    for (int i = 0; i < 36; ++i) C(i / 6, i % 6) = static_cast<double>(z.cov[i]);
+    Pose p = pose_of(z.pose);
+    for (int i = 0; i < 3; ++i) {
+        d[i] = p.r[i] - c.r[i];
+        d[i + 3] = p.t[i] - c.t[i];
+    }
+    cv::Matx66d Ci = C.inv(cv::DECOMP_SVD);
+    return std::sqrt(std::max(0.0, (d.t() * Ci * d)(0)));
+}
 
 void pose_view(const Camera &cam, const View &v, PoseStats *ps) {
     Obs o = obs_of(v);
@@ -479,6 +506,7 @@ void pose_view(const Camera &cam, const View &v, PoseStats *ps) {
     if (dr > ps->best_r || dt > ps->best_t) ps->worst_view = v.name;
     ps->best_r = std::max(ps->best_r, dr);
     ps->best_t = std::max(ps->best_t, dt);
+    ps->best_sd = std::max(ps->best_sd, in_sd(res.sol[0], c[0].p));
     ps->drms = std::max(ps->drms, std::fabs(static_cast<double>(res.sol[0].rms) - c[0].rms));
     if (res.count == 2) ++ps->zcal_two;
     bool cv_distinct = c.size() == 2 && rot_diff(c[0].p.r, c[1].p.r) > 1e-3;
@@ -487,31 +515,71 @@ void pose_view(const Camera &cam, const View &v, PoseStats *ps) {
     if (res.count == 2 && cv_distinct) {
         Pose z1 = pose_of(res.sol[1].pose);
         ++ps->second_compared;
-        ps->second_r = std::max(ps->second_r, rot_diff(z1.r, c[1].p.r));
+        double r1 = rot_diff(z1.r, c[1].p.r);
+        if (r1 > ps->second_r) {
+            char buf[200];
+            std::snprintf(buf, sizeof buf, "%s (RMS zcal %.4f px, OpenCV %.4f px; zcal %u iterations, stop %s)",
+                          v.name.c_str(), static_cast<double>(res.sol[1].rms), c[1].rms, res.sol[1].iterations,
+                          zcal_stop_str(res.sol[1].stop));
+            ps->second_worst = buf;
+        }
+        ps->second_r = std::max(ps->second_r, r1);
         ps->second_t = std::max(ps->second_t, trans_rel(z1.t, c[1].p.t));
+        ps->second_sd = std::max(ps->second_sd, in_sd(res.sol[1], c[1].p));
+        if (res.flags & ZCAL_POSE_AMBIGUOUS) {
+            ++ps->ambiguous;
+            ps->amb_r = std::max(ps->amb_r, r1);
+            ps->amb_t = std::max(ps->amb_t, trans_rel(z1.t, c[1].p.t));
+        }
     }
 }
 
-void pose_report(const std::string &what, const PoseStats &ps) {
+// absolute: the bounds in radians and relative translation hold for the best
+// solution (well-determined boards); otherwise (a weakly determined pose) the
+// bound is in zcal's standard deviations and the angles are printed.
+void pose_report(const std::string &what, const PoseStats &ps, bool absolute) {
     figure(ps.failed == 0, "pose, %s: %d views, solved by both: %d (all)", what.c_str(), ps.views,
            ps.views - ps.failed);
     figure(ps.cv_moved_r <= kCvConverged && ps.cv_moved_t <= kCvConverged,
            "pose, %s: OpenCV converged: solvePnPRefineLM run up to %d times, the last run moved it by %.1e rad, "
            "%.1e relative (<= %.0e)",
            what.c_str(), ps.cv_runs, ps.cv_moved_r, ps.cv_moved_t, kCvConverged);
-    figure(ps.best_r <= kPoseRot, "pose, %s: best solution, rotation: max %.2e rad (<= %.0e)%s%s", what.c_str(),
-           ps.best_r, kPoseRot, ps.worst_view.empty() ? "" : ", worst view ", ps.worst_view.c_str());
-    figure(ps.best_t <= kPoseTrans, "pose, %s: best solution, translation: max %.2e relative (<= %.0e)", what.c_str(),
-           ps.best_t, kPoseTrans);
-    info("pose, %s: best solution, |RMS zcal - RMS OpenCV| max %.1e px", what.c_str(), ps.drms);
+    if (absolute) {
+        figure(ps.best_r <= kPoseRot, "pose, %s: best solution, rotation: max %.2e rad (<= %.0e), worst view %s",
+               what.c_str(), ps.best_r, kPoseRot, ps.worst_view.c_str());
+        figure(ps.best_t <= kPoseTrans, "pose, %s: best solution, translation: max %.2e relative (<= %.0e)",
+               what.c_str(), ps.best_t, kPoseTrans);
+        info("pose, %s: best solution, |RMS zcal - RMS OpenCV| max %.1e px; the difference in zcal's standard "
+             "deviations max %.1e",
+             what.c_str(), ps.drms, ps.best_sd);
+    } else {
+        info("pose, %s: best solution, rotation max %.2e rad, translation max %.2e relative, |RMS zcal - RMS OpenCV| "
+             "max %.1e px",
+             what.c_str(), ps.best_r, ps.best_t, ps.drms);
+        figure(ps.best_sd <= kPoseSd, "pose, %s: best solution vs OpenCV's, in zcal's standard deviations: max %.1e "
+               "(<= %.0e)",
+               what.c_str(), ps.best_sd, kPoseSd);
+    }
     info("pose, %s: two solutions: zcal in %d views, OpenCV (distinct after refinement) in %d, OpenCV's two "
          "refined into one in %d",
          what.c_str(), ps.zcal_two, ps.cv_two, ps.cv_collapsed);
     if (ps.second_compared > 0) {
-        figure(ps.second_r <= kPoseRot && ps.second_t <= kPoseTrans,
-               "pose, %s: second solution (%d views where both have two): rotation max %.2e rad, translation max "
-               "%.2e relative (<= %.0e, %.0e)",
-               what.c_str(), ps.second_compared, ps.second_r, ps.second_t, kPoseRot, kPoseTrans);
+        // A clear view's second solution is a poor minimum (RMS of several pixels):
+        // there the cost is flat and Gauss-Newton converges only linearly, and
+        // zcal's LM stops, by its policy, once a step is below ZCAL_LM_SIGMA_STEP
+        // standard deviations (in float, once the cost no longer resolves the
+        // decrease). The bound is put in those units; the angle and the
+        // translation are printed. (An ambiguous view's poses are weakly
+        // determined, so the same fraction of a standard deviation is a larger angle.)
+        info("pose, %s: second solution (%d views where both have two): rotation max %.2e rad, translation max "
+             "%.2e relative; largest rotation difference in %s",
+             what.c_str(), ps.second_compared, ps.second_r, ps.second_t, ps.second_worst.c_str());
+        figure(ps.second_sd <= kPoseSd,
+               "pose, %s: second solution vs OpenCV's second, in zcal's standard deviations: max %.1e (<= %.0e)",
+               what.c_str(), ps.second_sd, kPoseSd);
+        info("pose, %s: of them flagged ZCAL_POSE_AMBIGUOUS by zcal: %d, their second solutions off by rotation max "
+             "%.2e rad, translation max %.2e relative",
+             what.c_str(), ps.ambiguous, ps.amb_r, ps.amb_t);
     }
 }
 
@@ -530,7 +598,7 @@ struct SynthView {
     std::vector<cv::Point2d> exact;
 };
 
-SynthView synth_view(const Camera &cam, Rng &rng, double tilt_lo, double tilt_hi) {
+SynthView synth_view(const Camera &cam, Rng &rng, double tilt_lo, double tilt_hi, double z_lo = 9, double z_hi = 24) {
     const double lim = 0.95 * radius_limit(cam.z);
     cv::Matx33d K = K_of(cam.z);
     cv::Mat D = D_of(cam.z);
@@ -543,7 +611,7 @@ SynthView synth_view(const Camera &cam, Rng &rng, double tilt_lo, double tilt_hi
         cv::Rodrigues(axis * tilt, Rt);
         cv::Rodrigues(cv::Vec3d(0, 0, spin), Rs);
         cv::Matx33d R = Rt * Rs;
-        double z = rng.uni(9, 24);
+        double z = rng.uni(z_lo, z_hi);
         cv::Vec3d T(rng.uni(-0.45, 0.45) * z, rng.uni(-0.35, 0.35) * z, z);
         cv::Vec3d c(4, 2.5, 0);
         cv::Vec3d t = T - R * c;
@@ -578,16 +646,20 @@ View view_of(const SynthView &sv, Rng &rng, double noise, const char *name) {
     return v;
 }
 
-void pose_synthetic(const Camera &cam, uint64_t seed) {
+void pose_synthetic(const Camera &cam, uint64_t seed, int views, double tilt_lo, double tilt_hi, double z_lo,
+                    double z_hi, const char *kind, bool absolute) {
     Rng rng(seed);
     PoseStats ps;
-    for (int k = 0; k < 20; ++k) {
-        SynthView sv = synth_view(cam, rng, 3, 60);
+    for (int k = 0; k < views; ++k) {
+        SynthView sv = synth_view(cam, rng, tilt_lo, tilt_hi, z_lo, z_hi);
         char name[32];
         std::snprintf(name, sizeof name, "synth%02d", k);
         pose_view(cam, view_of(sv, rng, 0.1, name), &ps);
     }
-    pose_report(cam.name + ", 20 synthetic views (0.1 px noise)", ps);
+    char what[160];
+    std::snprintf(what, sizeof what, "%s, %d %s views (tilt %.0f..%.0f deg, 0.1 px noise)", cam.name.c_str(), views,
+                  kind, tilt_lo, tilt_hi);
+    pose_report(what, ps, absolute);
 }
 
 // Standard deviations of zcal's covariance against the spread over noise draws.
@@ -1101,10 +1173,13 @@ int main(int argc, char **argv) {
     for (const auto &side : {std::make_pair(&left, &lf), std::make_pair(&right, &rf)}) {
         PoseStats ps;
         for (const View &v : side.second->views) pose_view(*side.first, v, &ps);
-        pose_report(side.first->name + " (OpenCV's sample views)", ps);
+        pose_report(side.first->name + " (OpenCV's sample views)", ps, true);
     }
-    pose_synthetic(strong, 11);
-    pose_synthetic(lens5, 12);
+    pose_synthetic(strong, 11, 20, 3, 60, 9, 24, "synthetic", true);
+    pose_synthetic(lens5, 12, 20, 3, 60, 9, 24, "synthetic", true);
+    // small in the image and nearly head-on: the planar ambiguity, two solutions
+    // of similar RMS, and a weakly determined tilt
+    pose_synthetic(lens5, 13, 10, 0, 4, 45, 70, "distant near-frontal", false);
     pose_sigma(strong, 21);
     pose_sigma(lens5, 22);
 
