@@ -15,10 +15,13 @@
 //     folding inside the image) and of a realistic 5-term lens. OpenCV:
 //     solvePnPGeneric(SOLVEPNP_IPPE) for both planar solutions, each refined by
 //     solvePnP(SOLVEPNP_ITERATIVE, useExtrinsicGuess) and then by
-//     solvePnPRefineLM with a tight criterion; a second solvePnPRefineLM from
-//     that answer must not move it (checked, printed). Rotation within 1e-6 rad
-//     [1e-4], translation within 1e-6 [1e-4] relative, for the best solution and
-//     for the second one where both sides have two distinct ones. The standard
+//     solvePnPRefineLM(COUNT + EPS, 100, 1e-15), run again from its own answer
+//     until a run moves it less than 1e-12 (the last move is printed and
+//     bounded). Best solution: rotation within 1e-6 rad [1e-4], translation
+//     within 1e-6 [1e-4] relative. Second solution, where both sides have two
+//     distinct ones, and every solution of a weakly determined (distant,
+//     near-frontal) pose: within 0.01 [0.1] of zcal's standard deviations, the
+//     units of its LM stop (pose_report); the angles are printed. The standard
 //     deviations of zcal's covariance against the spread of 300 noise draws:
 //     ratio in [0.8, 1.25] per parameter.
 //  2. Undistorted points. zcal_undistort_points() against cv::undistortPoints
@@ -26,11 +29,14 @@
 //     pixels of K: 1e-6 px [1e-3]. OpenCV's answer is checked by distorting it
 //     forward; where its fixed-point iteration stalls (near a fold) that is said,
 //     and zcal is also measured against the forward model itself (a Newton
-//     inverse in long double written here), over every point.
+//     inverse in long double written here), over every point. Float: the bound
+//     holds where the lens magnifies a pixel change at most 10 times (closer to
+//     a fold the float rounding of the input alone exceeds it); all printed.
 //  3. Map and remap. zcal's map nodes, interpolated bilinearly in double as
 //     zcal_remap does, against cv::initUndistortRectifyMap: max and 99.9th
-//     percentile over output pixels inside the valid radius, step 16: 0.05 px
-//     (sample camera), 0.1 px (strong camera); steps 8 and 32 reported. Remap:
+//     percentile over output pixels inside the valid radius; the max within
+//     0.05 px (sample camera) and 0.1 px (strong camera) at step 16, for the
+//     new cameras of alpha 0 and 1; steps 8 and 32 reported. Remap:
 //     zcal_remap_row() row by row against cv::remap(INTER_LINEAR,
 //     BORDER_CONSTANT) fed the float version of the same interpolated map: at
 //     most 1 grey level on at least 99.9 % of the pixels; cv::remap with
@@ -423,8 +429,9 @@ Pose pose_of(const cv::Mat &r, const cv::Mat &t) {
 
 // OpenCV's planar pipeline: IPPE's solutions, each refined by solvePnP(ITERATIVE,
 // useExtrinsicGuess) and then by solvePnPRefineLM, run again from its own answer
-// until a run moves it less than kLmStill (a single run can stop short: its
-// damping grows after rejected steps); the last move is kept as the check.
+// until a run moves it less than kLmStill (one run stops short: on these views
+// a second run still moved the pose by up to 6e-9 rad); the last move is kept
+// as the check.
 std::vector<CvPose> cv_planar(const Obs &o, const cv::Matx33d &K, const cv::Mat &D, int *runs) {
     std::vector<cv::Mat> rv, tv;
     cv::solvePnPGeneric(o.obj, o.img, K, D, rv, tv, false, cv::SOLVEPNP_IPPE);
@@ -1169,7 +1176,7 @@ int main(int argc, char **argv) {
     }
 
     std::printf("1. pose: zcal_pose_planar vs solvePnPGeneric(IPPE) + solvePnP(ITERATIVE, guess) + "
-                "solvePnPRefineLM(COUNT+EPS, 100, 1e-15)\n");
+                "solvePnPRefineLM(COUNT+EPS, 100, 1e-15), re-run until it moves < 1e-12\n");
     for (const auto &side : {std::make_pair(&left, &lf), std::make_pair(&right, &rf)}) {
         PoseStats ps;
         for (const View &v : side.second->views) pose_view(*side.first, v, &ps);
