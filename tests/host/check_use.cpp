@@ -1095,32 +1095,48 @@ void remap_images(const Camera &cam, const char *what, const Map &mp, const cv::
 }
 
 void map_camera(const Camera &cam, double bound16, const std::vector<std::pair<std::string, cv::Mat>> &images) {
-    for (double alpha : {0.0, 1.0}) {
-        zcal_camera nc;
-        zcal_rect valid;
-        zcal_status s = zcal_undistort_new_camera(&cam.z, static_cast<uint32_t>(cam.width),
-                                                  static_cast<uint32_t>(cam.height), zr(alpha), 0, 0, &nc, &valid);
+    // The new cameras of alpha 0 and 1 (bounded), then the source's own pinhole
+    // K as the output camera (for information: no zoom, the usual test setting).
+    for (int kind = 0; kind < 3; ++kind) {
+        const bool own_k = kind == 2;
+        const double alpha = kind;
+        zcal_camera nc = cam.z;
+        zcal_rect valid{0, 0, static_cast<uint32_t>(cam.width), static_cast<uint32_t>(cam.height)};
         char what[96];
-        std::snprintf(what, sizeof what, "%s, alpha %.0f", cam.name.c_str(), alpha);
-        if (s != ZCAL_OK) {
-            figure(false, "map, %s: zcal_undistort_new_camera returned %s", what, st(s));
-            continue;
+        if (own_k) {
+            for (zcal_real &d : nc.dist) d = 0;
+            nc.valid_radius = 0;
+            std::snprintf(what, sizeof what, "%s, new camera = its own K", cam.name.c_str());
+        } else {
+            zcal_status s = zcal_undistort_new_camera(&cam.z, static_cast<uint32_t>(cam.width),
+                                                      static_cast<uint32_t>(cam.height), zr(alpha), 0, 0, &nc,
+                                                      &valid);
+            std::snprintf(what, sizeof what, "%s, alpha %.0f", cam.name.c_str(), alpha);
+            if (s != ZCAL_OK) {
+                figure(false, "map, %s: zcal_undistort_new_camera returned %s", what, st(s));
+                continue;
+            }
+            info("map, %s: new camera fx %.2f fy %.2f cx %.2f cy %.2f, valid rectangle %ux%u at (%u, %u)", what,
+                 static_cast<double>(nc.fx), static_cast<double>(nc.fy), static_cast<double>(nc.cx),
+                 static_cast<double>(nc.cy), valid.width, valid.height, valid.x, valid.y);
         }
-        info("map, %s: new camera fx %.2f fy %.2f cx %.2f cy %.2f, valid rectangle %ux%u at (%u, %u)", what,
-             static_cast<double>(nc.fx), static_cast<double>(nc.fy), static_cast<double>(nc.cx),
-             static_cast<double>(nc.cy), valid.width, valid.height, valid.x, valid.y);
         cv::Matx33d Kn(static_cast<double>(nc.fx), 0, static_cast<double>(nc.cx), 0, static_cast<double>(nc.fy),
                        static_cast<double>(nc.cy), 0, 0, 1);
         cv::Mat cvx, cvy;
         cv::initUndistortRectifyMap(K_of(cam.z), D_of(cam.z), cv::noArray(), Kn, cv::Size(cam.width, cam.height),
                                     CV_32FC1, cvx, cvy);
         for (uint32_t lg : {3u, 4u, 5u}) {
+            if (own_k && lg != 4) continue;
             Map mp;
             if (!build_map(cam, nc, lg, &mp)) continue;
             MapError e = map_error(cam, nc, lg, mp, cvx, cvy);
             char head[256];
             std::snprintf(head, sizeof head, "map, %s, step %2u: vs initUndistortRectifyMap over %zu pixels inside",
                           what, 1u << lg, e.inside - e.no_value);
+            if (own_k) {
+                info("%s: max %.4f px at (%d, %d), 99.9th percentile %.4f px", head, e.max, e.max_x, e.max_y, e.p999);
+                continue;
+            }
             if (lg == 4) {
                 figure(e.max <= bound16, "%s: max %.4f px at (%d, %d), 99.9th percentile %.4f px (max <= %.2f)", head,
                        e.max, e.max_x, e.max_y, e.p999, bound16);
