@@ -817,8 +817,8 @@ void undistort_check(const Camera &cam, int step) {
     info("%s: %zu grid pixels (every %d px), %zu inside the valid radius %.4f; cv::undistortPoints (1000 iterations, "
          "eps 1e-15) took %.0f ms",
          w.c_str(), n, step, region, static_cast<double>(c.valid_radius), cv_ms);
-    figure(refused_deep == 0, "%s: points zcal refused inside the valid radius: %zu (%zu within 0.99 of it; <= 0)%s",
-           w.c_str(), refused_in, refused_deep,
+    figure(refused_deep == 0, "%s: points zcal refused inside 0.99 of the valid radius: %zu (<= 0); inside it: %zu%s",
+           w.c_str(), refused_deep, refused_in,
            refused_in ? (", nearest at " + std::to_string(refused_rmin) + " of the radius").c_str() : "");
     figure(ref_failed == 0, "%s: reference Newton inverse (long double) converged on every pixel inside the fold's "
            "distorted radius: %zu failed",
