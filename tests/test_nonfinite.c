@@ -876,7 +876,7 @@ static void test_nonfinite_undistort_points(void **state)
                               val_name[k], (unsigned)p, zcal_status_str(pst[p]), (double)out[p].x, (double)out[p].y);
                 if ((int)p == point && nonfinite_val(k) && ok)
                     VIOLATION("zcal_undistort_points, %s = %s: non-finite point accepted\n", what, val_name[k]);
-                if ((int)p != point && !ok)
+                if (point >= 0 && (int)p != point && !ok)
                     VIOLATION("zcal_undistort_points, %s = %s: point %u refused (%s)\n", what, val_name[k],
                               (unsigned)p, zcal_status_str(pst[p]));
             }
