@@ -95,7 +95,9 @@ void zcal_pose_options_default(zcal_pose_options *opt);
  * @param[out] res    the solutions, best first (untouched on failure)
  * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_ARG (n too large, fx or fy zero,
  *         an option out of range); ZCAL_ERR_TOO_FEW_POINTS; ZCAL_ERR_NONFINITE;
- *         ZCAL_ERR_DUPLICATE_POINTS; ZCAL_ERR_COLLINEAR (board points);
+ *         ZCAL_ERR_DUPLICATE_POINTS (every point at one place: points are not
+ *         compared pair by pair, a repeated one is a repeated measurement);
+ *         ZCAL_ERR_COLLINEAR (board points);
  *         ZCAL_ERR_EDGE_ON (undistorted image points collinear);
  *         ZCAL_ERR_BEYOND_VALID_RADIUS (an image point the lens model cannot
  *         undistort); ZCAL_ERR_DEGENERATE_VIEW (no homography);

@@ -86,8 +86,11 @@ m0p_FIT := $(m0p_BOARD)=$(m0p_LD) lm3s6965evb+cortex-m0=$(TT)/lm3s6965.ld
 # The library exactly as firmware would build it: -Os, strict warnings as
 # errors, -ffp-contract=off (same rounding as the host), one section per
 # function so the firmware's --gc-sections keeps only what it calls.
-# -fstack-usage and -fcallgraph-info give each object's frames and calls.
-TGT_LIB_CFLAGS = $(WARN) -ffp-contract=off -Os -g -ffunction-sections -fdata-sections \
+# -fno-math-errno: zcal never reads errno, and sqrtf then compiles to the
+# FPU's vsqrt instead of a call through newlib's errno wrapper (the same
+# correctly rounded result). -fstack-usage and -fcallgraph-info give each
+# object's frames and calls.
+TGT_LIB_CFLAGS = $(WARN) -ffp-contract=off -fno-math-errno -Os -g -ffunction-sections -fdata-sections \
                  -fstack-usage -fcallgraph-info=su -Iinclude -Isrc
 # The unit tests: the host's own test flags (TEST_CFLAGS of the Makefile),
 # with -Os instead of the host's optimisation and the target's cmocka.h.

@@ -111,43 +111,6 @@ static zcal_real set_scale(zcal_real d2, uint32_t n, zcal_real dim, const zcal_r
     return zsqrt(dim) / rms;
 }
 
-/* Any two points closer than tb (L1) on the model side or ti on the image
- * side? O(n^2) comparisons, bounded by n, both sides in one loop; the first
- * coordinate's test rejects almost every pair at once. */
-static int duplicates_board(const zcal_point2 *b, const zcal_point2 *im, uint32_t n, zcal_real tb,
-                            zcal_real ti)
-{
-    uint32_t i, j;
-    for (i = 0; i < n; ++i) {
-        const zcal_real x = b[i].x, y = b[i].y, u = im[i].x, v = im[i].y;
-        for (j = i + 1; j < n; ++j) {
-            const zcal_real dx = zfabs(x - b[j].x), du = zfabs(u - im[j].x);
-            if ((dx < tb && dx + zfabs(y - b[j].y) < tb) ||
-                (du < ti && du + zfabs(v - im[j].y) < ti)) {
-                return 1;
-            }
-        }
-    }
-    return 0;
-}
-
-static int duplicates_object(const zcal_point3 *p, const zcal_point2 *im, uint32_t n, zcal_real tb,
-                             zcal_real ti)
-{
-    uint32_t i, j;
-    for (i = 0; i < n; ++i) {
-        const zcal_real x = p[i].x, y = p[i].y, z = p[i].z, u = im[i].x, v = im[i].y;
-        for (j = i + 1; j < n; ++j) {
-            const zcal_real dx = zfabs(x - p[j].x), du = zfabs(u - im[j].x);
-            if ((dx < tb && dx + zfabs(y - p[j].y) + zfabs(z - p[j].z) < tb) ||
-                (du < ti && du + zfabs(v - im[j].y) < ti)) {
-                return 1;
-            }
-        }
-    }
-    return 0;
-}
-
 /* Smallest over largest eigenvalue of the 2 x 2 scatter [sxx sxy; sxy syy]
  * (l2 = det / l1, no cancellation). */
 static zcal_real scatter_ratio(zcal_real sxx, zcal_real syy, zcal_real sxy)
@@ -195,7 +158,6 @@ zcal_status zcal_pose_prepare(const zcal_camera *cam, const zcal_pose_src *s, in
                               zcal_pose_norm *nm)
 {
     spread sp;
-    zcal_real tol_img;
     unsigned k;
     /* a non-finite value, or finite ones whose sums overflow, make the sums
      * non-finite: no separate pass needed */
@@ -216,13 +178,11 @@ zcal_status zcal_pose_prepare(const zcal_camera *cam, const zcal_pose_src *s, in
     }
     nm->mi[0] = sp.mi[0];
     nm->mi[1] = sp.mi[1];
-    /* the image tolerance in pixels: normalised units times the focal length */
-    tol_img = ZCAL_TOL_DUP / nm->si * zmin(zfabs(cam->fx), zfabs(cam->fy));
-    if (s->board != 0 ? duplicates_board(s->board, s->image, s->n, ZCAL_TOL_DUP / nm->sm, tol_img)
-                      : duplicates_object(s->object, s->image, s->n, ZCAL_TOL_DUP / nm->sm,
-                                          tol_img)) {
-        return ZCAL_ERR_DUPLICATE_POINTS;
-    }
+    /* Points are not compared pair by pair: n^2 comparisons a frame (a
+     * quarter of a 54-point pose's budget, and hours for 65535 points) to
+     * refuse what is only a repeated measurement. A set that repeats too few
+     * distinct points is caught below (collinear, all but one collinear) or
+     * by the rank of the DLT. */
     if (as_plane && !(scatter_ratio(sp.sxx, sp.syy, sp.sxy) > ZCAL_TOL_COLLINEAR)) {
         return ZCAL_ERR_COLLINEAR;
     }

@@ -433,14 +433,21 @@ static void test_planar_statuses(void **state)
         s.image[7] = keep_i;
         s.board[7].y = (zcal_real)INFINITY;
         FAILS(zcal_pose_planar(&s.zc, s.board, s.image, NPTS, NULL, &res), ZCAL_ERR_NONFINITE);
+        /* a repeated point is a repeated measurement, not refused */
         s.board[7] = s.board[30];
-        FAILS(zcal_pose_planar(&s.zc, s.board, s.image, NPTS, NULL, &res),
-              ZCAL_ERR_DUPLICATE_POINTS);
-        s.board[7] = keep_b;
         s.image[7] = s.image[30];
-        FAILS(zcal_pose_planar(&s.zc, s.board, s.image, NPTS, NULL, &res),
-              ZCAL_ERR_DUPLICATE_POINTS);
+        ZT_STATUS(zcal_pose_planar(&s.zc, s.board, s.image, NPTS, NULL, &res), ZCAL_OK);
+        res = ref;
+        s.board[7] = keep_b;
         s.image[7] = keep_i;
+    }
+    {   /* every point at one place */
+        zcal_point2 b1[4], i1[4];
+        for (k = 0; k < 4; ++k) {
+            b1[k] = s.board[3];
+            i1[k] = s.image[3];
+        }
+        FAILS(zcal_pose_planar(&s.zc, b1, i1, 4, NULL, &res), ZCAL_ERR_DUPLICATE_POINTS);
     }
     /* board points on one line; then image points on one line (each array
      * rebuilt from the truth afterwards: no second copy on the stack) */
@@ -609,12 +616,15 @@ static void test_points_statuses(void **state)
     FAILS(zcal_pose_points(&s.zc, s.obj, s.image, 5, NULL, &res), ZCAL_ERR_TOO_FEW_POINTS);
     {
         const zcal_point3 keep = s.obj[4];
+        const zcal_point2 keepi = s.image[4];
         s.obj[4].z = (zcal_real)NAN;
         FAILS(zcal_pose_points(&s.zc, s.obj, s.image, NP3, NULL, &res), ZCAL_ERR_NONFINITE);
-        s.obj[4] = s.obj[11];
-        FAILS(zcal_pose_points(&s.zc, s.obj, s.image, NP3, NULL, &res),
-              ZCAL_ERR_DUPLICATE_POINTS);
+        s.obj[4] = s.obj[11]; /* a repeated point: solved */
+        s.image[4] = s.image[11];
+        ZT_STATUS(zcal_pose_points(&s.zc, s.obj, s.image, NP3, NULL, &res), ZCAL_OK);
+        res = ref;
         s.obj[4] = keep;
+        s.image[4] = keepi;
     }
     for (k = 0; k < NP3; ++k) { /* object points on one line */
         s.obj[k].x = (zcal_real)(1.0 + k);
