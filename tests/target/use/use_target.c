@@ -255,7 +255,7 @@ static void check_frame(void)
             sum += out_a[y][x];
         }
     }
-    printf("use: remapped frame: sum %llu, host double %llu\n", sum, ref);
+    printf("use: remapped frame: sum %lu, host double %lu\n", (unsigned long)sum, (unsigned long)ref);
 #ifdef ZCAL_REAL_FLOAT
     /* float map nodes may differ from double ones in their last fixed-point
        bit, which moves a rare sample across a 1/32-pixel rounding step */
