@@ -91,8 +91,19 @@ $(BUILD)/readme/example: $(BUILD)/readme/example.c $(LIB64)
 $(BUILD)/readme/example_f32: $(BUILD)/readme/example.c $(LIB32)
 	$(CC) -std=c99 -pedantic -Wall -Wextra -Werror -DZCAL_REAL_FLOAT -Iinclude $< $(LIB32) -lm -o $@
 
-test-unit: $(TEST_BINS64) $(TEST_BINS32) $(BUILD)/readme/example $(BUILD)/readme/example_f32
-	@ZCAL_TEST_JOBS=$(NPROC) scripts/run_tests.sh $(TEST_BINS64) $(TEST_BINS32) $(BUILD)/readme/example $(BUILD)/readme/example_f32
+# The second one: using a calibration (pose, undistortion map, streaming remap).
+$(BUILD)/readme/example2.c: README.md
+	@mkdir -p $(@D)
+	sed -n '/<!-- example2:begin -->/,/<!-- example2:end -->/p' README.md | sed '/^<!--/d;/^```/d' > $@
+	@test -s $@ || { echo "README.md has no example2 block" >&2; exit 1; }
+$(BUILD)/readme/example2: $(BUILD)/readme/example2.c $(LIB64)
+	$(CC) -std=c99 -pedantic -Wall -Wextra -Werror -Iinclude $< $(LIB64) -lm -o $@
+$(BUILD)/readme/example2_f32: $(BUILD)/readme/example2.c $(LIB32)
+	$(CC) -std=c99 -pedantic -Wall -Wextra -Werror -DZCAL_REAL_FLOAT -Iinclude $< $(LIB32) -lm -o $@
+README_EXAMPLES := $(BUILD)/readme/example $(BUILD)/readme/example_f32 $(BUILD)/readme/example2 $(BUILD)/readme/example2_f32
+
+test-unit: $(TEST_BINS64) $(TEST_BINS32) $(README_EXAMPLES)
+	@ZCAL_TEST_JOBS=$(NPROC) scripts/run_tests.sh $(TEST_BINS64) $(TEST_BINS32) $(README_EXAMPLES)
 
 # Library hygiene: both compilers, -O0 and -O2, no allocator, no .data/.bss,
 # no VLA, no recursion (call graph), no double in the float build's solver.
