@@ -1,9 +1,11 @@
-// zcal-cli: detect, calibrate, compare, synth, undistort (docs/DESIGN.md section 5).
+// zcal-cli: detect, calibrate, compare, synth, undistort, pose (docs/DESIGN.md section 5).
 //
-// Exit status: 0 success, 1 compare found zcal and OpenCV apart, 2 bad input
+// Exit status: 0 success, 1 compare, pose or undistort --check found zcal and
+// OpenCV apart, 2 bad input
 // (arguments, unreadable or malformed files) or an output that cannot be
 // written, 3 a calibration failed (too few usable views, the solver gave up,
-// or compare could not run OpenCV: no verdict). kRulesHelp says it for users.
+// or compare could not run OpenCV, or pose solved no view: no verdict).
+// kRulesHelp says it for users.
 #include <csignal>
 #include <cmath>
 #include <cstdio>
@@ -21,8 +23,10 @@
 #include "detect.hpp"
 #include "io.hpp"
 #include "plots.hpp"
+#include "pose.hpp"
 #include "report.hpp"
 #include "synth.hpp"
+#include "undistort.hpp"
 
 namespace {
 
@@ -55,12 +59,13 @@ Outputs (-o, --ros, --plots, --draw): all or nothing. Each file is written to a
 Exit status:
   0 ok (undistort: also when part of the picture lies beyond the lens's valid radius;
     stderr says how much, drawn black)
-  1 compare: zcal and OpenCV disagree: a difference beyond its tolerance, or a number
-    OpenCV gives as NaN or inf (printed as n/a, never taken as agreement)
+  1 compare, pose, undistort --check: zcal and OpenCV disagree: a difference beyond its
+    tolerance, or a number OpenCV gives as NaN or inf (printed as n/a, never taken as
+    agreement); undistort still writes its image
   2 bad input (arguments; an unreadable, empty or malformed input; undistort with no
     pixel of the image within the valid radius) or an output that cannot be written
   3 a calibration failed; compare: also when OpenCV was not run because the input is
-    too large for its dense solver (no verdict))";
+    too large for its dense solver (no verdict); pose: no view could be solved)";
 
 bool g_stdout_failed = false;  // reported once
 
@@ -422,29 +427,104 @@ void report_radius(const zc::UndistortStats &st, const std::string &cam_path, co
     std::cerr << "zcal-cli: undistort: " << b << from << "\n";
 }
 
-int cmd_undistort(const std::string &und_cam, const std::string &und_in, const std::string &und_out) {
+// The arguments of undistort, as CLI11 fills them.
+struct UndistortArgs {
+    std::string camera, in, out;
+    zc::UndistortOptions opt;
+    bool json = false;
+};
+
+int cmd_undistort(UndistortArgs &a, bool alpha_given) {
     zc::Camera cam;
     int w = 0, h = 0;
     std::string err;
-    if (!zc::read_opencv_yaml(und_cam, &cam, &w, &h, &err)) {
+    if (!zc::read_opencv_yaml(a.camera, &cam, &w, &h, &err)) {
         std::cerr << "zcal-cli: undistort: " << err << "\n";
         return kExitBadInput;
     }
-    std::cerr << "zcal-cli: camera from " << und_cam << ": fx fy cx cy skew k1 k2 p1 p2 k3 =";
+    std::cerr << "zcal-cli: camera from " << a.camera << ": fx fy cx cy skew k1 k2 p1 p2 k3 =";
     for (double d : {cam.fx, cam.fy, cam.cx, cam.cy, cam.skew, cam.dist[0], cam.dist[1], cam.dist[2], cam.dist[3], cam.dist[4]})
         std::cerr << " " << zc::format_shortest(d);
     std::cerr << "\n";
+    a.opt.have_alpha = alpha_given;
     zc::ImageBytes img;
     zc::UndistortStats st;
-    if (!zc::undistort_image(und_in, cam, w, h, image_ext(und_out), &img, &st, &err)) {
+    zc::UndistortCheck chk;
+    if (!zc::undistort_image(a.in, cam, w, h, image_ext(a.out), a.opt, &img, &st, &chk, &err)) {
         std::cerr << "zcal-cli: undistort: " << err << "\n";
         std::cerr << "zcal-cli: no output file written\n";
         return kExitBadInput;
     }
-    report_radius(st, und_cam, cam);
+    const zc::Camera &n = st.new_cam;
+    char b[256];
+    std::snprintf(b, sizeof b, "fx %.4f fy %.4f cx %.4f cy %.4f", n.fx, n.fy, n.cx, n.cy);
+    std::cerr << "zcal-cli: undistort: output camera " << b;
+    if (alpha_given)
+        std::cerr << " (zcal_undistort_new_camera, alpha " << zc::format_shortest(a.opt.alpha) << "; valid pixels x "
+                  << st.valid_rect[0] << " y " << st.valid_rect[1] << ", " << st.valid_rect[2] << "x"
+                  << st.valid_rect[3] << ")";
+    else
+        std::cerr << " (the calibrated camera's, without skew)";
+    std::cerr << "; map step " << st.step << " px\n";
+    report_radius(st, a.camera, cam);
+    if (a.json)
+        std::cout << zc::undistort_json(st, chk).dump(2) << "\n";
+    else if (chk.run)
+        zc::print_undistort_check(std::cout, st, chk);
     zc::OutputFiles out;
-    if (!out.add(und_out, img.data(), img.size(), &err)) return output_failed(out, err, true);
-    return finish_outputs(out, "zcal-cli", {und_out});
+    if (!out.add(a.out, img.data(), img.size(), &err)) return output_failed(out, err, true);
+    int rc = finish_outputs(out, "zcal-cli", {a.out});
+    if (rc == kExitOk && chk.judged && !chk.agree) {
+        std::cerr << "zcal-cli: undistort --check: zcal and OpenCV disagree";
+        for (const std::string &f : chk.failures) std::cerr << "; " << f;
+        std::cerr << "\n";
+        return kExitDisagree;
+    }
+    return rc;
+}
+
+// The arguments of pose, as CLI11 fills them.
+struct PoseArgs {
+    std::string camera, corners;
+    bool json = false;
+};
+
+int cmd_pose(const PoseArgs &a) {
+    zc::PoseReport rep;
+    int w = 0, h = 0;
+    std::string err;
+    if (!zc::read_opencv_yaml(a.camera, &rep.cam, &w, &h, &err)) {
+        std::cerr << "zcal-cli: pose: " << err << "\n";
+        return kExitBadInput;
+    }
+    zc::CornerSet set;
+    if (!load_corners(a.corners, &set)) return kExitBadInput;
+    if (w > 0 && h > 0 && (set.width != w || set.height != h)) {
+        std::cerr << "zcal-cli: pose: " << zc::input_name(a.corners) << " is for " << set.width << "x" << set.height
+                  << " images, the calibration " << a.camera << " for " << w << "x" << h << "\n";
+        return kExitBadInput;
+    }
+    rep.camera_path = a.camera;
+    rep.corners_path = zc::input_name(a.corners);
+    zc::run_pose(set, &rep);
+    if (a.json) {
+        for (const zc::PoseView &v : rep.views)  // the table lists them itself
+            if (!v.ok) std::cerr << "zcal-cli: view " << v.name << " refused: " << v.status_name << " (" << v.message << ")\n";
+        std::cout << zc::pose_json(rep).dump(2) << "\n";
+    } else {
+        zc::print_pose(std::cout, rep);
+    }
+    if (rep.solved == 0) {
+        std::cerr << "zcal-cli: pose: zcal gave no pose for any view of " << rep.corners_path << "; no verdict (exit 3)\n";
+        return kExitCalibFailed;
+    }
+    if (rep.judged && !rep.agree) {
+        std::cerr << "zcal-cli: pose: zcal and OpenCV disagree";
+        for (const std::string &f : rep.failures) std::cerr << "; " << f;
+        std::cerr << "\n";
+        return kExitDisagree;
+    }
+    return kExitOk;
 }
 
 // The arguments of detect, as CLI11 fills them.
@@ -458,11 +538,6 @@ struct DetectArgs {
 struct SynthArgs {
     zc::SynthOptions opt;
     std::string board = "9x6", size = "640x480", lens = "opencv", camera, dist, out;
-};
-
-// The arguments of undistort, as CLI11 fills them.
-struct UndistortArgs {
-    std::string camera, in, out;
 };
 
 // The detect subcommand and its options, filling *a.
@@ -525,19 +600,54 @@ CLI::App *add_synth(CLI::App &app, SynthArgs *a) {
     return synth;
 }
 
-// The undistort subcommand and its options, filling *a.
-CLI::App *add_undistort(CLI::App &app, UndistortArgs *a) {
-    CLI::App *undist = app.add_subcommand("undistort", "write an undistorted image");
+// The undistort subcommand and its options, filling *a; *alpha: the --alpha option.
+CLI::App *add_undistort(CLI::App &app, UndistortArgs *a, CLI::Option **alpha) {
+    CLI::App *undist = app.add_subcommand("undistort", "write an undistorted image (zcal's map and streaming remap)");
     undist->add_option("--camera", a->camera, "calibration YAML (from calibrate -o)")->required();
     undist->add_option("-o,--output", a->out, "output image; the format follows its extension (PNG when it has none)")
         ->required();
     undist->add_option("IMAGE", a->in, "input image")->required();
+    *alpha = undist->add_option("--alpha", a->opt.alpha,
+                                "output camera by zcal_undistort_new_camera: 0 only valid pixels .. 1 every source "
+                                "pixel (default: the calibrated camera's fx fy cx cy, no skew)")
+                 ->check(CLI::Range(0.0, 1.0));
+    undist->add_option("--step", a->opt.step, "map grid step, pixels: 4, 8, 16, 32 or 64")
+        ->capture_default_str()
+        ->check(CLI::IsMember({4, 8, 16, 32, 64}));
+    undist->add_flag("--check", a->opt.check,
+                     "also undistort with OpenCV (initUndistortRectifyMap, remap) for the same output camera and "
+                     "compare (table on stdout; exit 1 when beyond a threshold)");
+    undist->add_option("--max-map-error", a->opt.thr.map_px,
+                       "--check: largest map error allowed, px (default 0.05 x (step/16)^2)")
+        ->check(CLI::Range(0.0, 1e6));
+    undist->add_option("--min-remap-agreement", a->opt.thr.remap_frac,
+                       "--check: cv::remap on zcal's map, least fraction of pixels within 1 grey level")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1.0));
+    undist->add_option("--min-image-agreement", a->opt.thr.image_frac,
+                       "--check: OpenCV's map and remap, least fraction of pixels within 1 grey level")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1.0));
+    undist->add_flag("--json", a->json, "one JSON object on stdout: output camera, map, and --check's figures");
     undist->footer(std::string(R"(Pixels beyond the lens's valid radius are drawn black: the file's valid_radius, or
 where the coefficients fold if that is nearer (OpenCV's own files have none). stderr
 says how much of the picture that is (exit 0); a picture that would be entirely
-black is refused and not written (exit 2).
+black is refused and not written (exit 2). The image is made by the library: the
+map of zcal_umap_* on a grid of --step pixels, then zcal_remap_row one output row
+at a time, each colour channel as its own 8-bit plane. --check writes the image
+whatever the verdict.
 )") + kRulesHelp);
     return undist;
+}
+
+// The pose subcommand and its options, filling *a.
+CLI::App *add_pose(CLI::App &app, PoseArgs *a, const std::string &footer) {
+    CLI::App *pose = app.add_subcommand("pose", "board pose in each view: zcal_pose_planar beside cv::solvePnP");
+    pose->add_option("--camera", a->camera, "calibration YAML (from calibrate -o)")->required();
+    pose->add_option("CORNERS", a->corners, "corner file ('-' for stdin)")->required();
+    pose->add_flag("--json", a->json, "one JSON object on stdout instead of the table");
+    pose->footer(footer);
+    return pose;
 }
 
 // Runs cmd; nothing in it should throw, but if something does (out of memory,
@@ -573,11 +683,14 @@ int main(int argc, char **argv) {
     int cv_iter = 100;
     SynthArgs syn;
     UndistortArgs und;
+    CLI::Option *und_alpha = nullptr;
+    PoseArgs pos;
     CLI::App *detect = add_detect(app, &det);
     CLI::App *calibrate = add_calibrate(app, &cal, &cal_out, format_and_rules);
     CLI::App *compare = add_compare(app, &cmp, &cv_iter, format_and_rules);
     CLI::App *synth = add_synth(app, &syn);
-    CLI::App *undist = add_undistort(app, &und);
+    CLI::App *undist = add_undistort(app, &und, &und_alpha);
+    CLI::App *pose = add_pose(app, &pos, format_and_rules);
     app.footer(format_and_rules);
 
     auto run = [&]() -> int {
@@ -585,7 +698,8 @@ int main(int argc, char **argv) {
         if (*calibrate) return cmd_calibrate(cal, cal_out);
         if (*compare) return cmd_compare(cmp, cv_iter);
         if (*synth) return cmd_synth(syn.opt, syn.board, syn.size, syn.lens, syn.camera, syn.dist, syn.out);
-        if (*undist) return cmd_undistort(und.camera, und.in, und.out);
+        if (*undist) return cmd_undistort(und, und_alpha->count() > 0);
+        if (*pose) return cmd_pose(pos);
         return kExitBadInput;
     };
     int rc = kExitBadInput;

@@ -1,4 +1,5 @@
-// Pictures. Drawing with OpenCV's imgproc, PNG with imgcodecs.
+// Pictures. Drawing with OpenCV's imgproc, PNG with imgcodecs. (Undistorted
+// images: undistort.cpp.)
 #include "plots.hpp"
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "camera_zcal.hpp"
 #include "zcal.h"
 
 namespace zc {
@@ -16,18 +18,6 @@ namespace {
 
 const cv::Scalar kBlack(0, 0, 0), kWhite(255, 255, 255), kGrey(140, 140, 140), kRed(40, 40, 220);
 const int kFont = cv::FONT_HERSHEY_SIMPLEX;
-
-zcal_camera to_zcal(const Camera &c) {
-    zcal_camera z;
-    z.fx = static_cast<zcal_real>(c.fx);
-    z.fy = static_cast<zcal_real>(c.fy);
-    z.cx = static_cast<zcal_real>(c.cx);
-    z.cy = static_cast<zcal_real>(c.cy);
-    z.skew = static_cast<zcal_real>(c.skew);
-    for (int i = 0; i < 5; ++i) z.dist[i] = static_cast<zcal_real>(c.dist[i]);
-    z.valid_radius = static_cast<zcal_real>(c.valid_radius);  // beyond it the model is refused
-    return z;
-}
 
 std::string fmt(const char *f, double a) {
     char b[256];
@@ -44,12 +34,6 @@ void text(cv::Mat &img, const std::string &s, cv::Point p, double scale = 0.5,
 void label(cv::Mat &img, const std::string &s, cv::Point p, double scale = 0.5) {
     cv::putText(img, s, p, kFont, scale, kBlack, 3, cv::LINE_AA);
     cv::putText(img, s, p, kFont, scale, kWhite, 1, cv::LINE_AA);
-}
-
-bool have_writer(const std::string &ext, std::string *err) {
-    if (cv::haveImageWriter("x" + ext)) return true;
-    *err = "OpenCV has no image writer for '" + ext + "' (use .png, .jpg, .tif, ...)";
-    return false;
 }
 
 bool encode(const cv::Mat &img, const std::string &ext, ImageBytes *out, std::string *err) {
@@ -351,83 +335,6 @@ bool plot_distortion(const Camera &c, int width, int height, const std::string &
     text(img, fmt("%g px", top), cv::Point(bx + bw - 30, by - 6), 0.45);
     text(img, fmt("max %.2f px", mmax), cv::Point(bx + bw / 2 - 40, by + bh + 15), 0.42);
     return encode(img, ".png", png, err);
-}
-
-namespace {
-
-// The valid radius for undistortion: the camera's own when set and inside the
-// fold of its coefficients, else the fold.
-bool undistort_radius(const Camera &c, UndistortStats *st, std::string *err) {
-    zcal_camera cam = to_zcal(c);
-    cam.valid_radius = 0;
-    zcal_real fold = 0;
-    if (zcal_camera_valid_radius(&cam, &fold, nullptr) != ZCAL_OK) {
-        *err = "the distortion coefficients are beyond any lens (the radial model overflows)";
-        return false;
-    }
-    st->fold = fold;
-    st->folds = fold < ZCAL_VALID_RADIUS_MAX;
-    st->file_radius_used = c.valid_radius > 0 && c.valid_radius < st->fold;
-    st->radius = st->file_radius_used ? c.valid_radius : st->fold;
-    st->radius_px = c.fx * st->radius;
-    return true;
-}
-
-// Where each output pixel comes from in the input; -1 (black) beyond the valid radius.
-void undistort_maps(const Camera &c, const cv::Size &size, cv::Mat *mx, cv::Mat *my, UndistortStats *count) {
-    zcal_camera cam = to_zcal(c);
-    cam.valid_radius = static_cast<zcal_real>(count->radius);
-    *mx = cv::Mat(size, CV_32F);
-    *my = cv::Mat(size, CV_32F);
-    for (int i = 0; i < size.height; ++i)
-        for (int j = 0; j < size.width; ++j) {
-            // Output pixel (j, i) is ideal: look up where the lens put it in the input.
-            double y = (i - c.cy) / c.fy, x = (j - c.cx - c.skew * y) / c.fx;
-            zcal_real xy[2] = {static_cast<zcal_real>(x), static_cast<zcal_real>(y)}, uv[2];
-            zcal_status s = zcal_camera_distort(&cam, xy, uv);
-            bool ok = s == ZCAL_OK;
-            mx->at<float>(i, j) = ok ? static_cast<float>(uv[0]) : -1.0f;
-            my->at<float>(i, j) = ok ? static_cast<float>(uv[1]) : -1.0f;
-            if (!ok)
-                ++count->beyond;
-            else if (!(uv[0] >= -0.5 && uv[0] <= size.width - 0.5 && uv[1] >= -0.5 && uv[1] <= size.height - 0.5))
-                ++count->outside;
-        }
-    count->pixels = static_cast<std::size_t>(size.area());
-}
-
-}  // namespace
-
-bool undistort_image(const std::string &in, const Camera &c, int expect_width, int expect_height,
-                     const std::string &ext, ImageBytes *out, UndistortStats *st, std::string *err) {
-    if (!have_writer(ext, err)) return false;
-    cv::Mat src = cv::imread(in, cv::IMREAD_COLOR);
-    if (src.empty()) {
-        *err = "cannot read " + in;
-        return false;
-    }
-    if (expect_width > 0 && (src.cols != expect_width || src.rows != expect_height)) {
-        *err = in + " is " + std::to_string(src.cols) + "x" + std::to_string(src.rows) + ", the calibration is for " +
-               std::to_string(expect_width) + "x" + std::to_string(expect_height);
-        return false;
-    }
-    *st = UndistortStats();
-    if (!undistort_radius(c, st, err)) return false;
-    cv::Mat mx, my;
-    undistort_maps(c, src.size(), &mx, &my, st);
-    if (st->beyond + st->outside >= st->pixels) {
-        const std::string radius = "the lens's valid radius " + fmt("%.4f", st->radius) + " (normalised, " +
-                                   fmt("%.1f", st->radius_px) + " px from the principal point)";
-        *err = st->beyond == st->pixels
-                   ? "every pixel of the output lies beyond " + radius
-                   : "no pixel of the output lies both within " + radius + " and inside " + in + " (" +
-                         fmt("%.1f", 100.0 * st->beyond / st->pixels) + "% beyond the radius, the rest outside it)";
-        *err += ": the picture would be entirely black";
-        return false;
-    }
-    cv::Mat dst;
-    cv::remap(src, dst, mx, my, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
-    return encode(dst, ext, out, err);
 }
 
 }  // namespace zc

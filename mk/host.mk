@@ -23,7 +23,8 @@ HOST_SRCS  := $(sort $(wildcard host_tools/*.cpp))
 # once, for both programs. When a shared object is built, its source's
 # preprocessed text in the two precisions is compared: a source that starts
 # to depend on the precision stops the build and names itself.
-HOST_PREC_SRCS   := host_tools/calib_zcal.cpp host_tools/plots.cpp host_tools/report.cpp
+HOST_PREC_SRCS   := host_tools/calib_zcal.cpp host_tools/plots.cpp host_tools/pose.cpp host_tools/report.cpp \
+                    host_tools/undistort.cpp
 HOST_COMMON_SRCS := $(filter-out $(HOST_PREC_SRCS),$(HOST_SRCS))
 HOST_OBJC  := $(patsubst host_tools/%.cpp,$(BUILD)/host/common/%.o,$(HOST_COMMON_SRCS))
 HOST_OBJ64 := $(patsubst host_tools/%.cpp,$(BUILD)/host/f64/%.o,$(HOST_PREC_SRCS)) $(HOST_OBJC)

@@ -9,6 +9,7 @@
 //   check_results sigma CORNERS CAL.json K     each free parameter within K std devs of the truth
 //   check_results refused CAL.json NAME STATUS [NAME STATUS...]   views refused by name
 //   check_results same A.json B.json REL       two calibrations agree (camera, RMS)
+//   check_results pose POSE.json TOL           zcal's best pose within TOL of OpenCV's in every view
 //   check_results get FILE.json KEY[.KEY...]   print one value
 //
 // Exit 0 when the check holds, 1 when it does not, 2 on unusable input.
@@ -235,6 +236,57 @@ int cmd_same(const json &a, const json &b, double rel) {
     return bad ? 1 : 0;
 }
 
+// Rotation matrix of a Rodrigues vector.
+void rodrigues(const json &r, double R[9]) {
+    double v[3] = {num(r[0]), num(r[1]), num(r[2])};
+    double t = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    double k[3] = {0, 0, 0};
+    if (t > 0)
+        for (int i = 0; i < 3; ++i) k[i] = v[i] / t;
+    double c = std::cos(t), s = std::sin(t), C = 1 - c;
+    R[0] = c + k[0] * k[0] * C;        R[1] = k[0] * k[1] * C - k[2] * s; R[2] = k[0] * k[2] * C + k[1] * s;
+    R[3] = k[1] * k[0] * C + k[2] * s; R[4] = c + k[1] * k[1] * C;        R[5] = k[1] * k[2] * C - k[0] * s;
+    R[6] = k[2] * k[0] * C - k[1] * s; R[7] = k[2] * k[1] * C + k[0] * s; R[8] = c + k[2] * k[2] * C;
+}
+
+// Pose: from the numbers alone, zcal's best solution against OpenCV's in
+// every solved view: rotation angle (from |Ra - Rb|_F = 2 sqrt(2) sin(angle/2))
+// and |dt| / |t| within TOL, and zcal's RMS not above OpenCV's.
+int cmd_pose(const json &j, double tol) {
+    const json &views = j.at("views");
+    need(!views.empty(), "%zu views solved", views.size());
+    double worst_r = 0, worst_t = 0;
+    for (const json &v : views) {
+        const json &z = v.at("solutions").at(0), &o = v.at("opencv");
+        if (!o.contains("rvec")) {
+            need(false, "view %s: no OpenCV pose", v.value("name", std::string("?")).c_str());
+            continue;
+        }
+        double A[9], B[9], f = 0, dt = 0, tn = 0;
+        rodrigues(z.at("rvec"), A);
+        rodrigues(o.at("rvec"), B);
+        for (int i = 0; i < 9; ++i) f += (A[i] - B[i]) * (A[i] - B[i]);
+        double angle = 2 * std::asin(std::fmin(1.0, std::sqrt(f) / (2 * std::sqrt(2.0))));
+        for (int i = 0; i < 3; ++i) {
+            double d = num(z.at("tvec")[i]) - num(o.at("tvec")[i]);
+            dt += d * d;
+            tn += num(o.at("tvec")[i]) * num(o.at("tvec")[i]);
+        }
+        double rel = std::sqrt(dt / tn);
+        worst_r = std::fmax(worst_r, angle);
+        worst_t = std::fmax(worst_t, rel);
+        if (!(angle <= tol && rel <= tol))
+            need(false, "view %s: rotation %.3g rad, translation %.3g rel (<= %g)",
+                 v.value("name", std::string("?")).c_str(), angle, rel, tol);
+        if (!(num(z.at("rms")) <= num(o.at("rms")) * (1 + tol) + 1e-12))
+            need(false, "view %s: zcal RMS %.9g above OpenCV's %.9g", v.value("name", std::string("?")).c_str(),
+                 num(z.at("rms")), num(o.at("rms")));
+    }
+    need(worst_r <= tol, "drot %.2g rad over %zu views (<= %g)", worst_r, views.size(), tol);
+    need(worst_t <= tol, "dt %.2g rel (<= %g)", worst_t, tol);
+    return bad ? 1 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -250,6 +302,7 @@ int main(int argc, char **argv) {
     if (mode == "sigma" && argc == 5) return cmd_sigma(argv[2], load(argv[3]), std::atof(argv[4]));
     if (mode == "refused" && argc >= 5) return cmd_refused(load(argv[2]), argc - 3, argv + 3);
     if (mode == "same" && argc == 5) return cmd_same(load(argv[2]), load(argv[3]), std::atof(argv[4]));
+    if (mode == "pose" && argc == 4) return cmd_pose(load(argv[2]), std::atof(argv[3]));
     if (mode == "get" && argc == 4) {
         json j = load(argv[2]);
         std::string path = argv[3];

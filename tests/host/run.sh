@@ -11,7 +11,8 @@
 #     library refuses reported by name and status, the rest calibrated (or exit 3).
 #  plus inputs (streams, the size limit, file types, line ends), outputs (YAML read
 #  back, ROS YAML, pictures, undistort; all or nothing, write errors), compare without
-#  a verdict, the lens's valid radius, synth, detect, CLI.
+#  a verdict, the lens's valid radius, undistort through the library (--check against
+#  OpenCV, --alpha, --step), pose against cv::solvePnP, synth, detect, CLI.
 set -u
 B=${1:-build}
 CLI=$B/zcal-cli
@@ -471,6 +472,82 @@ if run 0 "$o" "$CLI" undistort --camera "$T/fold_k1.yml" -o "$T/u_fold.png" "$IM
    [ ! -e "$T/u_off.png" ]; then
   ok "undistort, k1 = -1 folding inside the image: drawn within radius 0.5774, how much is black said; all black: exit 2"
 else bad "undistort with a folding lens" "$o.err"; fi
+
+echo "host tools: undistort through the library (map, streaming remap), --check against OpenCV"
+o=$T/uchk.txt
+if run 0 "$o" "$CLI" undistort --check --camera "$T/left.yml" -o "$T/u_chk.png" "$IMG/left01.jpg" &&
+   has "$o" "verdict: AGREE" && png "$T/u_chk.png" && cmp -s "$T/u_chk.png" "$T/left01_undistorted.png" &&
+   run 0 "$o.json" "$CLI" undistort --check --json --camera "$T/left.yml" -o "$T/u_chk.png" "$IMG/left01.jpg" &&
+   [ "$("$CHK" get "$o.json" check.agree)" = true ] && [ "$("$CHK" get "$o.json" step)" = 16 ] &&
+   run 0 "$o.f32" "$CLI32" undistort --check --camera "$T/left.yml" -o "$T/u_chk32.png" "$IMG/left01.jpg" &&
+   has "$o.f32" "verdict: AGREE"; then
+  ok "undistort --check left01 (step 16): map error $("$CHK" get "$o.json" check.map_error.max | cut -c1-6) px, within 1 grey level: remap $("$CHK" get "$o.json" check.remap_alone.within_1 | cut -c1-7), map+remap $("$CHK" get "$o.json" check.map_and_remap.within_1 | cut -c1-7); float build agrees"
+else bad "undistort --check" "$o.err"; fi
+o=$T/uchk_tight.txt
+if run 1 "$o" "$CLI" undistort --check --max-map-error 1e-6 --camera "$T/left.yml" -o "$T/u_tight.png" "$IMG/left01.jpg" &&
+   has "$o" "verdict: DISAGREE" && has "$o.err" "disagree; map error" && png "$T/u_tight.png"; then
+  ok "undistort --check with a map threshold below the measured error: DISAGREE, exit 1 (the verdict can fail), image written"
+else bad "undistort --check must be able to fail" "$o.err"; fi
+o=$T/ualpha
+if run 0 "$o.0" "$CLI" undistort --alpha 0 --check --json --camera "$T/left.yml" -o "$T/u_a0.png" "$IMG/left01.jpg" &&
+   run 0 "$o.1" "$CLI" undistort --alpha 1 --check --json --camera "$T/left.yml" -o "$T/u_a1.png" "$IMG/left01.jpg" &&
+   png "$T/u_a0.png" && png "$T/u_a1.png" && ! cmp -s "$T/u_a0.png" "$T/u_a1.png" &&
+   [ "$("$CHK" get "$o.0" check.agree)" = true ] && [ "$("$CHK" get "$o.1" check.agree)" = true ] &&
+   has "$o.0.err" "zcal_undistort_new_camera, alpha 0" &&
+   awk -v a0="$("$CHK" get "$o.0" output_camera.fx)" -v a1="$("$CHK" get "$o.1" output_camera.fx)" \
+       -v out0="$("$CHK" get "$o.0" outside_input)" -v out1="$("$CHK" get "$o.1" outside_input)" \
+       'BEGIN { exit !(a0 > a1 && 10 * out0 < out1) }'; then
+  ok "undistort --alpha 0 / 1: fx $("$CHK" get "$o.0" output_camera.fx | cut -c1-7) / $("$CHK" get "$o.1" output_camera.fx | cut -c1-7), output pixels outside the input $("$CHK" get "$o.0" outside_input) / $("$CHK" get "$o.1" outside_input) (black borders); both agree with OpenCV"
+else bad "undistort --alpha" "$o.0.err"; fi
+o=$T/ustep
+if run 0 "$o.8" "$CLI" undistort --step 8 --check --json --camera "$T/left.yml" -o "$T/u_s8.png" "$IMG/left01.jpg" &&
+   run 0 "$o.32" "$CLI" undistort --step 32 --check --json --camera "$T/left.yml" -o "$T/u_s32.png" "$IMG/left01.jpg" &&
+   [ "$("$CHK" get "$o.8" check.agree)" = true ] && [ "$("$CHK" get "$o.32" check.agree)" = true ] &&
+   [ "$("$CHK" get "$o.8" nodes.0)" = 81 ] && [ "$("$CHK" get "$o.32" nodes.0)" = 21 ] &&
+   awk -v a="$("$CHK" get "$o.8" check.map_error.max)" -v c="$("$CHK" get "$o.32" check.map_error.max)" \
+       'BEGIN { exit !(a < c) }'; then
+  ok "undistort --step 8 / 32: map error $("$CHK" get "$o.8" check.map_error.max | cut -c1-7) / $("$CHK" get "$o.32" check.map_error.max | cut -c1-7) px, both agree"
+else bad "undistort --step" "$o.8.err"; fi
+badopt=""
+for a in "--step 12" "--step 128" "--alpha 1.5" "--alpha -0.1" "--alpha x"; do
+  # shellcheck disable=SC2086
+  run 2 "$T/uopt.txt" "$CLI" undistort $a --camera "$T/left.yml" -o "$T/u_opt.png" "$IMG/left01.jpg" &&
+    [ ! -e "$T/u_opt.png" ] && [ -s "$T/uopt.txt.err" ] || badopt="$badopt '$a'"
+done
+if [ -z "$badopt" ]; then ok "undistort --step 12 / 128, --alpha 1.5 / -0.1 / x: refused, exit 2, nothing written"
+else bad "undistort bad options:$badopt" "$T/uopt.txt.err"; fi
+
+echo "host tools: pose (zcal_pose_planar beside cv::solvePnP)"
+o=$T/pose.json
+if run 0 "$o" "$CLI" pose --json --camera "$T/left.yml" "$L" && [ "$("$CHK" get "$o" agree)" = true ] &&
+   [ "$("$CHK" get "$o" views_solved)" = 13 ] && "$CHK" pose "$o" 1e-6 >"$o.chk" 2>&1 &&
+   run 0 "$o.txt" "$CLI" pose --camera "$T/left.yml" "$L" && has "$o.txt" "verdict: AGREE"; then
+  ok "pose left (13 views): $(grep -E 'drot|dt ' "$o.chk" | sed 's/ *ok *//;s/ (<=[^)]*)//' | tr -s ' ' | paste -sd ';' -), AGREE"
+else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "pose left" "$o.err"; fi
+o=$T/pose32.json
+if run 0 "$o" "$CLI32" pose --json --camera "$T/left.yml" "$L" && [ "$("$CHK" get "$o" agree)" = true ] &&
+   "$CHK" pose "$o" 1e-4 >"$o.chk" 2>&1; then
+  ok "zcal-cli-f32 pose left: $(grep -E 'drot|dt ' "$o.chk" | sed 's/ *ok *//;s/ (<=[^)]*)//' | tr -s ' ' | paste -sd ';' -), AGREE"
+else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "pose f32" "$o.err"; fi
+cat "$L" "$H"/views/*.corners >"$TD/pose_mixed.corners"
+o=$T/pose_mixed.txt
+if run 0 "$o" "$CLI" pose --camera "$T/left.yml" "$TD/pose_mixed.corners" && has "$o" "verdict: AGREE" &&
+   has "$o" "view few refused: ZCAL_ERR_TOO_FEW_POINTS (" && has "$o" "view collinear refused: ZCAL_ERR_COLLINEAR (" &&
+   has "$o" "view coincident refused: ZCAL_ERR_DUPLICATE_POINTS (" &&
+   run 0 "$o.json" "$CLI" pose --json --camera "$T/left.yml" "$TD/pose_mixed.corners" &&
+   [ "$("$CHK" get "$o.json" views_solved)" = 13 ] && has "$o.json.err" "view edge_on refused: "; then
+  ok "pose: the views the library refuses are named with their status (table; stderr with --json), the 13 others agree"
+else bad "pose refused views" "$o.err"; fi
+o=$T/pose_bad
+if run 2 "$o.cam" "$CLI" pose --camera "$T/no-such.yml" "$L" && has "$o.cam.err" "cannot read $T/no-such.yml" &&
+   [ ! -s "$o.cam" ] && run 2 "$o.cor" "$CLI" pose --camera "$T/left.yml" "$H/bad/nan.corners" &&
+   has "$o.cor.err" "nan.corners:" && has "$o.cor.err" "file refused" && [ ! -s "$o.cor" ] &&
+   "$CLI" synth --views 2 --size 800x600 -o "$TD/pose_800.corners" &&
+   run 2 "$o.size" "$CLI" pose --camera "$T/left.yml" "$TD/pose_800.corners" && has "$o.size.err" "is for 800x600 images" &&
+   run 3 "$o.none" "$CLI" pose --camera "$T/left.yml" "$T/none.corners" && has "$o.none" "verdict: not judged" &&
+   has "$o.none.err" "no verdict (exit 3)"; then
+  ok "pose: a missing camera, a malformed corner file, another image size: exit 2 naming the problem; no view solved: exit 3"
+else bad "pose bad input" "$o.cam.err"; fi
 
 echo "host tools: synth"
 "$CLI" synth --views 6 --seed 9 --noise 0.3 -o "$T/s9a.corners"
