@@ -618,15 +618,15 @@ CLI::App *add_undistort(CLI::App &app, UndistortArgs *a, CLI::Option **alpha) {
                      "also undistort with OpenCV (initUndistortRectifyMap, remap) for the same output camera and "
                      "compare (table on stdout; exit 1 when beyond a threshold)");
     undist->add_option("--max-map-error", a->opt.thr.map_px,
-                       "--check: largest map error allowed, px (default 0.05 x (step/16)^2)")
+                       "--check: largest map error allowed, px (default 0.2 (step/16)^2)")
         ->check(CLI::Range(0.0, 1e6));
     undist->add_option("--min-remap-agreement", a->opt.thr.remap_frac,
-                       "--check: cv::remap on zcal's map, least fraction of pixels within 1 grey level")
-        ->capture_default_str()
+                       "--check: cv::remap on zcal's own map, least fraction of pixels within 1 grey level "
+                       "(default 1: the remap is exact)")
         ->check(CLI::Range(0.0, 1.0));
     undist->add_option("--min-image-agreement", a->opt.thr.image_frac,
-                       "--check: OpenCV's map and remap, least fraction of pixels within 1 grey level")
-        ->capture_default_str()
+                       "--check: OpenCV's map and remap, least fraction of pixels within 1 grey level "
+                       "(default 1 - 0.025 (step/16)^2)")
         ->check(CLI::Range(0.0, 1.0));
     undist->add_flag("--json", a->json, "one JSON object on stdout: output camera, map, and --check's figures");
     undist->footer(std::string(R"(Pixels beyond the lens's valid radius are drawn black: the file's valid_radius, or

@@ -91,13 +91,18 @@ void zcal_view(const zcal_camera &cam, const CornerView &v, PoseView *pv) {
 // OpenCV's projection has no skew term: the caller does not judge a camera with skew.
 //
 // SOLVEPNP_ITERATIVE (cvFindExtrinsicCameraParams2) stops after 20 LM
-// iterations or a step below FLT_EPSILON. Whether that is OpenCV's minimum is
-// checked by cv::solvePnPRefineLM from its answer with a tight criterion
-// (COUNT+EPS, 100, DBL_EPSILON): on OpenCV's left*.jpg (13 views) it moves
-// the pose by at most ~1e-9 rad and ~1e-9 relative (refine_rot, refine_trans
-// report it per view), three orders below the double tolerance, and a second
-// refinement from the refined pose moves it by less again: ITERATIVE has
-// converged, and its answer is the one compared.
+// iterations or a step below FLT_EPSILON: has it reached OpenCV's minimum?
+// Checked by cv::solvePnPRefineLM from its answer with a tight criterion
+// (COUNT+EPS, 100, DBL_EPSILON), and by a second ITERATIVE from its own
+// answer. On OpenCV's left*.jpg (13 views, the camera from calibrate) both
+// move the pose by at most 5.7e-9 rad (left01; 1e-9 or less elsewhere) and
+// lower the cost by at most 7e-13 px^2 of 1.4 to 80, about 3e-13 relative:
+// the rounding floor of the cost (54 residuals of a few tenths of a pixel,
+// each rounded to ~1e-13 px), so a drift along the flat bottom of the
+// minimum, not progress; a second refinement from the refined pose moves it
+// by 1e-11 or less. ITERATIVE has converged, and its answer is the one
+// compared (zcal's agrees with it to 4e-9 rad); refine_rot / refine_trans
+// report the check per view ('cv moved' in the table).
 void opencv_view(const Camera &c, const CornerView &v, CvPose *out) {
     std::vector<cv::Point3d> obj;
     std::vector<cv::Point2d> img;
@@ -153,12 +158,20 @@ void judge_pose(PoseReport *rep) {
             rep->failures.push_back(v.name + ": no OpenCV pose (" + v.cv.error + ")");
             continue;
         }
-        v.agree = v.rot_diff <= rep->tol.rot_rad && v.trans_rel <= rep->tol.trans_rel;
-        if (!v.agree)
+        const bool close = v.rot_diff <= rep->tol.rot_rad && v.trans_rel <= rep->tol.trans_rel;
+        // OpenCV in zcal's second minimum: zcal's best must fit no worse (its
+        // RMS above OpenCV's by rounding at most).
+        const bool best_fits = v.matched == 0 || v.sol[0].rms <= v.cv.rms * (1 + rep->tol.trans_rel);
+        v.agree = close && best_fits;
+        if (!close)
             rep->failures.push_back(fmt("%s: rotation differs by %.3g rad (tolerance %.0e), translation by %.3g "
                                         "relative (tolerance %.0e)",
                                         v.name.c_str(), v.rot_diff, rep->tol.rot_rad, v.trans_rel,
                                         rep->tol.trans_rel));
+        else if (!best_fits)
+            rep->failures.push_back(fmt("%s: OpenCV's pose is zcal's second solution, and fits better (RMS %.6g px) "
+                                        "than zcal's first (%.6g px)",
+                                        v.name.c_str(), v.cv.rms, v.sol[0].rms));
     }
     rep->agree = rep->failures.empty();
 }
@@ -190,8 +203,14 @@ void run_pose(const CornerSet &set, PoseReport *rep) {
             ++rep->solved;
             opencv_view(rep->cam, v, &pv.cv);
             if (pv.cv.ok) {
-                pv.rot_diff = rotation_angle(pv.sol[0].rvec, pv.cv.rvec);
-                pv.trans_rel = relative_translation(pv.sol[0].tvec, pv.cv.tvec);
+                for (std::size_t k = 0; k < pv.sol.size(); ++k) {
+                    const double r = rotation_angle(pv.sol[k].rvec, pv.cv.rvec);
+                    if (k == 0 || r < pv.rot_diff) {
+                        pv.matched = k;
+                        pv.rot_diff = r;
+                        pv.trans_rel = relative_translation(pv.sol[k].tvec, pv.cv.tvec);
+                    }
+                }
             }
         }
         rep->views.push_back(pv);
@@ -221,17 +240,19 @@ void print_pose_rows(std::ostream &os, const PoseReport &rep, int w) {
     for (const PoseView &v : rep.views) {
         if (!v.ok) continue;
         const PoseSolution &s = v.sol[0];
-        std::string rms2 = v.sol.size() > 1 ? fmt("%10.4f", v.sol[1].rms) : fmt("%10s", "-");
+        std::string rms2 = v.sol.size() > 1 ? fmt("%10.6f", v.sol[1].rms) : fmt("%10s", "-");
         os << fmt("  %-*s %4zu %10.6f %s %3s %4u %10.3g %10.3g", w, v.name.c_str(), v.points, s.rms, rms2.c_str(),
                   v.ambiguous ? "yes" : "", s.iterations, s.sigma_rot, s.sigma_trans);
         if (v.cv.ok)
-            os << fmt(" %10.6f %10.2g %10.2g %10.2g", v.cv.rms, v.rot_diff, v.trans_rel,
-                      std::max(v.cv.refine_rot, v.cv.refine_trans));
+            os << fmt(" %10.6f %10.2g %10.2g %10.2g%s", v.cv.rms, v.rot_diff, v.trans_rel,
+                      std::max(v.cv.refine_rot, v.cv.refine_trans), v.matched ? "  (zcal's 2nd)" : "");
         else
             os << "  OpenCV: " << v.cv.error;
         os << "\n";
     }
-    os << fmt("  (sigma_r: sqrt(trace) of zcal's rvec covariance, rad; sigma_t: of its tvec, board units)\n");
+    os << "  (sigma_r: sqrt(trace) of zcal's rvec covariance, rad; sigma_t: of its tvec, board units;\n"
+          "  amb: ZCAL_POSE_AMBIGUOUS, RMS2 within the ambiguity ratio of RMS; d_rot, d_t: OpenCV's pose\n"
+          "  against the zcal solution nearest to it, zcal's best unless marked (zcal's 2nd))\n";
     os << fmt("\n  %-*s %-35s %-35s\n", w, "view", "zcal rvec (rad)", "zcal tvec (board units)");
     for (const PoseView &v : rep.views)
         if (v.ok) os << fmt("  %-*s %s %s\n", w, v.name.c_str(), vec_text(v.sol[0].rvec).c_str(),
@@ -288,10 +309,12 @@ nlohmann::json pose_json(const PoseReport &rep) {
         if (v.cv.ok) {
             jv["opencv"] = {{"rvec", vec_json(v.cv.rvec)}, {"tvec", vec_json(v.cv.tvec)}, {"rms", v.cv.rms},
                             {"refine_rotation", v.cv.refine_rot}, {"refine_translation", v.cv.refine_trans}};
+            jv["matched_solution"] = v.matched;
             jv["rotation_diff"] = v.rot_diff;
             jv["translation_rel_diff"] = v.trans_rel;
         } else {
             jv["opencv"] = {{"error", v.cv.error}};
+            jv["matched_solution"] = nullptr;
             jv["rotation_diff"] = nullptr;
             jv["translation_rel_diff"] = nullptr;
         }

@@ -52,7 +52,12 @@ struct PoseView {
     std::vector<PoseSolution> sol;         // best first
     bool ambiguous = false;                // ZCAL_POSE_AMBIGUOUS
     CvPose cv;                             // when ok
-    double rot_diff = 0;                   // angle of R_zcal R_cv^T, radians (best solution)
+    // OpenCV returns one pose: it is compared with the zcal solution nearest to
+    // it (matched). That is zcal's best unless OpenCV settled in the other
+    // minimum of the planar ambiguity; then zcal's best must fit at least as
+    // well as OpenCV's pose (its RMS not above OpenCV's).
+    std::size_t matched = 0;               // index into sol
+    double rot_diff = 0;                   // angle of R_zcal R_cv^T, radians (matched solution)
     double trans_rel = 0;                  // |t_zcal - t_cv| / |t_cv|
     bool agree = false;
 };

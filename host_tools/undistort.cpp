@@ -86,7 +86,8 @@ bool output_camera(const zcal_camera &cam, int w, int h, const UndistortOptions 
         zcal_status s = zcal_undistort_new_camera(&cam, static_cast<uint32_t>(w), static_cast<uint32_t>(h),
                                                   static_cast<zcal_real>(opt.alpha), 0, 0, nc, &valid);
         if (s != ZCAL_OK) {
-            *err = lib_error("zcal_undistort_new_camera", s);
+            *err = "--alpha " + format_shortest(opt.alpha) + ": no output camera: " +
+                   lib_error("zcal_undistort_new_camera", s);
             return false;
         }
         st->have_valid_rect = true;
@@ -192,33 +193,53 @@ bool remap_plane(const zcal_umap &m, const cv::Mat &plane, cv::Mat *out, std::st
 
 // ---- --check ----------------------------------------------------------------
 
-// zcal's map at every output pixel, as the remap reads it: the grid nodes
-// interpolated bilinearly (in double here), in pixels; -1e4 (a source far
-// outside any image: the border) where a node with a weight has no source.
-void expand_map(const zcal_umap &m, const std::vector<zcal_map_node> &nodes, cv::Mat *mx, cv::Mat *my) {
+// zcal's map at every output pixel, as the remap reads it: the four nodes of
+// its grid cell interpolated bilinearly, exact in double (the library's
+// fixed-point positions are integers times 2^-(F + 2k), F + 2k <= 28), in
+// pixels. The last cell of a row or column reaches to the output's edge.
+// Two forms: *mx, *my in float for the map error (-1e4, a source far outside
+// any image, in a cell with a node that has no source: remap.c makes such a
+// cell border), and *fixed (CV_16SC2 integer part, *frac CV_16UC1 index
+// 32 fy + fx) rounded to 1/32 pixel as remap.c does, ties up (OpenCV's own
+// conversion of float maps rounds ties to even and, in float, loses the last
+// bits of a position), so that cv::remap on it does the same arithmetic on
+// the same positions.
+void expand_map(const zcal_umap &m, const std::vector<zcal_map_node> &nodes, cv::Mat *mx, cv::Mat *my,
+                cv::Mat *fixed, cv::Mat *frac) {
     const int w = static_cast<int>(m.dst_width), h = static_cast<int>(m.dst_height);
     const int S = 1 << m.step_log2;
+    const int last_i = std::max(0, static_cast<int>(m.nodes_x) - 2), last_j = std::max(0, static_cast<int>(m.nodes_y) - 2);
     const double unit = 1.0 / static_cast<double>(1 << ZCAL_MAP_FRAC_BITS);
     *mx = cv::Mat(h, w, CV_32F);
     *my = cv::Mat(h, w, CV_32F);
+    *fixed = cv::Mat(h, w, CV_16SC2);
+    *frac = cv::Mat(h, w, CV_16UC1);
+    auto node = [&](int i, int j) -> const zcal_map_node & {
+        i = std::min(i, static_cast<int>(m.nodes_x) - 1);
+        j = std::min(j, static_cast<int>(m.nodes_y) - 1);
+        return nodes[static_cast<std::size_t>(j) * m.nodes_x + static_cast<std::size_t>(i)];
+    };
     for (int y = 0; y < h; ++y) {
-        const int j = y / S, fy = y - j * S;
+        const int j = std::min(y / S, last_j), fy = y - j * S;
         for (int x = 0; x < w; ++x) {
-            const int i = x / S, fx = x - i * S;
-            double u = 0, v = 0;
-            bool valid = true;
-            for (int dj = 0; dj < 2; ++dj)
-                for (int di = 0; di < 2; ++di) {
-                    const int wx = di ? fx : S - fx, wy = dj ? fy : S - fy;
-                    if (wx == 0 || wy == 0) continue;
-                    const zcal_map_node &n = nodes[static_cast<std::size_t>(j + dj) * m.nodes_x + static_cast<std::size_t>(i + di)];
-                    if (n.u == ZCAL_MAP_INVALID) valid = false;
-                    const double wt = static_cast<double>(wx) * wy / (static_cast<double>(S) * S);
-                    u += wt * n.u * unit;
-                    v += wt * n.v * unit;
-                }
-            mx->at<float>(y, x) = valid ? static_cast<float>(u) : -1e4f;
-            my->at<float>(y, x) = valid ? static_cast<float>(v) : -1e4f;
+            const int i = std::min(x / S, last_i), fx = x - i * S;
+            const zcal_map_node &a = node(i, j), &b = node(i + 1, j), &c = node(i, j + 1), &d = node(i + 1, j + 1);
+            if (a.u == ZCAL_MAP_INVALID || b.u == ZCAL_MAP_INVALID || c.u == ZCAL_MAP_INVALID || d.u == ZCAL_MAP_INVALID) {
+                mx->at<float>(y, x) = -1e4f;
+                my->at<float>(y, x) = -1e4f;
+                fixed->at<cv::Vec2s>(y, x) = cv::Vec2s(-32000, -32000);
+                frac->at<uint16_t>(y, x) = 0;
+                continue;
+            }
+            const double wa = double(S - fx) * (S - fy), wb = double(fx) * (S - fy), wc = double(S - fx) * fy,
+                         wd = double(fx) * fy, n = double(S) * S;
+            const double u = (wa * a.u + wb * b.u + wc * c.u + wd * d.u) / n * unit;
+            const double v = (wa * a.v + wb * b.v + wc * c.v + wd * d.v) / n * unit;
+            mx->at<float>(y, x) = static_cast<float>(u);
+            my->at<float>(y, x) = static_cast<float>(v);
+            const long X = static_cast<long>(std::floor(32 * u + 0.5)), Y = static_cast<long>(std::floor(32 * v + 0.5));
+            fixed->at<cv::Vec2s>(y, x) = cv::Vec2s(static_cast<short>(X >> 5), static_cast<short>(Y >> 5));
+            frac->at<uint16_t>(y, x) = static_cast<uint16_t>((Y & 31) * 32 + (X & 31));
         }
     }
 }
@@ -226,7 +247,7 @@ void expand_map(const zcal_umap &m, const std::vector<zcal_map_node> &nodes, cv:
 // zcal's image against OpenCV's over the pixels not beyond the valid radius.
 ImageAgreement agreement(const cv::Mat &a, const cv::Mat &b, const std::vector<unsigned char> &beyond) {
     ImageAgreement g;
-    std::size_t within = 0;
+    std::size_t within = 0, same = 0;
     for (int y = 0; y < a.rows; ++y)
         for (int x = 0; x < a.cols; ++x) {
             if (beyond[static_cast<std::size_t>(y) * static_cast<std::size_t>(a.cols) + static_cast<std::size_t>(x)]) continue;
@@ -235,9 +256,11 @@ ImageAgreement agreement(const cv::Mat &a, const cv::Mat &b, const std::vector<u
             for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(int(p[k]) - int(q[k])));
             g.max_diff = std::max(g.max_diff, d);
             within += d <= 1;
+            same += d == 0;
             ++g.pixels;
         }
     g.within1 = g.pixels ? static_cast<double>(within) / static_cast<double>(g.pixels) : 0;
+    g.identical = g.pixels ? static_cast<double>(same) / static_cast<double>(g.pixels) : 0;
     return g;
 }
 
@@ -291,15 +314,18 @@ void run_check(const cv::Mat &src, const cv::Mat &dst, const Camera &c, const zc
                const std::vector<unsigned char> &beyond, const UndistortOptions &opt, UndistortCheck *chk) {
     *chk = UndistortCheck();
     chk->run = true;
+    const UndistortThresholds def = default_thresholds(opt.step);
     chk->thr = opt.thr;
-    if (chk->thr.map_px < 0) chk->thr.map_px = default_map_threshold(opt.step);
-    cv::Mat zx, zy, ox, oy, with_zmap, with_omap;
-    expand_map(m, nodes, &zx, &zy);
+    if (chk->thr.map_px < 0) chk->thr.map_px = def.map_px;
+    if (chk->thr.remap_frac < 0) chk->thr.remap_frac = def.remap_frac;
+    if (chk->thr.image_frac < 0) chk->thr.image_frac = def.image_frac;
+    cv::Mat zx, zy, zfixed, zfrac, ox, oy, with_zmap, with_omap;
+    expand_map(m, nodes, &zx, &zy, &zfixed, &zfrac);
     cv::Matx33d K(c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
     cv::Matx33d NK(st.new_cam.fx, 0, st.new_cam.cx, 0, st.new_cam.fy, st.new_cam.cy, 0, 0, 1);
     cv::Mat D = (cv::Mat_<double>(1, 5) << c.dist[0], c.dist[1], c.dist[2], c.dist[3], c.dist[4]);
     cv::initUndistortRectifyMap(K, D, cv::noArray(), NK, src.size(), CV_32FC1, ox, oy);
-    cv::remap(src, with_zmap, zx, zy, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
+    cv::remap(src, with_zmap, zfixed, zfrac, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
     cv::remap(src, with_omap, ox, oy, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
     map_error(zx, zy, ox, oy, beyond, chk);
     chk->remap_alone = agreement(dst, with_zmap, beyond);
@@ -324,11 +350,22 @@ std::string refusal(const UndistortStats &st, const std::string &in) {
 
 }  // namespace
 
-double default_map_threshold(int step) {
-    // Measured on OpenCV's left*.jpg camera (docs/CLI.md): the error of a
-    // bilinear grid grows with the square of its step.
-    const double at16 = 0.05;
-    return at16 * (step / 16.0) * (step / 16.0);
+UndistortThresholds default_thresholds(int step) {
+    // Measured on OpenCV's left*.jpg and right*.jpg with their calibrations
+    // (26 images; the calibrated camera's own K, --alpha 0 and --alpha 1):
+    // the worst map error 0.0101, 0.0385, 0.154, 0.622, 2.59 px at steps
+    // 4..64 (the wider fields of --alpha 0 and 1 the worst), growing with the
+    // square of the step as a bilinear grid's error does, and the least
+    // agreement of OpenCV's map and remap 99.88, 99.56, 98.28, 92.7, 77.3% of
+    // pixels within 1 grey level. The defaults leave a margin of about 1.3 on
+    // both; the remap on zcal's own map is exact (every pixel equal), so any
+    // pixel beyond 1 grey level there is a fault.
+    const double q = (step / 16.0) * (step / 16.0);
+    UndistortThresholds t;
+    t.map_px = 0.2 * q;
+    t.remap_frac = 1;
+    t.image_frac = std::max(0.0, 1 - 0.025 * q);
+    return t;
 }
 
 bool undistort_image(const std::string &in, const Camera &c, int expect_width, int expect_height,
@@ -401,13 +438,17 @@ void print_undistort_check(std::ostream &os, const UndistortStats &st, const Und
     os << fmt("  %-*s %10.5f %12s\n", w, "map error, max px", c.map_max, fmt("<= %.4g", c.thr.map_px).c_str());
     os << fmt("  %-*s %10.5f\n", w, "map error, 99.9th percentile px", c.map_p999);
     os << fmt("  %-*s %10.5f\n", w, "map error, mean px", c.map_mean);
-    os << fmt("  %-*s %9.4f%% %12s\n", w, "remap alone (cv::remap on zcal's map): within 1", 100 * c.remap_alone.within1,
-              fmt(">= %.4g%%", 100 * c.thr.remap_frac).c_str());
-    os << fmt("  %-*s %10d\n", w, "  max difference, grey levels", c.remap_alone.max_diff);
-    os << fmt("  %-*s %9.4f%% %12s\n", w, "map + remap (OpenCV's map and cv::remap): within 1",
-              100 * c.map_and_remap.within1, fmt(">= %.4g%%", 100 * c.thr.image_frac).c_str());
-    os << fmt("  %-*s %10d\n", w, "  max difference, grey levels", c.map_and_remap.max_diff);
-    os << "  (within 1: the fraction of pixels whose every channel is within 1 grey level of OpenCV's)\n\n";
+    const ImageAgreement *g[2] = {&c.remap_alone, &c.map_and_remap};
+    const char *title[2] = {"remap alone (cv::remap on zcal's own map)", "map + remap (OpenCV's map and cv::remap)"};
+    const double thr[2] = {c.thr.remap_frac, c.thr.image_frac};
+    for (int k = 0; k < 2; ++k) {
+        os << "  " << title[k] << ":\n";
+        os << fmt("  %-*s %9.4f%% %12s\n", w, "  pixels within 1 grey level", 100 * g[k]->within1,
+                  fmt(">= %.4g%%", 100 * thr[k]).c_str());
+        os << fmt("  %-*s %9.4f%%\n", w, "  pixels identical", 100 * g[k]->identical);
+        os << fmt("  %-*s %10d\n", w, "  largest difference, grey levels", g[k]->max_diff);
+    }
+    os << "  (a pixel is within 1 when every channel is within 1 grey level of OpenCV's)\n\n";
     if (!c.judged)
         os << "  verdict: not judged: " << c.not_judged_why << "\n";
     else if (c.agree)
@@ -440,7 +481,7 @@ nlohmann::json undistort_json(const UndistortStats &st, const UndistortCheck &c)
         return j;
     }
     auto agree_json = [](const ImageAgreement &g) {
-        return json{{"pixels", g.pixels}, {"within_1", g.within1}, {"max_diff", g.max_diff}};
+        return json{{"pixels", g.pixels}, {"identical", g.identical}, {"within_1", g.within1}, {"max_diff", g.max_diff}};
     };
     json k;
     k["map_error"] = {{"max", c.map_max}, {"p99_9", c.map_p999}, {"mean", c.map_mean}, {"pixels", c.map_pixels},

@@ -19,14 +19,15 @@
 
 namespace zc {
 
-// The thresholds of --check (defaults: docs/CLI.md says how they were measured).
+// The thresholds of --check; < 0: the default for the grid step
+// (default_thresholds(); docs/CLI.md says how they were measured).
 struct UndistortThresholds {
-    double map_px = -1;         // largest map error allowed, px; < 0: the default for the step
-    double remap_frac = 0.999;  // cv::remap on zcal's map: least fraction of pixels within 1 grey level
-    double image_frac = 0.99;   // OpenCV's map + remap: the same
+    double map_px = -1;       // largest map error allowed, px
+    double remap_frac = 1;    // cv::remap on zcal's own map: least fraction of pixels within 1 grey level
+    double image_frac = -1;   // OpenCV's map and cv::remap: the same
 };
-// The default map threshold for a grid step (pixels).
-double default_map_threshold(int step);
+// The defaults for a grid step: map 0.2 (step/16)^2 px, image 1 - 0.025 (step/16)^2.
+UndistortThresholds default_thresholds(int step);
 
 struct UndistortOptions {
     bool have_alpha = false;  // false: the calibrated camera's own K, skew dropped
@@ -58,6 +59,7 @@ struct UndistortStats {
 // One image comparison: zcal's output against cv::remap's.
 struct ImageAgreement {
     std::size_t pixels = 0;    // compared (those whose ray is inside the valid radius)
+    double identical = 0;      // fraction with every channel equal
     double within1 = 0;        // fraction with every channel within 1 grey level
     int max_diff = 0;          // grey levels, over every channel
 };
@@ -69,9 +71,9 @@ struct UndistortCheck {
     std::size_t map_pixels = 0;    // output pixels compared (ray inside the valid radius, zcal's map has a source)
     std::size_t map_missing = 0;   // ray inside the valid radius but zcal's map has no source there
     double map_max = 0, map_p999 = 0, map_mean = 0;  // |zcal's map - OpenCV's|, px
-    ImageAgreement remap_alone;    // cv::remap fed zcal's own map: the remap arithmetic alone
+    ImageAgreement remap_alone;    // cv::remap fed zcal's own map (fixed point): the remap arithmetic alone
     ImageAgreement map_and_remap;  // cv::initUndistortRectifyMap + cv::remap: map and remap
-    UndistortThresholds thr;       // as applied (map_px resolved)
+    UndistortThresholds thr;       // as applied (defaults resolved)
     bool agree = false;
     std::vector<std::string> failures;
 };

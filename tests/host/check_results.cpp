@@ -249,24 +249,39 @@ void rodrigues(const json &r, double R[9]) {
     R[6] = k[2] * k[0] * C - k[1] * s; R[7] = k[2] * k[1] * C + k[0] * s; R[8] = c + k[2] * k[2] * C;
 }
 
-// Pose: from the numbers alone, zcal's best solution against OpenCV's in
-// every solved view: rotation angle (from |Ra - Rb|_F = 2 sqrt(2) sin(angle/2))
-// and |dt| / |t| within TOL, and zcal's RMS not above OpenCV's.
+// Rotation angle between two Rodrigues vectors (from |Ra - Rb|_F = 2 sqrt(2) sin(angle/2)).
+double rotation_angle(const json &a, const json &b) {
+    double A[9], B[9], f = 0;
+    rodrigues(a, A);
+    rodrigues(b, B);
+    for (int i = 0; i < 9; ++i) f += (A[i] - B[i]) * (A[i] - B[i]);
+    return 2 * std::asin(std::fmin(1.0, std::sqrt(f) / (2 * std::sqrt(2.0))));
+}
+
+// Pose: from the numbers alone, in every solved view, OpenCV's pose against
+// the nearest of zcal's solutions: rotation angle and |dt| / |t| within TOL,
+// and zcal's best RMS not above OpenCV's.
 int cmd_pose(const json &j, double tol) {
     const json &views = j.at("views");
     need(!views.empty(), "%zu views solved", views.size());
     double worst_r = 0, worst_t = 0;
     for (const json &v : views) {
-        const json &z = v.at("solutions").at(0), &o = v.at("opencv");
+        const json &o = v.at("opencv");
         if (!o.contains("rvec")) {
             need(false, "view %s: no OpenCV pose", v.value("name", std::string("?")).c_str());
             continue;
         }
-        double A[9], B[9], f = 0, dt = 0, tn = 0;
-        rodrigues(z.at("rvec"), A);
-        rodrigues(o.at("rvec"), B);
-        for (int i = 0; i < 9; ++i) f += (A[i] - B[i]) * (A[i] - B[i]);
-        double angle = 2 * std::asin(std::fmin(1.0, std::sqrt(f) / (2 * std::sqrt(2.0))));
+        std::size_t k = 0;
+        double angle = 0;
+        for (std::size_t s = 0; s < v.at("solutions").size(); ++s) {
+            double a = rotation_angle(v.at("solutions")[s].at("rvec"), o.at("rvec"));
+            if (s == 0 || a < angle) {
+                angle = a;
+                k = s;
+            }
+        }
+        const json &z = v.at("solutions").at(k);
+        double dt = 0, tn = 0;
         for (int i = 0; i < 3; ++i) {
             double d = num(z.at("tvec")[i]) - num(o.at("tvec")[i]);
             dt += d * d;
@@ -278,9 +293,11 @@ int cmd_pose(const json &j, double tol) {
         if (!(angle <= tol && rel <= tol))
             need(false, "view %s: rotation %.3g rad, translation %.3g rel (<= %g)",
                  v.value("name", std::string("?")).c_str(), angle, rel, tol);
-        if (!(num(z.at("rms")) <= num(o.at("rms")) * (1 + tol) + 1e-12))
-            need(false, "view %s: zcal RMS %.9g above OpenCV's %.9g", v.value("name", std::string("?")).c_str(),
-                 num(z.at("rms")), num(o.at("rms")));
+        const double best = num(v.at("solutions")[0].at("rms"));
+        if (!(best <= num(o.at("rms")) * (1 + tol) + 1e-12))
+            need(false, "view %s: zcal's best RMS %.9g above OpenCV's %.9g", v.value("name", std::string("?")).c_str(),
+                 best, num(o.at("rms")));
+        if (k != 0) std::printf("  note view %s: OpenCV's pose is zcal's solution %zu\n", v.value("name", std::string("?")).c_str(), k + 1);
     }
     need(worst_r <= tol, "drot %.2g rad over %zu views (<= %g)", worst_r, views.size(), tol);
     need(worst_t <= tol, "dt %.2g rel (<= %g)", worst_t, tol);

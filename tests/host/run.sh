@@ -529,22 +529,30 @@ if run 0 "$o" "$CLI32" pose --json --camera "$T/left.yml" "$L" && [ "$("$CHK" ge
    "$CHK" pose "$o" 1e-4 >"$o.chk" 2>&1; then
   ok "zcal-cli-f32 pose left: $(grep -E 'drot|dt ' "$o.chk" | sed 's/ *ok *//;s/ (<=[^)]*)//' | tr -s ' ' | paste -sd ';' -), AGREE"
 else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "pose f32" "$o.err"; fi
+# The fixtures of tests/host/views are refused as calibration views; for a pose
+# the lens matters: edge_on's pixels lie on one line, but undistorted they
+# do not, and its pose is solved, with two near-equal solutions (ambiguous);
+# OpenCV settles in the worse one, zcal's second.
 cat "$L" "$H"/views/*.corners >"$TD/pose_mixed.corners"
 o=$T/pose_mixed.txt
 if run 0 "$o" "$CLI" pose --camera "$T/left.yml" "$TD/pose_mixed.corners" && has "$o" "verdict: AGREE" &&
    has "$o" "view few refused: ZCAL_ERR_TOO_FEW_POINTS (" && has "$o" "view collinear refused: ZCAL_ERR_COLLINEAR (" &&
-   has "$o" "view coincident refused: ZCAL_ERR_DUPLICATE_POINTS (" &&
+   has "$o" "view coincident refused: ZCAL_ERR_DUPLICATE_POINTS (" && has "$o" "view bowtie refused: ZCAL_ERR_BEHIND_CAMERA (" &&
+   grep -E -q "^  edge_on .* yes .*\(zcal's 2nd\)" "$o" &&
    run 0 "$o.json" "$CLI" pose --json --camera "$T/left.yml" "$TD/pose_mixed.corners" &&
-   [ "$("$CHK" get "$o.json" views_solved)" = 13 ] && has "$o.json.err" "view edge_on refused: "; then
-  ok "pose: the views the library refuses are named with their status (table; stderr with --json), the 13 others agree"
-else bad "pose refused views" "$o.err"; fi
+   [ "$("$CHK" get "$o.json" views_solved)" = 14 ] && has "$o.json.err" "view fold refused: ZCAL_ERR_BEHIND_CAMERA" &&
+   "$CHK" refused "$o.json" bowtie ZCAL_ERR_BEHIND_CAMERA coincident ZCAL_ERR_DUPLICATE_POINTS collinear ZCAL_ERR_COLLINEAR \
+     few ZCAL_ERR_TOO_FEW_POINTS fold ZCAL_ERR_BEHIND_CAMERA >"$o.chk" 2>&1 && "$CHK" pose "$o.json" 1e-6 >>"$o.chk" 2>&1; then
+  ok "pose: 5 views the library refuses named with their status (table; stderr with --json); edge_on ambiguous, OpenCV in zcal's 2nd solution; the rest agree"
+else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "pose refused views" "$o.err"; fi
+{ echo "image_size 640 480"; for f in "$H"/views/*.corners; do case $f in *edge_on*) ;; *) cat "$f" ;; esac; done; } >"$TD/pose_none.corners"
 o=$T/pose_bad
 if run 2 "$o.cam" "$CLI" pose --camera "$T/no-such.yml" "$L" && has "$o.cam.err" "cannot read $T/no-such.yml" &&
    [ ! -s "$o.cam" ] && run 2 "$o.cor" "$CLI" pose --camera "$T/left.yml" "$H/bad/nan.corners" &&
    has "$o.cor.err" "nan.corners:" && has "$o.cor.err" "file refused" && [ ! -s "$o.cor" ] &&
    "$CLI" synth --views 2 --size 800x600 -o "$TD/pose_800.corners" &&
    run 2 "$o.size" "$CLI" pose --camera "$T/left.yml" "$TD/pose_800.corners" && has "$o.size.err" "is for 800x600 images" &&
-   run 3 "$o.none" "$CLI" pose --camera "$T/left.yml" "$T/none.corners" && has "$o.none" "verdict: not judged" &&
+   run 3 "$o.none" "$CLI" pose --camera "$T/left.yml" "$TD/pose_none.corners" && has "$o.none" "verdict: not judged" &&
    has "$o.none.err" "no verdict (exit 3)"; then
   ok "pose: a missing camera, a malformed corner file, another image size: exit 2 naming the problem; no view solved: exit 3"
 else bad "pose bad input" "$o.cam.err"; fi
