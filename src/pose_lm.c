@@ -222,21 +222,25 @@ static void apply_step(const zcal_pose *x, const zcal_real delta[NP], zcal_pose 
 
 /* Relative tolerance of the FTOL tests at cost: ZCAL_TOL_STEP, or the
  * rounding resolution of the cost when that is coarser. Each residual
- * carries a rounding error of about half an ulp of the pixel scale,
- * eps scale / 2, independent from point to point, which moves the cost by
- * about 2 |e| eps scale / 2 = sqrt(cost) eps scale: a decrease (actual or
- * predicted) below that is rounding, not progress (in float, with residuals
- * of a few tenths of a pixel, it is above ZCAL_TOL_STEP; trials there only
- * meet the floor and are rejected). */
+ * carries a rounding error de of about eps times the pixel scale (a few
+ * half-ulps through the projection), independent from point to point, so
+ * the cost sum e^2 moves by 2 sum e de, of standard deviation about
+ * sqrt(cost) eps scale; four of those: a decrease (actual or predicted)
+ * below it is rounding, not progress. In float, at the rounding floor of a
+ * noise-free view or with residuals of a few tenths of a pixel, this is
+ * above ZCAL_TOL_STEP, and trials there only meet the floor and are
+ * rejected, each costing a whole pass (the cost never rises early enough to
+ * stop it). */
 static zcal_real ftol_at(zcal_real cost, zcal_real scale)
 {
-    const zcal_real noise = zsqrt(cost) * ZCAL_REAL_EPS * scale;
+    const zcal_real noise = ZR(4) * zsqrt(cost) * ZCAL_REAL_EPS * scale;
     return cost > ZR(0) ? zmax(ZCAL_TOL_STEP, noise / cost) : ZCAL_TOL_STEP;
 }
 
 /* Stop tests after a trial from (x, cur) to cost_new was accepted. */
-static zcal_stop_reason step_stop(const zcal_pose *x, const zcal_pose_normal *cur, zcal_real cost_new,
-                                  const pose_trial *t, uint32_t n, zcal_real scale)
+static zcal_stop_reason step_stop(const zcal_pose *x, const zcal_pose_normal *cur,
+                                  zcal_real cost_new, const pose_trial *t, uint32_t n,
+                                  zcal_real scale)
 {
     const zcal_real t2 = x->tvec[0] * x->tvec[0] + x->tvec[1] * x->tvec[1] +
                          x->tvec[2] * x->tvec[2];
@@ -250,7 +254,8 @@ static zcal_stop_reason step_stop(const zcal_pose *x, const zcal_pose_normal *cu
         zcal_lm_small_prediction(t->pred, cur->cost, ftol)) {
         return ZCAL_STOP_FTOL;
     }
-    if ((zcal_lm_small_step(r2, ZR(1), ZCAL_TOL_STEP) && zcal_lm_small_step(d2, t2, ZCAL_TOL_STEP)) ||
+    if ((zcal_lm_small_step(r2, ZR(1), ZCAL_TOL_STEP) &&
+         zcal_lm_small_step(d2, t2, ZCAL_TOL_STEP)) ||
         zcal_lm_small_step(zsq(t->zstep), cost_new / (zcal_real)(2u * n - NP),
                            ZR(ZCAL_LM_SIGMA_STEP))) {
         return ZCAL_STOP_XTOL;
@@ -339,8 +344,10 @@ static void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, const zcal_
     }
 }
 
-/* sigma^2 N^-1 into cov (6 x 6, both triangles). */
-static zcal_status covariance(const zcal_pose_normal *cur, zcal_real sigma2, zcal_real cov[NP * NP])
+/* sigma^2 N^-1 into cov (6 x 6, both triangles); its buffers kept off the
+ * frame of the LM loop. */
+static ZCAL_NOINLINE zcal_status covariance(const zcal_pose_normal *cur, zcal_real sigma2,
+                                            zcal_real cov[NP * NP])
 {
     zcal_real F[NP * NP], W[NP * NP], d[NP];
     unsigned a, b, k;
