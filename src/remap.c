@@ -16,9 +16,8 @@
  *
  * Rounding as OpenCV's remap of float maps: X = round(32 p), ix = X >> 5,
  * fx = X & 31. With A = P + 2^26 (1/64 pixel): high word = floor(p + 1/64) =
- * ix (+ bias), low word >> 27 = fx. OpenCV rounds ties (32 p exactly half an
- * odd integer... i.e. any exact half) to even, this rounds them up: the one
- * difference, at positions whose 32 p is an exact half.
+ * ix (+ bias), low word >> 27 = fx. OpenCV (cvRound) rounds a tie, 32 p an
+ * exact half, to even; this rounds it up: the one difference.
  *
  * Ranges (the clamp of umap.c and the limits of zcal_undistort.h). Nodes:
  * |n| <= ZCAL_MAP_LIMIT < 2^(14+F) (2 ZCAL_MAP_MAX_SIZE pixels), so node
@@ -27,7 +26,7 @@
  * are below 2^(14+F) 2^(32-F) = 2^46 and their sums below 2^47 (int64). A
  * position is a convex combination of nodes: |p| <= 2^14 pixels, so P lies in
  * [2^14 - 1, 3 2^14 + 1] 2^32, positive and below 2^48, and its high word
- * below 2^16; a step is below 2^(15+F) 2^(32-F-k) 2 = 2^(48-k). The
+ * below 2^16; a step is below 2^(15+F) 2^(32-F-k) = 2^(47-k). The
  * accumulators only ever hold P(s) + 2^26 for s <= S: no overflow anywhere,
  * whatever the map, for every step ZCAL_MAP_STEP_LOG2_MIN..MAX (k <= 6).
  *
@@ -55,6 +54,20 @@
 #define BIAS ((uint64_t)BIAS_PX << 32)
 #define HALF ((uint64_t)1 << 26)
 
+/* Helpers the per-cell loops inline (gcc's -Os would otherwise call them);
+ * the fast loop is kept whole (gcc would clone it with the mask as an
+ * immediate, which costs an instruction per pixel). */
+#if defined(__GNUC__) || defined(__clang__)
+#define REMAP_INLINE static inline __attribute__((always_inline))
+#else
+#define REMAP_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__)
+#define REMAP_LOOP static __attribute__((noipa))
+#else
+#define REMAP_LOOP static ZCAL_NOINLINE
+#endif
+
 /* The weights of one output row of a band. */
 typedef struct band_w {
     const zcal_map_node *top;
@@ -67,54 +80,79 @@ typedef struct band_w {
     uint32_t w;     /* output width */
 } band_w;
 
-/* The biased position (high word: integer part + BIAS_PX) at a node column. */
-typedef struct col {
-    uint64_t x, y;
-    int valid;
-} col;
-
 static void band_weights(const zcal_umap *m, const zcal_map_node *top, const zcal_map_node *bot,
                          uint32_t t, band_w *b)
 {
-    const uint32_t k = m->step_log2, S = 1u << k, c = 32u - (uint32_t)FB - k;
+    const uint32_t k = m->step_log2, S = (uint32_t)1 << k, c = 32u - (uint32_t)FB - k;
+    const uint32_t wt = (S - t) << c, wb = t << c, dt = (S - t) << (c - k), db = t << (c - k);
     b->top = top;
     b->bot = bot;
-    b->wt = (int32_t)((S - t) << c);
-    b->wb = (int32_t)(t << c);
-    b->dt = (int32_t)((S - t) << (c - k));
-    b->db = (int32_t)(t << (c - k));
+    b->wt = (int32_t)wt;
+    b->wb = (int32_t)wb;
+    b->dt = (int32_t)dt;
+    b->db = (int32_t)db;
     b->k = k;
     b->nx = m->nodes_x;
     b->ncell = m->nodes_x > 1u ? m->nodes_x - 1u : 1u;
     b->w = m->dst_width;
 }
 
-static col column(const band_w *b, uint32_t i)
+/* The biased position between nodes a (top) and c (bottom) at the row of
+ * weights b (high word: integer part + BIAS_PX, plus HALF for the rounding
+ * to 1/32). */
+REMAP_INLINE uint64_t col_pos(const band_w *b, int32_t a, int32_t c)
 {
-    const zcal_map_node a = b->top[i], c = b->bot[i];
-    col r;
-    r.valid = a.u != ZCAL_MAP_INVALID && c.u != ZCAL_MAP_INVALID;
-    r.x = BIAS + HALF + (uint64_t)((int64_t)a.u * b->wt + (int64_t)c.u * b->wb);
-    r.y = BIAS + HALF + (uint64_t)((int64_t)a.v * b->wt + (int64_t)c.v * b->wb);
-    return r;
+    const int64_t q = ((int64_t)a * b->wt) + ((int64_t)c * b->wb);
+    return BIAS + HALF + (uint64_t)q;
 }
 
-/* The per-pixel steps of cell i (columns i and i1, both valid). */
-static void cell_steps(const band_w *b, uint32_t i, uint32_t i1, uint64_t *dx, uint64_t *dy)
+REMAP_INLINE uint64_t col_x(const band_w *b, uint32_t i)
 {
-    const zcal_map_node *t = b->top, *d = b->bot;
-    *dx = (uint64_t)((int64_t)(t[i1].u - t[i].u) * b->dt + (int64_t)(d[i1].u - d[i].u) * b->db);
-    *dy = (uint64_t)((int64_t)(t[i1].v - t[i].v) * b->dt + (int64_t)(d[i1].v - d[i].v) * b->db);
+    return col_pos(b, b->top[i].u, b->bot[i].u);
+}
+
+REMAP_INLINE uint64_t col_y(const band_w *b, uint32_t i)
+{
+    return col_pos(b, b->top[i].v, b->bot[i].v);
+}
+
+REMAP_INLINE int col_valid(const band_w *b, uint32_t i)
+{
+    return b->top[i].u != ZCAL_MAP_INVALID && b->bot[i].u != ZCAL_MAP_INVALID;
+}
+
+/* The per-pixel step of a cell from its node differences along the top
+ * (da) and the bottom (dc) row; valid nodes: both fit int32. */
+REMAP_INLINE uint64_t cell_step(const band_w *b, int32_t da, int32_t dc)
+{
+    const int64_t q = ((int64_t)da * b->dt) + ((int64_t)dc * b->db);
+    return (uint64_t)q;
+}
+
+REMAP_INLINE uint64_t step_x(const band_w *b, uint32_t i, uint32_t i1)
+{
+    return cell_step(b, b->top[i1].u - b->top[i].u, b->bot[i1].u - b->bot[i].u);
+}
+
+REMAP_INLINE uint64_t step_y(const band_w *b, uint32_t i, uint32_t i1)
+{
+    return cell_step(b, b->top[i1].v - b->top[i].v, b->bot[i1].v - b->bot[i].v);
 }
 
 /* Pixels of cell i: S, the last one up to the output's edge (S + 1 when the
  * last pixel sits on the last node column). */
-static uint32_t cell_pixels(const band_w *b, uint32_t i)
+REMAP_INLINE uint32_t cell_pixels(const band_w *b, uint32_t i)
 {
-    return i + 1u == b->ncell ? b->w - (i << b->k) : 1u << b->k;
+    return i + 1u == b->ncell ? b->w - (i << b->k) : (uint32_t)1 << b->k;
 }
 
-static uint32_t hi32(uint64_t a)
+/* The next column: i + 1, or i itself in a map of one column. */
+REMAP_INLINE uint32_t next_col(const band_w *b, uint32_t i)
+{
+    return i + 1u < b->nx ? i + 1u : i;
+}
+
+REMAP_INLINE uint32_t hi32(uint64_t a)
 {
     return (uint32_t)(a >> 32);
 }
@@ -127,25 +165,28 @@ typedef struct table {
     uint32_t first, count; /* rows[i] is source row first + i */
     uint32_t w, h;         /* source image */
     uint32_t border;
+    uint32_t x_lim;        /* w - 2: the fast loop's last column */
+    uint32_t y_starts;     /* count - 1 (0 for none): the table rows it may start on */
 } table;
 
-/* The sample at a node column lies in [0, w-2] x [first, first + count - 2]. */
-static int fast_ok(const table *tb, const col *c)
+/* The sample at a node column lies in [0, w-2] x [first, first + count - 2]
+ * (biased high words hx, hy). */
+REMAP_INLINE int inside(const table *tb, uint64_t x, uint64_t y)
 {
-    return hi32(c->x) - BIAS_PX <= tb->w - 2u && tb->count >= 2u &&
-           hi32(c->y) - BIAS_PX - tb->first <= tb->count - 2u;
+    return hi32(x) - BIAS_PX <= tb->x_lim && hi32(y) - BIAS_PX - tb->first < tb->y_starts;
 }
 
-/* The fast loop holds y in 32 bits: [8 bits row | 5 bits fy | 19 bits
- * fraction], relative to the segment's first table row. Exact when the
- * positions' lowest bit, 2^(32-F-2k) of a pixel's 2^32, is at or above
- * bit 8 of 2^32 (F + 2k <= 24: every step at F = 12) and the segment spans
- * fewer than 256 rows. */
-#define Y32_SHIFT 8u
+/* The fast loop holds x in 64 bits without the bias (high word ix, the low
+ * word's top 5 bits fx) and y in 32 bits, [8 bits row | 5 bits fy | 19 bits
+ * below], relative to the segment's first table row: the biased position
+ * less that row, shifted right by 8. Exact when the positions' lowest bit,
+ * 2^(32-F-2k) of a pixel's 2^32, is at or above bit 8 (F + 2k <= 24: every
+ * step at F = 12) and the segment spans fewer than 256 rows. */
+#define SEG_SHIFT 8u
 
 /* A segment for the fast loop. */
 typedef struct seg {
-    uint64_t ax, dx;            /* x without the bias: high word ix */
+    uint64_t ax, dx;            /* x without the bias */
     uint32_t ay, dy;            /* y in the 32-bit layout above */
     const uint8_t *const *rows; /* the table from the segment's first row */
 } seg;
@@ -157,16 +198,27 @@ typedef struct seg {
  *     a = p00 | p10 << 16,  b = p01 | p11 << 16,
  *     tb = 32 a + (b - a) fx = top | bot << 16   (top, bot <= 8160),
  * then out = (top (32 - fy) + bot fy + 512) >> 10 with the weights packed
- * the same way, w = (32 - fy) | fy << 16 (halfword multiplies where the core
- * has them). Equal to the formula of the header, term by term. */
-static ZCAL_NOINLINE void run_fast(uint8_t *o, uint32_t n, const seg *sg)
+ * the same way (halfword multiplies where the core has them). Equal to the
+ * formula of the header, term by term. */
+REMAP_LOOP void run_fast(uint8_t *out, uint32_t n, const seg *sg)
 {
-    const uint8_t *const end = o + n;
+    /* The vertical weights (32 - fy) | fy << 16 by fy: one load, and halves
+     * the compiler cannot prove small, so that it keeps the halfword
+     * multiplies. */
+    static const uint32_t fy_weights[32] = {
+        0x00000020u, 0x0001001Fu, 0x0002001Eu, 0x0003001Du, 0x0004001Cu, 0x0005001Bu,
+        0x0006001Au, 0x00070019u, 0x00080018u, 0x00090017u, 0x000A0016u, 0x000B0015u,
+        0x000C0014u, 0x000D0013u, 0x000E0012u, 0x000F0011u, 0x00100010u, 0x0011000Fu,
+        0x0012000Eu, 0x0013000Du, 0x0014000Cu, 0x0015000Bu, 0x0016000Au, 0x00170009u,
+        0x00180008u, 0x00190007u, 0x001A0006u, 0x001B0005u, 0x001C0004u, 0x001D0003u,
+        0x001E0002u, 0x001F0001u};
+    const uint8_t *const end = out + n;
     const uint8_t *const *const rows = sg->rows;
     const uint64_t dx = sg->dx;
     const uint32_t dy = sg->dy;
     uint64_t ax = sg->ax;
     uint32_t ay = sg->ay;
+    uint8_t *o = out;
     do {
         const uint8_t *const *r = rows + (ay >> 24);
         const uint32_t ix = hi32(ax), fx = (uint32_t)ax >> 27, fy = (ay >> 19) & 31u;
@@ -174,34 +226,15 @@ static ZCAL_NOINLINE void run_fast(uint8_t *o, uint32_t n, const seg *sg)
         const uint32_t v = ((uint32_t)p[0] | ((uint32_t)p[1] << 8)) |
                            (((uint32_t)q[0] | ((uint32_t)q[1] << 8)) << 16);
         const uint32_t a = v & 0x00FF00FFu, b = (v >> 8) & 0x00FF00FFu;
-        const int32_t tb = (int32_t)((a << 5) + (b - a) * fx);
-        const int32_t w = (int32_t)((fy << 16) - fy + 32u);
-        const int32_t sum = (int32_t)(int16_t)(tb & 0xFFFF) * (int32_t)(int16_t)(w & 0xFFFF) +
-                            512 + (tb >> 16) * (w >> 16);
-        *o = (uint8_t)(sum >> 10);
+        const uint32_t tb = (a << 5) + ((b - a) * fx), w = fy_weights[fy];
+        const uint32_t tlo = tb & 0xFFFFu, thi = tb >> 16, wlo = w & 0xFFFFu, whi = w >> 16;
+        const int32_t sum = ((int32_t)(int16_t)tlo * (int32_t)(int16_t)wlo) + 512 +
+                            ((int32_t)(int16_t)thi * (int32_t)(int16_t)whi);
+        *o = (uint8_t)((uint32_t)sum >> 10);
         ax += dx;
         ay += dy;
-    } while (++o != end);
-}
-
-/* The fast loop for a cell whose columns c0, c1 are both inside: 0 when
- * its rows span 256 or more (then the careful path). */
-static int try_fast(const table *tb, uint8_t *o, uint32_t n, const col *c0, const col *c1,
-                    uint64_t dx, uint64_t dy, uint32_t k)
-{
-    const uint32_t y0 = hi32(c0->y), y1 = hi32(c1->y);
-    const uint32_t base = y0 < y1 ? y0 : y1, rise = y0 < y1 ? y1 - y0 : y0 - y1;
-    seg sg;
-    if ((uint32_t)FB + 2u * k > 32u - Y32_SHIFT || rise > 255u) {
-        return 0;
-    }
-    sg.ax = c0->x - BIAS;
-    sg.dx = dx;
-    sg.ay = (uint32_t)((c0->y - ((uint64_t)base << 32)) >> Y32_SHIFT);
-    sg.dy = (uint32_t)(dy >> Y32_SHIFT);
-    sg.rows = tb->rows + (base - BIAS_PX - tb->first);
-    run_fast(o, n, &sg);
-    return 1;
+        ++o;
+    } while (o != end);
 }
 
 /* A tap: the pixel, or the border value outside the image (x, y modulo
@@ -213,9 +246,10 @@ static uint32_t tap(const table *tb, uint32_t x, uint32_t y)
 }
 
 /* n pixels, each tap checked. */
-static void run_careful(const table *tb, uint8_t *o, uint32_t n, uint64_t ax, uint64_t dx,
-                        uint64_t ay, uint64_t dy)
+static ZCAL_NOINLINE void run_careful(const table *tb, uint8_t *o, uint32_t n, uint64_t x0,
+                                      uint64_t dx, uint64_t y0, uint64_t dy)
 {
+    uint64_t ax = x0, ay = y0;
     uint32_t s;
     for (s = 0; s < n; ++s) {
         const uint32_t ix = hi32(ax) - BIAS_PX, iy = hi32(ay) - BIAS_PX;
@@ -234,58 +268,101 @@ static void run_careful(const table *tb, uint8_t *o, uint32_t n, uint64_t ax, ui
     }
 }
 
-static void draw_row(const zcal_remap *r, const table *tb, uint8_t *out)
+/* The cell from (x0, y0) to (x1, y1), n pixels, steps dx, dy, both columns
+ * inside: the fast loop, unless its rows span 256 or more or the fixed point
+ * does not fit its layout (then the careful one). */
+static void run_inside(const table *tb, uint8_t *o, uint32_t n, uint64_t x0, uint64_t y0,
+                       uint64_t y1, uint64_t dx, uint64_t dy, uint32_t k)
+{
+    const uint32_t h0 = hi32(y0), h1 = hi32(y1), base = h0 < h1 ? h0 : h1;
+    seg sg;
+    if ((h0 < h1 ? h1 - h0 : h0 - h1) > 255u || (uint32_t)FB + 2u * k > 32u - SEG_SHIFT) {
+        run_careful(tb, o, n, x0, dx, y0, dy);
+        return;
+    }
+    sg.ax = x0 - BIAS;
+    sg.dx = dx;
+    sg.ay = (uint32_t)((y0 - ((uint64_t)base << 32)) >> SEG_SHIFT);
+    sg.dy = (uint32_t)(dy >> SEG_SHIFT);
+    sg.rows = tb->rows + (base - BIAS_PX - tb->first);
+    run_fast(o, n, &sg);
+}
+
+/* One output row, cell by cell: border, the fast loop, or the careful one.
+ * The columns slide: column i + 1 of one cell is column i of the next; f
+ * holds bit 0 for a valid column, bit 1 for one inside. */
+static ZCAL_NOINLINE void draw_row(const zcal_remap *r, const table *tb, uint8_t *out)
 {
     const zcal_umap *m = r->map;
+    const uint32_t k = m->step_log2, S = (uint32_t)1 << k, nx = m->nodes_x;
+    const zcal_map_node *tp = r->nodes, *bp = r->nodes + nx;
+    const zcal_map_node *const tlast = tp + (nx - 1u);
+    uint8_t *o = out;
     band_w b;
-    col c0, c1;
-    uint32_t i, s;
-    int f0, f1;
-    band_weights(m, r->nodes, r->nodes + m->nodes_x, r->y - (r->band << m->step_log2), &b);
-    c0 = column(&b, 0);
-    f0 = fast_ok(tb, &c0);
-    for (i = 0; i < b.ncell; ++i) {
-        const uint32_t n = cell_pixels(&b, i), i1 = i + 1u < b.nx ? i + 1u : i;
-        uint8_t *o = out + (i << b.k);
-        c1 = column(&b, i1);
-        f1 = fast_ok(tb, &c1);
-        if (!c0.valid || !c1.valid) {
+    uint64_t x0, y0;
+    uint32_t f0, last_n;
+    band_weights(m, tp, bp, r->y - (r->band << k), &b);
+    x0 = col_x(&b, 0);
+    y0 = col_y(&b, 0);
+    f0 = col_valid(&b, 0) ? (inside(tb, x0, y0) ? 3u : 1u) : 0u;
+    if (nx == 1u) { /* one column, one pixel */
+        if (f0 != 0u) {
+            run_careful(tb, o, 1u, x0, 0u, y0, 0u);
+        } else {
+            *o = (uint8_t)tb->border;
+        }
+        return;
+    }
+    last_n = m->dst_width - ((nx - 2u) << k); /* the last cell: up to the edge */
+    while (tp != tlast) {
+        const uint32_t n = tp + 1 == tlast ? last_n : S;
+        const zcal_map_node a = tp[1], d = bp[1];
+        const uint64_t x1 = col_pos(&b, a.u, d.u), y1 = col_pos(&b, a.v, d.v);
+        const uint32_t f1 =
+            (a.u != ZCAL_MAP_INVALID && d.u != ZCAL_MAP_INVALID) ? (inside(tb, x1, y1) ? 3u : 1u) : 0u;
+        const uint32_t both = f0 & f1;
+        if (both == 0u) {
+            uint32_t s;
             for (s = 0; s < n; ++s) {
                 o[s] = (uint8_t)tb->border;
             }
         } else {
-            uint64_t dx, dy;
-            cell_steps(&b, i, i1, &dx, &dy);
-            if (!f0 || !f1 || !try_fast(tb, o, n, &c0, &c1, dx, dy, b.k)) {
-                run_careful(tb, o, n, c0.x, dx, c0.y, dy);
+            const uint64_t dx = cell_step(&b, a.u - tp->u, d.u - bp->u);
+            const uint64_t dy = cell_step(&b, a.v - tp->v, d.v - bp->v);
+            if (both == 3u) {
+                run_inside(tb, o, n, x0, y0, y1, dx, dy, k);
+            } else {
+                run_careful(tb, o, n, x0, dx, y0, dy);
             }
         }
-        c0 = c1;
+        x0 = x1;
+        y0 = y1;
         f0 = f1;
+        ++tp;
+        ++bp;
+        o += S;
     }
 }
 
 /* ---- the rows a row reads ------------------------------------------------ */
 
-/* Rows read so far: lo..hi, any = 0 for none. */
-typedef struct span {
-    uint32_t lo, hi;
-    int any;
-} span;
+/* A pixel whose sample touches the image (iy in -1..h-1) reads rows
+ * max(iy, 0) .. min(iy + 1, h - 1); so a set of them reads from
+ * max(min iy, 0) to min(max iy + 1, h - 1), and only the least and the
+ * largest biased row hy = iy + BIAS_PX matter. A range: lo | hi << 32
+ * (lo > hi: empty). */
+#define SPAN_EMPTY ((uint64_t)UINT32_MAX)
 
-/* A pixel whose sample touches the image (iy in -1..h-1, biased iyb) reads
- * rows max(iy, 0) .. min(iy + 1, h - 1). */
-static void span_add(span *sp, uint32_t iyb, uint32_t h)
+REMAP_INLINE uint64_t span_join(uint64_t sp, uint32_t hy)
 {
-    const uint32_t iy = iyb - BIAS_PX;
-    const uint32_t lo = iy == UINT32_MAX ? 0u : iy, hi = iy + 1u < h ? iy + 1u : iy;
-    if (!sp->any || lo < sp->lo) {
-        sp->lo = lo;
-    }
-    if (!sp->any || hi > sp->hi) {
-        sp->hi = hi;
-    }
-    sp->any = 1;
+    const uint32_t lo = (uint32_t)sp, hi = hi32(sp);
+    return (uint64_t)(hy < lo ? hy : lo) | ((uint64_t)(hy > hi ? hy : hi) << 32);
+}
+
+/* The sample at a biased position touches the image: ix in -1..w-1, iy in -1..h-1. */
+REMAP_INLINE int touches(uint32_t hx, uint32_t hy, uint32_t w, uint32_t h)
+{
+    return hx - (BIAS_PX - 1u) <= w && hy - (BIAS_PX - 1u) <= h;
 }
 
 /* Where a position stands against the image: 0 touching it, else a bit
@@ -297,56 +374,99 @@ static uint32_t side(uint64_t x, uint64_t y, uint32_t w, uint32_t h)
            (iy + 1u < BIAS_PX ? 4u : 0u) | (iy >= BIAS_PX + h ? 8u : 0u);
 }
 
-/* Cell of n pixels from c0 with steps dx, dy: both ends touching, every
- * pixel between does (positions are linear); both beyond one side, none
- * does; else pixel by pixel. */
-static void span_cell(span *sp, const col *c0, uint32_t n, uint64_t dx, uint64_t dy, uint32_t w,
-                      uint32_t h)
+/* Cell i of a valid pair of columns joined to sp: only its last pixel
+ * (last_only: both ends touch, so does every pixel between), else every
+ * touching pixel (ends on different sides); none when both ends lie beyond
+ * one side. */
+static ZCAL_NOINLINE uint64_t span_cell(uint64_t sp0, const band_w *b, uint32_t i, int last_only,
+                                        uint32_t w, uint32_t h)
 {
-    const uint64_t ex = c0->x + dx * (n - 1u), ey = c0->y + dy * (n - 1u);
-    const uint32_t a = side(c0->x, c0->y, w, h), e = side(ex, ey, w, h);
-    uint64_t x = c0->x, y = c0->y;
-    uint32_t s;
-    if ((a | e) == 0u) {
-        span_add(sp, hi32(c0->y), h);
-        span_add(sp, hi32(ey), h);
-    } else if ((a & e) == 0u) {
+    const uint32_t n = cell_pixels(b, i), i1 = next_col(b, i);
+    const uint64_t dx = step_x(b, i, i1), dy = step_y(b, i, i1), last = (uint64_t)n - 1u;
+    uint64_t x = col_x(b, i), y = col_y(b, i), sp = sp0;
+    if (last_only) {
+        sp = span_join(sp, hi32(y + (dy * last)));
+    } else if ((side(x, y, w, h) & side(x + (dx * last), y + (dy * last), w, h)) == 0u) {
+        uint32_t s;
         for (s = 0; s < n; ++s) {
-            if (side(x, y, w, h) == 0u) {
-                span_add(sp, hi32(y), h);
+            if (touches(hi32(x), hi32(y), w, h)) {
+                sp = span_join(sp, hi32(y));
             }
             x += dx;
             y += dy;
         }
+    } else {
+        /* beyond one side at both ends: every pixel is (linear), none reads */
     }
+    return sp;
 }
 
+/* Each valid cell whose two columns both touch the image adds its first
+ * pixel; every pixel between lies between its first and its last (linear,
+ * so monotone), and its last pixel's rows lie between those of the first
+ * and of the next column, which the next cell adds as its own first pixel
+ * when it is valid and touching; else (and for the row's last cell) the
+ * last pixel is added itself. Cells partly outside go pixel by pixel.
+ * Column flags f: bit 0 valid, bit 1 touching. */
 void zcal_remap_rows_read(const zcal_umap *m, const zcal_map_node *top, const zcal_map_node *bot,
                           uint32_t t, uint32_t *first, uint32_t *count)
 {
+    const uint32_t w = m->src_width, h = m->src_height, nx = m->nodes_x;
+    const zcal_map_node *tp = top, *bp = bot, *const tlast = top + (nx - 1u);
     band_w b;
-    span sp = {0u, 0u, 0};
-    col c0, c1;
-    uint32_t i;
+    uint64_t sp = SPAN_EMPTY;
+    uint32_t lo = UINT32_MAX, hi = 0, hy0, f0, i = 0, pending = 0;
     band_weights(m, top, bot, t, &b);
-    c0 = column(&b, 0);
-    for (i = 0; i < b.ncell; ++i) {
-        const uint32_t i1 = i + 1u < b.nx ? i + 1u : i;
-        c1 = column(&b, i1);
-        if (c0.valid && c1.valid) {
-            uint64_t dx, dy;
-            cell_steps(&b, i, i1, &dx, &dy);
-            span_cell(&sp, &c0, cell_pixels(&b, i), dx, dy, m->src_width, m->src_height);
-        }
-        c0 = c1;
+    hy0 = hi32(col_y(&b, 0));
+    f0 = (col_valid(&b, 0) ? 1u : 0u) | (touches(hi32(col_x(&b, 0)), hy0, w, h) ? 2u : 0u);
+    if (nx == 1u && f0 == 3u) { /* one pixel */
+        lo = hy0;
+        hi = hy0;
     }
-    *first = sp.any ? sp.lo : 0u;
-    *count = sp.any ? sp.hi - sp.lo + 1u : 0u;
+    while (tp != tlast) {
+        const zcal_map_node a = tp[1], d = bp[1];
+        const uint32_t hx1 = hi32(col_pos(&b, a.u, d.u)), hy1 = hi32(col_pos(&b, a.v, d.v));
+        const uint32_t f1 = (a.u != ZCAL_MAP_INVALID && d.u != ZCAL_MAP_INVALID ? 1u : 0u) |
+                            (touches(hx1, hy1, w, h) ? 2u : 0u);
+        const uint32_t both = f0 & f1;
+        if (pending != 0u && ((both & 1u) == 0u || (f0 & 2u) == 0u)) { /* column i not added */
+            sp = span_cell(sp, &b, i - 1u, 1, w, h);
+        }
+        pending = 0;
+        if (both == 3u) {
+            lo = hy0 < lo ? hy0 : lo;
+            hi = hy0 > hi ? hy0 : hi;
+            pending = 1;
+        } else if ((both & 1u) != 0u) {
+            sp = span_cell(sp, &b, i, 0, w, h);
+        } else {
+            /* a cell with an invalid node reads nothing */
+        }
+        hy0 = hy1;
+        f0 = f1;
+        ++tp;
+        ++bp;
+        ++i;
+    }
+    if (pending != 0u) {
+        sp = span_cell(sp, &b, i - 1u, 1, w, h);
+    }
+    lo = (uint32_t)sp < lo ? (uint32_t)sp : lo;
+    hi = hi32(sp) > hi ? hi32(sp) : hi;
+    if (lo > hi) {
+        *first = 0;
+        *count = 0;
+        return;
+    }
+    lo = lo - BIAS_PX == UINT32_MAX ? 0u : lo - BIAS_PX; /* iy -1 reads row 0 */
+    hi = hi - BIAS_PX + 1u < h ? hi - BIAS_PX + 1u : h - 1u;
+    *first = lo;
+    *count = hi - lo + 1u;
 }
 
 /* ---- the calls ----------------------------------------------------------- */
 
-/* The rows of band j into the state's nodes, and the span of row y. */
+/* The span of the state's next row, from the band in its nodes. */
 static void load_span(zcal_remap *r)
 {
     const zcal_umap *m = r->map;
@@ -442,13 +562,38 @@ static zcal_status table_ok(const zcal_remap *r, const uint8_t *const *rows, uin
     return ZCAL_OK;
 }
 
+/* After a row: the next one, one band down when it starts one (the lower
+ * node row moves up, the next one is generated below it), and its span. */
+static void advance(zcal_remap *r)
+{
+    const zcal_umap *m = r->map;
+    r->y += 1u;
+    if (r->y < m->dst_height) {
+        const uint32_t j = zcal_umap_band(m, r->y), nx = m->nodes_x;
+        if (j != r->band) {
+            uint32_t k;
+            zcal_status st;
+            for (k = 0; k < nx; ++k) {
+                r->nodes[k] = r->nodes[nx + k];
+            }
+            st = zcal_umap_row(m, j + 1u, r->nodes + nx, 0);
+            ZCAL_ASSERT(st == ZCAL_OK); /* the map was checked (state_ok) */
+            (void)st;
+            r->band = j;
+        }
+        load_span(r);
+    } else {
+        r->first = 0;
+        r->count = 0;
+    }
+}
+
 zcal_status zcal_remap_row(zcal_remap *r, const uint8_t *const *rows, uint32_t first,
                            uint32_t count, uint8_t *out)
 {
     const zcal_umap *m;
     table tb;
     zcal_status st;
-    uint32_t k;
     if (r == 0 || out == 0) {
         return ZCAL_ERR_NULL;
     }
@@ -466,21 +611,9 @@ zcal_status zcal_remap_row(zcal_remap *r, const uint8_t *const *rows, uint32_t f
     tb.w = m->src_width;
     tb.h = m->src_height;
     tb.border = r->border;
+    tb.x_lim = tb.w - 2u;
+    tb.y_starts = tb.count > 0u ? tb.count - 1u : 0u;
     draw_row(r, &tb, out);
-    if (++r->y < m->dst_height) {
-        const uint32_t j = zcal_umap_band(m, r->y), nx = m->nodes_x;
-        if (j != r->band) { /* one band down: the lower row moves up */
-            for (k = 0; k < nx; ++k) {
-                r->nodes[k] = r->nodes[nx + k];
-            }
-            st = zcal_umap_row(m, j + 1u, r->nodes + nx, 0);
-            ZCAL_ASSERT(st == ZCAL_OK); /* the map was checked (state_ok) */
-            r->band = j;
-        }
-        load_span(r);
-    } else {
-        r->first = 0;
-        r->count = 0;
-    }
+    advance(r);
     return ZCAL_OK;
 }

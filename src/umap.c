@@ -38,9 +38,6 @@
 #include "camera.h"
 #include "remap.h"
 
-#define MAP_ONE ((zcal_real)(1u << ZCAL_MAP_FRAC_BITS))
-/* ZCAL_MAP_LIMIT + 1 unit as a real: a power of two, exact in float. */
-#define MAP_LIMIT_REAL ((zcal_real)(2u * ZCAL_MAP_MAX_SIZE) * MAP_ONE)
 
 int zcal_umap_shape_ok(const zcal_umap *m)
 {
@@ -127,14 +124,18 @@ static int source_pixel(const zcal_umap *m, zcal_real X, zcal_real Y, zcal_real 
  * unit in the last place is 1/2 or more still rounds right. */
 static int32_t to_fixed(zcal_real p)
 {
-    const zcal_real v = p * MAP_ONE;
+    const uint32_t one = (uint32_t)1 << ZCAL_MAP_FRAC_BITS;
+    const zcal_real v = p * (zcal_real)one;
+    const uint32_t reach = 2u * ZCAL_MAP_MAX_SIZE;
+    const zcal_real bound = (zcal_real)reach * (zcal_real)one; /* a power of two: exact */
+    const int32_t lim = zcal_map_limit();
     int32_t r;
     zcal_real f;
-    if (!(v < MAP_LIMIT_REAL)) {
-        return ZCAL_MAP_LIMIT;
+    if (!(v < bound)) {
+        return lim;
     }
-    if (!(v > -MAP_LIMIT_REAL)) {
-        return -ZCAL_MAP_LIMIT;
+    if (!(v > -bound)) {
+        return -lim;
     }
     r = (int32_t)v; /* |v| < 2^30: in range */
     f = v - (zcal_real)r;
@@ -142,8 +143,10 @@ static int32_t to_fixed(zcal_real p)
         ++r;
     } else if (f <= ZR(-0.5)) {
         --r;
+    } else {
+        /* nearest already */
     }
-    return r > ZCAL_MAP_LIMIT ? ZCAL_MAP_LIMIT : (r < -ZCAL_MAP_LIMIT ? -ZCAL_MAP_LIMIT : r);
+    return r > lim ? lim : (r < -lim ? -lim : r);
 }
 
 /* The pixels of a node's row neighbours, left and right, and whether both exist. */
@@ -160,8 +163,8 @@ static zcal_map_node make_node(const zcal_umap *m, zcal_real X, zcal_real Y, zca
     zcal_real up[2], down[2], corr[2] = {ZR(0), ZR(0)};
     zcal_map_node node;
     int in_up, in_down;
-    unsigned c;
     if (h->ok && source_pixel(m, X, Y - S, up, &in_up) && source_pixel(m, X, Y + S, down, &in_down)) {
+        unsigned c;
         for (c = 0; c < 2u; ++c) {
             const zcal_real lap = h->left[c] + h->right[c] + up[c] + down[c] - ZR(4) * f[c];
             corr[c] = lap * ZR(0.0625); /* delta = lap / 16 (header) */
@@ -180,7 +183,7 @@ zcal_status zcal_umap_row(const zcal_umap *m, uint32_t j, zcal_map_node *row, ui
 {
     zcal_real S, Y, cur[2];
     row_nbrs h;
-    uint32_t i, bad = 0;
+    uint32_t i, step, bad = 0;
     int cur_ok, cur_in, left_ok;
     if (m == 0 || row == 0) {
         return ZCAL_ERR_NULL;
@@ -191,7 +194,8 @@ zcal_status zcal_umap_row(const zcal_umap *m, uint32_t j, zcal_map_node *row, ui
     if (j >= m->nodes_y) {
         return ZCAL_ERR_ARG;
     }
-    S = (zcal_real)(1u << m->step_log2);
+    step = (uint32_t)1 << m->step_log2;
+    S = (zcal_real)step;
     Y = (zcal_real)j * S;
     left_ok = source_pixel(m, -S, Y, h.left, &cur_in);
     cur_ok = source_pixel(m, ZR(0), Y, cur, &cur_in);

@@ -10,7 +10,11 @@
 /* Largest |u| and |v| of a node, fixed point: 2 ZCAL_MAP_MAX_SIZE pixels less
  * one unit (2^30 - 1 at the largest ZCAL_MAP_FRAC_BITS, 16). Far-outside
  * values are clamped to it; remap.c's overflow argument starts from it. */
-#define ZCAL_MAP_LIMIT ((int32_t)(((2u * ZCAL_MAP_MAX_SIZE) << ZCAL_MAP_FRAC_BITS) - 1u))
+static inline int32_t zcal_map_limit(void)
+{
+    const uint32_t lim = ((2u * ZCAL_MAP_MAX_SIZE) << ZCAL_MAP_FRAC_BITS) - 1u;
+    return (int32_t)lim;
+}
 
 /* 1 when the sizes, the step and the node counts of m are what
  * zcal_umap_init() writes (the shape the remap's buffers rely on). */
