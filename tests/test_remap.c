@@ -29,14 +29,15 @@
 
 #define SW 96u /* source frame of the remap tests */
 #define SH 64u
-#define RING_MAX 40u /* rows of the streaming ring */
-#define NODES_MAX 200u /* nodes per grid row (640 px at step 4 needs 161) */
+#define RING_MAX 16u /* rows of the streaming ring (the test maps need at most 10) */
+#define NODES_A 164u /* one 640-px grid row at step 4 (161 nodes), two at step 16 */
+#define NODES_B 64u  /* two 96-px grid rows at step 4 (25 nodes each) */
 
 static uint8_t src[SH][SW];
 static uint8_t ring[RING_MAX][SW];
 static const uint8_t *full[SH];
-static zcal_map_node nodes_a[2u * NODES_MAX];
-static zcal_map_node nodes_b[2u * NODES_MAX];
+static zcal_map_node nodes_a[NODES_A];
+static zcal_map_node nodes_b[NODES_B];
 
 /* A textured source: gradients, a checker of 4-pixel squares, fine noise. */
 static void make_source(void)
@@ -159,7 +160,7 @@ static void check_nodes(const zcal_camera *cam, const zcal_camera *nc, uint32_t 
     uint32_t i, j, bad, total_bad = 0;
     double worst = 0;
     ZT_STATUS(zcal_umap_init(&m, cam, nc, w, h, w, h, step), ZCAL_OK);
-    assert_true(m.nodes_x <= NODES_MAX);
+    assert_true(m.nodes_x <= NODES_A);
     for (j = 0; j < m.nodes_y; ++j) {
         ZT_STATUS(zcal_umap_row(&m, j, nodes_a, &bad), ZCAL_OK);
         total_bad += bad;
@@ -200,7 +201,8 @@ static void test_map_nodes(void **state)
     tang.skew = (zcal_real)0.8;
     skewed.skew = (zcal_real)1.5;
     wide.valid_radius = (zcal_real)0.9; /* the fold of k1 = -0.4 is at 0.913 */
-    check_nodes(&sample, &sample_k, 640, 480, 2, 0);
+    check_nodes(&sample, &sample_k, 160, 120, 2, 0);
+    check_nodes(&sample, &sample_k, 640, 480, 3, 0);
     check_nodes(&sample, &sample_k, 640, 480, 4, 0);
     check_nodes(&strong, &strong_k, 640, 480, 6, 0);
     check_nodes(&tang, &skewed, 640, 480, 5, 0);
@@ -214,11 +216,11 @@ static double interpolation_error(const zcal_camera *cam, const zcal_camera *nc,
                                   double *plain)
 {
     zcal_umap m;
-    uint32_t X, Y, j = 0, stride = zt_quick() ? 3u : 1u;
-    double worst = 0, worst_plain = 0;
-    zcal_map_node *top = nodes_a, *bot = nodes_a + NODES_MAX;
+    uint32_t X, Y, j = 0, stride = zt_quick() ? 3u : 1u, cell = UINT32_MAX, cell_band = 0;
+    double worst = 0, worst_plain = 0, q[4][2];
+    zcal_map_node *top = nodes_a, *bot = nodes_a + NODES_A / 2u;
     ZT_STATUS(zcal_umap_init(&m, cam, nc, 640, 480, 640, 480, step), ZCAL_OK);
-    assert_true(m.nodes_x <= NODES_MAX);
+    assert_true(m.nodes_x <= NODES_A / 2u);
     ZT_STATUS(zcal_umap_row(&m, 0, top, NULL), ZCAL_OK);
     ZT_STATUS(zcal_umap_row(&m, 1, bot, NULL), ZCAL_OK);
     for (Y = 0; Y < 480; Y += stride) {
@@ -232,14 +234,19 @@ static double interpolation_error(const zcal_camera *cam, const zcal_camera *nc,
         for (X = 0; X < 640; X += stride) {
             const uint32_t c = (X >> step) < m.nodes_x - 2 ? (X >> step) : m.nodes_x - 2;
             const double s = (double)(X - (c << step)) / (1u << step), tt = (double)t / (1u << step);
-            double p[2], e[2], q[4][2], pl[2];
+            double p[2], e[2], pl[2];
             unsigned k;
+            if (c != cell || band != cell_band) { /* the model at the cell's corners */
+                for (k = 0; k < 4; ++k) {
+                    ref_pixel(&m, (double)((c + (k & 1u)) << step), (double)((band + (k >> 1)) << step),
+                              q[k], NULL);
+                }
+                cell = c;
+                cell_band = band;
+            }
             assert_true(ref_position(&m, top, bot, t, X, p));
             ref_pixel(&m, X, Y, e, NULL);
             worst = fmax(worst, hypot(p[0] - e[0], p[1] - e[1]));
-            for (k = 0; k < 4; ++k) {
-                ref_node(&m, c + (k & 1u), band + (k >> 1), 0, q[k], NULL);
-            }
             for (k = 0; k < 2; ++k) {
                 pl[k] = (1 - tt) * ((1 - s) * q[0][k] + s * q[1][k]) + tt * ((1 - s) * q[2][k] + s * q[3][k]);
             }
@@ -281,8 +288,8 @@ static void check_remap(const zcal_camera *cam, const zcal_camera *nc, uint32_t 
     uint8_t out[SW], want[SW];
     uint32_t y;
     ZT_STATUS(zcal_umap_init(&m, cam, nc, SW, SH, dw, dh, step), ZCAL_OK);
-    assert_true(dw <= SW && 2 * m.nodes_x <= 2 * NODES_MAX);
-    ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, 2 * NODES_MAX, border), ZCAL_OK);
+    assert_true(dw <= SW && 2 * m.nodes_x <= NODES_A);
+    ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, NODES_A, border), ZCAL_OK);
     for (y = 0; y < dh; ++y) {
         const zcal_map_node *top = r.nodes, *bot = r.nodes + m.nodes_x;
         const uint32_t t = y - (r.band << step);
@@ -372,7 +379,7 @@ static void test_identity(void **state)
     (void)state;
     for (step = ZCAL_MAP_STEP_LOG2_MIN; step <= ZCAL_MAP_STEP_LOG2_MAX; ++step) {
         ZT_STATUS(zcal_umap_init(&m, &c, &c, SW, SH, SW, SH, step), ZCAL_OK);
-        ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, 2 * NODES_MAX, 0), ZCAL_OK);
+        ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, NODES_A, 0), ZCAL_OK);
         for (y = 0; y < SH; ++y) {
             uint32_t first, count;
             ZT_STATUS(zcal_remap_span(&r, &first, &count), ZCAL_OK);
@@ -399,8 +406,8 @@ static void check_stream(const zcal_camera *c, const zcal_camera *nc, uint32_t s
     if (!(R <= RING_MAX)) { /* 0: every cell has an invalid node */
         fail_msg("strip of %u rows (step %u)", (unsigned)R, (unsigned)step);
     }
-    ZT_STATUS(zcal_remap_init(&rs, &m, nodes_a, 2 * NODES_MAX, 5), ZCAL_OK);
-    ZT_STATUS(zcal_remap_init(&rf, &m, nodes_b, 2 * NODES_MAX, 5), ZCAL_OK);
+    ZT_STATUS(zcal_remap_init(&rs, &m, nodes_a, NODES_A, 5), ZCAL_OK);
+    ZT_STATUS(zcal_remap_init(&rf, &m, nodes_b, NODES_B, 5), ZCAL_OK);
     for (y = 0; y < SH; ++y) {
         uint32_t first, count;
         ZT_STATUS(zcal_remap_span(&rs, &first, &count), ZCAL_OK);
@@ -446,7 +453,7 @@ static void test_missing_row(void **state)
     uint32_t y, first, count;
     (void)state;
     ZT_STATUS(zcal_umap_init(&m, &c, &nc, SW, SH, SW, SH, 4), ZCAL_OK);
-    ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, 2 * NODES_MAX, 0), ZCAL_OK);
+    ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, NODES_A, 0), ZCAL_OK);
     for (y = 0; y < 20; ++y) {
         memset(out, 0xA5, sizeof out);
         memcpy(keep, out, sizeof out);
@@ -478,7 +485,7 @@ static void test_invalid_is_border(void **state)
         invalid += bad;
     }
     assert_true(invalid > 0);
-    ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, 2 * NODES_MAX, 201), ZCAL_OK);
+    ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, NODES_A, 201), ZCAL_OK);
     for (y = 0; y < SH; ++y) {
         const zcal_map_node *top = r.nodes, *bot = r.nodes + m.nodes_x;
         const uint32_t t = y - (r.band << 3);
@@ -514,7 +521,7 @@ static void test_far_outside(void **state)
     assert_int_equal(nodes_b[0].v, -nodes_b[0].u);
     ZT_STATUS(zcal_umap_strip_rows(&m, nodes_b, &R), ZCAL_OK);
     assert_int_equal(R, 0);
-    ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, 2 * NODES_MAX, 3), ZCAL_OK);
+    ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, NODES_A, 3), ZCAL_OK);
     for (y = 0; y < SH; ++y) {
         ZT_STATUS(zcal_remap_span(&r, &first, &count), ZCAL_OK);
         assert_int_equal(count, 0);
@@ -624,7 +631,7 @@ static void test_remap_statuses(void **state)
     ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, 2 * m.nodes_x - 1, 0), ZCAL_ERR_WORKSPACE_TOO_SMALL);
     keep = m;
     m.nodes_y = 1;
-    ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, 2 * NODES_MAX, 0), ZCAL_ERR_CORRUPT);
+    ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, NODES_A, 0), ZCAL_ERR_CORRUPT);
     m = keep;
     assert_memory_equal(&r, &rkeep, sizeof r);
     ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, 2 * m.nodes_x, 0), ZCAL_OK);
