@@ -4,7 +4,7 @@
  * reference with OpenCV's arithmetic, streaming through a ring of exactly the
  * strip size, every status.
  *
- * Frames are small (a 96 x 64 source made by a formula, static) so that the
+ * Frames are small (an 80 x 48 source made by a formula, static) so that the
  * program runs on the 16 KiB Cortex-M0+ board; the map accuracy is measured
  * on 640 x 480 maps, two node rows at a time. */
 #include "ztest.h"
@@ -27,11 +27,11 @@
 #define ZT_GOAL_SAMPLE_PX 0.05
 #define ZT_GOAL_STRONG_PX 0.1
 
-#define SW 96u /* source frame of the remap tests */
-#define SH 64u
-#define RING_MAX 16u /* rows of the streaming ring (the test maps need at most 10) */
-#define NODES_A 164u /* one 640-px grid row at step 4 (161 nodes), two at step 16 */
-#define NODES_B 64u  /* two 96-px grid rows at step 4 (25 nodes each) */
+#define SW 80u /* source frame of the remap tests */
+#define SH 48u
+#define RING_MAX 12u /* rows of the streaming ring (the test maps need at most 10) */
+#define NODES_A 82u /* one 640-px grid row at step 8 (81 nodes), two at step 16 */
+#define NODES_B 64u /* two 80-px grid rows at step 4 (21 nodes each) */
 
 static uint8_t src[SH][SW];
 static uint8_t ring[RING_MAX][SW];
@@ -317,33 +317,33 @@ static void check_remap(const zcal_camera *cam, const zcal_camera *nc, uint32_t 
     ZT_STATUS(zcal_remap_row(&r, full, 0, SH, out), ZCAL_ERR_STATE);
 }
 
-/* The remap's test cameras on the 96 x 64 frame. */
+/* The remap's test cameras on the 80 x 48 frame. */
 static zcal_camera remap_camera(unsigned which, zcal_camera *nc)
 {
     zcal_camera c;
     switch (which) {
     case 0: /* the sample-like lens, scaled; output zoomed out: black corners */
-        c = camera(80.4, 80.4, 51.3, 35.25, -0.27, 0.02);
-        *nc = camera(58, 58, 47.5, 31.5, 0, 0);
+        c = camera(67, 67, 42.75, 23.4, -0.27, 0.02);
+        *nc = camera(48, 48, 39.5, 23.5, 0, 0);
         break;
     case 1: /* strong barrel with a valid radius; output wide enough to pass it */
-        c = camera(90, 90, 47.5, 31.5, -0.4, 0);
+        c = camera(75, 75, 39.5, 23.5, -0.4, 0);
         c.valid_radius = (zcal_real)0.9;
-        *nc = camera(40, 40, 47.5, 31.5, 0, 0);
+        *nc = camera(33, 33, 39.5, 23.5, 0, 0);
         break;
     case 2: /* pincushion, tangential, k3, skew; output zoomed in and skewed */
-        c = camera(85, 83, 49, 30, 0.1, -0.05);
-        c.skew = (zcal_real)0.3;
+        c = camera(71, 69, 41, 22, 0.1, -0.05);
+        c.skew = (zcal_real)0.25;
         c.dist[2] = (zcal_real)0.002;
         c.dist[3] = (zcal_real)-0.001;
         c.dist[4] = (zcal_real)0.01;
-        *nc = camera(100, 98, 46, 33, 0, 0);
-        nc->skew = (zcal_real)0.5;
+        *nc = camera(83, 82, 38, 25, 0, 0);
+        nc->skew = (zcal_real)0.4;
         break;
     default: /* a sheared, shifted view that leaves the image on every side */
-        c = camera(80, 80, 47.5, 31.5, -0.1, 0);
-        *nc = camera(70, 120, 60, 10, 0, 0);
-        nc->skew = (zcal_real)25;
+        c = camera(67, 67, 39.5, 23.5, -0.1, 0);
+        *nc = camera(58, 100, 50, 6, 0, 0);
+        nc->skew = (zcal_real)21;
         break;
     }
     return c;
@@ -371,7 +371,7 @@ static void test_remap_matches_reference(void **state)
 /* The same camera in and out, no distortion: every position is a pixel. */
 static void test_identity(void **state)
 {
-    const zcal_camera c = camera(80, 80, 47.5, 31.5, 0, 0);
+    const zcal_camera c = camera(67, 67, 39.5, 23.5, 0, 0);
     zcal_umap m;
     zcal_remap r;
     uint8_t out[SW];
@@ -450,23 +450,26 @@ static void test_missing_row(void **state)
     zcal_umap m;
     zcal_remap r;
     uint8_t out[SW], keep[SW];
-    uint32_t y, first, count;
+    uint32_t y, first, count, tried = 0;
     (void)state;
     ZT_STATUS(zcal_umap_init(&m, &c, &nc, SW, SH, SW, SH, 4), ZCAL_OK);
     ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, NODES_A, 0), ZCAL_OK);
-    for (y = 0; y < 20; ++y) {
+    for (y = 0; y < SH; ++y) {
         memset(out, 0xA5, sizeof out);
         memcpy(keep, out, sizeof out);
         ZT_STATUS(zcal_remap_span(&r, &first, &count), ZCAL_OK);
-        assert_true(count >= 2);
-        ZT_STATUS(zcal_remap_row(&r, full + first + 1, first + 1, count - 1, out), ZCAL_ERR_ARG);
-        ZT_STATUS(zcal_remap_row(&r, full + first, first, count - 1, out), ZCAL_ERR_ARG);
-        ZT_STATUS(zcal_remap_row(&r, full, 0, first + count - 1, out), ZCAL_ERR_ARG);
-        ZT_STATUS(zcal_remap_row(&r, full + first, first, SH - first + 1, out), ZCAL_ERR_ARG);
-        assert_memory_equal(out, keep, SW);
-        assert_int_equal(r.y, y);
+        if (count > 0) { /* without its first row, without its last, past the image */
+            ZT_STATUS(zcal_remap_row(&r, full + first + 1, first + 1, count - 1, out), ZCAL_ERR_ARG);
+            ZT_STATUS(zcal_remap_row(&r, full + first, first, count - 1, out), ZCAL_ERR_ARG);
+            ZT_STATUS(zcal_remap_row(&r, full, 0, first + count - 1, out), ZCAL_ERR_ARG);
+            ZT_STATUS(zcal_remap_row(&r, full + first, first, SH - first + 1, out), ZCAL_ERR_ARG);
+            assert_memory_equal(out, keep, SW);
+            assert_int_equal(r.y, y);
+            ++tried;
+        }
         ZT_STATUS(zcal_remap_row(&r, full + first, first, count, out), ZCAL_OK);
     }
+    assert_true(tried > SH / 2);
 }
 
 /* Cells with a node beyond the valid radius are border; so are pixels whose
@@ -509,7 +512,7 @@ static void test_invalid_is_border(void **state)
  * clamped, every pixel border, nothing read, and no overflow anywhere. */
 static void test_far_outside(void **state)
 {
-    zcal_camera c = camera(80, 80, 1e6, -1e6, 0, 0), nc = camera(80, 80, 47.5, 31.5, 0, 0);
+    zcal_camera c = camera(67, 67, 1e6, -1e6, 0, 0), nc = camera(67, 67, 39.5, 23.5, 0, 0);
     zcal_umap m;
     zcal_remap r;
     uint8_t out[SW];
@@ -536,7 +539,7 @@ static void test_far_outside(void **state)
 
 static void test_umap_statuses(void **state)
 {
-    zcal_camera c = camera(80, 80, 47.5, 31.5, -0.2, 0), nc = camera(70, 70, 47.5, 31.5, 0, 0);
+    zcal_camera c = camera(67, 67, 39.5, 23.5, -0.2, 0), nc = camera(58, 58, 39.5, 23.5, 0, 0);
     zcal_camera bad;
     zcal_umap m, keep;
     uint32_t n = 12345, R = 777;
@@ -575,8 +578,8 @@ static void test_umap_statuses(void **state)
     assert_memory_equal(&m, &keep, sizeof m);
     ZT_STATUS(zcal_umap_init(&m, &c, &nc, SW, SH, SW, SH, 4), ZCAL_OK);
     assert_int_equal(m.nodes_x, ZCAL_MAP_NODES(SW, 4));
-    assert_int_equal(m.nodes_x, 7); /* 0, 16, ..., 96: the first at or beyond 95 */
-    assert_int_equal(m.nodes_y, 5);
+    assert_int_equal(m.nodes_x, 6); /* 0, 16, ..., 80: the first at or beyond 79 */
+    assert_int_equal(m.nodes_y, 4); /* 0, ..., 48: the first at or beyond 47 */
 
     /* rows and strips */
     memset(nodes_b, 0x77, sizeof nodes_b);
@@ -615,7 +618,7 @@ static void test_umap_statuses(void **state)
 
 static void test_remap_statuses(void **state)
 {
-    zcal_camera c = camera(80, 80, 47.5, 31.5, -0.2, 0), nc = camera(70, 70, 47.5, 31.5, 0, 0);
+    zcal_camera c = camera(67, 67, 39.5, 23.5, -0.2, 0), nc = camera(58, 58, 39.5, 23.5, 0, 0);
     zcal_umap m, keep;
     zcal_remap r, rkeep;
     const uint8_t *table[SH];
