@@ -20,7 +20,7 @@
  * exact half, to even; this rounds it up: the one difference.
  *
  * Ranges (the clamp of umap.c and the limits of zcal_undistort.h). Nodes:
- * |n| <= ZCAL_MAP_LIMIT < 2^(14+F) (2 ZCAL_MAP_MAX_SIZE pixels), so node
+ * |n| <= zcal_map_limit() < 2^(14+F) (2 ZCAL_MAP_MAX_SIZE pixels), so node
  * differences are below 2^(15+F) <= 2^31 (int32). Weights: (S - t) and t
  * times 2^(32-F-k) are at most 2^(32-F) <= 2^27 (int32; F >= 5). Products
  * are below 2^(14+F) 2^(32-F) = 2^46 and their sums below 2^47 (int64). A

@@ -29,9 +29,10 @@
  * plain, 0.043 px corrected (k1 -0.27, k2 0.02); 0.111 and 0.057 px (k1 -0.4).
  *
  * Fixed point: (u, v) 2^ZCAL_MAP_FRAC_BITS, rounded to nearest (ties away
- * from zero), clamped to +-ZCAL_MAP_LIMIT (2 ZCAL_MAP_MAX_SIZE pixels): a
- * node that far outside the source image only ever yields border pixels
- * next to it, and the bound keeps the remap's arithmetic in range (remap.c).
+ * from zero), clamped to +-zcal_map_limit() (2 ZCAL_MAP_MAX_SIZE pixels). Only
+ * a node at least ZCAL_MAP_MAX_SIZE pixels beyond any source image is moved,
+ * which no usable map has (its cells read the border nearly everywhere), and
+ * the bound keeps the remap's arithmetic in range (remap.c).
  */
 #include "umap.h"
 
