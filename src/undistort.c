@@ -63,7 +63,7 @@ static zcal_status check_pinhole(const zcal_camera *c)
 }
 
 /* Normalised (x, y) to pixels of the pinhole c, in place. */
-static zcal_status to_pixels(const zcal_camera *c, zcal_real xy[2])
+static zcal_status pinhole_pixels(const zcal_camera *c, zcal_real xy[2])
 {
     const zcal_real u = c->fx * xy[0] + c->skew * xy[1] + c->cx;
     const zcal_real v = c->fy * xy[1] + c->cy;
@@ -98,7 +98,7 @@ zcal_status zcal_undistort_points(const zcal_camera *cam, const zcal_point2 *in,
         zcal_real xy[2];
         st = zcal_camera_undistort_one(cam, lim2, uv, xy);
         if (st == ZCAL_OK && new_cam != 0) {
-            st = to_pixels(new_cam, xy);
+            st = pinhole_pixels(new_cam, xy);
         }
         if (st != ZCAL_OK) {
             xy[0] = (zcal_real)NAN;
