@@ -49,6 +49,14 @@
 
 #include "umap.h"
 
+/* The dual halfword multiply-accumulate of the DSP extension (blend_v). */
+#if defined(__ARM_FEATURE_SIMD32) && __ARM_FEATURE_SIMD32
+#include <arm_acle.h>
+#define REMAP_SMLAD 1
+#else
+#define REMAP_SMLAD 0
+#endif
+
 #define FB ZCAL_MAP_FRAC_BITS
 #define BIAS_PX 32768u
 #define BIAS ((uint64_t)BIAS_PX << 32)
@@ -176,61 +184,103 @@ REMAP_INLINE int inside(const table *tb, uint64_t x, uint64_t y)
     return hi32(x) - BIAS_PX <= tb->x_lim && hi32(y) - BIAS_PX - tb->first < tb->y_starts;
 }
 
-/* The fast loop holds x in 64 bits without the bias (high word ix, the low
- * word's top 5 bits fx) and y in 32 bits, [8 bits row | 5 bits fy | 19 bits
- * below], relative to the segment's first table row: the biased position
- * less that row, shifted right by 8. Exact when the positions' lowest bit,
- * 2^(32-F-2k) of a pixel's 2^32, is at or above bit 8 (F + 2k <= 24: every
- * step at F = 12) and the segment spans fewer than 256 rows. */
+/* The fast loops hold x and y each in 32 bits, [8 bits column or row |
+ * 5 bits fx or fy | 19 bits below], relative to the segment's least column
+ * and row: the biased position less that one, shifted right by 8. Exact
+ * when the positions' lowest bit, 2^(32-F-2k) of a pixel's 2^32, is at or
+ * above bit 8 (F + 2k <= 24: every step at F = 12) and the segment spans
+ * fewer than 256 columns and rows (a wrapped step adds modulo 2^32: every
+ * sum it reaches lies in range). */
 #define SEG_SHIFT 8u
 
-/* A segment for the fast loop. */
+/* A segment for the fast loops. */
 typedef struct seg {
-    uint64_t ax, dx;            /* x without the bias */
-    uint32_t ay, dy;            /* y in the 32-bit layout above */
-    const uint8_t *const *rows; /* the table from the segment's first row */
+    uint32_t ax, dx, ay, dy;    /* x and y in the 32-bit layout above */
+    uint32_t mask;              /* 0x00FF00FF: in a register, it pairs with a shift */
+    uint32_t col;               /* the segment's least column */
+    const uint8_t *r0, *r1;     /* run_row: its row and the next, from col */
+    const uint8_t *const *rows; /* run_fast: the table from the segment's first row */
 } seg;
 
-/* n pixels, every sample inside. The two taps of a row are read as one
- * little-endian pair (a halfword load where the core allows it), the four
- * spread as v = p00 | p01 << 8 | p10 << 16 | p11 << 24, and the rows
- * interpolated side by side in the two halves of one word:
+/* The vertical blend of a pair tb = top | bot << 16 with the weights
+ * w = (32 - fy) | fy << 16, plus 512: top (32 - fy) + bot fy + 512 (all
+ * halves below 2^15: the signed halfword products are exact). One dual
+ * multiply-accumulate where the core has it (ACLE's __smlad, the DSP
+ * extension of the Cortex-M4 and M7); else two halfword products. */
+#if REMAP_SMLAD
+REMAP_INLINE uint32_t blend_v(uint32_t tb, uint32_t w)
+{
+    return (uint32_t)__smlad(tb, w, 512);
+}
+#else
+REMAP_INLINE uint32_t blend_v(uint32_t tb, uint32_t w)
+{
+    const uint32_t tlo = tb & 0xFFFFu, thi = tb >> 16, wlo = w & 0xFFFFu, whi = w >> 16;
+    const int32_t sum = ((int32_t)(int16_t)tlo * (int32_t)(int16_t)wlo) + 512 +
+                        ((int32_t)(int16_t)thi * (int32_t)(int16_t)whi);
+    return (uint32_t)sum;
+}
+#endif
+
+/* The vertical weights (32 - fy) | fy << 16 by fy: one load, and halves
+ * the compiler cannot prove small, so that it keeps the halfword
+ * multiplies. */
+static const uint32_t fy_weights[32] = {
+    0x00000020u, 0x0001001Fu, 0x0002001Eu, 0x0003001Du, 0x0004001Cu, 0x0005001Bu,
+    0x0006001Au, 0x00070019u, 0x00080018u, 0x00090017u, 0x000A0016u, 0x000B0015u,
+    0x000C0014u, 0x000D0013u, 0x000E0012u, 0x000F0011u, 0x00100010u, 0x0011000Fu,
+    0x0012000Eu, 0x0013000Du, 0x0014000Cu, 0x0015000Bu, 0x0016000Au, 0x00170009u,
+    0x00180008u, 0x00190007u, 0x001A0006u, 0x001B0005u, 0x001C0004u, 0x001D0003u,
+    0x001E0002u, 0x001F0001u};
+
+/* One sample from the pair of rows r0 (iy), r1 (iy + 1) at column ix. The
+ * two taps of a row are read as one little-endian pair (a halfword load
+ * where the core allows it), the four spread as
+ * v = p00 | p01 << 8 | p10 << 16 | p11 << 24, and the rows interpolated
+ * side by side in the two halves of one word:
  *     a = p00 | p10 << 16,  b = p01 | p11 << 16,
  *     tb = 32 a + (b - a) fx = top | bot << 16   (top, bot <= 8160),
- * then out = (top (32 - fy) + bot fy + 512) >> 10 with the weights packed
- * the same way (halfword multiplies where the core has them). Equal to the
- * formula of the header, term by term. */
+ * then out = (top (32 - fy) + bot fy + 512) >> 10 (blend_v). Equal to the
+ * formula of the header, term by term. mask: 0x00FF00FF. */
+REMAP_INLINE uint8_t sample(const uint8_t *r0, const uint8_t *r1, uint32_t ix, uint32_t fx,
+                            uint32_t fy, uint32_t mask)
+{
+    const uint8_t *p = r0 + ix, *q = r1 + ix;
+    const uint32_t v = ((uint32_t)p[0] | ((uint32_t)p[1] << 8)) |
+                       (((uint32_t)q[0] | ((uint32_t)q[1] << 8)) << 16);
+    const uint32_t a = v & mask, b = (v >> 8) & mask;
+    const uint32_t tb = (a << 5) + ((b - a) * fx);
+    return (uint8_t)(blend_v(tb, fy_weights[fy]) >> 10);
+}
+
+/* n pixels, every sample inside. */
 REMAP_LOOP void run_fast(uint8_t *out, uint32_t n, const seg *sg)
 {
-    /* The vertical weights (32 - fy) | fy << 16 by fy: one load, and halves
-     * the compiler cannot prove small, so that it keeps the halfword
-     * multiplies. */
-    static const uint32_t fy_weights[32] = {
-        0x00000020u, 0x0001001Fu, 0x0002001Eu, 0x0003001Du, 0x0004001Cu, 0x0005001Bu,
-        0x0006001Au, 0x00070019u, 0x00080018u, 0x00090017u, 0x000A0016u, 0x000B0015u,
-        0x000C0014u, 0x000D0013u, 0x000E0012u, 0x000F0011u, 0x00100010u, 0x0011000Fu,
-        0x0012000Eu, 0x0013000Du, 0x0014000Cu, 0x0015000Bu, 0x0016000Au, 0x00170009u,
-        0x00180008u, 0x00190007u, 0x001A0006u, 0x001B0005u, 0x001C0004u, 0x001D0003u,
-        0x001E0002u, 0x001F0001u};
     const uint8_t *const end = out + n;
     const uint8_t *const *const rows = sg->rows;
-    const uint64_t dx = sg->dx;
-    const uint32_t dy = sg->dy;
-    uint64_t ax = sg->ax;
-    uint32_t ay = sg->ay;
+    const uint32_t dx = sg->dx, dy = sg->dy, mask = sg->mask, col = sg->col;
+    uint32_t ax = sg->ax, ay = sg->ay;
     uint8_t *o = out;
     do {
         const uint8_t *const *r = rows + (ay >> 24);
-        const uint32_t ix = hi32(ax), fx = (uint32_t)ax >> 27, fy = (ay >> 19) & 31u;
-        const uint8_t *p = r[0] + ix, *q = r[1] + ix;
-        const uint32_t v = ((uint32_t)p[0] | ((uint32_t)p[1] << 8)) |
-                           (((uint32_t)q[0] | ((uint32_t)q[1] << 8)) << 16);
-        const uint32_t a = v & 0x00FF00FFu, b = (v >> 8) & 0x00FF00FFu;
-        const uint32_t tb = (a << 5) + ((b - a) * fx), w = fy_weights[fy];
-        const uint32_t tlo = tb & 0xFFFFu, thi = tb >> 16, wlo = w & 0xFFFFu, whi = w >> 16;
-        const int32_t sum = ((int32_t)(int16_t)tlo * (int32_t)(int16_t)wlo) + 512 +
-                            ((int32_t)(int16_t)thi * (int32_t)(int16_t)whi);
-        *o = (uint8_t)((uint32_t)sum >> 10);
+        *o = sample(r[0], r[1], col + (ax >> 24), (ax >> 19) & 31u, (ay >> 19) & 31u, mask);
+        ax += dx;
+        ay += dy;
+        ++o;
+    } while (o != end);
+}
+
+/* n pixels, every sample inside and on the same source row (the segment's
+ * first): the row pointers stay in registers. */
+REMAP_LOOP void run_row(uint8_t *out, uint32_t n, const seg *sg)
+{
+    const uint8_t *const end = out + n;
+    const uint8_t *const r0 = sg->r0, *const r1 = sg->r1;
+    const uint32_t dx = sg->dx, dy = sg->dy, mask = sg->mask;
+    uint32_t ax = sg->ax, ay = sg->ay;
+    uint8_t *o = out;
+    do {
+        *o = sample(r0, r1, ax >> 24, (ax >> 19) & 31u, (ay >> 19) & 31u, mask);
         ax += dx;
         ay += dy;
         ++o;
@@ -268,24 +318,48 @@ static ZCAL_NOINLINE void run_careful(const table *tb, uint8_t *o, uint32_t n, u
     }
 }
 
-/* The cell from (x0, y0) to (x1, y1), n pixels, steps dx, dy, both columns
- * inside: the fast loop, unless its rows span 256 or more or the fixed point
- * does not fit its layout (then the careful one). */
-static void run_inside(const table *tb, uint8_t *o, uint32_t n, uint64_t x0, uint64_t y0,
-                       uint64_t y1, uint64_t dx, uint64_t dy, uint32_t k)
+/* The least of two high words, and whether they lie 256 or more apart. */
+REMAP_INLINE uint32_t seg_base(uint64_t p0, uint64_t p1, int *far)
 {
-    const uint32_t h0 = hi32(y0), h1 = hi32(y1), base = h0 < h1 ? h0 : h1;
+    const uint32_t h0 = hi32(p0), h1 = hi32(p1);
+    *far = (h0 < h1 ? h1 - h0 : h0 - h1) > 255u;
+    return h0 < h1 ? h0 : h1;
+}
+
+/* A position and a step in the fast loops' 32-bit layout, from base. */
+REMAP_INLINE uint32_t seg_pos(uint64_t p, uint32_t base)
+{
+    return (uint32_t)((p - ((uint64_t)base << 32)) >> SEG_SHIFT);
+}
+
+/* The cell from (x0, y0) to (x1, y1), n pixels, steps dx, dy, both columns
+ * inside: a fast loop (run_row when both ends lie on one source row, so do
+ * the pixels between), unless its columns or rows span 256 or more or the
+ * fixed point does not fit its layout (then the careful one). */
+static void run_inside(const table *tb, uint8_t *o, uint32_t n, uint64_t x0, uint64_t y0,
+                       uint64_t x1, uint64_t y1, uint64_t dx, uint64_t dy, uint32_t k)
+{
+    int far_x, far_y;
+    const uint32_t bx = seg_base(x0, x1, &far_x), by = seg_base(y0, y1, &far_y);
     seg sg;
-    if ((h0 < h1 ? h1 - h0 : h0 - h1) > 255u || (uint32_t)FB + 2u * k > 32u - SEG_SHIFT) {
+    if (far_x || far_y || (uint32_t)FB + 2u * k > 32u - SEG_SHIFT) {
         run_careful(tb, o, n, x0, dx, y0, dy);
         return;
     }
-    sg.ax = x0 - BIAS;
-    sg.dx = dx;
-    sg.ay = (uint32_t)((y0 - ((uint64_t)base << 32)) >> SEG_SHIFT);
+    sg.ax = seg_pos(x0, bx);
+    sg.dx = (uint32_t)(dx >> SEG_SHIFT);
+    sg.ay = seg_pos(y0, by);
     sg.dy = (uint32_t)(dy >> SEG_SHIFT);
-    sg.rows = tb->rows + (base - BIAS_PX - tb->first);
-    run_fast(o, n, &sg);
+    sg.mask = 0x00FF00FFu;
+    sg.col = bx - BIAS_PX;
+    sg.rows = tb->rows + (by - BIAS_PX - tb->first);
+    if (hi32(y0) == hi32(y1)) {
+        sg.r0 = sg.rows[0] + sg.col;
+        sg.r1 = sg.rows[1] + sg.col;
+        run_row(o, n, &sg);
+    } else {
+        run_fast(o, n, &sg);
+    }
 }
 
 /* One output row, cell by cell: border, the fast loop, or the careful one.
@@ -330,7 +404,7 @@ static ZCAL_NOINLINE void draw_row(const zcal_remap *r, const table *tb, uint8_t
             const uint64_t dx = cell_step(&b, a.u - tp->u, d.u - bp->u);
             const uint64_t dy = cell_step(&b, a.v - tp->v, d.v - bp->v);
             if (both == 3u) {
-                run_inside(tb, o, n, x0, y0, y1, dx, dy, k);
+                run_inside(tb, o, n, x0, y0, x1, y1, dx, dy, k);
             } else {
                 run_careful(tb, o, n, x0, dx, y0, dy);
             }
