@@ -268,16 +268,16 @@ static zcal_stop_reason step_stop(const zcal_pose *x, const zcal_pose_normal *cu
  * basin: within this fraction of the model's own excess. */
 #define BASIN_MODEL ZR(0.2)
 
-/* 1 when x, with the normal equations cur there, lies in the basin of the
- * first minimum b: there the cost is c1 + D^T N1 D to second order
- * (D = x - x1) and the gradient g = J^T e is -N1 D. Both predictions must
- * hold within BASIN_MODEL of the excess (in the Jacobi-scaled metric for the
- * gradient): at a distinct minimum the gradient vanishes while N1 D does not,
- * so the two are never confused; or x is within the rounding floor of x1. */
-static int in_basin(const zcal_pose_basin *b, const zcal_pose *x, const zcal_pose_normal *cur,
-                    zcal_real floor_cost)
+/* How far toward the first minimum a step must go for its landing to
+ * count as in that basin (step_lands_in_basin()): at least half the way, in
+ * N1's metric. Near a distinct minimum the step covers nearly none of it. */
+#define BASIN_LAND ZR(0.5)
+
+/* The excess of x over the first minimum b in its quadratic model,
+ * q = D^T N1 D (D = x - x1), and N1 D into ND. */
+static zcal_real basin_excess(const zcal_pose_basin *b, const zcal_pose *x, zcal_real ND[NP])
 {
-    zcal_real D[NP], ND[NP], q = ZR(0), e2 = ZR(0), r2 = ZR(0);
+    zcal_real D[NP], q = ZR(0);
     unsigned k, j;
     for (k = 0; k < 3; ++k) {
         D[k] = x->rvec[k] - b->x.rvec[k];
@@ -290,10 +290,33 @@ static int in_basin(const zcal_pose_basin *b, const zcal_pose *x, const zcal_pos
         }
         q += D[k] * ND[k];
     }
+    return q;
+}
+
+/* 1 when the model of the first minimum b predicts the cost at a point of
+ * excess q within BASIN_MODEL of q. */
+static int cost_in_model(const zcal_pose_basin *b, zcal_real cost, zcal_real q,
+                         zcal_real floor_cost)
+{
+    return zfabs(cost - b->cost - q) <= BASIN_MODEL * q + floor_cost;
+}
+
+/* 1 when x, with the normal equations cur there, lies in the basin of the
+ * first minimum b: there the cost is c1 + D^T N1 D to second order
+ * (D = x - x1) and the gradient g = J^T e is -N1 D. Both predictions must
+ * hold within BASIN_MODEL of the excess (in the Jacobi-scaled metric for the
+ * gradient): at a distinct minimum the gradient vanishes while N1 D does not,
+ * so the two are never confused; or x is within the rounding floor of x1. */
+static int in_basin(const zcal_pose_basin *b, const zcal_pose *x, const zcal_pose_normal *cur,
+                    zcal_real floor_cost)
+{
+    zcal_real ND[NP], e2 = ZR(0), r2 = ZR(0);
+    const zcal_real q = basin_excess(b, x, ND);
+    unsigned k;
     if (q <= floor_cost) {
         return 1;
     }
-    if (zfabs(cur->cost - b->cost - q) > BASIN_MODEL * q + floor_cost) {
+    if (!cost_in_model(b, cur->cost, q, floor_cost)) {
         return 0;
     }
     for (k = 0; k < NP; ++k) {
@@ -301,6 +324,24 @@ static int in_basin(const zcal_pose_basin *b, const zcal_pose *x, const zcal_pos
         r2 += zsq(ND[k]) / b->N[k * NP + k];
     }
     return e2 <= zsq(BASIN_MODEL) * r2;
+}
+
+/* 1 when the step from x (normal equations cur there) to xt ends the slide
+ * into the first minimum b before its pass is made: the model of b predicts
+ * the cost at x (as in in_basin()), and the step, toward the minimum that
+ * x's own model points to, lands within BASIN_LAND of x1 (in N1's metric:
+ * its excess at most BASIN_LAND^2 of x's). Near a distinct minimum the step
+ * vanishes while x - x1 does not, so this is never met there; at the end
+ * of a slide it saves the pass of a trial that in_basin() would only have
+ * confirmed. */
+static int step_lands_in_basin(const zcal_pose_basin *b, const zcal_pose *x,
+                               const zcal_pose_normal *cur, const zcal_pose *xt,
+                               zcal_real floor_cost)
+{
+    zcal_real ND[NP];
+    const zcal_real q = basin_excess(b, x, ND);
+    return cost_in_model(b, cur->cost, q, floor_cost) &&
+           basin_excess(b, xt, ND) <= zsq(BASIN_LAND) * q + floor_cost;
 }
 
 /* The state of one LM run. */
@@ -327,6 +368,11 @@ static void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, const zcal_
             return;
         }
         apply_step(&r->x, t.delta, &xt);
+        if (b->set && step_lands_in_basin(b, &r->x, &r->cur, &xt, floor_cost(s, nm))) {
+            --r->it; /* no trial made */
+            b->merged = 1;
+            return;
+        }
         if (zcal_pose_normal_pass(cam, s, &xt, r->cur.cost, &next) == ZCAL_OK && next.complete &&
             next.cost < r->cur.cost) {
             zcal_lm_accepted(dmp, zcal_lm_gain(r->cur.cost, next.cost, t.pred));
