@@ -390,6 +390,32 @@ static void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, const zcal_
     }
 }
 
+/* The last Gauss-Newton step, which the cost can no longer judge. LM stops
+ * (FTOL, NO_PROGRESS) once a decrease is below the cost's rounding noise
+ * (ftol_at()); in float, with residuals of a tenth of a pixel, that noise
+ * hides a remaining gain worth a tenth of a standard deviation of a weakly
+ * determined rotation. The undamped step from the last normal equations has
+ * a prediction far more precise than the cost (its rounding is that of the
+ * gradient, about eps scale per residual through J N^-1 J^T): taken when it
+ * predicts a decrease the cost could not see and stays within one standard
+ * deviation, where the quadratic model holds. No pass is made: the RMS and
+ * the covariance keep the last pass's values, which the step changes by
+ * less than their rounding. */
+static void polish(pose_run *r, uint32_t n, zcal_real scale)
+{
+    pose_trial t;
+    zcal_pose xt;
+    if ((r->stop != ZCAL_STOP_FTOL && r->stop != ZCAL_STOP_NO_PROGRESS) ||
+        damped_step(&r->cur, ZR(0), &t) != ZCAL_OK) {
+        return;
+    }
+    if (t.pred > ZR(0) && t.pred <= ftol_at(r->cur.cost, scale) * r->cur.cost &&
+        zsq(t.zstep) <= r->cur.cost / (zcal_real)(2u * n - NP)) {
+        apply_step(&r->x, t.delta, &xt);
+        r->x = xt;
+    }
+}
+
 /* sigma^2 N^-1 into cov (6 x 6, both triangles); its buffers kept off the
  * frame of the LM loop. */
 static ZCAL_NOINLINE zcal_status covariance(const zcal_pose_normal *cur, zcal_real sigma2,
@@ -460,6 +486,7 @@ zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
     if (r.stop == ZCAL_STOP_MAX_ITER) {
         return ZCAL_ERR_NO_CONVERGENCE;
     }
+    polish(&r, s->n, nm->scale);
     sigma = opt->sigma > ZR(0) ? opt->sigma : zsqrt(r.cur.cost / (zcal_real)(2u * s->n - NP));
     st = covariance(&r.cur, sigma * sigma, out->cov);
     if (st != ZCAL_OK) {
