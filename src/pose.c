@@ -117,9 +117,12 @@ static unsigned start_order(const zcal_camera *cam, const zcal_pose_src *s, cons
     for (k = 0; k < ns; ++k) {
         const zcal_status st = zcal_pose_normal_pass(cam, s, &start[k], ZR(-1), &at[k]);
         if (st == ZCAL_OK) {
-            order[kept++] = k;
+            order[kept] = k;
+            ++kept;
         } else if (failure_rank(st) > failure_rank(*fail)) {
             *fail = st;
+        } else {
+            /* a failure no further than one already recorded */
         }
     }
     if (kept == 2u && at[1].cost < at[0].cost) {
@@ -147,9 +150,12 @@ static zcal_status finish(const zcal_camera *cam, const zcal_pose_src *s, const 
         const unsigned j = order[k];
         const zcal_status st = zcal_pose_refine(cam, s, nm, o, &start[j], &at[j], &basin, &sol);
         if (st == ZCAL_OK && !basin.merged) {
-            res->sol[count++] = sol;
+            res->sol[count] = sol;
+            ++count;
         } else if (st != ZCAL_OK && failure_rank(st) > failure_rank(fail)) {
             fail = st;
+        } else {
+            /* merged into the first solution, or a lesser failure */
         }
     }
     if (count == 0u) {
@@ -255,6 +261,7 @@ zcal_status zcal_pose_points(const zcal_camera *cam, const zcal_point3 *object,
     s.object = object;
     s.image = image;
     s.n = n;
+    s.plane = 0;
     st = zcal_pose_find_plane(&s);
     if (st != ZCAL_OK) {
         return st;

@@ -119,10 +119,6 @@ zcal_status zcal_pose_ippe(const zcal_real *F, const zcal_pose_tsums *ts, const 
  * (pose_init3d.c). */
 zcal_status zcal_pose_dlt3d(const zcal_real *F, const zcal_pose_norm *nm, zcal_pose *start);
 
-/* Pose of plane coordinates (R, t) carried to the model frame of s. */
-zcal_status zcal_pose_from_plane(const zcal_pose_src *s, const zcal_real R[9],
-                                 const zcal_real t[3], zcal_pose *pose);
-
 /* Normal equations of the pose at one state: N = J^T J (lower triangle,
  * 6 x 6), g = J^T e (e = observed - projected pixels), cost = |e|^2. */
 typedef struct zcal_pose_normal {

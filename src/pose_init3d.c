@@ -17,7 +17,7 @@
 #include "rotation.h"
 
 /* P = Ti^-1 P_n To with To = [sm I, -sm m; 0 1], Ti^-1 = [I / si, mi; 0 1]. */
-static void denormalise(const zcal_real pn[12], const zcal_pose_norm *nm, zcal_real P[12])
+static void denormalise_rt(const zcal_real pn[12], const zcal_pose_norm *nm, zcal_real P[12])
 {
     zcal_real Q[12];
     unsigned r, c;
@@ -44,7 +44,7 @@ zcal_status zcal_pose_dlt3d(const zcal_real *F, const zcal_pose_norm *nm, zcal_p
     if (st != ZCAL_OK) {
         return st;
     }
-    denormalise(pn, nm, P);
+    denormalise_rt(pn, nm, P);
     depth = P[8] * nm->m[0] + P[9] * nm->m[1] + P[10] * nm->m[2] + P[11];
     if (depth < ZR(0)) {
         for (c = 0; c < 12; ++c) {

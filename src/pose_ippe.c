@@ -149,6 +149,32 @@ static void ls_translation(const zcal_pose_tsums *ts, uint32_t n, const zcal_rea
     }
 }
 
+/* Pose of plane coordinates (R, t) carried to the model frame of s. */
+static zcal_status pose_from_plane(const zcal_pose_src *s, const zcal_real R[9], const zcal_real t[3],
+                                   zcal_pose *pose)
+{
+    zcal_real Rm[9];
+    unsigned k;
+    if (s->board != 0) {
+        for (k = 0; k < 9; ++k) {
+            Rm[k] = R[k];
+        }
+        for (k = 0; k < 3; ++k) {
+            pose->tvec[k] = t[k];
+        }
+    } else {
+        /* q = E (p - org): Xc = R E p + (t - R E org) */
+        zcal_real o[3];
+        zcal_mat3_mul(R, s->E, Rm);
+        zcal_mat3_vec(Rm, s->org, o);
+        for (k = 0; k < 3; ++k) {
+            pose->tvec[k] = t[k] - o[k];
+        }
+    }
+    return zcal_rotation_to_rvec(Rm, pose->rvec) == ZCAL_OK ? ZCAL_OK : ZCAL_ERR_DEGENERATE_VIEW;
+}
+
+
 zcal_status zcal_pose_ippe(const zcal_real *F, const zcal_pose_tsums *ts, const zcal_pose_src *s,
                            const zcal_pose_norm *nm, zcal_pose start[2])
 {
@@ -188,7 +214,7 @@ zcal_status zcal_pose_ippe(const zcal_real *F, const zcal_pose_tsums *ts, const 
         t[0] = t[0] / nm->sm - (Rk[0] * nm->m[0] + Rk[1] * nm->m[1]);
         t[1] = t[1] / nm->sm - (Rk[3] * nm->m[0] + Rk[4] * nm->m[1]);
         t[2] = t[2] / nm->sm - (Rk[6] * nm->m[0] + Rk[7] * nm->m[1]);
-        st = zcal_pose_from_plane(s, Rk, t, &start[k]);
+        st = pose_from_plane(s, Rk, t, &start[k]);
         if (st != ZCAL_OK) {
             return st;
         }
@@ -196,25 +222,3 @@ zcal_status zcal_pose_ippe(const zcal_real *F, const zcal_pose_tsums *ts, const 
     return ZCAL_OK;
 }
 
-zcal_status zcal_pose_from_plane(const zcal_pose_src *s, const zcal_real R[9],
-                                 const zcal_real t[3], zcal_pose *pose)
-{
-    zcal_real Rm[9], o[3];
-    unsigned k;
-    if (s->board != 0) {
-        for (k = 0; k < 9; ++k) {
-            Rm[k] = R[k];
-        }
-        for (k = 0; k < 3; ++k) {
-            pose->tvec[k] = t[k];
-        }
-    } else {
-        /* q = E (p - org): Xc = R E p + (t - R E org) */
-        zcal_mat3_mul(R, s->E, Rm);
-        zcal_mat3_vec(Rm, s->org, o);
-        for (k = 0; k < 3; ++k) {
-            pose->tvec[k] = t[k] - o[k];
-        }
-    }
-    return zcal_rotation_to_rvec(Rm, pose->rvec) == ZCAL_OK ? ZCAL_OK : ZCAL_ERR_DEGENERATE_VIEW;
-}

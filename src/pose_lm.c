@@ -238,7 +238,7 @@ static zcal_real ftol_at(zcal_real cost, zcal_real scale)
 }
 
 /* Stop tests after a trial from (x, cur) to cost_new was accepted. */
-static zcal_stop_reason step_stop(const zcal_pose *x, const zcal_pose_normal *cur,
+static zcal_stop_reason pose_step_stop(const zcal_pose *x, const zcal_pose_normal *cur,
                                   zcal_real cost_new, const pose_trial *t, uint32_t n,
                                   zcal_real scale)
 {
@@ -376,7 +376,7 @@ static void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, const zcal_
         if (zcal_pose_normal_pass(cam, s, &xt, r->cur.cost, &next) == ZCAL_OK && next.complete &&
             next.cost < r->cur.cost) {
             zcal_lm_accepted(dmp, zcal_lm_gain(r->cur.cost, next.cost, t.pred));
-            r->stop = step_stop(&r->x, &r->cur, next.cost, &t, s->n, nm->scale);
+            r->stop = pose_step_stop(&r->x, &r->cur, next.cost, &t, s->n, nm->scale);
             r->x = xt;
             r->cur = next;
             if (b->set && in_basin(b, &r->x, &r->cur, floor_cost(s, nm))) {
@@ -418,7 +418,7 @@ static void polish(pose_run *r, uint32_t n, zcal_real scale)
 
 /* sigma^2 N^-1 into cov (6 x 6, both triangles); its buffers kept off the
  * frame of the LM loop. */
-static ZCAL_NOINLINE zcal_status covariance(const zcal_pose_normal *cur, zcal_real sigma2,
+static ZCAL_NOINLINE zcal_status pose_covariance(const zcal_pose_normal *cur, zcal_real sigma2,
                                             zcal_real cov[NP * NP])
 {
     zcal_real F[NP * NP], W[NP * NP], d[NP];
@@ -462,7 +462,6 @@ zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
     zcal_lm_damping dmp;
     pose_run r;
     zcal_real sigma;
-    unsigned k;
     zcal_status st;
     r.x = *start;
     r.it = 0;
@@ -488,7 +487,7 @@ zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
     }
     polish(&r, s->n, nm->scale);
     sigma = opt->sigma > ZR(0) ? opt->sigma : zsqrt(r.cur.cost / (zcal_real)(2u * s->n - NP));
-    st = covariance(&r.cur, sigma * sigma, out->cov);
+    st = pose_covariance(&r.cur, sigma * sigma, out->cov);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -497,6 +496,7 @@ zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
     out->iterations = r.it;
     out->stop = r.stop;
     if (!basin->set) {
+        unsigned k;
         basin->x = r.x;
         for (k = 0; k < NP * NP; ++k) {
             basin->N[k] = r.cur.N[k];

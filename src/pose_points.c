@@ -124,7 +124,7 @@ static zcal_real scatter_ratio(zcal_real sxx, zcal_real syy, zcal_real sxy)
  * Then no four are in general position and no homography is determined.
  * Without the point q_i (d = q_i - m) the scatter about the new centroid is
  * S - n / (n - 1) d d^T: one pass, no point stored. */
-static int all_but_one_collinear(const zcal_pose_src *s, const spread *sp)
+static int plane_all_but_one_collinear(const zcal_pose_src *s, const spread *sp)
 {
     const zcal_real c = (zcal_real)s->n / (zcal_real)(s->n - 1u);
     uint32_t i;
@@ -186,7 +186,7 @@ zcal_status zcal_pose_prepare(const zcal_camera *cam, const zcal_pose_src *s, in
     if (as_plane && !(scatter_ratio(sp.sxx, sp.syy, sp.sxy) > ZCAL_TOL_COLLINEAR)) {
         return ZCAL_ERR_COLLINEAR;
     }
-    if (as_plane && all_but_one_collinear(s, &sp)) {
+    if (as_plane && plane_all_but_one_collinear(s, &sp)) {
         return ZCAL_ERR_DEGENERATE_VIEW;
     }
     return ZCAL_OK;
