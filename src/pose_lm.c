@@ -350,7 +350,64 @@ typedef struct pose_run {
     zcal_pose_normal cur;
     uint32_t it;
     zcal_stop_reason stop;
+    int rejected; /* the last trial was rejected */
 } pose_run;
+
+/* The cost alone at a trial pose, stopping once it reaches bound: the same
+ * pixels as zcal_pose_normal_pass() bit for bit (the projection of
+ * zcal_project_point_local_jac() without its Jacobian, the same sums), at a
+ * fifth of the instructions. *cost is at least bound when it stopped early. */
+static zcal_status cost_pass(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose *pose,
+                             zcal_real bound, zcal_real *cost)
+{
+    zcal_view_geom g;
+    zcal_real c = ZR(0);
+    uint32_t i;
+    zcal_status st = zcal_view_geom_init(pose, &g, 0);
+    if (st != ZCAL_OK) {
+        return st;
+    }
+    for (i = 0; i < s->n && c < bound; ++i) {
+        zcal_real X[3], Y[3], p[2], iz, eu, ev;
+        unsigned k;
+        zcal_pose_src_model(s, i, X);
+        for (k = 0; k < 3; ++k) {
+            Y[k] = g.R[k * 3 + 0] * X[0] + g.R[k * 3 + 1] * X[1] + g.R[k * 3 + 2] * X[2];
+        }
+        if (!(Y[2] + g.t[2] > ZR(0))) {
+            return zfinite(Y[2] + g.t[2]) ? ZCAL_ERR_BEHIND_CAMERA : ZCAL_ERR_NONFINITE;
+        }
+        iz = ZR(1) / (Y[2] + g.t[2]);
+        zcal_distort_normalized(cam->dist, (Y[0] + g.t[0]) * iz, (Y[1] + g.t[1]) * iz, p, 0);
+        eu = s->image[i].x - (cam->fx * p[0] + cam->skew * p[1] + cam->cx);
+        ev = s->image[i].y - (cam->fy * p[1] + cam->cy);
+        c += eu * eu + ev * ev;
+    }
+    *cost = c;
+    return zfinite(c) ? ZCAL_OK : ZCAL_ERR_NONFINITE;
+}
+
+/* A trial's pass. After a rejection (the damping is growing: another
+ * rejection is likely) the cost is taken alone first and the normal
+ * equations only for a trial it accepts; otherwise the normal pass at once
+ * (stopping early once the cost reaches the current one). Both give the
+ * same cost bit for bit, so the LM decisions do not depend on the order.
+ * Returns 1 when the trial lowers the cost (next then holds its normal
+ * equations). */
+static int trial_pass(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose *xt,
+                      const pose_run *r, zcal_pose_normal *next)
+{
+    if (r->rejected) {
+        zcal_real c = r->cur.cost;
+        if (cost_pass(cam, s, xt, r->cur.cost, &c) != ZCAL_OK || !(c < r->cur.cost)) {
+            return 0;
+        }
+        return zcal_pose_normal_pass(cam, s, xt, ZR(-1), next) == ZCAL_OK && next->complete &&
+               next->cost < r->cur.cost;
+    }
+    return zcal_pose_normal_pass(cam, s, xt, r->cur.cost, next) == ZCAL_OK && next->complete &&
+           next->cost < r->cur.cost;
+}
 
 /* One trial from r->x: accepted (r moves, the stop tests run) or rejected
  * (the damping grows). */
@@ -373,8 +430,8 @@ static void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, const zcal_
             b->merged = 1;
             return;
         }
-        if (zcal_pose_normal_pass(cam, s, &xt, r->cur.cost, &next) == ZCAL_OK && next.complete &&
-            next.cost < r->cur.cost) {
+        if (trial_pass(cam, s, &xt, r, &next)) {
+            r->rejected = 0;
             zcal_lm_accepted(dmp, zcal_lm_gain(r->cur.cost, next.cost, t.pred));
             r->stop = pose_step_stop(&r->x, &r->cur, next.cost, &t, s->n, nm->scale);
             r->x = xt;
@@ -385,6 +442,7 @@ static void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, const zcal_
             return;
         }
     }
+    r->rejected = 1;
     if (zcal_lm_rejected(dmp)) {
         r->stop = ZCAL_STOP_NO_PROGRESS;
     }
@@ -466,6 +524,7 @@ zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
     r.x = *start;
     r.it = 0;
     r.stop = ZCAL_STOP_NONE;
+    r.rejected = 0;
     r.cur = *at_start;
     basin->merged = basin->set && in_basin(basin, &r.x, &r.cur, floor_cost(s, nm));
     zcal_lm_start(&dmp, &zcal_lm_nielsen);
