@@ -357,7 +357,7 @@ typedef struct pose_run {
  * pixels as zcal_pose_normal_pass() bit for bit (the projection of
  * zcal_project_point_local_jac() without its Jacobian, the same sums), at a
  * fifth of the instructions. *cost is at least bound when it stopped early. */
-static zcal_status cost_pass(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose *pose,
+static zcal_status pose_cost_pass(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose *pose,
                              zcal_real bound, zcal_real *cost)
 {
     zcal_view_geom g;
@@ -367,7 +367,7 @@ static zcal_status cost_pass(const zcal_camera *cam, const zcal_pose_src *s, con
     if (st != ZCAL_OK) {
         return st;
     }
-    for (i = 0; i < s->n && c < bound; ++i) {
+    for (i = 0; i < s->n; ++i) {
         zcal_real X[3], Y[3], p[2], iz, eu, ev;
         unsigned k;
         zcal_pose_src_model(s, i, X);
@@ -382,6 +382,9 @@ static zcal_status cost_pass(const zcal_camera *cam, const zcal_pose_src *s, con
         eu = s->image[i].x - (cam->fx * p[0] + cam->skew * p[1] + cam->cx);
         ev = s->image[i].y - (cam->fy * p[1] + cam->cy);
         c += eu * eu + ev * ev;
+        if (!(c < bound)) {
+            break; /* cannot be accepted */
+        }
     }
     *cost = c;
     return zfinite(c) ? ZCAL_OK : ZCAL_ERR_NONFINITE;
@@ -394,12 +397,12 @@ static zcal_status cost_pass(const zcal_camera *cam, const zcal_pose_src *s, con
  * same cost bit for bit, so the LM decisions do not depend on the order.
  * Returns 1 when the trial lowers the cost (next then holds its normal
  * equations). */
-static int trial_pass(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose *xt,
+static int pose_trial_pass(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose *xt,
                       const pose_run *r, zcal_pose_normal *next)
 {
     if (r->rejected) {
         zcal_real c = r->cur.cost;
-        if (cost_pass(cam, s, xt, r->cur.cost, &c) != ZCAL_OK || !(c < r->cur.cost)) {
+        if (pose_cost_pass(cam, s, xt, r->cur.cost, &c) != ZCAL_OK || !(c < r->cur.cost)) {
             return 0;
         }
         return zcal_pose_normal_pass(cam, s, xt, ZR(-1), next) == ZCAL_OK && next->complete &&
@@ -430,7 +433,7 @@ static void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, const zcal_
             b->merged = 1;
             return;
         }
-        if (trial_pass(cam, s, &xt, r, &next)) {
+        if (pose_trial_pass(cam, s, &xt, r, &next)) {
             r->rejected = 0;
             zcal_lm_accepted(dmp, zcal_lm_gain(r->cur.cost, next.cost, t.pred));
             r->stop = pose_step_stop(&r->x, &r->cur, next.cost, &t, s->n, nm->scale);
