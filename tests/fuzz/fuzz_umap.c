@@ -67,7 +67,7 @@ static uint32_t dim(fz_in *in, uint32_t max)
 {
     uint8_t k = fz_u8(in);
     if (k < 8u) return k % 3u;                            /* 0, 1, 2 */
-    if (k == 255u) return ZCAL_MAP_MAX_SIZE + fz_u8(in);  /* beyond the limit */
+    if (k == 255u) return ZCAL_MAP_MAX_SIZE + 1u + fz_u8(in);  /* beyond the limit */
     return 2u + fz_u16(in) % (max - 1u);
 }
 
@@ -191,6 +191,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                step >= ZCAL_MAP_STEP_LOG2_MIN && step <= ZCAL_MAP_STEP_LOG2_MAX,
                "umap_init accepted %ux%u -> %ux%u step %u", sw, sh, dw, dh, step);
     fuzz_check(m.nodes_x == ZCAL_MAP_NODES(dw, step) && m.nodes_y == ZCAL_MAP_NODES(dh, step), "node counts");
+    if (sw > FZ_MAXW || sh > FZ_MAXH || dw > FZ_MAXW || dh > FZ_MAXH) {
+        return 0; /* accepted sizes beyond this harness's buffers */
+    }
     check_rows(&m);
     st = zcal_umap_strip_rows(&m, nodes, &strip);
     fuzz_check(st == ZCAL_OK, "strip_rows: %s", zcal_status_str(st));
