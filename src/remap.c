@@ -332,24 +332,42 @@ REMAP_INLINE uint32_t seg_pos(uint64_t p, uint32_t base)
     return (uint32_t)((p - ((uint64_t)base << 32)) >> SEG_SHIFT);
 }
 
-/* The cell from (x0, y0) to (x1, y1), n pixels, steps dx, dy, both columns
- * inside: a fast loop (run_row when both ends lie on one source row, so do
- * the pixels between), unless its columns or rows span 256 or more or the
- * fixed point does not fit its layout (then the careful one). */
+/* The step D (two's complement) from P1 - P0 = D 2^k, a multiple of 2^k:
+ * the shift of its magnitude is exact. */
+REMAP_INLINE uint64_t step_of(uint64_t diff, uint32_t k)
+{
+    return (diff >> 63) != 0u ? 0u - ((0u - diff) >> k) : diff >> k;
+}
+
+/* Bits sh..sh+31 of diff (0 < sh < 32), by word: a variable 64-bit shift
+ * is a library call at -Os. */
+REMAP_INLINE uint32_t seg_step(uint64_t diff, uint32_t sh)
+{
+    return ((uint32_t)diff >> sh) | (hi32(diff) << (32u - sh));
+}
+
+/* The cell from (x0, y0) to (x1, y1), n pixels, both columns inside: a
+ * fast loop (run_row when both ends lie on one source row, so do the pixels
+ * between), unless its columns or rows span 256 or more or the fixed point
+ * does not fit its layout (then the careful one). The steps come from the
+ * ends: P1 - P0 = D 2^k exactly (the column weights are the step weights
+ * times 2^k), so the layout's step, bits 8..39 of D, is bits 8+k..39+k of
+ * P1 - P0 (a logical shift: it differs from the arithmetic one only above
+ * bit 55-k, never reached for k <= 6). */
 static void run_inside(const table *tb, uint8_t *o, uint32_t n, uint64_t x0, uint64_t y0,
-                       uint64_t x1, uint64_t y1, uint64_t dx, uint64_t dy, uint32_t k)
+                       uint64_t x1, uint64_t y1, uint32_t k)
 {
     int far_x, far_y;
     const uint32_t bx = seg_base(x0, x1, &far_x), by = seg_base(y0, y1, &far_y);
     seg sg;
     if (far_x || far_y || (uint32_t)FB + 2u * k > 32u - SEG_SHIFT) {
-        run_careful(tb, o, n, x0, dx, y0, dy);
+        run_careful(tb, o, n, x0, step_of(x1 - x0, k), y0, step_of(y1 - y0, k));
         return;
     }
     sg.ax = seg_pos(x0, bx);
-    sg.dx = (uint32_t)(dx >> SEG_SHIFT);
+    sg.dx = seg_step(x1 - x0, k + SEG_SHIFT);
     sg.ay = seg_pos(y0, by);
-    sg.dy = (uint32_t)(dy >> SEG_SHIFT);
+    sg.dy = seg_step(y1 - y0, k + SEG_SHIFT);
     sg.mask = 0x00FF00FFu;
     sg.col = bx - BIAS_PX;
     sg.rows = tb->rows + (by - BIAS_PX - tb->first);
@@ -649,14 +667,11 @@ static ZCAL_NOINLINE int draw_row(const zcal_remap *r, const table *tb, uint8_t 
             for (s = 0; s < n; ++s) {
                 o[s] = (uint8_t)tb->border;
             }
+        } else if (both == 3u) {
+            run_inside(tb, o, n, x0, y0, x1, y1, k);
         } else {
-            const uint64_t dx = cell_step(&b, a.u - tp->u, d.u - bp->u);
-            const uint64_t dy = cell_step(&b, a.v - tp->v, d.v - bp->v);
-            if (both == 3u) {
-                run_inside(tb, o, n, x0, y0, x1, y1, dx, dy, k);
-            } else {
-                run_careful(tb, o, n, x0, dx, y0, dy);
-            }
+            run_careful(tb, o, n, x0, cell_step(&b, a.u - tp->u, d.u - bp->u), y0,
+                        cell_step(&b, a.v - tp->v, d.v - bp->v));
         }
         x0 = x1;
         y0 = y1;
