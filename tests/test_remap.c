@@ -391,6 +391,72 @@ static void test_identity(void **state)
     }
 }
 
+/* The span of every output row against its definition (zcal_remap_span):
+ * the rows iy, iy + 1 inside the image of each pixel in a cell of four
+ * valid nodes whose sample touches the image (ix in -1..w-1, iy in
+ * -1..h-1), with ix, iy = floor(p + 1/64) exactly (p is exact in double:
+ * numerators below 2^43, the scale a power of two). The span of a row in
+ * the band of the row above comes with the drawing of that row; this
+ * checks it against the same rule. */
+static void check_span(const zcal_camera *cam, const zcal_camera *nc, uint32_t dw, uint32_t dh,
+                       uint32_t step)
+{
+    zcal_umap m;
+    zcal_remap r;
+    uint8_t out[SW];
+    uint32_t y;
+    ZT_STATUS(zcal_umap_init(&m, cam, nc, SW, SH, dw, dh, step), ZCAL_OK);
+    assert_true(dw <= SW && 2 * m.nodes_x <= NODES_A);
+    ZT_STATUS(zcal_remap_init(&r, &m, nodes_a, NODES_A, 0), ZCAL_OK);
+    for (y = 0; y < dh; ++y) {
+        const zcal_map_node *top = r.nodes, *bot = r.nodes + m.nodes_x;
+        const uint32_t t = y - (r.band << step);
+        long lo = SH, hi = -1;
+        uint32_t x, first, count;
+        for (x = 0; x < dw; ++x) {
+            double p[2];
+            long ix, iy;
+            if (!ref_position(&m, top, bot, t, x, p)) {
+                continue;
+            }
+            ix = (long)floor(p[0] + 1.0 / 64.0);
+            iy = (long)floor(p[1] + 1.0 / 64.0);
+            if (ix < -1 || ix > (long)SW - 1 || iy < -1 || iy > (long)SH - 1) {
+                continue;
+            }
+            lo = (iy < 0 ? 0 : iy) < lo ? (iy < 0 ? 0 : iy) : lo;
+            hi = (iy + 1 > (long)SH - 1 ? (long)SH - 1 : iy + 1) > hi
+                     ? (iy + 1 > (long)SH - 1 ? (long)SH - 1 : iy + 1)
+                     : hi;
+        }
+        ZT_STATUS(zcal_remap_span(&r, &first, &count), ZCAL_OK);
+        if (hi < lo) {
+            assert_int_equal(count, 0);
+        } else if (first != (uint32_t)lo || count != (uint32_t)(hi - lo + 1)) {
+            fail_msg("step %u row %u: span %u+%u, reference %ld..%ld", (unsigned)step,
+                     (unsigned)y, (unsigned)first, (unsigned)count, lo, hi);
+        }
+        ZT_STATUS(zcal_remap_row(&r, full, 0, SH, out), ZCAL_OK);
+    }
+}
+
+static void test_span_exact(void **state)
+{
+    unsigned which;
+    uint32_t step;
+    (void)state;
+    for (which = 0; which < 4; ++which) {
+        zcal_camera nc, c = remap_camera(which, &nc);
+        for (step = ZCAL_MAP_STEP_LOG2_MIN; step <= ZCAL_MAP_STEP_LOG2_MAX; ++step) {
+            check_span(&c, &nc, SW, SH, step);
+        }
+        check_span(&c, &nc, 77, 41, 3);
+        check_span(&c, &nc, 1, 1, 2);
+        check_span(&c, &nc, SW, 1, 4);
+        check_span(&c, &nc, 1, SH, 5);
+    }
+}
+
 /* Streaming: source rows arrive in order into a ring of exactly
  * zcal_umap_strip_rows() rows; each output row equals the full-frame one,
  * and some output row needs the whole ring (the size is the least). */
@@ -692,6 +758,7 @@ int main(void)
         cmocka_unit_test(test_map_interpolation),
         cmocka_unit_test(test_remap_matches_reference),
         cmocka_unit_test(test_identity),
+        cmocka_unit_test(test_span_exact),
         cmocka_unit_test(test_streaming),
         cmocka_unit_test(test_missing_row),
         cmocka_unit_test(test_invalid_is_border),
