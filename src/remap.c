@@ -443,170 +443,14 @@ static ZCAL_NOINLINE uint64_t span_cell(uint64_t sp0, const band_w *b, uint32_t 
  * and of the next column, which the next cell adds as its own first pixel
  * when it is valid and touching; else (and for the row's last cell) the
  * last pixel is added itself. Cells partly outside go pixel by pixel.
- * Column flags f: bit 0 valid, bit 1 touching. The walk is fed one column
- * at a time (span_col), by zcal_remap_rows_read() and by the drawing of the
- * row above in the same band (draw_row): one rule for both. */
-typedef struct span_acc {
-    uint64_t sp;                 /* rows of the cells gone pixel by pixel */
-    uint32_t lo, hi;             /* rows of the first pixels added */
-    uint32_t hy0, f0;            /* column i: biased row, flags */
-    uint32_t i, pending;         /* pending: cell i - 1's last pixel not yet covered */
-    uint32_t w, h;               /* source image */
-} span_acc;
-
-REMAP_INLINE void span_start(span_acc *s, const band_w *b, uint32_t w, uint32_t h)
+ * Column flags f: bit 0 valid, bit 1 touching. One accumulator lo, hi for
+ * all of it (span_join is a min and a max). The walk keeps the common cell
+ * (both columns valid and touching) inline and the rest in span_rare. */
+/* The rows of biased rows lo..hi (lo > hi: none): a sample at row iy reads
+ * rows max(iy, 0) .. min(iy + 1, h - 1). */
+static void span_range(uint32_t lo0, uint32_t hi0, uint32_t h, uint32_t *first, uint32_t *count)
 {
-    s->sp = SPAN_EMPTY;
-    s->lo = UINT32_MAX;
-    s->hi = 0;
-    s->hy0 = hi32(col_y(b, 0));
-    s->f0 = (col_valid(b, 0) ? 1u : 0u) | (touches(hi32(col_x(b, 0)), s->hy0, w, h) ? 2u : 0u);
-    s->i = 0;
-    s->pending = 0;
-    s->w = w;
-    s->h = h;
-    if (b->nx == 1u && s->f0 == 3u) { /* one pixel */
-        s->lo = s->hy0;
-        s->hi = s->hy0;
-    }
-}
-
-/* Column i + 1: valid1 (0 or 1), its biased high words hx1, hy1. */
-REMAP_INLINE void span_col(span_acc *s, const band_w *b, uint32_t valid1, uint32_t hx1,
-                           uint32_t hy1)
-{
-    const uint32_t f1 = valid1 | (touches(hx1, hy1, s->w, s->h) ? 2u : 0u);
-    const uint32_t both = s->f0 & f1, hy0 = s->hy0;
-    if (s->pending != 0u && ((both & 1u) == 0u || (s->f0 & 2u) == 0u)) { /* column i not added */
-        s->sp = span_cell(s->sp, b, s->i - 1u, 1, s->w, s->h);
-    }
-    s->pending = 0;
-    if (both == 3u) {
-        s->lo = hy0 < s->lo ? hy0 : s->lo;
-        s->hi = hy0 > s->hi ? hy0 : s->hi;
-        s->pending = 1;
-    } else if ((both & 1u) != 0u) {
-        s->sp = span_cell(s->sp, b, s->i, 0, s->w, s->h);
-    } else {
-        /* a cell with an invalid node reads nothing */
-    }
-    s->hy0 = hy1;
-    s->f0 = f1;
-    s->i += 1u;
-}
-
-static void span_end(span_acc *s, const band_w *b, uint32_t *first, uint32_t *count)
-{
-    uint32_t lo = s->lo, hi = s->hi;
-    if (s->pending != 0u) {
-        s->sp = span_cell(s->sp, b, s->i - 1u, 1, s->w, s->h);
-    }
-    lo = (uint32_t)s->sp < lo ? (uint32_t)s->sp : lo;
-    hi = hi32(s->sp) > hi ? hi32(s->sp) : hi;
-    if (lo > hi) {
-        *first = 0;
-        *count = 0;
-        return;
-    }
-    lo = lo - BIAS_PX == UINT32_MAX ? 0u : lo - BIAS_PX; /* iy -1 reads row 0 */
-    hi = hi - BIAS_PX + 1u < s->h ? hi - BIAS_PX + 1u : s->h - 1u;
-    *first = lo;
-    *count = hi - lo + 1u;
-}
-
-void zcal_remap_rows_read(const zcal_umap *m, const zcal_map_node *top, const zcal_map_node *bot,
-                          uint32_t t, uint32_t *first, uint32_t *count)
-{
-    const zcal_map_node *tp = top, *bp = bot, *const tlast = top + (m->nodes_x - 1u);
-    band_w b;
-    span_acc s;
-    band_weights(m, top, bot, t, &b);
-    span_start(&s, &b, m->src_width, m->src_height);
-    while (tp != tlast) {
-        const zcal_map_node a = tp[1], d = bp[1];
-        span_col(&s, &b, (a.u != ZCAL_MAP_INVALID && d.u != ZCAL_MAP_INVALID) ? 1u : 0u,
-                 hi32(col_pos(&b, a.u, d.u)), hi32(col_pos(&b, a.v, d.v)));
-        ++tp;
-        ++bp;
-    }
-    span_end(&s, &b, first, count);
-}
-
-/* The next row's span on the way (draw_row, nxt): the walk of span_col
- * over each column's biased high words at the next row's weights bn, its
- * common case (a cell whose columns are both valid and touching adds its
- * first pixel) inline, the others in quick_rare. One accumulator for both
- * (span_join is a min and a max, as the two of span_col merged at the end). */
-typedef struct quick_span {
-    band_w bn;
-    uint32_t lo, hi;    /* rows so far (lo > hi: none) */
-    uint32_t hy0, f0;   /* column i: biased row, flags (bit 0 valid, bit 1 touching) */
-    uint32_t pending;   /* cell i - 1's last pixel not yet covered */
-    uint32_t w1, h1;    /* source size + 1 */
-} quick_span;
-
-/* Cell i of span_col when its columns are not both valid and touching
- * (both: their flags and-ed). When cell i - 1 was (pending), column i is
- * valid and touching, so its last pixel is covered unless cell i is invalid. */
-static ZCAL_NOINLINE void quick_rare(quick_span *q, uint32_t i, uint32_t both)
-{
-    uint64_t sp = (uint64_t)q->lo | ((uint64_t)q->hi << 32);
-    if (q->pending != 0u && (both & 1u) == 0u) {
-        sp = span_cell(sp, &q->bn, i - 1u, 1, q->w1 - 1u, q->h1 - 1u);
-    }
-    if ((both & 1u) != 0u) {
-        sp = span_cell(sp, &q->bn, i, 0, q->w1 - 1u, q->h1 - 1u);
-    }
-    q->pending = 0;
-    q->lo = (uint32_t)sp;
-    q->hi = hi32(sp);
-}
-
-/* Column i + 1 of the next row: valid1 (0 or 1), its nodes a and d. */
-REMAP_INLINE void quick_col(quick_span *q, uint32_t i, uint32_t valid1, zcal_map_node a,
-                            zcal_map_node d)
-{
-    const uint32_t hx = hi32(col_pos(&q->bn, a.u, d.u)), hy = hi32(col_pos(&q->bn, a.v, d.v));
-    const uint32_t f1 = valid1 | ((hx - (BIAS_PX - 1u) < q->w1 && hy - (BIAS_PX - 1u) < q->h1) ? 2u : 0u);
-    const uint32_t both = q->f0 & f1;
-    if (both == 3u) {
-        const uint32_t hy0 = q->hy0;
-        q->lo = hy0 < q->lo ? hy0 : q->lo;
-        q->hi = hy0 > q->hi ? hy0 : q->hi;
-        q->pending = 1;
-    } else {
-        quick_rare(q, i, both);
-    }
-    q->hy0 = hy;
-    q->f0 = f1;
-}
-
-/* The start: column 0 (at least two columns). */
-static void quick_start(quick_span *q, const zcal_umap *m, const zcal_map_node *top,
-                        const zcal_map_node *bot, uint32_t t)
-{
-    band_weights(m, top, bot, t, &q->bn);
-    q->lo = UINT32_MAX;
-    q->hi = 0;
-    q->w1 = m->src_width + 1u;
-    q->h1 = m->src_height + 1u;
-    q->hy0 = hi32(col_y(&q->bn, 0));
-    q->f0 = (col_valid(&q->bn, 0) ? 1u : 0u) |
-            (touches(hi32(col_x(&q->bn, 0)), q->hy0, m->src_width, m->src_height) ? 2u : 0u);
-    q->pending = 0;
-}
-
-/* The end of the walk (span_end): the span in *first, *count. */
-static void quick_end(quick_span *q, uint32_t *first, uint32_t *count)
-{
-    const uint32_t h = q->h1 - 1u;
-    uint64_t sp = (uint64_t)q->lo | ((uint64_t)q->hi << 32);
-    uint32_t lo, hi;
-    if (q->pending != 0u) {
-        sp = span_cell(sp, &q->bn, q->bn.nx - 2u, 1, q->w1 - 1u, h);
-    }
-    lo = (uint32_t)sp;
-    hi = hi32(sp);
+    uint32_t lo = lo0, hi = hi0;
     if (lo > hi) {
         *first = 0;
         *count = 0;
@@ -618,25 +462,87 @@ static void quick_end(quick_span *q, uint32_t *first, uint32_t *count)
     *count = hi - lo + 1u;
 }
 
+typedef struct span_walk {
+    const band_w *b;
+    uint32_t lo, hi;  /* biased rows so far (lo > hi: none) */
+    uint32_t hy0, f0; /* column i: biased row, flags */
+    uint32_t pending; /* cell i - 1's last pixel not yet covered */
+    uint32_t w, h;    /* source image */
+} span_walk;
+
+/* Cell i when its columns are not both valid and touching (both: their
+ * flags and-ed). When cell i - 1 was (pending), column i is valid and
+ * touching, so that cell's last pixel is covered unless cell i is invalid
+ * (a valid cell i adds its touching first pixel, pixel by pixel). */
+static ZCAL_NOINLINE void span_rare(span_walk *q, uint32_t i, uint32_t both)
+{
+    uint64_t sp = (uint64_t)q->lo | ((uint64_t)q->hi << 32);
+    if (q->pending != 0u && (both & 1u) == 0u) {
+        sp = span_cell(sp, q->b, i - 1u, 1, q->w, q->h);
+    }
+    if ((both & 1u) != 0u) {
+        sp = span_cell(sp, q->b, i, 0, q->w, q->h);
+    }
+    q->pending = 0;
+    q->lo = (uint32_t)sp;
+    q->hi = hi32(sp);
+}
+
+void zcal_remap_rows_read(const zcal_umap *m, const zcal_map_node *top, const zcal_map_node *bot,
+                          uint32_t t, uint32_t *first, uint32_t *count)
+{
+    const uint32_t w = m->src_width, h = m->src_height, nx = m->nodes_x;
+    band_w b;
+    span_walk q;
+    uint32_t i;
+    band_weights(m, top, bot, t, &b);
+    q.b = &b;
+    q.lo = UINT32_MAX;
+    q.hi = 0;
+    q.w = w;
+    q.h = h;
+    q.hy0 = hi32(col_y(&b, 0));
+    q.f0 = (col_valid(&b, 0) ? 1u : 0u) | (touches(hi32(col_x(&b, 0)), q.hy0, w, h) ? 2u : 0u);
+    q.pending = 0;
+    if (nx == 1u && q.f0 == 3u) { /* one pixel */
+        q.lo = q.hy0;
+        q.hi = q.hy0;
+    }
+    for (i = 0; i + 1u < nx; ++i) {
+        const zcal_map_node a = top[i + 1u], d = bot[i + 1u];
+        const uint32_t hy1 = hi32(col_pos(&b, a.v, d.v));
+        const uint32_t f1 = (a.u != ZCAL_MAP_INVALID && d.u != ZCAL_MAP_INVALID ? 1u : 0u) |
+                            (touches(hi32(col_pos(&b, a.u, d.u)), hy1, w, h) ? 2u : 0u);
+        if ((q.f0 & f1) == 3u) {
+            q.lo = q.hy0 < q.lo ? q.hy0 : q.lo;
+            q.hi = q.hy0 > q.hi ? q.hy0 : q.hi;
+            q.pending = 1;
+        } else {
+            span_rare(&q, i, q.f0 & f1);
+        }
+        q.hy0 = hy1;
+        q.f0 = f1;
+    }
+    if (q.pending != 0u) {
+        span_rare(&q, nx - 1u, 0u); /* the last cell's last pixel: as if cell nx - 1 were invalid */
+    }
+    span_range(q.lo, q.hi, h, first, count);
+}
+
 /* One output row, cell by cell: border, the fast loop, or the careful one.
  * The columns slide: column i + 1 of one cell is column i of the next; f
- * holds bit 0 for a valid column, bit 1 for one inside. With nxt (the next
- * output row lies in the same band), the next row's span on the way
- * (quick_span): returns 1 when it applied, the rows in *nfirst, *ncount. */
-static ZCAL_NOINLINE int draw_row(const zcal_remap *r, const table *tb, uint8_t *out, int nxt,
-                                  uint32_t *nfirst, uint32_t *ncount)
+ * holds bit 0 for a valid column, bit 1 for one inside. */
+static ZCAL_NOINLINE void draw_row(const zcal_remap *r, const table *tb, uint8_t *out)
 {
     const zcal_umap *m = r->map;
     const uint32_t k = m->step_log2, S = (uint32_t)1 << k, nx = m->nodes_x;
     const zcal_map_node *tp = r->nodes, *bp = r->nodes + nx;
     const zcal_map_node *const tlast = tp + (nx - 1u);
-    const uint32_t t = r->y - (r->band << k);
     uint8_t *o = out;
     band_w b;
-    quick_span q;
     uint64_t x0, y0;
     uint32_t f0, last_n;
-    band_weights(m, tp, bp, t, &b);
+    band_weights(m, tp, bp, r->y - (r->band << k), &b);
     x0 = col_x(&b, 0);
     y0 = col_y(&b, 0);
     f0 = col_valid(&b, 0) ? (inside(tb, x0, y0) ? 3u : 1u) : 0u;
@@ -646,10 +552,7 @@ static ZCAL_NOINLINE int draw_row(const zcal_remap *r, const table *tb, uint8_t 
         } else {
             *o = (uint8_t)tb->border;
         }
-        return 0;
-    }
-    if (nxt) {
-        quick_start(&q, m, tp, bp, t + 1u);
+        return;
     }
     last_n = m->dst_width - ((nx - 2u) << k); /* the last cell: up to the edge */
     while (tp != tlast) {
@@ -659,9 +562,6 @@ static ZCAL_NOINLINE int draw_row(const zcal_remap *r, const table *tb, uint8_t 
         const uint32_t v1 = (a.u != ZCAL_MAP_INVALID && d.u != ZCAL_MAP_INVALID) ? 1u : 0u;
         const uint32_t f1 = v1 != 0u ? (inside(tb, x1, y1) ? 3u : 1u) : 0u;
         const uint32_t both = f0 & f1;
-        if (nxt) {
-            quick_col(&q, (uint32_t)(tp - r->nodes), v1, a, d);
-        }
         if (both == 0u) {
             uint32_t s;
             for (s = 0; s < n; ++s) {
@@ -680,10 +580,6 @@ static ZCAL_NOINLINE int draw_row(const zcal_remap *r, const table *tb, uint8_t 
         ++bp;
         o += S;
     }
-    if (nxt) {
-        quick_end(&q, nfirst, ncount);
-    }
-    return nxt;
 }
 
 /* ---- the calls ----------------------------------------------------------- */
@@ -786,14 +682,11 @@ static zcal_status table_ok(const zcal_remap *r, const uint8_t *const *rows, uin
 
 /* After a row: the next one, one band down when it starts one (the lower
  * node row moves up, the next one is generated below it), and its span. */
-static void advance(zcal_remap *r, int known, uint32_t first, uint32_t count)
+static void advance(zcal_remap *r)
 {
     const zcal_umap *m = r->map;
     r->y += 1u;
-    if (known) { /* the same band: its span came with the drawing */
-        r->first = first;
-        r->count = count;
-    } else if (r->y < m->dst_height) {
+    if (r->y < m->dst_height) {
         const uint32_t j = zcal_umap_band(m, r->y), nx = m->nodes_x;
         if (j != r->band) {
             uint32_t k;
@@ -819,8 +712,6 @@ zcal_status zcal_remap_row(zcal_remap *r, const uint8_t *const *rows, uint32_t f
     const zcal_umap *m;
     table tb;
     zcal_status st;
-    uint32_t nfirst = 0, ncount = 0;
-    int nxt, known;
     if (r == 0 || out == 0) {
         return ZCAL_ERR_NULL;
     }
@@ -840,8 +731,7 @@ zcal_status zcal_remap_row(zcal_remap *r, const uint8_t *const *rows, uint32_t f
     tb.border = r->border;
     tb.x_lim = tb.w - 2u;
     tb.y_starts = tb.count > 0u ? tb.count - 1u : 0u;
-    nxt = r->y + 1u < m->dst_height && zcal_umap_band(m, r->y + 1u) == r->band;
-    known = draw_row(r, &tb, out, nxt, &nfirst, &ncount);
-    advance(r, known, nfirst, ncount);
+    draw_row(r, &tb, out);
+    advance(r);
     return ZCAL_OK;
 }
