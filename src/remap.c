@@ -332,24 +332,42 @@ REMAP_INLINE uint32_t seg_pos(uint64_t p, uint32_t base)
     return (uint32_t)((p - ((uint64_t)base << 32)) >> SEG_SHIFT);
 }
 
-/* The cell from (x0, y0) to (x1, y1), n pixels, steps dx, dy, both columns
- * inside: a fast loop (run_row when both ends lie on one source row, so do
- * the pixels between), unless its columns or rows span 256 or more or the
- * fixed point does not fit its layout (then the careful one). */
+/* The step D (two's complement) from P1 - P0 = D 2^k, a multiple of 2^k:
+ * the shift of its magnitude is exact. */
+REMAP_INLINE uint64_t step_of(uint64_t diff, uint32_t k)
+{
+    return (diff >> 63) != 0u ? 0u - ((0u - diff) >> k) : diff >> k;
+}
+
+/* Bits sh..sh+31 of diff (0 < sh < 32), by word: a variable 64-bit shift
+ * is a library call at -Os. */
+REMAP_INLINE uint32_t seg_step(uint64_t diff, uint32_t sh)
+{
+    return ((uint32_t)diff >> sh) | (hi32(diff) << (32u - sh));
+}
+
+/* The cell from (x0, y0) to (x1, y1), n pixels, both columns inside: a
+ * fast loop (run_row when both ends lie on one source row, so do the pixels
+ * between), unless its columns or rows span 256 or more or the fixed point
+ * does not fit its layout (then the careful one). The steps come from the
+ * ends: P1 - P0 = D 2^k exactly (the column weights are the step weights
+ * times 2^k), so the layout's step, bits 8..39 of D, is bits 8+k..39+k of
+ * P1 - P0 (a logical shift: it differs from the arithmetic one only above
+ * bit 55-k, never reached for k <= 6). */
 static void run_inside(const table *tb, uint8_t *o, uint32_t n, uint64_t x0, uint64_t y0,
-                       uint64_t x1, uint64_t y1, uint64_t dx, uint64_t dy, uint32_t k)
+                       uint64_t x1, uint64_t y1, uint32_t k)
 {
     int far_x, far_y;
     const uint32_t bx = seg_base(x0, x1, &far_x), by = seg_base(y0, y1, &far_y);
     seg sg;
     if (far_x || far_y || (uint32_t)FB + 2u * k > 32u - SEG_SHIFT) {
-        run_careful(tb, o, n, x0, dx, y0, dy);
+        run_careful(tb, o, n, x0, step_of(x1 - x0, k), y0, step_of(y1 - y0, k));
         return;
     }
     sg.ax = seg_pos(x0, bx);
-    sg.dx = (uint32_t)(dx >> SEG_SHIFT);
+    sg.dx = seg_step(x1 - x0, k + SEG_SHIFT);
     sg.ay = seg_pos(y0, by);
-    sg.dy = (uint32_t)(dy >> SEG_SHIFT);
+    sg.dy = seg_step(y1 - y0, k + SEG_SHIFT);
     sg.mask = 0x00FF00FFu;
     sg.col = bx - BIAS_PX;
     sg.rows = tb->rows + (by - BIAS_PX - tb->first);
@@ -359,62 +377,6 @@ static void run_inside(const table *tb, uint8_t *o, uint32_t n, uint64_t x0, uin
         run_row(o, n, &sg);
     } else {
         run_fast(o, n, &sg);
-    }
-}
-
-/* One output row, cell by cell: border, the fast loop, or the careful one.
- * The columns slide: column i + 1 of one cell is column i of the next; f
- * holds bit 0 for a valid column, bit 1 for one inside. */
-static ZCAL_NOINLINE void draw_row(const zcal_remap *r, const table *tb, uint8_t *out)
-{
-    const zcal_umap *m = r->map;
-    const uint32_t k = m->step_log2, S = (uint32_t)1 << k, nx = m->nodes_x;
-    const zcal_map_node *tp = r->nodes, *bp = r->nodes + nx;
-    const zcal_map_node *const tlast = tp + (nx - 1u);
-    uint8_t *o = out;
-    band_w b;
-    uint64_t x0, y0;
-    uint32_t f0, last_n;
-    band_weights(m, tp, bp, r->y - (r->band << k), &b);
-    x0 = col_x(&b, 0);
-    y0 = col_y(&b, 0);
-    f0 = col_valid(&b, 0) ? (inside(tb, x0, y0) ? 3u : 1u) : 0u;
-    if (nx == 1u) { /* one column, one pixel */
-        if (f0 != 0u) {
-            run_careful(tb, o, 1u, x0, 0u, y0, 0u);
-        } else {
-            *o = (uint8_t)tb->border;
-        }
-        return;
-    }
-    last_n = m->dst_width - ((nx - 2u) << k); /* the last cell: up to the edge */
-    while (tp != tlast) {
-        const uint32_t n = tp + 1 == tlast ? last_n : S;
-        const zcal_map_node a = tp[1], d = bp[1];
-        const uint64_t x1 = col_pos(&b, a.u, d.u), y1 = col_pos(&b, a.v, d.v);
-        const uint32_t f1 =
-            (a.u != ZCAL_MAP_INVALID && d.u != ZCAL_MAP_INVALID) ? (inside(tb, x1, y1) ? 3u : 1u) : 0u;
-        const uint32_t both = f0 & f1;
-        if (both == 0u) {
-            uint32_t s;
-            for (s = 0; s < n; ++s) {
-                o[s] = (uint8_t)tb->border;
-            }
-        } else {
-            const uint64_t dx = cell_step(&b, a.u - tp->u, d.u - bp->u);
-            const uint64_t dy = cell_step(&b, a.v - tp->v, d.v - bp->v);
-            if (both == 3u) {
-                run_inside(tb, o, n, x0, y0, x1, y1, dx, dy, k);
-            } else {
-                run_careful(tb, o, n, x0, dx, y0, dy);
-            }
-        }
-        x0 = x1;
-        y0 = y1;
-        f0 = f1;
-        ++tp;
-        ++bp;
-        o += S;
     }
 }
 
@@ -481,52 +443,14 @@ static ZCAL_NOINLINE uint64_t span_cell(uint64_t sp0, const band_w *b, uint32_t 
  * and of the next column, which the next cell adds as its own first pixel
  * when it is valid and touching; else (and for the row's last cell) the
  * last pixel is added itself. Cells partly outside go pixel by pixel.
- * Column flags f: bit 0 valid, bit 1 touching. */
-void zcal_remap_rows_read(const zcal_umap *m, const zcal_map_node *top, const zcal_map_node *bot,
-                          uint32_t t, uint32_t *first, uint32_t *count)
+ * Column flags f: bit 0 valid, bit 1 touching. One accumulator lo, hi for
+ * all of it (span_join is a min and a max). The walk keeps the common cell
+ * (both columns valid and touching) inline and the rest in span_rare. */
+/* The rows of biased rows lo..hi (lo > hi: none): a sample at row iy reads
+ * rows max(iy, 0) .. min(iy + 1, h - 1). */
+static void span_range(uint32_t lo0, uint32_t hi0, uint32_t h, uint32_t *first, uint32_t *count)
 {
-    const uint32_t w = m->src_width, h = m->src_height, nx = m->nodes_x;
-    const zcal_map_node *tp = top, *bp = bot, *const tlast = top + (nx - 1u);
-    band_w b;
-    uint64_t sp = SPAN_EMPTY;
-    uint32_t lo = UINT32_MAX, hi = 0, hy0, f0, i = 0, pending = 0;
-    band_weights(m, top, bot, t, &b);
-    hy0 = hi32(col_y(&b, 0));
-    f0 = (col_valid(&b, 0) ? 1u : 0u) | (touches(hi32(col_x(&b, 0)), hy0, w, h) ? 2u : 0u);
-    if (nx == 1u && f0 == 3u) { /* one pixel */
-        lo = hy0;
-        hi = hy0;
-    }
-    while (tp != tlast) {
-        const zcal_map_node a = tp[1], d = bp[1];
-        const uint32_t hx1 = hi32(col_pos(&b, a.u, d.u)), hy1 = hi32(col_pos(&b, a.v, d.v));
-        const uint32_t f1 = (a.u != ZCAL_MAP_INVALID && d.u != ZCAL_MAP_INVALID ? 1u : 0u) |
-                            (touches(hx1, hy1, w, h) ? 2u : 0u);
-        const uint32_t both = f0 & f1;
-        if (pending != 0u && ((both & 1u) == 0u || (f0 & 2u) == 0u)) { /* column i not added */
-            sp = span_cell(sp, &b, i - 1u, 1, w, h);
-        }
-        pending = 0;
-        if (both == 3u) {
-            lo = hy0 < lo ? hy0 : lo;
-            hi = hy0 > hi ? hy0 : hi;
-            pending = 1;
-        } else if ((both & 1u) != 0u) {
-            sp = span_cell(sp, &b, i, 0, w, h);
-        } else {
-            /* a cell with an invalid node reads nothing */
-        }
-        hy0 = hy1;
-        f0 = f1;
-        ++tp;
-        ++bp;
-        ++i;
-    }
-    if (pending != 0u) {
-        sp = span_cell(sp, &b, i - 1u, 1, w, h);
-    }
-    lo = (uint32_t)sp < lo ? (uint32_t)sp : lo;
-    hi = hi32(sp) > hi ? hi32(sp) : hi;
+    uint32_t lo = lo0, hi = hi0;
     if (lo > hi) {
         *first = 0;
         *count = 0;
@@ -536,6 +460,126 @@ void zcal_remap_rows_read(const zcal_umap *m, const zcal_map_node *top, const zc
     hi = hi - BIAS_PX + 1u < h ? hi - BIAS_PX + 1u : h - 1u;
     *first = lo;
     *count = hi - lo + 1u;
+}
+
+typedef struct span_walk {
+    const band_w *b;
+    uint32_t lo, hi;  /* biased rows so far (lo > hi: none) */
+    uint32_t hy0, f0; /* column i: biased row, flags */
+    uint32_t pending; /* cell i - 1's last pixel not yet covered */
+    uint32_t w, h;    /* source image */
+} span_walk;
+
+/* Cell i when its columns are not both valid and touching (both: their
+ * flags and-ed). When cell i - 1 was (pending), column i is valid and
+ * touching, so that cell's last pixel is covered unless cell i is invalid
+ * (a valid cell i adds its touching first pixel, pixel by pixel). */
+static ZCAL_NOINLINE void span_rare(span_walk *q, uint32_t i, uint32_t both)
+{
+    uint64_t sp = (uint64_t)q->lo | ((uint64_t)q->hi << 32);
+    if (q->pending != 0u && (both & 1u) == 0u) {
+        sp = span_cell(sp, q->b, i - 1u, 1, q->w, q->h);
+    }
+    if ((both & 1u) != 0u) {
+        sp = span_cell(sp, q->b, i, 0, q->w, q->h);
+    }
+    q->pending = 0;
+    q->lo = (uint32_t)sp;
+    q->hi = hi32(sp);
+}
+
+void zcal_remap_rows_read(const zcal_umap *m, const zcal_map_node *top, const zcal_map_node *bot,
+                          uint32_t t, uint32_t *first, uint32_t *count)
+{
+    const uint32_t w = m->src_width, h = m->src_height, nx = m->nodes_x;
+    band_w b;
+    span_walk q;
+    uint32_t i;
+    band_weights(m, top, bot, t, &b);
+    q.b = &b;
+    q.lo = UINT32_MAX;
+    q.hi = 0;
+    q.w = w;
+    q.h = h;
+    q.hy0 = hi32(col_y(&b, 0));
+    q.f0 = (col_valid(&b, 0) ? 1u : 0u) | (touches(hi32(col_x(&b, 0)), q.hy0, w, h) ? 2u : 0u);
+    q.pending = 0;
+    if (nx == 1u && q.f0 == 3u) { /* one pixel */
+        q.lo = q.hy0;
+        q.hi = q.hy0;
+    }
+    for (i = 0; i + 1u < nx; ++i) {
+        const zcal_map_node a = top[i + 1u], d = bot[i + 1u];
+        const uint32_t hy1 = hi32(col_pos(&b, a.v, d.v));
+        const uint32_t f1 = (a.u != ZCAL_MAP_INVALID && d.u != ZCAL_MAP_INVALID ? 1u : 0u) |
+                            (touches(hi32(col_pos(&b, a.u, d.u)), hy1, w, h) ? 2u : 0u);
+        if ((q.f0 & f1) == 3u) {
+            q.lo = q.hy0 < q.lo ? q.hy0 : q.lo;
+            q.hi = q.hy0 > q.hi ? q.hy0 : q.hi;
+            q.pending = 1;
+        } else {
+            span_rare(&q, i, q.f0 & f1);
+        }
+        q.hy0 = hy1;
+        q.f0 = f1;
+    }
+    if (q.pending != 0u) {
+        span_rare(&q, nx - 1u, 0u); /* the last cell's last pixel: as if cell nx - 1 were invalid */
+    }
+    span_range(q.lo, q.hi, h, first, count);
+}
+
+/* One output row, cell by cell: border, the fast loop, or the careful one.
+ * The columns slide: column i + 1 of one cell is column i of the next; f
+ * holds bit 0 for a valid column, bit 1 for one inside. */
+static ZCAL_NOINLINE void draw_row(const zcal_remap *r, const table *tb, uint8_t *out)
+{
+    const zcal_umap *m = r->map;
+    const uint32_t k = m->step_log2, S = (uint32_t)1 << k, nx = m->nodes_x;
+    const zcal_map_node *tp = r->nodes, *bp = r->nodes + nx;
+    const zcal_map_node *const tlast = tp + (nx - 1u);
+    uint8_t *o = out;
+    band_w b;
+    uint64_t x0, y0;
+    uint32_t f0, last_n;
+    band_weights(m, tp, bp, r->y - (r->band << k), &b);
+    x0 = col_x(&b, 0);
+    y0 = col_y(&b, 0);
+    f0 = col_valid(&b, 0) ? (inside(tb, x0, y0) ? 3u : 1u) : 0u;
+    if (nx == 1u) { /* one column, one pixel */
+        if (f0 != 0u) {
+            run_careful(tb, o, 1u, x0, 0u, y0, 0u);
+        } else {
+            *o = (uint8_t)tb->border;
+        }
+        return;
+    }
+    last_n = m->dst_width - ((nx - 2u) << k); /* the last cell: up to the edge */
+    while (tp != tlast) {
+        const uint32_t n = tp + 1 == tlast ? last_n : S;
+        const zcal_map_node a = tp[1], d = bp[1];
+        const uint64_t x1 = col_pos(&b, a.u, d.u), y1 = col_pos(&b, a.v, d.v);
+        const uint32_t v1 = (a.u != ZCAL_MAP_INVALID && d.u != ZCAL_MAP_INVALID) ? 1u : 0u;
+        const uint32_t f1 = v1 != 0u ? (inside(tb, x1, y1) ? 3u : 1u) : 0u;
+        const uint32_t both = f0 & f1;
+        if (both == 0u) {
+            uint32_t s;
+            for (s = 0; s < n; ++s) {
+                o[s] = (uint8_t)tb->border;
+            }
+        } else if (both == 3u) {
+            run_inside(tb, o, n, x0, y0, x1, y1, k);
+        } else {
+            run_careful(tb, o, n, x0, cell_step(&b, a.u - tp->u, d.u - bp->u), y0,
+                        cell_step(&b, a.v - tp->v, d.v - bp->v));
+        }
+        x0 = x1;
+        y0 = y1;
+        f0 = f1;
+        ++tp;
+        ++bp;
+        o += S;
+    }
 }
 
 /* ---- the calls ----------------------------------------------------------- */
