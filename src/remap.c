@@ -222,17 +222,6 @@ REMAP_INLINE uint32_t blend_v(uint32_t tb, uint32_t w)
 }
 #endif
 
-/* The vertical weights (32 - fy) | fy << 16 by fy: one load, and halves
- * the compiler cannot prove small, so that it keeps the halfword
- * multiplies. */
-static const uint32_t fy_weights[32] = {
-    0x00000020u, 0x0001001Fu, 0x0002001Eu, 0x0003001Du, 0x0004001Cu, 0x0005001Bu,
-    0x0006001Au, 0x00070019u, 0x00080018u, 0x00090017u, 0x000A0016u, 0x000B0015u,
-    0x000C0014u, 0x000D0013u, 0x000E0012u, 0x000F0011u, 0x00100010u, 0x0011000Fu,
-    0x0012000Eu, 0x0013000Du, 0x0014000Cu, 0x0015000Bu, 0x0016000Au, 0x00170009u,
-    0x00180008u, 0x00190007u, 0x001A0006u, 0x001B0005u, 0x001C0004u, 0x001D0003u,
-    0x001E0002u, 0x001F0001u};
-
 /* One sample from the pair of rows r0 (iy), r1 (iy + 1) at column ix. The
  * two taps of a row are read as one little-endian pair (a halfword load
  * where the core allows it), the four spread as
@@ -245,6 +234,16 @@ static const uint32_t fy_weights[32] = {
 REMAP_INLINE uint8_t sample(const uint8_t *r0, const uint8_t *r1, uint32_t ix, uint32_t fx,
                             uint32_t fy, uint32_t mask)
 {
+    /* The vertical weights (32 - fy) | fy << 16 by fy: one load, and halves
+     * the compiler cannot prove small, so that it keeps the halfword
+     * multiplies. */
+    static const uint32_t fy_weights[32] = {
+        0x00000020u, 0x0001001Fu, 0x0002001Eu, 0x0003001Du, 0x0004001Cu, 0x0005001Bu,
+        0x0006001Au, 0x00070019u, 0x00080018u, 0x00090017u, 0x000A0016u, 0x000B0015u,
+        0x000C0014u, 0x000D0013u, 0x000E0012u, 0x000F0011u, 0x00100010u, 0x0011000Fu,
+        0x0012000Eu, 0x0013000Du, 0x0014000Cu, 0x0015000Bu, 0x0016000Au, 0x00170009u,
+        0x00180008u, 0x00190007u, 0x001A0006u, 0x001B0005u, 0x001C0004u, 0x001D0003u,
+        0x001E0002u, 0x001F0001u};
     const uint8_t *p = r0 + ix, *q = r1 + ix;
     const uint32_t v = ((uint32_t)p[0] | ((uint32_t)p[1] << 8)) |
                        (((uint32_t)q[0] | ((uint32_t)q[1] << 8)) << 16);
@@ -387,7 +386,6 @@ static void run_inside(const table *tb, uint8_t *o, uint32_t n, uint64_t x0, uin
  * max(min iy, 0) to min(max iy + 1, h - 1), and only the least and the
  * largest biased row hy = iy + BIAS_PX matter. A range: lo | hi << 32
  * (lo > hi: empty). */
-#define SPAN_EMPTY ((uint64_t)UINT32_MAX)
 
 REMAP_INLINE uint64_t span_join(uint64_t sp, uint32_t hy)
 {
@@ -559,8 +557,12 @@ static ZCAL_NOINLINE void draw_row(const zcal_remap *r, const table *tb, uint8_t
         const uint32_t n = tp + 1 == tlast ? last_n : S;
         const zcal_map_node a = tp[1], d = bp[1];
         const uint64_t x1 = col_pos(&b, a.u, d.u), y1 = col_pos(&b, a.v, d.v);
-        const uint32_t v1 = (a.u != ZCAL_MAP_INVALID && d.u != ZCAL_MAP_INVALID) ? 1u : 0u;
-        const uint32_t f1 = v1 != 0u ? (inside(tb, x1, y1) ? 3u : 1u) : 0u;
+        uint32_t v1 = 0u;
+        uint32_t f1;
+        if (a.u != ZCAL_MAP_INVALID && d.u != ZCAL_MAP_INVALID) {
+            v1 = 1u;
+        }
+        f1 = v1 != 0u ? (inside(tb, x1, y1) ? 3u : 1u) : 0u;
         const uint32_t both = f0 & f1;
         if (both == 0u) {
             uint32_t s;
