@@ -535,20 +535,21 @@ else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "pose f32" "$o.err"; fi
 # The fixtures of tests/host/views are refused as calibration views; for a pose
 # the lens matters: edge_on's pixels lie on one line, but undistorted they
 # do not, and its pose is solved, with two near-equal solutions (ambiguous);
-# OpenCV settles in the worse one, zcal's second.
+# OpenCV settles in the worse one, zcal's second. coincident repeats one of its
+# four distinct points: for a pose that is a repeated measurement, solved.
 cat "$L" "$H"/views/*.corners >"$TD/pose_mixed.corners"
 o=$T/pose_mixed.txt
 if run 0 "$o" "$CLI" pose --camera "$T/left.yml" "$TD/pose_mixed.corners" && has "$o" "verdict: AGREE" &&
    has "$o" "view few refused: ZCAL_ERR_TOO_FEW_POINTS (" && has "$o" "view collinear refused: ZCAL_ERR_COLLINEAR (" &&
-   has "$o" "view coincident refused: ZCAL_ERR_DUPLICATE_POINTS (" && has "$o" "view bowtie refused: ZCAL_ERR_BEHIND_CAMERA (" &&
+   ! has "$o" "view coincident refused" && has "$o" "view bowtie refused: ZCAL_ERR_BEHIND_CAMERA (" &&
    grep -E -q "^  edge_on .* yes .*\(zcal's 2nd\)" "$o" &&
    run 0 "$o.json" "$CLI" pose --json --camera "$T/left.yml" "$TD/pose_mixed.corners" &&
-   [ "$("$CHK" get "$o.json" views_solved)" = 14 ] && has "$o.json.err" "view fold refused: ZCAL_ERR_BEHIND_CAMERA" &&
-   "$CHK" refused "$o.json" bowtie ZCAL_ERR_BEHIND_CAMERA coincident ZCAL_ERR_DUPLICATE_POINTS collinear ZCAL_ERR_COLLINEAR \
+   [ "$("$CHK" get "$o.json" views_solved)" = 15 ] && has "$o.json.err" "view fold refused: ZCAL_ERR_BEHIND_CAMERA" &&
+   "$CHK" refused "$o.json" bowtie ZCAL_ERR_BEHIND_CAMERA collinear ZCAL_ERR_COLLINEAR \
      few ZCAL_ERR_TOO_FEW_POINTS fold ZCAL_ERR_BEHIND_CAMERA >"$o.chk" 2>&1 && "$CHK" pose "$o.json" 1e-6 >>"$o.chk" 2>&1; then
-  ok "pose: 5 views the library refuses named with their status (table; stderr with --json); edge_on ambiguous, OpenCV in zcal's 2nd solution; the rest agree"
+  ok "pose: 4 views the library refuses named with their status (table; stderr with --json); edge_on ambiguous, OpenCV in zcal's 2nd solution; coincident solved; the rest agree"
 else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "pose refused views" "$o.err"; fi
-{ echo "image_size 640 480"; for f in "$H"/views/*.corners; do case $f in *edge_on*) ;; *) cat "$f" ;; esac; done; } >"$TD/pose_none.corners"
+{ echo "image_size 640 480"; for f in "$H"/views/*.corners; do case $f in *edge_on*|*coincident*) ;; *) cat "$f" ;; esac; done; } >"$TD/pose_none.corners"
 o=$T/pose_bad
 if run 2 "$o.cam" "$CLI" pose --camera "$T/no-such.yml" "$L" && has "$o.cam.err" "cannot read $T/no-such.yml" &&
    [ ! -s "$o.cam" ] && run 2 "$o.cor" "$CLI" pose --camera "$T/left.yml" "$H/bad/nan.corners" &&
