@@ -213,6 +213,18 @@ zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g, int wi
     return zcal_rodrigues_to_matrix(pose->rvec, g->R, with_jacobian ? g->dR : 0);
 }
 
+zcal_status zcal_pose_geom_init(const zcal_pose *pose, zcal_pose_geom *g)
+{
+    unsigned i;
+    if (!zcal_all_finite(pose->tvec, 3)) {
+        return ZCAL_ERR_NONFINITE;
+    }
+    for (i = 0; i < 3; ++i) {
+        g->t[i] = pose->tvec[i];
+    }
+    return zcal_rodrigues_to_matrix(pose->rvec, g->R, 0);
+}
+
 zcal_status zcal_project_board(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,
                                zcal_real Y, zcal_real uv[2])
 {
@@ -256,7 +268,7 @@ zcal_status zcal_project_board_jac(const zcal_camera *cam, const zcal_view_geom 
     return ZCAL_OK;
 }
 
-zcal_status zcal_project_point_local_jac(const zcal_camera *cam, const zcal_view_geom *g,
+zcal_status zcal_project_point_local_jac(const zcal_camera *cam, const zcal_pose_geom *g,
                                          const zcal_real X[3], zcal_real uv[2], zcal_real pu[6],
                                          zcal_real pv[6])
 {

@@ -13,6 +13,16 @@ typedef struct zcal_view_geom {
 
 zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g, int with_jacobian);
 
+/* The same without dR, for projections whose pose Jacobian is taken in a
+ * rotation increment (zcal_project_point_local_jac): 108 bytes less on the
+ * pose's deepest stack path in float. */
+typedef struct zcal_pose_geom {
+    zcal_real R[9];
+    zcal_real t[3];
+} zcal_pose_geom;
+
+zcal_status zcal_pose_geom_init(const zcal_pose *pose, zcal_pose_geom *g);
+
 /* Every member of cam finite (valid_radius included). */
 int zcal_camera_finite(const zcal_camera *cam);
 
@@ -73,7 +83,7 @@ zcal_status zcal_camera_undistort_one(const zcal_camera *cam, zcal_real lim2,
  * Cheaper than the Rodrigues chain per point; the pose refinement turns the
  * sums into rvec coordinates once per pass. g->dR is not needed. Statuses of
  * zcal_project_board(). */
-zcal_status zcal_project_point_local_jac(const zcal_camera *cam, const zcal_view_geom *g,
+zcal_status zcal_project_point_local_jac(const zcal_camera *cam, const zcal_pose_geom *g,
                                          const zcal_real X[3], zcal_real uv[2], zcal_real pu[6],
                                          zcal_real pv[6]);
 

@@ -104,18 +104,21 @@ static unsigned failure_rank(zcal_status st)
     }
 }
 
-/* The normal equations at every start, and the order in which to refine
- * them: the lower start cost first (the likelier pose; the other then stops
- * if it slides into its basin). A start with a point behind the camera is
- * dropped with its status. Returns the number kept, their indices in
- * order[]. */
+/* The cost at every start, and the order in which to refine them: the
+ * lower start cost first (the likelier pose; the other then stops if it
+ * slides into its basin). A start with a point behind the camera is dropped
+ * with its status. Costs alone: holding both starts' normal equations would
+ * put 176 more bytes (float) on the deepest stack path. Returns the number
+ * kept, their indices in order[]. */
 static unsigned start_order(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose *start,
-                            unsigned ns, zcal_pose_normal *at, unsigned order[2],
-                            zcal_status *fail)
+                            unsigned ns, unsigned order[2], zcal_status *fail)
 {
+    zcal_real cost[ZCAL_POSE_MAX_SOLUTIONS] = {ZR(0), ZR(0)};
     unsigned k, kept = 0;
     for (k = 0; k < ns; ++k) {
-        const zcal_status st = zcal_pose_normal_pass(cam, s, &start[k], ZR(-1), &at[k]);
+        /* the second only needs to be known below the first */
+        const zcal_real bound = kept > 0u ? cost[order[0]] : ZCAL_REAL_MAX;
+        const zcal_status st = zcal_pose_cost(cam, s, &start[k], bound, &cost[k]);
         if (st == ZCAL_OK) {
             order[kept] = k;
             ++kept;
@@ -125,7 +128,7 @@ static unsigned start_order(const zcal_camera *cam, const zcal_pose_src *s, cons
             /* a failure no further than one already recorded */
         }
     }
-    if (kept == 2u && at[1].cost < at[0].cost) {
+    if (kept == 2u && cost[1] < cost[0]) {
         order[0] = 1;
         order[1] = 0;
     }
@@ -141,14 +144,13 @@ static zcal_status finish(const zcal_camera *cam, const zcal_pose_src *s, const 
 {
     zcal_pose_solution sol;
     zcal_pose_basin basin;
-    zcal_pose_normal at[ZCAL_POSE_MAX_SOLUTIONS];
     zcal_status fail = ZCAL_ERR_BEHIND_CAMERA;
     unsigned order[ZCAL_POSE_MAX_SOLUTIONS], k, kept, count = 0;
     basin.set = 0;
-    kept = start_order(cam, s, start, ns, at, order, &fail);
+    kept = start_order(cam, s, start, ns, order, &fail);
     for (k = 0; k < kept; ++k) {
         const unsigned j = order[k];
-        const zcal_status st = zcal_pose_refine(cam, s, nm, o, &start[j], &at[j], &basin, &sol);
+        const zcal_status st = zcal_pose_refine(cam, s, nm, o, &start[j], &basin, &sol);
         if (st == ZCAL_OK && !basin.merged) {
             res->sol[count] = sol;
             ++count;

@@ -145,8 +145,8 @@ typedef struct zcal_pose_basin {
     int merged; /* the second refinement entered this basin (its run stopped) */
 } zcal_pose_basin;
 
-/* LM over the 6 pose parameters from start, whose normal equations are
- * at_start, in pixels with the full lens model (pose_lm.c); out gets the
+/* LM over the 6 pose parameters from start (its normal equations made
+ * first), in pixels with the full lens model (pose_lm.c); out gets the
  * pose, RMS, covariance, iterations and stop reason.
  * ZCAL_ERR_NO_CONVERGENCE at max_iterations, ZCAL_ERR_SINGULAR when the
  * covariance is. With basin->set, the run stops as soon as it enters that
@@ -154,7 +154,14 @@ typedef struct zcal_pose_basin {
  * fills basin. */
 zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
                              const zcal_pose_norm *nm, const zcal_pose_options *opt,
-                             const zcal_pose *start, const zcal_pose_normal *at_start,
-                             zcal_pose_basin *basin, zcal_pose_solution *out);
+                             const zcal_pose *start, zcal_pose_basin *basin,
+                             zcal_pose_solution *out);
+
+/* The cost at pose alone (the same value as the normal pass's, bit for bit;
+ * pose_lm.c), for ordering the starts without holding their normal
+ * equations; it stops once the sum reaches bound (*cost is then at least
+ * bound). The statuses of zcal_pose_normal_pass(). */
+zcal_status zcal_pose_cost(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose *pose,
+                           zcal_real bound, zcal_real *cost);
 
 #endif /* ZCAL_POSE_PRIV_H */

@@ -137,11 +137,11 @@ static void to_rvec(const zcal_real rvec[3], zcal_pose_normal *o)
 zcal_status zcal_pose_normal_pass(const zcal_camera *cam, const zcal_pose_src *s,
                                   const zcal_pose *pose, zcal_real bound, zcal_pose_normal *o)
 {
-    zcal_view_geom geom;
+    zcal_pose_geom geom;
     zcal_real cost = ZR(0);
     uint32_t i;
     unsigned k;
-    zcal_status st = zcal_view_geom_init(pose, &geom, 0);
+    zcal_status st = zcal_pose_geom_init(pose, &geom);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -360,10 +360,10 @@ typedef struct pose_run {
 static zcal_status pose_cost_pass(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose *pose,
                              zcal_real bound, zcal_real *cost)
 {
-    zcal_view_geom g;
+    zcal_pose_geom g;
     zcal_real c = ZR(0);
     uint32_t i;
-    zcal_status st = zcal_view_geom_init(pose, &g, 0);
+    zcal_status st = zcal_pose_geom_init(pose, &g);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -388,6 +388,12 @@ static zcal_status pose_cost_pass(const zcal_camera *cam, const zcal_pose_src *s
     }
     *cost = c;
     return zfinite(c) ? ZCAL_OK : ZCAL_ERR_NONFINITE;
+}
+
+zcal_status zcal_pose_cost(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose *pose,
+                           zcal_real bound, zcal_real *cost)
+{
+    return pose_cost_pass(cam, s, pose, bound, cost);
 }
 
 /* A trial's pass. After a rejection (the damping is growing: another
@@ -517,8 +523,8 @@ static ZCAL_NOINLINE zcal_status pose_covariance(const zcal_pose_normal *cur, zc
 
 zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
                              const zcal_pose_norm *nm, const zcal_pose_options *opt,
-                             const zcal_pose *start, const zcal_pose_normal *at_start,
-                             zcal_pose_basin *basin, zcal_pose_solution *out)
+                             const zcal_pose *start, zcal_pose_basin *basin,
+                             zcal_pose_solution *out)
 {
     zcal_lm_damping dmp;
     pose_run r;
@@ -528,7 +534,10 @@ zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
     r.it = 0;
     r.stop = ZCAL_STOP_NONE;
     r.rejected = 0;
-    r.cur = *at_start;
+    st = zcal_pose_normal_pass(cam, s, start, ZR(-1), &r.cur);
+    if (st != ZCAL_OK) {
+        return st;
+    }
     basin->merged = basin->set && in_basin(basin, &r.x, &r.cur, floor_cost(s, nm));
     zcal_lm_start(&dmp, &zcal_lm_nielsen);
     if (zcal_lm_cost_at_floor(r.cur.cost, s->n, nm->scale)) {
