@@ -112,7 +112,7 @@ for t in "$@"; do
   if [ -n "$over" ]; then echo "report: $t: stack measured above the static bound:$over" >&2; fail=1; fi
   wc_graph=$(awk '$1 == "entry" && $3 > m { m = $3; n = $2 } END { print m + 0, n }' "$d/stack-graph.txt")
   wc_elf=$(awk '$1 == "entry" && $3 > m { m = $3; n = $2 } END { print m + 0, n }' "$d/stack-elf.txt")
-  hw=$(awk '$1 == "zt-fig" && $2 == "stack" && $4 > m { m = $4; n = $3 } END { print m + 0, n }' "$d/e2e.log")
+  hw=$(awk '$1 == "zt-fig" && $2 == "stack" && $4 > m { m = $4; n = $3 } END { print m + 0, n }' "$d/e2e.log" $( [ -s "$d/use.log" ] && echo "$d/use.log"))
   echo
   echo "### $desc"
   echo
