@@ -1,6 +1,9 @@
 // Inputs as bounded streams, outputs all or nothing. See io.hpp.
 #include "io.hpp"
 
+#include <cstdarg>
+#include <cstdio>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -176,6 +179,15 @@ bool input_limit(std::size_t *bytes, std::string *err) {
 }
 
 std::string input_name(const std::string &path) { return path == "-" ? "stdin" : path; }
+
+std::string fmt(const char *f, ...) {
+    char b[512];
+    va_list ap;
+    va_start(ap, f);
+    std::vsnprintf(b, sizeof b, f, ap);
+    va_end(ap);
+    return b;
+}
 
 ReadResult read_input(const std::string &path, const InputSink &sink, std::size_t *bytes, std::string *err) {
     *bytes = 0;

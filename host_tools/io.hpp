@@ -24,6 +24,9 @@ constexpr const char *kInputLimitEnv = "ZCAL_CLI_MAX_INPUT_BYTES";
 // with *err when the environment variable is not an integer in 1..kMaxInputBytes.
 bool input_limit(std::size_t *bytes, std::string *err);
 
+// printf into a string (at most 511 characters): the tools' number formatting.
+std::string fmt(const char *f, ...) __attribute__((format(printf, 1, 2)));
+
 // "stdin" for "-", else the path.
 std::string input_name(const std::string &path);
 

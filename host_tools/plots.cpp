@@ -36,16 +36,6 @@ void label(cv::Mat &img, const std::string &s, cv::Point p, double scale = 0.5) 
     cv::putText(img, s, p, kFont, scale, kWhite, 1, cv::LINE_AA);
 }
 
-bool encode(const cv::Mat &img, const std::string &ext, ImageBytes *out, std::string *err) {
-    try {
-        if (cv::imencode(ext, img, *out)) return true;
-    } catch (const cv::Exception &e) {
-        *err = "cannot encode the picture as " + ext + ": " + e.err;
-        return false;
-    }
-    *err = "cannot encode the picture as " + ext;
-    return false;
-}
 
 // 1, 2 or 5 times a power of ten, at least x.
 double nice_ceil(double x) {
@@ -72,6 +62,17 @@ cv::Scalar view_color(std::size_t k, std::size_t n) {
 }
 
 }  // namespace
+
+bool encode(const cv::Mat &img, const std::string &ext, ImageBytes *out, std::string *err) {
+    try {
+        if (cv::imencode(ext, img, *out)) return true;
+    } catch (const cv::Exception &e) {
+        *err = "cannot encode the picture as " + ext + ": " + e.err;
+        return false;
+    }
+    *err = "cannot encode the picture as " + ext;
+    return false;
+}
 
 bool plot_view_rms(const CalibResult &r, const std::string &title, ImageBytes *png, std::string *err) {
     const int row = 26, left = 150, right = 90, top = 60, width = 900;

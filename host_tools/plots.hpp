@@ -9,6 +9,10 @@
 #include <string>
 #include <vector>
 
+namespace cv {
+class Mat;
+}
+
 #include "calib.hpp"
 #include "corners.hpp"
 
@@ -16,6 +20,9 @@ namespace zc {
 
 // An encoded picture (PNG, or what undistort's output name asks for).
 using ImageBytes = std::vector<unsigned char>;
+
+// img encoded in the format of ext (".png", ".jpg", ...); false with *err when it cannot be.
+bool encode(const cv::Mat &img, const std::string &ext, ImageBytes *out, std::string *err);
 
 // Each fills *png and returns true, or returns false and sets *err when the
 // picture cannot be made. Writing it is the caller's (io.hpp: all or nothing).

@@ -1,5 +1,6 @@
 // `zcal-cli pose`: zcal_pose_planar and cv::solvePnP on each view. See pose.hpp.
 #include "pose.hpp"
+#include "io.hpp"
 
 #include <algorithm>
 #include <cfloat>
@@ -18,15 +19,6 @@ namespace zc {
 
 namespace {
 
-std::string fmt(const char *f, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char *f, ...) {
-    char b[512];
-    va_list ap;
-    va_start(ap, f);
-    std::vsnprintf(b, sizeof b, f, ap);
-    va_end(ap);
-    return b;
-}
 
 cv::Matx33d rotation(const std::array<double, 3> &r) {
     cv::Matx33d R;

@@ -1,6 +1,7 @@
 // Tables, JSON and the zcal-vs-OpenCV comparison. See report.hpp; the
 // calibration files are in calib_files.cpp.
 #include "report.hpp"
+#include "io.hpp"
 
 #include <algorithm>
 #include <cfloat>
@@ -14,15 +15,6 @@ namespace zc {
 
 namespace {
 
-std::string fmt(const char *f, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char *f, ...) {
-    char b[512];
-    va_list ap;
-    va_start(ap, f);
-    std::vsnprintf(b, sizeof b, f, ap);
-    va_end(ap);
-    return b;
-}
 
 const char *kParamNames[10] = {"fx", "fy", "cx", "cy", "skew", "k1", "k2", "p1", "p2", "k3"};
 

@@ -2,6 +2,8 @@
 // fixed-point map, streaming remap row by row; and --check, OpenCV's
 // initUndistortRectifyMap + remap for the same output camera. See undistort.hpp.
 #include "undistort.hpp"
+#include "io.hpp"
+#include "plots.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -20,15 +22,6 @@ namespace zc {
 
 namespace {
 
-std::string fmt(const char *f, ...) __attribute__((format(printf, 1, 2)));
-std::string fmt(const char *f, ...) {
-    char b[512];
-    va_list ap;
-    va_start(ap, f);
-    std::vsnprintf(b, sizeof b, f, ap);
-    va_end(ap);
-    return b;
-}
 
 // "zcal_umap_init: ZCAL_ERR_ARG (an argument is outside its documented range)"
 std::string lib_error(const char *call, zcal_status st) {
@@ -41,16 +34,6 @@ bool have_writer(const std::string &ext, std::string *err) {
     return false;
 }
 
-bool encode(const cv::Mat &img, const std::string &ext, ImageBytes *out, std::string *err) {
-    try {
-        if (cv::imencode(ext, img, *out)) return true;
-    } catch (const cv::Exception &e) {
-        *err = "cannot encode the picture as " + ext + ": " + e.err;
-        return false;
-    }
-    *err = "cannot encode the picture as " + ext;
-    return false;
-}
 
 int step_log2(int step) {
     int s = 0;

@@ -24,6 +24,14 @@ typedef struct scene {
 } scene;
 
 /* The camera as the library sees it, with the valid radius the solver would set. */
+
+/* A call refused with want, the result (res) byte for byte as before (ref). */
+#define FAILS(call, want)                                                                        \
+    do {                                                                                         \
+        ZT_STATUS(call, want);                                                                   \
+        assert_memory_equal(&res, &ref, sizeof res);                                             \
+    } while (0)
+
 static void to_zcal(scene *s)
 {
     zcal_real vr;
@@ -375,11 +383,6 @@ static void test_planar_statuses(void **state)
     random_view(&r, 0, 1.0, 0.0, &s);
     memset(&res, 0xA5, sizeof res);
     ref = res;
-#define FAILS(call, want)                                                                        \
-    do {                                                                                         \
-        ZT_STATUS(call, want);                                                                   \
-        assert_memory_equal(&res, &ref, sizeof res);                                             \
-    } while (0)
     FAILS(zcal_pose_planar(NULL, s.board, s.image, NPTS, NULL, &res), ZCAL_ERR_NULL);
     FAILS(zcal_pose_planar(&s.zc, NULL, s.image, NPTS, NULL, &res), ZCAL_ERR_NULL);
     FAILS(zcal_pose_planar(&s.zc, s.board, NULL, NPTS, NULL, &res), ZCAL_ERR_NULL);
@@ -471,7 +474,6 @@ static void test_planar_statuses(void **state)
         const zcal_point2 i4[4] = {s.image[0], s.image[8], s.image[53], s.image[45]};
         FAILS(zcal_pose_planar(&s.zc, b4, i4, 4, NULL, &res), ZCAL_ERR_DEGENERATE_VIEW);
     }
-#undef FAILS
     /* the fewest points: the board's four corners solve, noise-free, exactly */
     {
         const unsigned idx[4] = {0, ZCAL_TEST_COLS - 1u, NPTS - 1u, NPTS - ZCAL_TEST_COLS};
@@ -601,11 +603,6 @@ static void test_points_statuses(void **state)
     assert_true(rot_error(&res.sol[0].pose, &s.p) < 0.01);
     memset(&res, 0xA5, sizeof res);
     ref = res;
-#define FAILS(call, want)                                                                        \
-    do {                                                                                         \
-        ZT_STATUS(call, want);                                                                   \
-        assert_memory_equal(&res, &ref, sizeof res);                                             \
-    } while (0)
     FAILS(zcal_pose_points(NULL, s.obj, s.image, NP3, NULL, &res), ZCAL_ERR_NULL);
     FAILS(zcal_pose_points(&s.zc, NULL, s.image, NP3, NULL, &res), ZCAL_ERR_NULL);
     FAILS(zcal_pose_points(&s.zc, s.obj, NULL, NP3, NULL, &res), ZCAL_ERR_NULL);
@@ -632,7 +629,6 @@ static void test_points_statuses(void **state)
         s.obj[k].z = (zcal_real)(3.0 * k);
     }
     FAILS(zcal_pose_points(&s.zc, s.obj, s.image, NP3, NULL, &res), ZCAL_ERR_COLLINEAR);
-#undef FAILS
     zt_seed(&r, 909); /* the scene again */
     random_scene3(&r, 0, 0.2, &s);
     ZT_STATUS(zcal_pose_points(&s.zc, s.obj, s.image, NP3, NULL, &res), ZCAL_OK);
