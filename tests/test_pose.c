@@ -23,8 +23,6 @@ typedef struct scene {
     zcal_point2 image[NPTS];
 } scene;
 
-/* The camera as the library sees it, with the valid radius the solver would set. */
-
 /* A call refused with want, the result (res) byte for byte as before (ref). */
 #define FAILS(call, want)                                                                        \
     do {                                                                                         \
@@ -32,6 +30,7 @@ typedef struct scene {
         assert_memory_equal(&res, &ref, sizeof res);                                             \
     } while (0)
 
+/* The camera as the library sees it, with the valid radius the solver would set. */
 static void to_zcal(scene *s)
 {
     zcal_real vr;
