@@ -268,11 +268,13 @@ zcal_status zcal_project_board_jac(const zcal_camera *cam, const zcal_view_geom 
     return ZCAL_OK;
 }
 
-zcal_status zcal_project_point_local_jac(const zcal_camera *cam, const zcal_pose_geom *g,
-                                         const zcal_real X[3], zcal_real uv[2], zcal_real pu[6],
-                                         zcal_real pv[6])
+/* The projection both point calls share: Y = R X, the normalised point
+ * (x, y) and iz = 1 / Zc in xyi, the lens Jacobian into D when not NULL. */
+static zcal_status point_project(const zcal_camera *cam, const zcal_pose_geom *g,
+                                 const zcal_real X[3], zcal_real uv[2], zcal_real Y[3],
+                                 zcal_real xyi[3], zcal_real D[4])
 {
-    zcal_real Y[3], iz, x, y, p[2], D[4], a00, a01, a10, a11;
+    zcal_real p[2];
     unsigned i;
     for (i = 0; i < 3; ++i) {
         Y[i] = g->R[i * 3 + 0] * X[0] + g->R[i * 3 + 1] * X[1] + g->R[i * 3 + 2] * X[2];
@@ -280,15 +282,34 @@ zcal_status zcal_project_point_local_jac(const zcal_camera *cam, const zcal_pose
     if (!(Y[2] + g->t[2] > ZR(0))) {
         return zfinite(Y[2] + g->t[2]) ? ZCAL_ERR_BEHIND_CAMERA : ZCAL_ERR_NONFINITE;
     }
-    iz = ZR(1) / (Y[2] + g->t[2]);
-    x = (Y[0] + g->t[0]) * iz;
-    y = (Y[1] + g->t[1]) * iz;
-    zcal_distort_normalized(cam->dist, x, y, p, D);
+    xyi[2] = ZR(1) / (Y[2] + g->t[2]);
+    xyi[0] = (Y[0] + g->t[0]) * xyi[2];
+    xyi[1] = (Y[1] + g->t[1]) * xyi[2];
+    zcal_distort_normalized(cam->dist, xyi[0], xyi[1], p, D);
     uv[0] = cam->fx * p[0] + cam->skew * p[1] + cam->cx;
     uv[1] = cam->fy * p[1] + cam->cy;
-    if (!zfinite(uv[0]) || !zfinite(uv[1])) {
-        return ZCAL_ERR_NONFINITE;
+    return zfinite(uv[0]) && zfinite(uv[1]) ? ZCAL_OK : ZCAL_ERR_NONFINITE;
+}
+
+zcal_status zcal_project_point(const zcal_camera *cam, const zcal_pose_geom *g,
+                               const zcal_real X[3], zcal_real uv[2])
+{
+    zcal_real Y[3], xyi[3];
+    return point_project(cam, g, X, uv, Y, xyi, 0);
+}
+
+zcal_status zcal_project_point_local_jac(const zcal_camera *cam, const zcal_pose_geom *g,
+                                         const zcal_real X[3], zcal_real uv[2], zcal_real pu[6],
+                                         zcal_real pv[6])
+{
+    zcal_real Y[3], xyi[3], D[4], x, y, iz, a00, a01, a10, a11;
+    const zcal_status st = point_project(cam, g, X, uv, Y, xyi, D);
+    if (st != ZCAL_OK) {
+        return st;
     }
+    x = xyi[0];
+    y = xyi[1];
+    iz = xyi[2];
     /* d(u,v)/dXc = [[fx, s], [0, fy]] D iz [[1, 0, -x], [0, 1, -y]] (as project_core) */
     a00 = (cam->fx * D[0] + cam->skew * D[2]) * iz;
     a01 = (cam->fx * D[1] + cam->skew * D[3]) * iz;

@@ -76,6 +76,11 @@ zcal_status zcal_camera_undistort_prepare(const zcal_camera *cam, zcal_real *lim
 zcal_status zcal_camera_undistort_one(const zcal_camera *cam, zcal_real lim2,
                                       const zcal_real uv[2], zcal_real xy[2]);
 
+/* Project the point X (model frame, any Z): the pixels of
+ * zcal_project_point_local_jac() bit for bit, without its Jacobian. */
+zcal_status zcal_project_point(const zcal_camera *cam, const zcal_pose_geom *g,
+                               const zcal_real X[3], zcal_real uv[2]);
+
 /* Project the point X (model frame, any Z) and fill the rows pu, pv of
  * d(u, v) / d(w, tvec) for the pose perturbed as R <- exp([w]x) R,
  * t <- t + dt (a rotation increment on the left, in the camera frame):

@@ -108,14 +108,8 @@ static void complete_rotation(const zcal_real Rv[9], const zcal_real C[4], zcal_
 {
     const zcal_real c0[3] = {C[0], C[2], sign * b0};
     const zcal_real c1[3] = {C[1], C[3], sign * b1};
-    zcal_real c2[3], Rp[9];
-    unsigned k;
-    zcal_cross3(c0, c1, c2);
-    for (k = 0; k < 3; ++k) {
-        Rp[k * 3 + 0] = c0[k];
-        Rp[k * 3 + 1] = c1[k];
-        Rp[k * 3 + 2] = c2[k];
-    }
+    zcal_real Rp[9];
+    zcal_rotation_columns(c0, c1, Rp);
     zcal_mat3_mul(Rv, Rp, R);
 }
 

@@ -354,9 +354,8 @@ typedef struct pose_run {
 } pose_run;
 
 /* The cost alone at a trial pose, stopping once it reaches bound: the same
- * pixels as zcal_pose_normal_pass() bit for bit (the projection of
- * zcal_project_point_local_jac() without its Jacobian, the same sums), at a
- * fifth of the instructions. *cost is at least bound when it stopped early. */
+ * pixels as zcal_pose_normal_pass() bit for bit (zcal_project_point(), the
+ * same sums), at a fifth of the instructions. *cost is at least bound when it stopped early. */
 static zcal_status pose_cost_pass(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose *pose,
                              zcal_real bound, zcal_real *cost)
 {
@@ -368,19 +367,14 @@ static zcal_status pose_cost_pass(const zcal_camera *cam, const zcal_pose_src *s
         return st;
     }
     for (i = 0; i < s->n; ++i) {
-        zcal_real X[3], Y[3], p[2], iz, eu, ev;
-        unsigned k;
+        zcal_real X[3], uv[2], eu, ev;
         zcal_pose_src_model(s, i, X);
-        for (k = 0; k < 3; ++k) {
-            Y[k] = g.R[k * 3 + 0] * X[0] + g.R[k * 3 + 1] * X[1] + g.R[k * 3 + 2] * X[2];
+        st = zcal_project_point(cam, &g, X, uv);
+        if (st != ZCAL_OK) {
+            return st;
         }
-        if (!(Y[2] + g.t[2] > ZR(0))) {
-            return zfinite(Y[2] + g.t[2]) ? ZCAL_ERR_BEHIND_CAMERA : ZCAL_ERR_NONFINITE;
-        }
-        iz = ZR(1) / (Y[2] + g.t[2]);
-        zcal_distort_normalized(cam->dist, (Y[0] + g.t[0]) * iz, (Y[1] + g.t[1]) * iz, p, 0);
-        eu = s->image[i].x - (cam->fx * p[0] + cam->skew * p[1] + cam->cx);
-        ev = s->image[i].y - (cam->fy * p[1] + cam->cy);
+        eu = s->image[i].x - uv[0];
+        ev = s->image[i].y - uv[1];
         c += eu * eu + ev * ev;
         if (!(c < bound)) {
             break; /* cannot be accepted */

@@ -264,3 +264,15 @@ zcal_status zcal_nearest_rotation(const zcal_real Q[9], zcal_real R[9])
     }
     return ZCAL_OK;
 }
+
+void zcal_rotation_columns(const zcal_real r1[3], const zcal_real r2[3], zcal_real Q[9])
+{
+    zcal_real r3[3];
+    unsigned i;
+    zcal_cross3(r1, r2, r3);
+    for (i = 0; i < 3; ++i) {
+        Q[i * 3 + 0] = r1[i];
+        Q[i * 3 + 1] = r2[i];
+        Q[i * 3 + 2] = r3[i];
+    }
+}

@@ -56,18 +56,6 @@ static zcal_status scaled_columns(const zcal_real Ai[9], const zcal_real H[9], z
     return ZCAL_OK;
 }
 
-/* Q = [r1 r2 r1 x r2] (row-major), the rotation estimate before projection. */
-static void rotation_estimate(const zcal_real r1[3], const zcal_real r2[3], zcal_real Q[9])
-{
-    zcal_real r3[3];
-    unsigned i;
-    zcal_cross3(r1, r2, r3);
-    for (i = 0; i < 3; ++i) {
-        Q[i * 3 + 0] = r1[i];
-        Q[i * 3 + 1] = r2[i];
-        Q[i * 3 + 2] = r3[i];
-    }
-}
 
 zcal_status zcal_zhang_extrinsics(const zcal_camera *cam, const zcal_real H[9], zcal_pose *pose)
 {
@@ -88,7 +76,7 @@ zcal_status zcal_zhang_extrinsics(const zcal_camera *cam, const zcal_real H[9], 
     if (st != ZCAL_OK) {
         return st;
     }
-    rotation_estimate(q[0], q[1], Q);
+    zcal_rotation_columns(q[0], q[1], Q); /* the estimate before projection */
     st = zcal_nearest_rotation(Q, Rm);
     if (st != ZCAL_OK) {
         return st;

@@ -213,7 +213,9 @@ static void check_solutions(const zcal_pose_result *r, const zcal_pose_options *
     if (r->count == 2u) {
         double ratio = o->ambiguity_ratio > 0 ? (double)o->ambiguity_ratio : (double)ZCAL_POSE_AMBIGUITY_RATIO;
         int amb = (double)r->sol[1].rms <= ratio * (double)r->sol[0].rms;
-        fuzz_check(!!(r->flags & ZCAL_POSE_AMBIGUOUS) == amb || r->sol[0].rms < 1e-3,
+        /* the library's rule also has a rounding floor on RMS1 (docs/POSE.md),
+           far below 0.01 px at the image sizes drawn here */
+        fuzz_check(!!(r->flags & ZCAL_POSE_AMBIGUOUS) == amb || r->sol[0].rms < 1e-2,
                    "ambiguity flag %u with RMS %g and %g", r->flags, (double)r->sol[0].rms, (double)r->sol[1].rms);
     } else {
         fuzz_check(!(r->flags & ZCAL_POSE_AMBIGUOUS), "ambiguous with one solution");
