@@ -69,6 +69,14 @@
 #define ZCAL_NOINLINE
 #endif
 
+/* Folds a small helper into each caller even at -Os, where it sits on a
+ * per-point loop shared by two callers (gcc would otherwise call it). */
+#if defined(__GNUC__) || defined(__clang__)
+#define ZCAL_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define ZCAL_ALWAYS_INLINE inline
+#endif
+
 static inline zcal_real zmax(zcal_real a, zcal_real b) { return a > b ? a : b; }
 static inline zcal_real zmin(zcal_real a, zcal_real b) { return a < b ? a : b; }
 static inline zcal_real zsq(zcal_real a) { return a * a; }
