@@ -4,10 +4,12 @@
 #   make test       install what is missing (apt), then every test suite
 #   make demo       install what is missing, calibrate OpenCV's sample images
 #   make deps       install everything (apt), nothing else
+#   make install    headers, both libraries, zcal.pc, zcal_f32.pc (PREFIX, DESTDIR)
 #   make clean
 #
-# Parts live in mk/*.mk (host tools, Cortex-M target, fuzzing, benchmarks);
-# each adds its suites to TEST_SUITES.
+# Parts live in mk/*.mk (host tools, Cortex-M target, fuzzing, benchmarks,
+# install); each adds its suites to TEST_SUITES. CMake projects use
+# CMakeLists.txt instead (add_subdirectory or find_package; docs/FIRMWARE.md).
 
 .DEFAULT_GOAL := all
 .SUFFIXES:
@@ -120,6 +122,7 @@ TEST_SUITES := test-unit $(TEST_SUITES)
 -include mk/bench.mk
 -include mk/stress.mk
 -include mk/check.mk
+-include mk/install.mk
 
 # test: deps first (serially), then every suite in parallel: as many jobs as
 # the machine has cores unless the caller gave -j itself (make -j2 test).

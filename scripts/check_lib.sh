@@ -8,7 +8,9 @@
 #  - no function in src/ longer than ZCAL_MAX_FUNCTION_LINES (80) lines, from
 #    its first line to its closing brace (house style: both at column 0);
 #  - the source map in docs/DESIGN.md (section 1.1) names every file of src/,
-#    and every file it names exists; README.md's src/ map names every file.
+#    and every file it names exists; README.md's src/ map names every file;
+#  - CMakeLists.txt's strict warning set (ZCAL_WARNINGS, ZCAL_WERROR) is WARN
+#    (it builds every file of src/ by a glob: no list to keep in step).
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
 cd "$top"
@@ -56,5 +58,12 @@ readme_map=$(sed -n '/^| `src\/` file | what |/,/^$/p' README.md)
 for f in $present; do
   echo "$readme_map" | grep -q "\`$f\`" || { echo "check_lib: README.md's src/ map does not name $f"; fail=1; }
 done
-[ $fail = 0 ] && echo "lib-check: gcc+clang x -O0,-O2 x double,float: clean build, no allocator, .data+.bss = 0; longest function in src/ $longest lines (limit $maxlines); docs/DESIGN.md and README.md source maps = src/ ($(echo "$present" | wc -l) files)"
+cmake_warn=$(sed -n '/^  if(ZCAL_WARNINGS)/,/^    endif()/p' CMakeLists.txt | tr -s ' \t()' '\n' | grep -E '^-(W|pedantic)' | sort -u)
+make_warn=$(printf '%s\n' $WARN | grep -v '^-std=' | sort -u)
+if [ -z "$cmake_warn" ] || [ "$cmake_warn" != "$make_warn" ]; then
+  echo "check_lib: CMakeLists.txt's warning set differs from WARN (< CMake only, > WARN only):"
+  echo "$cmake_warn" > build/check/cmake-warn.txt; echo "$make_warn" > build/check/make-warn.txt
+  diff build/check/cmake-warn.txt build/check/make-warn.txt | grep '^[<>]' | sed 's/^/  /'; fail=1
+fi
+[ $fail = 0 ] && echo "lib-check: gcc+clang x -O0,-O2 x double,float: clean build, no allocator, .data+.bss = 0; longest function in src/ $longest lines (limit $maxlines); docs/DESIGN.md and README.md source maps = src/ ($(echo "$present" | wc -l) files); CMakeLists.txt warnings = WARN"
 exit $fail

@@ -1,14 +1,15 @@
 #!/bin/sh
 # Install what zcal needs, through apt, only when something is missing.
 # Usage: scripts/deps.sh GROUP...   groups: core host target all
-# core:   CMocka (unit tests), clang (second compiler, fuzzing), valgrind, cppcheck
+# core:   CMocka (unit tests), clang (second compiler, fuzzing), valgrind, cppcheck,
+#         cmake and pkgconf (consumer-test; pkgconf gives /usr/bin/pkg-config)
 # host:   OpenCV 4.6 components, nlohmann-json, CLI11 (host tools)
 # target: arm-none-eabi GCC + newlib, QEMU (Cortex-M tests)
 set -eu
 pkgs=""
 for g in "$@"; do
   case "$g" in
-    core)   pkgs="$pkgs libcmocka-dev clang libclang-rt-14-dev valgrind cppcheck make gcc" ;;
+    core)   pkgs="$pkgs libcmocka-dev clang libclang-rt-14-dev valgrind cppcheck make gcc cmake pkgconf" ;;
     host)   pkgs="$pkgs g++ libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-calib3d-dev nlohmann-json3-dev libcli11-dev" ;;
     target) pkgs="$pkgs gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm" ;;
     all)    exec "$0" core host target ;;

@@ -1,0 +1,37 @@
+# Installs one pkg-config file made from cmake/zcal.pc.in. Run at install time
+# by the install rules of CMakeLists.txt, which set the ZCAL_PC_* variables:
+# CMAKE_INSTALL_PREFIX is then the install-time prefix (cmake --install
+# --prefix P gives P in the file), and DESTDIR is prepended to where the file
+# goes but kept out of what it says. Nothing is written into the build tree.
+set(PC_PREFIX "${CMAKE_INSTALL_PREFIX}")
+foreach(zcal_pc_dir LIBDIR INCLUDEDIR)
+  if(IS_ABSOLUTE "${ZCAL_PC_${zcal_pc_dir}}")
+    set(PC_${zcal_pc_dir} "${ZCAL_PC_${zcal_pc_dir}}")
+    set(zcal_pc_abs_${zcal_pc_dir} "${ZCAL_PC_${zcal_pc_dir}}")
+  else()
+    set(PC_${zcal_pc_dir} "\${prefix}/${ZCAL_PC_${zcal_pc_dir}}")
+    set(zcal_pc_abs_${zcal_pc_dir} "${CMAKE_INSTALL_PREFIX}/${ZCAL_PC_${zcal_pc_dir}}")
+  endif()
+endforeach()
+set(PC_NAME "${ZCAL_PC_NAME}")
+set(PC_VERSION "${ZCAL_PC_VERSION}")
+set(PC_CFLAGS "")
+if(ZCAL_PC_NAME STREQUAL "zcal_f32")
+  set(PC_PRECISION single)
+  set(PC_CFLAGS " -DZCAL_REAL_FLOAT")
+else()
+  set(PC_PRECISION double)
+endif()
+if(ZCAL_PC_USER_CONFIG)
+  # pkg-config's own quoting: a Makefile's $(shell pkg-config --cflags ...)
+  # hands -DZCAL_USER_CONFIG="name.h" to the compiler.
+  string(APPEND PC_CFLAGS " -DZCAL_USER_CONFIG=\\\"${ZCAL_PC_USER_CONFIG}\\\"")
+endif()
+set(PC_LIBS "")
+if(ZCAL_PC_LIBM)
+  set(PC_LIBS " -l${ZCAL_PC_LIBM}")
+endif()
+set(zcal_pc_file "$ENV{DESTDIR}${zcal_pc_abs_LIBDIR}/pkgconfig/${ZCAL_PC_NAME}.pc")
+message(STATUS "Installing: ${zcal_pc_file}")
+configure_file("${ZCAL_PC_IN}" "${zcal_pc_file}" @ONLY)
+list(APPEND CMAKE_INSTALL_MANIFEST_FILES "${zcal_pc_file}")
