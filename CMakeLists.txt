@@ -25,6 +25,12 @@
 # The version is the first line of VERSION, the one source the Makefile reads too.
 cmake_minimum_required(VERSION 3.13...3.28)
 
+# An in-source build would write its Makefile over the project's own.
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_CURRENT_BINARY_DIR)
+  message(FATAL_ERROR "zcal: build out of tree (cmake -S . -B build/cmake); the Makefile here is "
+                      "zcal's own. Remove the CMakeCache.txt and CMakeFiles/ just made.")
+endif()
+
 file(STRINGS "${CMAKE_CURRENT_LIST_DIR}/VERSION" ZCAL_VERSION_LINE LIMIT_COUNT 1)
 project(zcal VERSION ${ZCAL_VERSION_LINE}
         DESCRIPTION "fixed-memory Zhang camera calibration in C99" LANGUAGES C)
@@ -87,6 +93,12 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
     if(ZCAL_WERROR)
       list(APPEND ZCAL_PRIVATE_OPTIONS -Werror)
     endif()
+  endif()
+  if(ZCAL_WARNINGS AND ZCAL_WERROR AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
+    # GCC's maybe-uninitialized changes with the optimisation level: at -O3
+    # (Release) GCC 12 flags an array in calib.c that is written before it is
+    # read, which -O2 (the Makefile, RelWithDebInfo) and -Os do not. A warning.
+    list(APPEND ZCAL_PRIVATE_OPTIONS -Wno-error=maybe-uninitialized)
   endif()
 endif()
 

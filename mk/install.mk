@@ -45,8 +45,7 @@ uninstall:
 	rm -f "$(DESTDIR)$(LIBDIR)/$(notdir $(LIB64))" "$(DESTDIR)$(LIBDIR)/$(notdir $(LIB32))" \
 	      "$(DESTDIR)$(PKGCONFIGDIR)/zcal.pc" "$(DESTDIR)$(PKGCONFIGDIR)/zcal_f32.pc"
 
-# '+': the CMake builds inside share make's job slots (tests/consumer/run.sh).
 consumer-test: $(LIB64) $(LIB32)
-	+@BUILD='$(BUILD)' CC='$(CC)' MAKE='$(MAKE)' NPROC='$(NPROC)' tests/consumer/run.sh
+	@BUILD='$(BUILD)' CC='$(CC)' MAKE='$(MAKE)' NPROC='$(NPROC)' tests/consumer/run.sh
 
 TEST_SUITES += consumer-test

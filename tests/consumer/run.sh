@@ -7,13 +7,14 @@
 #   find_package               the installed CMake package, both components
 #   pkg-config, cmake install  the .pc files the CMake install wrote
 #   add_subdirectory, native   with a user config header (ZCAL_USER_CONFIG)
-#   add_subdirectory, Cortex-M4F  cross-built with cmake/arm-none-eabi-m4f.cmake:
-#                              must link an ELF (not run: the target suites run
-#                              the library under QEMU); its size is shown
+#   add_subdirectory, Cortex-M4F  cross-built with cmake/arm-none-eabi-m4f.cmake,
+#                              the float library only: must link an ELF (not
+#                              run: the target suites run the library under
+#                              QEMU); its size is shown
 #   DESTDIR staging            both installs staged, prefix in the .pc files
 #                              without DESTDIR; make uninstall removes all
-# Each program is built for double (zcal, zcal::zcal) and float (zcal_f32,
-# zcal::zcal_f32) and run natively. Any failure stops the suite with the end
+# Natively each program is built for double (zcal, zcal::zcal) and float
+# (zcal_f32, zcal::zcal_f32) and run. Any failure stops the suite with the end
 # of its log. Environment (from mk/install.mk): BUILD, CC, MAKE, NPROC.
 set -eu
 top=$(cd "$(dirname "$0")/../.." && pwd)
@@ -25,12 +26,11 @@ MAKE=${MAKE:-make}
 out=$BUILD/consumer
 src=$top/tests/consumer
 version=$(sed -n 1p VERSION)
-# Inside make -jN the CMake builds take their jobs from make's job server
-# (the recipe is marked '+'); run alone, they use the machine's cores.
-case " ${MAKEFLAGS:-} " in
-  *jobserver*) par= ;;
-  *) par="-j${NPROC:-2}" ;;
-esac
+# Each CMake build runs NPROC jobs of its own: cmake --build (3.25) does not
+# hand make's job server on to the make it starts, which then runs one job at
+# a time; the variables of the calling make are dropped so that it does not try.
+unset MAKEFLAGS MFLAGS
+par="-j${NPROC:-2}"
 rm -rf "$out"
 mkdir -p "$out/logs"
 suite_start=$(date +%s)
@@ -73,8 +73,11 @@ pc_build() {
   done
 }
 # The top-level zcal build: configured for one prefix, installed into another.
+# Debug (-O0 -g) for speed: the strict warnings at -O2 and -Os are lib-check's
+# and the target builds' business; this one checks the flags' plumbing.
 cmake_zcal() {
-  cmake -S "$top" -B "$out/zcal-cmake" -DCMAKE_INSTALL_PREFIX="$out/configured-prefix" &&
+  cmake -S "$top" -B "$out/zcal-cmake" -DCMAKE_BUILD_TYPE=Debug \
+        -DCMAKE_INSTALL_PREFIX="$out/configured-prefix" &&
   cmake --build "$out/zcal-cmake" $par &&
   cmake --install "$out/zcal-cmake" --prefix "$out/prefix-cmake" &&
   grep -qx "prefix=$out/prefix-cmake" "$out/prefix-cmake/lib/pkgconfig/zcal.pc"
@@ -103,6 +106,37 @@ staging() {
 
 echo "consumer-test: zcal $version, $(cmake --version | sed -n 's/^cmake version //p' | sed 's/^/cmake /'), pkg-config $(pkg-config --version)"
 
+# The two add_subdirectory builds need nothing of the others: they run in the
+# background, their configure steps beside the other builds' compiles.
+# A failure waits for them before the suite exits (nothing left running).
+trap 'wait' EXIT
+# bg NAME COMMAND...: COMMAND in the background, output in logs/NAME.log, its
+# status and seconds in NAME.rc and NAME.sec.
+bg() {
+  b_name=$1; shift
+  ( b_t0=$(date +%s); b_rc=0
+    "$@" >"$out/logs/$b_name.log" 2>&1 || b_rc=$?
+    echo $(( $(date +%s) - b_t0 )) >"$out/$b_name.sec"; echo $b_rc >"$out/$b_name.rc" ) &
+}
+# collect NAME LABEL PID: waits for it; a failure stops the suite as in step.
+collect() {
+  wait "$3" || true
+  if [ "$(cat "$out/$1.rc" 2>/dev/null)" != 0 ]; then
+    printf '  FAIL  %-30s (log: %s)\n' "$2" "$out/logs/$1.log"
+    tail -n 25 "$out/logs/$1.log" | sed 's/^/        /'
+    exit 1
+  fi
+  t0=$(( $(date +%s) - $(cat "$out/$1.sec") ))
+}
+# Natively with CMake's default build type, as a plain consumer configures.
+bg subdir consumer_cmake "$out/subdir" -DZCAL_CONSUMER=subdir \
+  -DZCAL_USER_CONFIG="$src/consumer_config.h" -DZCAL_CONSUMER_MAX_VIEWS=12
+subdir_pid=$!
+# The float library only, as a Cortex-M4F firmware builds it (ZCAL_BUILD_F64 OFF).
+bg arm consumer_cmake "$out/arm-m4f" -DZCAL_CONSUMER=subdir -DZCAL_BUILD_F64=OFF \
+  -DCMAKE_TOOLCHAIN_FILE="$top/cmake/arm-none-eabi-m4f.cmake" -DCMAKE_BUILD_TYPE=MinSizeRel
+arm_pid=$!
+
 t0=$(date +%s)
 step make-install "pkg-config, make install" \
   "$MAKE" --no-print-directory install PREFIX="$out/prefix-make" BUILD="$BUILD"
@@ -111,7 +145,7 @@ run_pair pc-make "pkg-config, make install" "$out/pkgconfig-make"
 
 t0=$(date +%s)
 step zcal-cmake "CMake build + install" cmake_zcal
-pass "CMake build + install" "$(cd "$out/prefix-cmake" && ls lib/*.a lib/cmake/zcal/*.cmake lib/pkgconfig/*.pc | wc -l) files of lib/ and $(ls "$out/prefix-cmake/include" | wc -l) headers, prefix given at install"
+pass "CMake build + install" "$(cd "$out/prefix-cmake" && ls lib/*.a lib/cmake/zcal/*.cmake lib/pkgconfig/*.pc | wc -l) files in lib/, $(ls "$out/prefix-cmake/include" | wc -l) headers, prefix given at install"
 
 t0=$(date +%s)
 step package "find_package(zcal)" consumer_cmake "$out/package" -DZCAL_CONSUMER=package \
@@ -122,22 +156,15 @@ t0=$(date +%s)
 step pc-cmake "pkg-config, cmake install" pc_build "$out/prefix-cmake/lib/pkgconfig" "$out/pkgconfig-cmake"
 run_pair pc-cmake "pkg-config, cmake install" "$out/pkgconfig-cmake"
 
-t0=$(date +%s)
-step subdir "add_subdirectory, native" consumer_cmake "$out/subdir" -DZCAL_CONSUMER=subdir \
-  -DCMAKE_BUILD_TYPE=Release -DZCAL_USER_CONFIG="$src/consumer_config.h" -DZCAL_CONSUMER_MAX_VIEWS=12
+collect subdir "add_subdirectory, native" $subdir_pid
 run_pair subdir "add_subdirectory, native" "$out/subdir"
 
-t0=$(date +%s)
-step arm "add_subdirectory, Cortex-M4F" consumer_cmake "$out/arm-m4f" -DZCAL_CONSUMER=subdir \
-  -DCMAKE_TOOLCHAIN_FILE="$top/cmake/arm-none-eabi-m4f.cmake" -DCMAKE_BUILD_TYPE=MinSizeRel
-sizes=""
-for lib in zcal zcal_f32; do
-  elf=$out/arm-m4f/consumer_$lib.elf
-  step arm-elf-$lib "add_subdirectory, Cortex-M4F" sh -c \
-    "arm-none-eabi-readelf -h '$elf' | grep -q 'Machine: *ARM' && arm-none-eabi-size '$elf'"
-  sizes="$sizes${sizes:+, }$lib.elf $(awk 'NR == 2 {print "text " $1 " data " $2 " bss " $3}' "$out/logs/arm-elf-$lib.log")"
-done
-pass "add_subdirectory, Cortex-M4F" "linked: $sizes"
+collect arm "add_subdirectory, Cortex-M4F" $arm_pid
+elf=$out/arm-m4f/consumer_zcal_f32.elf
+[ ! -e "$out/arm-m4f/consumer_zcal.elf" ] || { echo "  FAIL  add_subdirectory, Cortex-M4F: ZCAL_BUILD_F64=OFF still built zcal"; exit 1; }
+step arm-elf "add_subdirectory, Cortex-M4F" sh -c \
+  "arm-none-eabi-readelf -h '$elf' | grep -q 'Machine: *ARM' && arm-none-eabi-size '$elf'"
+pass "add_subdirectory, Cortex-M4F" "$(awk 'NR == 2 {print "consumer_zcal_f32.elf linked: text " $1 ", data " $2 ", bss " $3 " B"}' "$out/logs/arm-elf.log")"
 
 t0=$(date +%s)
 step staging "DESTDIR staging" staging
