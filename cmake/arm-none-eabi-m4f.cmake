@@ -13,6 +13,7 @@ set(CMAKE_SYSTEM_PROCESSOR arm)
 
 # The cross tools from PATH, or from ARM_TOOLCHAIN_DIR (its bin/ folder).
 set(ARM_TOOLCHAIN_DIR "" CACHE PATH "arm-none-eabi toolchain root (empty: from PATH)")
+list(APPEND CMAKE_TRY_COMPILE_PLATFORM_VARIABLES ARM_TOOLCHAIN_DIR)
 if(ARM_TOOLCHAIN_DIR)
   set(arm_prefix "${ARM_TOOLCHAIN_DIR}/bin/arm-none-eabi-")
 else()
