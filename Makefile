@@ -27,6 +27,13 @@ WARN    := -std=c99 -pedantic -Wall -Wextra -Werror -Wdouble-promotion -Wfloat-c
            -Wshadow -Wvla -Wstrict-prototypes -Wmissing-prototypes -Wundef -Wcast-qual
 LIB_CFLAGS := $(WARN) -ffp-contract=off $(OPT) -Iinclude -Isrc $(EXTRA_CFLAGS)
 
+# The smallest configuration zcal offers (include/zcal_config.h): every
+# optional stage compiled out, no assertions, status names without their
+# sentences. Built by the host suite test-minimal (mk/check.mk) and for the
+# Cortex-M footprint (mk/target.mk).
+ZCAL_MIN_DEFS := -DNDEBUG -DZCAL_STATUS_MESSAGES=0 -DZCAL_WITH_ROBUST=0 -DZCAL_WITH_HOMOGRAPHY_ML=0 \
+                 -DZCAL_WITH_RADIAL_START=0 -DZCAL_WITH_FOCAL_SEARCH=0
+
 LIB_SRCS := $(sort $(wildcard src/*.c))
 LIB_HDRS := $(wildcard include/*.h src/*.h)
 OBJ64    := $(patsubst src/%.c,$(BUILD)/obj/f64/%.o,$(LIB_SRCS))

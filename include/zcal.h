@@ -81,12 +81,14 @@ typedef enum zcal_status {
                                            changed from outside the library */
     ZCAL_ERR_OPTIONS_MISMATCH = -28,  /**< zcal_calib_refine() given ZCAL_FLAG_USE_GUESS with a
                                            guess the session's estimate did not start from */
+    ZCAL_ERR_NOT_BUILT = -29,         /**< the call needs a stage this build compiled out
+                                           (a ZCAL_WITH_* knob of zcal_config.h set to 0) */
     ZCAL_STATUS_FORCE_INT32 = 0x7FFFFFFF /**< not a status: keeps the enum int-sized under
                                               -fshort-enums (arm-none-eabi's default ABI) */
 } zcal_status;
 
 /** Number of distinct status codes (0 down to the last error). */
-#define ZCAL_STATUS_COUNT 29
+#define ZCAL_STATUS_COUNT 30
 
 /**
  * @brief Name of a status code ("ZCAL_OK", "ZCAL_ERR_COLLINEAR", ...).
@@ -263,7 +265,8 @@ ZCAL_NODISCARD zcal_status zcal_rodrigues_from_matrix(const zcal_real R[9], zcal
 /** Diagnostics of one homography estimate. */
 typedef struct zcal_homography_info {
     uint32_t svd_sweeps;     /**< Jacobi sweeps of the DLT SVD */
-    uint32_t ml_iterations;  /**< LM iterations of the maximum-likelihood refinement */
+    uint32_t ml_iterations;  /**< LM iterations of the maximum-likelihood refinement (0 in a
+                                  build with ZCAL_WITH_HOMOGRAPHY_ML 0) */
     zcal_real rcond;         /**< sigma_8 / sigma_1 of the normalised DLT (0..1, larger is better) */
     zcal_real rms;           /**< image RMS of the final H, pixels */
 } zcal_homography_info;
@@ -275,7 +278,9 @@ typedef struct zcal_homography_info {
  * system is folded row by row into a 9x9 triangular factor by Givens
  * rotations (memory does not grow with n), its null vector comes from a
  * one-sided Jacobi SVD, and Levenberg-Marquardt then minimises the image
- * error. H maps (X, Y, 1) to (u, v, 1) up to scale and is scaled so that
+ * error (not in a build with ZCAL_WITH_HOMOGRAPHY_ML 0, zcal_config.h: the
+ * DLT's H is then the answer, and ZCAL_ERR_NO_CONVERGENCE comes only from
+ * the SVD). H maps (X, Y, 1) to (u, v, 1) up to scale and is scaled so that
  * H[8] = 1, unless the board origin lies (nearly) on the vanishing line
  * (w = H[6] X + H[7] Y + H[8] at the origin below 1e-3 of its largest
  * value over the points): then |H| = 1.
@@ -668,12 +673,15 @@ uint32_t zcal_calib_view_count(const zcal_calib *s);
  * The caller's guess with ZCAL_FLAG_USE_GUESS; else Zhang's closed form (or
  * its fallback), and where neither can answer (ZCAL_ERR_PARALLEL_VIEWS from
  * the closed form) a focal-length search about the image centre
- * (ZCAL_INIT_SEARCH): whether the views determine the intrinsics is decided
- * by the refinement on its Schur complement, not by a failed start.
+ * (ZCAL_INIT_SEARCH; not in a build with ZCAL_WITH_FOCAL_SEARCH 0): whether
+ * the views determine the intrinsics is decided by the refinement on its
+ * Schur complement, not by a failed start.
  * @param[out] res  camera, init kind, init_rms (also as rms), views_used, points_used,
  *                  starts = 1; the others zero
  * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_CORRUPT; ZCAL_ERR_ARG;
- *         ZCAL_ERR_NONFINITE (guess or options); ZCAL_ERR_TOO_FEW_VIEWS;
+ *         ZCAL_ERR_NONFINITE (guess or options); ZCAL_ERR_NOT_BUILT
+ *         (ZCAL_FLAG_ROBUST in a build with ZCAL_WITH_ROBUST 0);
+ *         ZCAL_ERR_TOO_FEW_VIEWS;
  *         ZCAL_ERR_PARALLEL_VIEWS; ZCAL_ERR_DEGENERATE_VIEW;
  *         ZCAL_ERR_BEHIND_CAMERA (with a guess that puts board points
  *         behind the camera); ZCAL_ERR_NO_CONVERGENCE.
@@ -709,8 +717,9 @@ ZCAL_NODISCARD zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_optio
  * @return ZCAL_OK; ZCAL_ERR_NULL; ZCAL_ERR_STATE; ZCAL_ERR_CORRUPT; ZCAL_ERR_ARG;
  *         ZCAL_ERR_OPTIONS_MISMATCH;
  *         ZCAL_ERR_NONFINITE (an option or the guess is not finite, or the
- *         state overflowed); ZCAL_ERR_DEGENERATE_VIEW (a view's pose is not
- *         determined);
+ *         state overflowed); ZCAL_ERR_NOT_BUILT (ZCAL_FLAG_ROBUST in a
+ *         build with ZCAL_WITH_ROBUST 0); ZCAL_ERR_DEGENERATE_VIEW (a view's
+ *         pose is not determined);
  *         ZCAL_ERR_TOO_FEW_VIEWS; ZCAL_ERR_NO_CONVERGENCE;
  *         ZCAL_ERR_SINGULAR; ZCAL_ERR_PARALLEL_VIEWS;
  *         ZCAL_ERR_PURE_TRANSLATION; ZCAL_ERR_BEHIND_CAMERA;
@@ -724,7 +733,9 @@ ZCAL_NODISCARD zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *
  *
  * The starts, in order: the caller's guess (ZCAL_FLAG_USE_GUESS), Zhang's
  * closed form (or its fallback), the radial camera (ZCAL_INIT_RADIAL) and the
- * focal search (ZCAL_INIT_SEARCH), each followed by zcal_calib_refine(). It
+ * focal search (ZCAL_INIT_SEARCH), each followed by zcal_calib_refine(); the
+ * last two only when the build has them (ZCAL_WITH_RADIAL_START,
+ * ZCAL_WITH_FOCAL_SEARCH in zcal_config.h). It
  * stops at the first solution whose RMS is at most opt->retry_rms and whose
  * residuals do not look systematic (ZCAL_RETRY_STRUCTURE); otherwise it tries
  * the next start and returns the solution of lowest RMS (res->starts says how

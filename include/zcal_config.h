@@ -133,6 +133,52 @@ typedef double zcal_real;
 #define ZCAL_MAX_VIEWS 65535u
 #endif
 
+/* ---- Optional stages ---------------------------------------------------------
+ * Pay only for what you use: each ZCAL_WITH_* knob is 1 (the stage is built:
+ * the default, today's behaviour) or 0 (compiled out; with the firmware's
+ * -ffunction-sections and --gc-sections its code is not linked). A call
+ * that needs a stage the build left out returns ZCAL_ERR_NOT_BUILT. The
+ * bytes each knob saves are measured on the Cortex-M4F by
+ * `make target-footprint-m4f` (docs/FIRMWARE.md section 2.1). */
+
+/** Robust mode: the outlier rounds of ZCAL_FLAG_ROBUST (robust.c). 0:
+ *  zcal_calib_initialize(), _refine() and _solve() refuse the flag with
+ *  ZCAL_ERR_NOT_BUILT; no point or view is ever rejected. */
+#ifndef ZCAL_WITH_ROBUST
+#define ZCAL_WITH_ROBUST 1
+#endif
+
+/** The maximum-likelihood refinement of each homography (LM on the image
+ *  error after the normalised DLT; zcal_homography_estimate() and every
+ *  view a session adds). 0: the normalised DLT's homography is used as it
+ *  is (zcal_homography_info.ml_iterations 0). The session's own LM refines
+ *  every pose and the intrinsics on the reprojection error anyway, so a
+ *  calibration loses little: the homographies only start it (measured on
+ *  OpenCV's sample views, docs/FIRMWARE.md section 2.1); a caller of
+ *  zcal_homography_estimate() gets the algebraic rather than the
+ *  maximum-likelihood estimate. */
+#ifndef ZCAL_WITH_HOMOGRAPHY_ML
+#define ZCAL_WITH_HOMOGRAPHY_ML 1
+#endif
+
+/** The radial-camera start of zcal_calib_solve() (start_radial.c): its
+ *  second start, tried only when the first gives no solution or one that
+ *  looks like a local minimum. 0: strongly distorted lenses with the
+ *  principal point off centre can end in such a minimum (a higher RMS, or
+ *  a failed solve) where the default build reaches the true one. */
+#ifndef ZCAL_WITH_RADIAL_START
+#define ZCAL_WITH_RADIAL_START 1
+#endif
+
+/** The focal-length search (start.c): the start of zcal_calib_initialize()
+ *  when Zhang's closed form and its fallback cannot answer, and the last
+ *  start zcal_calib_solve() tries. 0: such view sets fail with
+ *  ZCAL_ERR_PARALLEL_VIEWS (or the closed form's own status), and solve has
+ *  one retry start fewer. */
+#ifndef ZCAL_WITH_FOCAL_SEARCH
+#define ZCAL_WITH_FOCAL_SEARCH 1
+#endif
+
 /* ---- Status messages -------------------------------------------------------
  * ZCAL_STATUS_MESSAGES 1: zcal_status_message() returns an English sentence
  * per status (about 1.3 KB of .rodata); 0: it returns the status name, as
@@ -177,6 +223,12 @@ typedef double zcal_real;
 #endif
 #if ZCAL_STATUS_MESSAGES != 0 && ZCAL_STATUS_MESSAGES != 1
 #error "ZCAL_STATUS_MESSAGES must be 0 or 1"
+#endif
+#if (ZCAL_WITH_ROBUST != 0 && ZCAL_WITH_ROBUST != 1) ||                 \
+    (ZCAL_WITH_HOMOGRAPHY_ML != 0 && ZCAL_WITH_HOMOGRAPHY_ML != 1) ||   \
+    (ZCAL_WITH_RADIAL_START != 0 && ZCAL_WITH_RADIAL_START != 1) ||     \
+    (ZCAL_WITH_FOCAL_SEARCH != 0 && ZCAL_WITH_FOCAL_SEARCH != 1)
+#error "each ZCAL_WITH_* knob must be 0 or 1"
 #endif
 #if defined(ZCAL_REAL_FLOAT) && defined(ZCAL_REAL_DOUBLE)
 #error "define at most one of ZCAL_REAL_FLOAT and ZCAL_REAL_DOUBLE"

@@ -144,3 +144,56 @@ cppcheck: $(LIB_SRCS) $(LIB_HDRS) $(MISRA_DIR)/suppressions.txt
 	done; [ $$fail = 0 ]
 
 TEST_SUITES += test-asan test-valgrind cppcheck
+
+# ---- the smallest configuration ----------------------------------------------
+# make test-minimal: the library and the unit tests that reach an optional
+# stage, built with ZCAL_MIN_DEFS (Makefile: every ZCAL_WITH_* knob 0, no
+# assertions, no status sentences), both precisions, so that the compiled-out
+# paths are compiled and tested: a test that needs a missing stage checks for
+# ZCAL_ERR_NOT_BUILT or skips, visibly (ZT_NEEDS, tests/support/ztest.h).
+# The tests see the knobs (not -DNDEBUG: their own checks stay on).
+MIN_DIR     := $(BUILD)/minimal
+MIN_TESTS   := test_status test_contract test_homography test_calib test_robust test_session_rules \
+               test_nonfinite test_zhang
+MIN_TFLAGS  := $(filter-out -DNDEBUG,$(ZCAL_MIN_DEFS))
+MIN_OBJ64   := $(patsubst src/%.c,$(MIN_DIR)/obj/f64/%.o,$(LIB_SRCS))
+MIN_OBJ32   := $(patsubst src/%.c,$(MIN_DIR)/obj/f32/%.o,$(LIB_SRCS))
+MIN_LIB64   := $(MIN_DIR)/libzcal.a
+MIN_LIB32   := $(MIN_DIR)/libzcal_f32.a
+MIN_SUP64   := $(patsubst tests/support/%.c,$(MIN_DIR)/support-f64/%.o,$(TEST_SUPPORT))
+MIN_SUP32   := $(patsubst tests/support/%.c,$(MIN_DIR)/support-f32/%.o,$(TEST_SUPPORT))
+MIN_BINS64  := $(addprefix $(MIN_DIR)/tests/min-f64/,$(MIN_TESTS))
+MIN_BINS32  := $(addprefix $(MIN_DIR)/tests/min-f32/,$(MIN_TESTS))
+.SECONDARY: $(MIN_SUP64) $(MIN_SUP32)
+
+$(MIN_DIR)/obj/f64/%.o: src/%.c $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(LIB_CFLAGS) $(ZCAL_MIN_DEFS) -c $< -o $@
+$(MIN_DIR)/obj/f32/%.o: src/%.c $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(LIB_CFLAGS) $(ZCAL_MIN_DEFS) -DZCAL_REAL_FLOAT -c $< -o $@
+$(MIN_LIB64): $(MIN_OBJ64)
+	@rm -f $@
+	$(AR) rcs $@ $^
+$(MIN_LIB32): $(MIN_OBJ32)
+	@rm -f $@
+	$(AR) rcs $@ $^
+$(MIN_DIR)/support-f64/%.o: tests/support/%.c $(TEST_SUPPORT_HDRS) $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $(MIN_TFLAGS) -c $< -o $@
+$(MIN_DIR)/support-f32/%.o: tests/support/%.c $(TEST_SUPPORT_HDRS) $(LIB_HDRS)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $(MIN_TFLAGS) -DZCAL_REAL_FLOAT -c $< -o $@
+$(MIN_DIR)/tests/min-f64/%: tests/%.c $(MIN_SUP64) $(TEST_SUPPORT_HDRS) $(MIN_LIB64)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $(MIN_TFLAGS) $< $(MIN_SUP64) $(MIN_LIB64) $(TEST_LIBS) -o $@
+$(MIN_DIR)/tests/min-f32/%: tests/%.c $(MIN_SUP32) $(TEST_SUPPORT_HDRS) $(MIN_LIB32)
+	@mkdir -p $(@D)
+	$(CC) $(TEST_CFLAGS) $(MIN_TFLAGS) -DZCAL_REAL_FLOAT $< $(MIN_SUP32) $(MIN_LIB32) $(TEST_LIBS) -o $@
+
+.PHONY: test-minimal
+test-minimal: $(MIN_BINS64) $(MIN_BINS32)
+	@echo "test-minimal: $(ZCAL_MIN_DEFS): $(MIN_TESTS), double and float"
+	@ZCAL_TEST_JOBS=$(NPROC) scripts/run_tests.sh $(MIN_BINS64) $(MIN_BINS32)
+
+TEST_SUITES += test-minimal

@@ -126,9 +126,10 @@ TEST_SUITES += target-test callgraph-check
 target-deps:
 	@scripts/deps.sh host target
 
-# The smallest configuration: ZCAL_ASSERT compiled out, status names without
-# the English sentences (size figure only).
-TGT_MIN_DEFS := -DNDEBUG -DZCAL_STATUS_MESSAGES=0
+# The smallest configuration (ZCAL_MIN_DEFS, Makefile): every optional stage
+# compiled out, ZCAL_ASSERT compiled out, status names without the English
+# sentences.
+TGT_MIN_DEFS := $(ZCAL_MIN_DEFS)
 
 # ---- per-target rules ------------------------------------------------------
 define TGT_RULES
@@ -275,6 +276,98 @@ target-use-$(1): target-$(1) $(TGT)/$(1)/use.elf $(TGT)/icount.so
 target-test-$(1): target-use-$(1)
 endef
 $(foreach t,$(USE_TARGETS),$(eval $(call USE_RULES,$(t))))
+
+# ---- footprint of a firmware that calibrates ---------------------------------
+# Three programs (tests/target/footprint/): calib_only (init, add_view,
+# options_default, solve), calib_blob (+ blob from_result, write, read) and
+# everything (calib_blob's program with every public function kept, -u),
+# each linked with --gc-sections against the -Os library in several
+# configurations:
+#   default   the library as built above;
+#   min       the smallest configuration (TGT_MIN_DEFS);
+#   <KNOB>    the default with one knob of ZCAL_MIN_DEFS alone off, for the
+#             bytes it saves (only the sources it can change are rebuilt:
+#             those that name it, for NDEBUG those that assert; all of them
+#             when a header other than zcal_config.h names it outside a
+#             comment).
+# Flash: the library's input sections in the link map (tools/mapsize.awk);
+# RAM: the library's .data/.bss there plus the caller's session and
+# workspace (nm -S); stack: the call-graph worst of the entry points the
+# program calls (tools/stackgraph.awk, default and min). calib_only and
+# calib_blob also run under QEMU (default and min) and check their result
+# against the host reference. All of it goes to footprint.txt, which
+# tools/report.sh turns into the footprint table (make target-report).
+FP_TARGETS := m4f
+FP_PROGS   := calib_only calib_blob everything
+FP_RUNS    := calib_only calib_blob
+FP_KNOBS   := $(subst =0,,$(patsubst -D%,%,$(ZCAL_MIN_DEFS)))
+FP_VARIANTS := default min $(FP_KNOBS)
+FP_ENTRIES_calib_only := zcal_calib_init zcal_calib_add_view zcal_options_default zcal_calib_solve
+FP_ENTRIES_calib_blob := $(FP_ENTRIES_calib_only) zcal_blob_from_result zcal_blob_write zcal_blob_read
+FP_ENTRIES_everything = $(TGT_PUBLIC)
+# The knob's flag in ZCAL_MIN_DEFS; what its sources name.
+fp_def   = $(filter -D$(1) -D$(1)=0,$(ZCAL_MIN_DEFS))
+fp_regex = $(if $(filter NDEBUG,$(1)),NDEBUG|ZCAL_ASSERT|assert,$(1))
+fp_hdr_uses = $(shell cat $(filter-out include/zcal_config.h,$(LIB_HDRS)) | \
+                grep -v -E '^[[:space:]]*(\*|/\*|//)' | grep -c -w -E '$(fp_regex)')
+fp_srcs  = $(if $(filter-out 0,$(fp_hdr_uses)),$(LIB_SRCS),$(shell grep -l -w -E '$(fp_regex)' $(LIB_SRCS)))
+
+define FP_KNOB_RULES
+$(1)_FP_$(2)_SRCS := $$(call fp_srcs,$(2))
+$(1)_FP_$(2)_OBJS := $$(patsubst src/%.c,$(TGT)/$(1)/fp/$(2)/lib/%.o,$$($(1)_FP_$(2)_SRCS))
+$(TGT)/$(1)/fp/$(2)/lib/%.o: src/%.c $(LIB_HDRS) mk/target.mk | target-deps
+	@mkdir -p $$(@D)
+	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) $(TGT_LIB_CFLAGS) $(call fp_def,$(2)) -c $$< -o $$@
+$(TGT)/$(1)/fp/$(2)/libzcal.a: $$($(1)_FP_$(2)_OBJS) $$($(1)_OBJS)
+	@rm -f $$@
+	$(ARM_AR) rcs $$@ $$($(1)_FP_$(2)_OBJS) $$(filter-out $$(patsubst src/%.c,$(TGT)/$(1)/lib/%.o,$$($(1)_FP_$(2)_SRCS)),$$($(1)_OBJS))
+endef
+
+define FP_RULES
+$(TGT)/$(1)/fp/default/libzcal.a: $$($(1)_LIB)
+	@mkdir -p $$(@D)
+	cp $$< $$@
+$(TGT)/$(1)/fp/min/libzcal.a: $$($(1)_MIN_OBJS)
+	@mkdir -p $$(@D)
+	@rm -f $$@
+	$(ARM_AR) rcs $$@ $$^
+$(TGT)/$(1)/fp/%.o: $(TT)/footprint/%.c $(TT)/footprint/footprint.h $(TGT)/e2e/e2e_data.h $(TGT)/e2e/e2e_ref.h $(LIB_HDRS) $(TT)/rt.h | target-deps
+	@mkdir -p $$(@D)
+	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) -std=c99 -Wall -Wextra -Werror -Wdouble-promotion -ffp-contract=off -Os -g \
+	  -Iinclude -I$(TT) -I$(TGT)/e2e -c $$< -o $$@
+$(TGT)/$(1)/fp/%/calib_only.elf: $(TGT)/$(1)/fp/calib_only.o $(TGT)/$(1)/fp/%/libzcal.a $$($(1)_RT) $$($(1)_LD) $(TT)/sections.ld
+	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$< $$(@D)/libzcal.a -lm -o $$@
+$(TGT)/$(1)/fp/%/calib_blob.elf: $(TGT)/$(1)/fp/calib_blob.o $(TGT)/$(1)/fp/%/libzcal.a $$($(1)_RT) $$($(1)_LD) $(TT)/sections.ld
+	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$< $$(@D)/libzcal.a -lm -o $$@
+$(TGT)/$(1)/fp/%/everything.elf: $(TGT)/$(1)/fp/calib_blob.o $(TGT)/$(1)/fp/%/libzcal.a $$($(1)_RT) $$($(1)_LD) $(TT)/sections.ld
+	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) $$(TGT_KEEP_PUBLIC) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$< $$(@D)/libzcal.a -lm -o $$@
+# The runs: exit 0 (result within the tolerances), instructions at the marks.
+$(TGT)/$(1)/fp/%.log: $(TGT)/$(1)/fp/%.elf $(TGT)/icount.so
+	@$(TT)/run.sh $$($(1)_BOARD) $$< $$@.tmp $(TGT_TIMEOUT) \
+	  -plugin $(TGT)/icount.so,out=$$(@:.log=.icount),mark=$$$$($(ARM_NM) $$< | awk '$$$$3 == "zt_mark" {print $$$$1}')
+	@mv $$@.tmp $$@
+# Stack: the call-graph worst of each program's entry points.
+$(TGT)/$(1)/fp/default/stack-%.txt: $$($(1)_OBJS) $(TT)/tools/stackgraph.awk include/zcal.h
+	@mkdir -p $$(@D)
+	awk -f $(TT)/tools/stackgraph.awk -v entries="$$(FP_ENTRIES_$$*)" $$($(1)_OBJS:.o=.ci) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	@mv $$@.tmp $$@
+$(TGT)/$(1)/fp/min/stack-%.txt: $$($(1)_MIN_OBJS) $(TT)/tools/stackgraph.awk include/zcal.h
+	@mkdir -p $$(@D)
+	awk -f $(TT)/tools/stackgraph.awk -v entries="$$(FP_ENTRIES_$$*)" $$($(1)_MIN_OBJS:.o=.ci) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	@mv $$@.tmp $$@
+$(1)_FP_FILES := $$(foreach v,$(FP_VARIANTS),$$(foreach p,$(FP_PROGS),$(TGT)/$(1)/fp/$$(v)/$$(p).elf)) \
+                 $$(foreach v,default min,$$(foreach p,$(FP_PROGS),$(TGT)/$(1)/fp/$$(v)/stack-$$(p).txt)) \
+                 $$(foreach v,default min,$$(foreach p,$(FP_RUNS),$(TGT)/$(1)/fp/$$(v)/$$(p).log))
+$(TGT)/$(1)/footprint.txt: $$($(1)_FP_FILES) $(TT)/tools/footprint.sh $(TT)/tools/mapsize.awk
+	ARM_NM=$(ARM_NM) $(TT)/tools/footprint.sh $(TGT)/$(1)/fp "$(FP_VARIANTS)" "$(FP_PROGS)" "$(TGT_MIN_DEFS)" > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	@mv $$@.tmp $$@
+	@grep '^fp-summary' $$@
+.PHONY: target-footprint-$(1)
+target-footprint-$(1): target-$(1) $(TGT)/$(1)/footprint.txt
+target-test-$(1): target-footprint-$(1)
+endef
+$(foreach t,$(FP_TARGETS),$(eval $(call FP_RULES,$(t))))
+$(foreach t,$(FP_TARGETS),$(foreach k,$(FP_KNOBS),$(eval $(call FP_KNOB_RULES,$(t),$(k)))))
 
 # ---- all of it, then the figures --------------------------------------------
 target-test: $(addprefix target-test-,$(TARGETS))

@@ -319,6 +319,31 @@ static void clear_rejections(const zcal_calib *s)
     }
 }
 
+/* The further starts this build has (zcal_config.h): the radial camera, the
+ * focal search; each leaves its poses in the workspace. */
+static zcal_status further_start(const zcal_calib *s, const zcal_options *opt, start_kind kind,
+                                 zcal_camera *cam, zcal_init_kind *ik)
+{
+#if ZCAL_WITH_RADIAL_START
+    if (kind == START_RADIAL) {
+        *ik = ZCAL_INIT_RADIAL;
+        return zcal_start_radial_camera(s, opt, cam);
+    }
+#endif
+#if ZCAL_WITH_FOCAL_SEARCH
+    if (kind == START_SEARCH) {
+        *ik = ZCAL_INIT_SEARCH;
+        return zcal_start_search(s, opt, cam);
+    }
+#endif
+    (void)s;
+    (void)opt;
+    (void)kind;
+    (void)cam;
+    *ik = ZCAL_INIT_NONE;
+    return ZCAL_ERR_NOT_BUILT; /* not reached: make_attempts() lists the starts built */
+}
+
 /* One start (start.c) into the workspace and s->priv: intrinsics, every
  * pose, k1 k2. */
 static zcal_status run_start(zcal_calib *s, const zcal_options *opt, start_kind kind)
@@ -340,12 +365,8 @@ static zcal_status run_start(zcal_calib *s, const zcal_options *opt, start_kind 
         ik = ZCAL_INIT_GUESS;
     } else if (kind == START_CLOSED) {
         st = zcal_start_closed(s, opt, &cam, &ik);
-    } else if (kind == START_RADIAL) {
-        st = zcal_start_radial_camera(s, opt, &cam);
-        ik = ZCAL_INIT_RADIAL;
     } else {
-        st = zcal_start_search(s, opt, &cam);
-        ik = ZCAL_INIT_SEARCH;
+        st = further_start(s, opt, kind, &cam, &ik);
     }
     if (st == ZCAL_OK && (kind == START_GUESS || kind == START_CLOSED)) {
         st = zcal_start_poses(s, &cam);
@@ -435,9 +456,11 @@ zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_options *opt, zcal_r
     } else {
         /* the closed form, or where it cannot answer, the focal search */
         st = run_start(s, opt, START_CLOSED);
+#if ZCAL_WITH_FOCAL_SEARCH
         if (st == ZCAL_ERR_PARALLEL_VIEWS && run_start(s, opt, START_SEARCH) == ZCAL_OK) {
             st = ZCAL_OK;
         }
+#endif
     }
     if (st != ZCAL_OK) {
         return discard_estimate(s, st);
@@ -640,6 +663,7 @@ static zcal_status refine_run(zcal_calib *s, const zcal_options *opt, zcal_resul
         if (st != ZCAL_OK) {
             return st;
         }
+#if ZCAL_WITH_ROBUST
         if ((opt->flags & ZCAL_FLAG_ROBUST) == 0u || round >= opt->robust_rounds) {
             break;
         }
@@ -653,6 +677,9 @@ static zcal_status refine_run(zcal_calib *s, const zcal_options *opt, zcal_resul
                 break;
             }
         }
+#else
+        break; /* no robust rounds in this build (the options check refused the flag) */
+#endif
     }
     st = judge_domain(s, opt, &cam, &rep, &dom);
     if (st != ZCAL_OK) {
@@ -683,8 +710,9 @@ zcal_status zcal_calib_refine(zcal_calib *s, const zcal_options *opt, zcal_resul
 }
 
 /* The starts a solve tries, in order: the caller's guess (if given), the
- * closed form, the radial camera, the focal search (start.c); ZCAL_MAX_STARTS
- * (calib.h) bounds them. */
+ * closed form, the radial camera, the focal search (start.c), each of the
+ * last two when the build has it (zcal_config.h); ZCAL_MAX_STARTS (calib.h)
+ * bounds them. */
 static uint32_t make_attempts(const zcal_options *opt, start_kind kinds[ZCAL_MAX_STARTS])
 {
     uint32_t n = 0;
@@ -693,9 +721,16 @@ static uint32_t make_attempts(const zcal_options *opt, start_kind kinds[ZCAL_MAX
         n += 1u;
     }
     kinds[n] = START_CLOSED;
-    kinds[n + 1u] = START_RADIAL;
-    kinds[n + 2u] = START_SEARCH;
-    return n + 3u;
+    n += 1u;
+#if ZCAL_WITH_RADIAL_START
+    kinds[n] = START_RADIAL;
+    n += 1u;
+#endif
+#if ZCAL_WITH_FOCAL_SEARCH
+    kinds[n] = START_SEARCH;
+    n += 1u;
+#endif
+    return n;
 }
 
 /* Is this result good enough to stop trying starts? Not when its RMS is

@@ -159,7 +159,8 @@ static zcal_status workspace_check(const zcal_calib *s)
 }
 
 /* The options: known model and flags, finite and in-range values, a usable
- * guess where the flags read it (calib.h). */
+ * guess where the flags read it (calib.h); then whether this build has what
+ * they ask for (ZCAL_WITH_ROBUST). */
 static zcal_status options_check(const zcal_options *opt)
 {
     const uint32_t known = ZCAL_FLAG_SKEW | ZCAL_FLAG_FIX_ASPECT | ZCAL_FLAG_FIX_PRINCIPAL_POINT |
@@ -199,6 +200,11 @@ static zcal_status options_check(const zcal_options *opt)
             return ZCAL_ERR_ARG; /* a ratio whose square over- or underflows */
         }
     }
+#if !ZCAL_WITH_ROBUST
+    if ((opt->flags & ZCAL_FLAG_ROBUST) != 0u) {
+        return ZCAL_ERR_NOT_BUILT; /* valid options, but this build has no robust rounds */
+    }
+#endif
     return ZCAL_OK;
 }
 

@@ -16,11 +16,15 @@
  *    unchanged). The residual is invariant to h -> s h, so J h = 0 and J^T J
  *    is singular along h; adding rho h h^T / |h|^2 (rho = mean diagonal)
  *    removes that one direction without changing the step orthogonal to h.
+ *    Built unless ZCAL_WITH_HOMOGRAPHY_ML is 0 (zcal_config.h): the DLT's h
+ *    is then the answer.
  */
 #include "homography.h"
 
 #include "linalg.h"
+#if ZCAL_WITH_HOMOGRAPHY_ML
 #include "lm.h"
+#endif
 
 static zcal_status make_norm(const zcal_board_src *b, uint32_t n, zcal_point_norm *t)
 {
@@ -210,6 +214,7 @@ zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal
     return ZCAL_OK;
 }
 
+#if ZCAL_WITH_HOMOGRAPHY_ML
 /* Cost sum |e|^2 of h (normalised coordinates); -1 if some point maps to
  * w <= 0 (the point crosses the vanishing line: not a valid board view). */
 static zcal_real ml_cost(const zcal_real h[9], const zcal_board_src *board, const zcal_point2 *image,
@@ -343,6 +348,8 @@ static zcal_status ml_trial(const zcal_real *M, const zcal_real g[9], const zcal
     return ZCAL_OK;
 }
 
+#endif /* ZCAL_WITH_HOMOGRAPHY_ML */
+
 /* The ML problem of one view, in normalised coordinates. */
 typedef struct ml_problem {
     const zcal_board_src *board;
@@ -351,6 +358,7 @@ typedef struct ml_problem {
     const zcal_point_norm *tb, *ti;
 } ml_problem;
 
+#if ZCAL_WITH_HOMOGRAPHY_ML
 /* One LM iteration from h (cost *cost): trials until one lowers the cost or
  * a stop test holds (*done = 1: converged). M and F are 81-real scratch. */
 static zcal_status ml_iteration(const ml_problem *p, zcal_real h[9], zcal_real *cost,
@@ -418,6 +426,8 @@ static zcal_status ml_refine(zcal_real h[9], const ml_problem *p, zcal_real *M, 
     return zcal_lm_cost_at_floor(cost, p->n, ZR(1)) ? ZCAL_OK : ZCAL_ERR_NO_CONVERGENCE;
 }
 
+#endif /* ZCAL_WITH_HOMOGRAPHY_ML */
+
 zcal_status zcal_homography_estimate(const zcal_point2 *board, const zcal_point2 *image, uint32_t n,
                                      zcal_real H[9], zcal_homography_info *info)
 {
@@ -476,6 +486,24 @@ static zcal_status dlt(const ml_problem *p, zcal_real *M, zcal_real *F, zcal_rea
     }
     return ZCAL_OK;
 }
+
+#if !ZCAL_WITH_HOMOGRAPHY_ML
+/* The test the ML refinement's cost makes at every step, for the DLT alone:
+ * w > 0 at every point. Points on both sides of the vanishing line are a
+ * mirror image, not a view of the board. */
+static zcal_status dlt_in_front(const ml_problem *p, const zcal_real h[9])
+{
+    uint32_t i;
+    for (i = 0; i < p->n; ++i) {
+        zcal_real X, Y;
+        board_norm(p->tb, p->board, i, &X, &Y);
+        if (!(h[6] * X + h[7] * Y + h[8] > ZR(0))) {
+            return ZCAL_ERR_DEGENERATE_VIEW;
+        }
+    }
+    return ZCAL_OK;
+}
+#endif
 
 /* Pixel homography out = Ti^-1 h Tb, scaled so that out[8] = 1 unless the
  * board origin lies (nearly) on the vanishing line compared with the points:
@@ -554,9 +582,15 @@ zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *
     p.tb = &vn->board;
     p.ti = &vn->image;
     st = dlt(&p, M, F, h, sv, &sweeps);
+#if ZCAL_WITH_HOMOGRAPHY_ML
     if (st == ZCAL_OK) {
         st = ml_refine(h, &p, M, F, &iters);
     }
+#else
+    if (st == ZCAL_OK) {
+        st = dlt_in_front(&p, h);
+    }
+#endif
     if (st == ZCAL_OK) {
         st = denormalise(&p, h, out);
     }

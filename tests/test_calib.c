@@ -417,7 +417,9 @@ static void test_workspace_formula(void **state)
     zt_seed(&r, 55);
     assert_int_equal(zt_add_views(&s, &cam, NV, ZCAL_TEST_COLS, ZCAL_TEST_ROWS, 0.2, &r, NULL), NV);
     zcal_options_default(&o);
-    o.flags |= ZCAL_FLAG_ROBUST;
+#if ZCAL_WITH_ROBUST
+    o.flags |= ZCAL_FLAG_ROBUST; /* its outlier masks are written too */
+#endif
     ZT_STATUS(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
     for (i = need; i < sizeof ws - (size_t)(base - ws); ++i) {
         assert_int_equal(base[i], 0xA5);
@@ -649,6 +651,8 @@ static void test_fold_inside_data(void **state)
     zcal_result res;
     unsigned v;
     (void)state;
+    /* the closed form cannot start this lens: a further start must */
+    ZT_NEEDS(ZCAL_WITH_RADIAL_START || ZCAL_WITH_FOCAL_SEARCH);
     init_session(&s, &cam, 8);
     for (v = 0; v < 8; ++v) {
         const double ang = 6.283185307179586 * v / 8;
@@ -786,9 +790,10 @@ static void test_weak_flag(void **state)
 }
 
 /* retry_rms = 0 makes the solve try every start (closed form, radial
- * camera, focal search); on a problem they all solve, the lowest cost is the
- * default's solution, and the workspace ends in the state of that start
- * (it is run again when a later one was not better). */
+ * camera, focal search, as many as the build has: ZT_STARTS); on a problem
+ * they all solve, the lowest cost is the default's solution, and the
+ * workspace ends in the state of that start (it is run again when a later
+ * one was not better). */
 static void test_every_start(void **state)
 {
     const zt_camera cam = {700, 705, 335, 230, 0, {-0.3, 0.1, 5e-4, -3e-4, 0}, 640, 480};
@@ -809,7 +814,7 @@ static void test_every_start(void **state)
     assert_int_equal(one.init, ZCAL_INIT_ZHANG);
     o.retry_rms = 0;
     ZT_STATUS(zcal_calib_solve(&s, &o, &all), ZCAL_OK);
-    assert_int_equal(all.starts, 3);
+    assert_int_equal(all.starts, ZT_STARTS);
     /* the same minimum, to the precision's own resolution of it */
     ZT_NEAR(all.rms, one.rms, ZT_TOL_RECOVER * (double)one.rms);
     ZT_NEAR(all.camera.fx, one.camera.fx, ZT_TOL_RECOVER * (double)one.camera.fx);
@@ -822,7 +827,8 @@ static void test_every_start(void **state)
 
 /* Views whose planes are all parallel: the closed form cannot start, the
  * focal search can; whether the intrinsics are determined is then decided
- * on the Schur complement (they are not). */
+ * on the Schur complement (they are not). A build without the focal search
+ * (ZCAL_WITH_FOCAL_SEARCH 0) answers with the closed form's own verdict. */
 static void test_start_when_closed_form_fails(void **state)
 {
     const zt_camera cam = {800, 800, 320, 240, 0, {0, 0, 0, 0, 0}, 640, 480};
@@ -840,9 +846,15 @@ static void test_start_when_closed_form_fails(void **state)
     }
     zcal_options_default(&o);
     o.dist = ZCAL_DIST_NONE;
+#if ZCAL_WITH_FOCAL_SEARCH
     ZT_STATUS(zcal_calib_initialize(&s, &o, &res), ZCAL_OK);
     assert_int_equal(res.init, ZCAL_INIT_SEARCH);
     ZT_STATUS(zcal_calib_refine(&s, &o, &res), ZCAL_ERR_PARALLEL_VIEWS);
+#else
+    ZT_STATUS(zcal_calib_initialize(&s, &o, &res), ZCAL_ERR_PARALLEL_VIEWS);
+    ZT_STATUS(zcal_calib_refine(&s, &o, &res), ZCAL_ERR_STATE); /* no estimate was made */
+#endif
+    ZT_STATUS(zcal_calib_solve(&s, &o, &res), ZCAL_ERR_PARALLEL_VIEWS);
 }
 
 int main(void)

@@ -111,7 +111,7 @@ static void test_status_names(void **state)
         "ZCAL_ERR_STATE", "ZCAL_ERR_TOO_MANY_OUTLIERS", "ZCAL_ERR_BLOB_SIZE",
         "ZCAL_ERR_BLOB_MAGIC", "ZCAL_ERR_BLOB_VERSION", "ZCAL_ERR_BLOB_CRC",
         "ZCAL_ERR_BLOB_CONTENT", "ZCAL_ERR_BEYOND_VALID_RADIUS", "ZCAL_ERR_CORRUPT",
-        "ZCAL_ERR_OPTIONS_MISMATCH"};
+        "ZCAL_ERR_OPTIONS_MISMATCH", "ZCAL_ERR_NOT_BUILT"};
     /* Values outside the enum that every ABI can hold: arm-none-eabi (AAPCS)
      * makes zcal_status one signed byte, so 1000 would not survive the
      * conversion there. The int extremes are tried only where the enum is an
@@ -1318,7 +1318,7 @@ static zcal_status tc_noisy_session(zcal_calib *s, unsigned char *ws, size_t byt
 static void check_refined_fields(const zcal_result *r, const zcal_options *opt, int solve, const char *what)
 {
     const uint32_t known = ZCAL_RESULT_WEAK | ZCAL_RESULT_CORNERS_BEYOND_VALID | ZCAL_RESULT_FOLD_IN_DATA;
-    const uint32_t max_starts = (opt->flags & ZCAL_FLAG_USE_GUESS) != 0u ? 4u : 3u;
+    const uint32_t max_starts = ZT_STARTS + ((opt->flags & ZCAL_FLAG_USE_GUESS) != 0u ? 1u : 0u);
     zcal_real vr, rd;
     int weak;
     if ((r->flags & ~known) != 0u) fail_msg("%s: flags 0x%x outside the defined bits", what, (unsigned)r->flags);
@@ -1410,7 +1410,8 @@ static void test_solve_result_fields(void **state)
     CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
     check_refined_fields(&res, &o, 1, "solve, NO_DIST_CHECK");
 
-    /* noisy (0.3 px): with retry_rms 0 every start runs, 3 without a guess and 4 with one */
+    /* noisy (0.3 px): with retry_rms 0 every start runs, ZT_STARTS without a guess (3 in
+     * the default build) and one more with one */
     CHECK_ST(tc_noisy_session(&s, tc_ws, TC_WS_BYTES, 0.3), ZCAL_OK);
     CHECK_ST(zcal_calib_solve(&s, &opt, &res), ZCAL_OK);
     check_refined_fields(&res, &opt, 1, "solve, noisy");
@@ -1422,13 +1423,13 @@ static void test_solve_result_fields(void **state)
      * dtoa heap, which this program cannot spare */
     print_message("noisy, retry_rms 0: %u starts, best %s, flags 0x%x\n", (unsigned)res.starts,
                   zcal_init_str(res.init), (unsigned)res.flags);
-    assert_int_equal(res.starts, 3u);
+    assert_int_equal(res.starts, ZT_STARTS);
     o.flags = ZCAL_FLAG_USE_GUESS;
     zs_camera(&o.guess);
     o.guess.valid_radius = (zcal_real)-1; /* "valid_radius ignored" in the guess */
     CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
     check_refined_fields(&res, &o, 1, "solve, noisy, guess, retry_rms 0");
-    assert_int_equal(res.starts, 4u);
+    assert_int_equal(res.starts, ZT_STARTS + 1u);
     /* a good guess and the default retry_rms: the guess is the only start */
     o.retry_rms = opt.retry_rms;
     CHECK_ST(zcal_calib_solve(&s, &o, &res), ZCAL_OK);
@@ -1501,6 +1502,10 @@ static void test_point_outlier_contract(void **state)
     CHECK_ST(tc_session(&s, tc_ws, TC_WS_BYTES, ZS_NV), ZCAL_OK);
     CHECK_ST(zcal_calib_point_outlier(&s, 0, 0, &out), ZCAL_ERR_STATE); /* no solve yet */
     opt.flags = ZCAL_FLAG_ROBUST;
+#if !ZCAL_WITH_ROBUST
+    CHECK_ST(zcal_calib_solve(&s, &opt, &res), ZCAL_ERR_NOT_BUILT);
+    opt.flags = 0; /* no point is ever rejected in this build */
+#endif
     CHECK_ST(zcal_calib_solve(&s, &opt, &res), ZCAL_OK);
     CHECK_ST(zcal_calib_point_outlier(NULL, 0, 0, &out), ZCAL_ERR_NULL);
     CHECK_ST(zcal_calib_point_outlier(&s, 0, 0, NULL), ZCAL_ERR_NULL);

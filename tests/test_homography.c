@@ -31,8 +31,27 @@ static double h_distance(const zcal_real Hz[9], const double H[9], unsigned cols
     return worst;
 }
 
-static void check_exact(const zt_camera *c, zt_rng *r, unsigned trials, double tol)
+/* Without the maximum-likelihood refinement (ZCAL_WITH_HOMOGRAPHY_ML 0) the
+ * float DLT alone does not reach the noise-free tolerances, which are the
+ * ML's: such a build prints the error it reaches and skips (test-minimal). */
+#if !ZCAL_WITH_HOMOGRAPHY_ML && defined(ZCAL_REAL_FLOAT)
+#define TH_DLT_ONLY_FLOAT 1
+#else
+#define TH_DLT_ONLY_FLOAT 0
+#endif
+
+static void dlt_only_skip(double worst_ratio)
 {
+    print_message("float, DLT alone (ZCAL_WITH_HOMOGRAPHY_ML 0): worst error %.3g times the ML's "
+                  "tolerance, which is not claimed: skipped\n", worst_ratio);
+    skip();
+}
+
+/* Noise-free views of c: H within tol (pixels) of the truth; returns the
+ * worst error over tol. */
+static double check_exact(const zt_camera *c, zt_rng *r, unsigned trials, double tol)
+{
+    double worst = 0.0;
     unsigned t;
     for (t = 0; t < trials; ++t) {
         zcal_point2 b[ZCAL_TEST_POINTS], im[ZCAL_TEST_POINTS];
@@ -45,19 +64,22 @@ static void check_exact(const zt_camera *c, zt_rng *r, unsigned trials, double t
         ZT_STATUS(zcal_homography_estimate(b, im, ZCAL_TEST_POINTS, H, &info), ZCAL_OK);
         zt_homography(c, &p, Ht);
         d = h_distance(H, Ht, ZCAL_TEST_COLS, ZCAL_TEST_ROWS);
-        if (!(d <= tol)) {
+        worst = fmax(worst, d / tol);
+        if (!TH_DLT_ONLY_FLOAT && !(d <= tol)) {
             fail_msg("%s: homography off by %.3g px (tol %.3g), image %ux%u", ZT_PREC, d, tol,
                      c->width, c->height);
         }
         assert_true(info.svd_sweeps >= 1 && info.svd_sweeps <= ZCAL_SVD_MAX_SWEEPS);
-        assert_true(info.ml_iterations <= ZCAL_HOMOGRAPHY_MAX_ITER);
+        assert_true(info.ml_iterations <= (ZCAL_WITH_HOMOGRAPHY_ML ? ZCAL_HOMOGRAPHY_MAX_ITER : 0));
         assert_true(info.rcond > 0 && info.rcond <= 1);
         ZT_NEAR(H[8], 1.0, 1e-6);
     }
+    return worst;
 }
 
 static void test_exact_on_random_cameras(void **state)
 {
+    double worst = 0.0;
     zt_rng r;
     unsigned k;
     (void)state;
@@ -65,7 +87,10 @@ static void test_exact_on_random_cameras(void **state)
     for (k = 0; k < (ZCAL_TEST_H_TRIALS * 3 + 3) / 4; ++k) {
         zt_camera c;
         zt_random_camera(&r, ZT_SKEW, &c);
-        check_exact(&c, &r, 5, ZT_TOL_H_PX * c.width / 4000.0 + ZT_TOL_H_PX * 0.1);
+        worst = fmax(worst, check_exact(&c, &r, 5, ZT_TOL_H_PX * c.width / 4000.0 + ZT_TOL_H_PX * 0.1));
+    }
+    if (TH_DLT_ONLY_FLOAT) {
+        dlt_only_skip(worst);
     }
 }
 
@@ -76,9 +101,13 @@ static void test_float_accuracy_4000px(void **state)
 {
     const zt_camera c = {3600, 3610, 2010, 1490, 0, {0, 0, 0, 0, 0}, 4000, 3000};
     zt_rng r;
+    double worst;
     (void)state;
     zt_seed(&r, 31);
-    check_exact(&c, &r, ZCAL_TEST_H_TRIALS, ZT_TOL_H_PX);
+    worst = check_exact(&c, &r, ZCAL_TEST_H_TRIALS, ZT_TOL_H_PX);
+    if (TH_DLT_ONLY_FLOAT) {
+        dlt_only_skip(worst);
+    }
 }
 
 /* With noise the ML estimate minimises the image error: its RMS can be no
@@ -89,6 +118,7 @@ static void test_ml_is_optimal_under_noise(void **state)
     zt_rng r;
     unsigned t;
     (void)state;
+    ZT_NEEDS(ZCAL_WITH_HOMOGRAPHY_ML);
     zt_seed(&r, 32);
     for (t = 0; t < ZCAL_TEST_H_TRIALS; ++t) {
         zcal_point2 b[ZCAL_TEST_POINTS], im[ZCAL_TEST_POINTS];
@@ -138,6 +168,9 @@ static void test_many_points(void **state)
     }
     ZT_STATUS(zcal_homography_estimate(big_b, big_i, n, H, NULL), ZCAL_OK);
     zt_homography(&c, &p, Ht);
+    if (TH_DLT_ONLY_FLOAT) {
+        dlt_only_skip(h_distance(H, Ht, 120, 80) / (ZT_TOL_H_PX * 20));
+    }
     assert_true(h_distance(H, Ht, 120, 80) < ZT_TOL_H_PX * 20);
 }
 

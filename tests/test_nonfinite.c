@@ -503,7 +503,11 @@ static const zcal_status doc_solve[] = {ZCAL_ERR_NULL, ZCAL_ERR_STATE, ZCAL_ERR_
                                         ZCAL_ERR_TOO_FEW_VIEWS, ZCAL_ERR_PARALLEL_VIEWS, ZCAL_ERR_DEGENERATE_VIEW,
                                         ZCAL_ERR_NO_CONVERGENCE, ZCAL_ERR_SINGULAR, ZCAL_ERR_PURE_TRANSLATION,
                                         ZCAL_ERR_BEHIND_CAMERA, ZCAL_ERR_DISTORTION_NOT_INVERTIBLE,
-                                        ZCAL_ERR_TOO_MANY_OUTLIERS};
+                                        ZCAL_ERR_TOO_MANY_OUTLIERS
+#if !ZCAL_WITH_ROBUST
+                                        , ZCAL_ERR_NOT_BUILT /* valid robust options, no robust mode */
+#endif
+};
 
 static unsigned char tn_ws[ZCAL_WORKSPACE_BYTES(ZS_NV, ZS_NP)];
 

@@ -73,6 +73,23 @@ static zcal_status solve(zcal_calib *s, uint32_t flags, zcal_result *res)
     return zcal_calib_solve(s, &o, res);
 }
 
+/* A build without robust mode (ZCAL_WITH_ROBUST 0) refuses the flag with
+ * ZCAL_ERR_NOT_BUILT and solves without it; the tests of robust mode are
+ * then skipped, visibly. */
+static void needs_robust(void)
+{
+#if !ZCAL_WITH_ROBUST
+    zcal_calib s;
+    zcal_result res;
+    zt_rng r;
+    zt_seed(&r, 60);
+    make_data(&r);
+    ZT_STATUS(solve(&s, ZCAL_FLAG_ROBUST, &res), ZCAL_ERR_NOT_BUILT);
+    ZT_STATUS(solve(&s, 0, &res), ZCAL_OK);
+#endif
+    ZT_NEEDS(ZCAL_WITH_ROBUST);
+}
+
 /* Acceptance: with 2% of the corners displaced 5-20 px, robust
  * mode recovers the clean focal within 0.05% and the principal point within
  * 0.5 px, and flags at least 90% of the displaced corners. */
@@ -84,6 +101,7 @@ static void test_displaced_corners(void **state)
     zt_rng r;
     unsigned trial;
     (void)state;
+    needs_robust();
     for (trial = 0; trial < trials; ++trial) {
         zcal_calib s;
         zcal_result clean, plain, robust;
@@ -131,6 +149,7 @@ static void test_clean_data_untouched(void **state)
     zcal_result plain, robust;
     zt_rng r;
     (void)state;
+    needs_robust();
     zt_seed(&r, 70);
     make_data(&r);
     ZT_STATUS(solve(&s, 0, &plain), ZCAL_OK);
@@ -149,6 +168,7 @@ static void test_bad_view_rejected(void **state)
     zt_rng r;
     unsigned j;
     (void)state;
+    needs_robust();
     zt_seed(&r, 71);
     make_data(&r);
     for (j = 0; j < RB_POINTS; ++j) { /* view 3: corners shuffled along rows by one square */

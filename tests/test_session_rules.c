@@ -348,6 +348,14 @@ static void test_refused_call_changes_nothing(void **state)
     bad.robust_rounds = 0;
     bad.flags = ZCAL_FLAG_ROBUST;
     ZT_STATUS(zcal_calib_refine(&t.s, &bad, &res), ZCAL_ERR_ARG);
+#if !ZCAL_WITH_ROBUST
+    /* valid options this build cannot serve: refused, like any other */
+    bad = o;
+    bad.flags = ZCAL_FLAG_ROBUST;
+    ZT_STATUS(zcal_calib_refine(&t.s, &bad, &res), ZCAL_ERR_NOT_BUILT);
+    ZT_STATUS(zcal_calib_solve(&t.s, &bad, &res), ZCAL_ERR_NOT_BUILT);
+    ZT_STATUS(zcal_calib_initialize(&t.s, &bad, &res), ZCAL_ERR_NOT_BUILT);
+#endif
     bad = o;
     bad.flags = ZCAL_FLAG_USE_GUESS;
     bad.guess.fx = bad.guess.fy = 800;
@@ -518,7 +526,7 @@ static void test_refine_guess_must_match(void **state)
     ZT_STATUS(zcal_calib_solve(&t.s, &o, &res), ZCAL_OK);
     ZT_STATUS(zcal_calib_refine(&t.s, &o, &res), ZCAL_OK);
     o.flags |= ZCAL_FLAG_ROBUST;
-    ZT_STATUS(zcal_calib_refine(&t.s, &o, &res), ZCAL_OK);
+    ZT_STATUS(zcal_calib_refine(&t.s, &o, &res), ZCAL_WITH_ROBUST ? ZCAL_OK : ZCAL_ERR_NOT_BUILT);
     sr_close(&t);
 }
 
@@ -577,6 +585,7 @@ static void test_robust_small_views(void **state)
     zcal_result res;
     unsigned v, k;
     (void)state;
+    ZT_NEEDS(ZCAL_WITH_ROBUST);
     memset(pinhole.dist, 0, sizeof pinhole.dist);
     sr_make_views_of(&pinhole, 0.1, 19);
     ZT_STATUS(zcal_calib_init(&s, &cfg, ws, sizeof ws), ZCAL_OK);
@@ -623,7 +632,8 @@ static void test_documented_limits(void **state)
     o.robust_rounds = 101;
     ZT_STATUS(zcal_calib_solve(&s, &o, &res), ZCAL_ERR_ARG);
     o.robust_rounds = 100;
-    ZT_STATUS(zcal_calib_solve(&s, &o, &res), ZCAL_ERR_TOO_FEW_VIEWS); /* options accepted */
+    /* options accepted (a build without robust mode refuses them before the views) */
+    ZT_STATUS(zcal_calib_solve(&s, &o, &res), ZCAL_WITH_ROBUST ? ZCAL_ERR_TOO_FEW_VIEWS : ZCAL_ERR_NOT_BUILT);
     o.flags = ZCAL_FLAG_FIX_ASPECT;
     o.guess.fx = ZCAL_REAL_MIN;
     o.guess.fy = ZCAL_REAL_MAX;
@@ -670,6 +680,14 @@ static void test_documented_domain(void **state)
             if (st != ZCAL_OK) fail_msg("focal %g seed %u: %s", focal[k], seed, zcal_status_str(st));
             ZT_NEAR(res.camera.fx, focal[k], 6.0 * res.std.fx + 1e-3 * focal[k]);
         }
+    }
+#ifdef ZCAL_REAL_FLOAT
+    /* in float, huge board units (1e9) need the focal search's start */
+    ZT_NEEDS(ZCAL_WITH_FOCAL_SEARCH);
+#endif
+    for (seed = 1; seed <= scenes; ++seed) {
+        zcal_result res;
+        zcal_status st;
         for (k = 0; k < 4u; ++k) {
             st = sr_solve_scene(800, pitch[k], seed, &res);
             if (st != ZCAL_OK) fail_msg("pitch %g seed %u: %s", pitch[k], seed, zcal_status_str(st));

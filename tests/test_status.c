@@ -21,6 +21,13 @@ static void test_status_names_unique(void **state)
     assert_string_equal(zcal_status_str(ZCAL_OK), "ZCAL_OK");
     assert_string_equal(zcal_status_str(ZCAL_ERR_COLLINEAR), "ZCAL_ERR_COLLINEAR");
     assert_string_equal(zcal_status_str(ZCAL_ERR_BLOB_CONTENT), "ZCAL_ERR_BLOB_CONTENT");
+    assert_string_equal(zcal_status_str(ZCAL_ERR_NOT_BUILT), "ZCAL_ERR_NOT_BUILT");
+#if ZCAL_STATUS_MESSAGES
+    assert_string_equal(zcal_status_message(ZCAL_ERR_NOT_BUILT),
+                        "this build of zcal has the stage the call needs compiled out");
+#else
+    assert_string_equal(zcal_status_message(ZCAL_ERR_NOT_BUILT), "ZCAL_ERR_NOT_BUILT");
+#endif
     assert_string_equal(zcal_status_str((zcal_status)1), "ZCAL_ERR_UNKNOWN");
     assert_string_equal(zcal_status_str((zcal_status)-ZCAL_STATUS_COUNT), "ZCAL_ERR_UNKNOWN");
     assert_string_equal(zcal_status_message((zcal_status)-1000), "unknown status code");

@@ -58,6 +58,22 @@ int zt_quick(void);
 /* A loop count: full normally, quick under zt_quick() (test_config.h). */
 #define ZT_COUNT(full, quick) (zt_quick() ? (unsigned)(quick) : (unsigned)(full))
 
+/* Skip the running test, visibly (SKIPPED), when this build compiled out a
+ * stage it needs: ZT_NEEDS(ZCAL_WITH_ROBUST) where that knob is 0
+ * (zcal_config.h; make test-minimal builds every knob off). */
+#define ZT_NEEDS(cond)                                                                           \
+    do {                                                                                         \
+        if (!(cond)) {                                                                           \
+            print_message("needs %s (zcal_config.h), compiled out in this build: skipped\n",     \
+                          #cond);                                                                \
+            skip();                                                                              \
+        }                                                                                        \
+    } while (0)
+
+/* The starts zcal_calib_solve() tries at most without a guess in this build:
+ * the closed form, the radial camera, the focal search (zcal_config.h). */
+#define ZT_STARTS (1u + (unsigned)ZCAL_WITH_RADIAL_START + (unsigned)ZCAL_WITH_FOCAL_SEARCH)
+
 /* Add nviews random views of a cols x rows board (pitch 1) to a session.
  * Poses are written to poses[] when not NULL. Returns the number added. */
 unsigned zt_add_views(zcal_calib *s, const zt_camera *cam, unsigned nviews, unsigned cols,
