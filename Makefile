@@ -117,7 +117,7 @@ test-unit: $(TEST_BINS64) $(TEST_BINS32) $(README_EXAMPLES)
 TEST_SUITES += lib-check
 .PHONY: lib-check
 lib-check:
-	@scripts/check_lib.sh
+	@ZCAL_MIN_DEFS='$(ZCAL_MIN_DEFS)' scripts/check_lib.sh
 
 TEST_SUITES := test-unit $(TEST_SUITES)
 

@@ -7,7 +7,8 @@
 #                       under valgrind --error-exitcode=1 --leak-check=full
 #   make cppcheck       cppcheck (warning, style, performance, portability)
 #                       with the MISRA C:2012 addon over src/ and include/, for
-#                       the double and the float configuration; any finding
+#                       the double and the float configuration and the
+#                       smallest one (float, ZCAL_MIN_DEFS); any finding
 #                       not in tests/misra/suppressions.txt fails. Each
 #                       suppression is explained in tests/misra/deviations.md.
 #
@@ -132,10 +133,11 @@ CPPCHECK_FLAGS := --std=c99 --language=c --enable=warning,style,performance,port
 # of an older tree gave false MISRA 5.6 / 8.5 findings in the header.
 cppcheck: $(LIB_SRCS) $(LIB_HDRS) $(MISRA_DIR)/suppressions.txt
 	@rm -rf $(CPPCHECK_OUT)
-	@mkdir -p $(CPPCHECK_OUT)/f64 $(CPPCHECK_OUT)/f32
+	@mkdir -p $(CPPCHECK_OUT)/f64 $(CPPCHECK_OUT)/f32 $(CPPCHECK_OUT)/min
 	@fail=0; \
-	for cfg in f64 f32; do \
+	for cfg in f64 f32 min; do \
 	  def=-DZCAL_REAL_DOUBLE; [ $$cfg = f32 ] && def=-DZCAL_REAL_FLOAT; \
+	  [ $$cfg = min ] && def="-DZCAL_REAL_FLOAT $(ZCAL_MIN_DEFS)"; \
 	  if ! $(CPPCHECK) $(CPPCHECK_FLAGS) $$def --cppcheck-build-dir=$(CPPCHECK_OUT)/$$cfg \
 	       $(LIB_SRCS) >$(CPPCHECK_OUT)/$$cfg.log 2>&1; then fail=1; fi; \
 	  if [ -s $(CPPCHECK_OUT)/$$cfg.log ]; then fail=1; fi; \

@@ -295,8 +295,11 @@ $(foreach t,$(USE_TARGETS),$(eval $(call USE_RULES,$(t))))
 # workspace (nm -S); stack: the call-graph worst of the entry points the
 # program calls (tools/stackgraph.awk, default and min). calib_only and
 # calib_blob also run under QEMU (default and min) and check their result
-# against the host reference. All of it goes to footprint.txt, which
-# tools/report.sh turns into the footprint table (make target-report).
+# against the host reference, and fp_host.c runs the same calibration on the
+# host in double against the smallest configuration (build/minimal, made by
+# mk/check.mk), to compare with the default result without float rounding.
+# All of it goes to footprint.txt, which tools/report.sh turns into the
+# footprint table (make target-report).
 FP_TARGETS := m4f
 FP_PROGS   := calib_only calib_blob everything
 FP_RUNS    := calib_only calib_blob
@@ -355,11 +358,12 @@ $(TGT)/$(1)/fp/min/stack-%.txt: $$($(1)_MIN_OBJS) $(TT)/tools/stackgraph.awk inc
 	@mkdir -p $$(@D)
 	awk -f $(TT)/tools/stackgraph.awk -v entries="$$(FP_ENTRIES_$$*)" $$($(1)_MIN_OBJS:.o=.ci) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
 	@mv $$@.tmp $$@
-$(1)_FP_FILES := $$(foreach v,$(FP_VARIANTS),$$(foreach p,$(FP_PROGS),$(TGT)/$(1)/fp/$$(v)/$$(p).elf)) \
+$(1)_FP_FILES := $(TGT)/e2e/fp_host_min.txt \
+                 $$(foreach v,$(FP_VARIANTS),$$(foreach p,$(FP_PROGS),$(TGT)/$(1)/fp/$$(v)/$$(p).elf)) \
                  $$(foreach v,default min,$$(foreach p,$(FP_PROGS),$(TGT)/$(1)/fp/$$(v)/stack-$$(p).txt)) \
                  $$(foreach v,default min,$$(foreach p,$(FP_RUNS),$(TGT)/$(1)/fp/$$(v)/$$(p).log))
 $(TGT)/$(1)/footprint.txt: $$($(1)_FP_FILES) $(TT)/tools/footprint.sh $(TT)/tools/mapsize.awk
-	ARM_NM=$(ARM_NM) $(TT)/tools/footprint.sh $(TGT)/$(1)/fp "$(FP_VARIANTS)" "$(FP_PROGS)" "$(TGT_MIN_DEFS)" > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	ARM_NM=$(ARM_NM) $(TT)/tools/footprint.sh $(TGT)/$(1)/fp "$(FP_VARIANTS)" "$(FP_PROGS)" "$(TGT_MIN_DEFS)" $(TGT)/e2e/fp_host_min.txt > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
 	@mv $$@.tmp $$@
 	@grep '^fp-summary' $$@
 .PHONY: target-footprint-$(1)
@@ -367,6 +371,11 @@ target-footprint-$(1): target-$(1) $(TGT)/$(1)/footprint.txt
 target-test-$(1): target-footprint-$(1)
 endef
 $(foreach t,$(FP_TARGETS),$(eval $(call FP_RULES,$(t))))
+$(TGT)/e2e/fp_host_min: $(TT)/footprint/fp_host.c $(TT)/e2e/e2e_calib.h $(TGT)/e2e/e2e_data.h $(TGT)/e2e/e2e_ref.h $(BUILD)/minimal/libzcal.a $(LIB_HDRS)
+	$(HOST_CC) -std=c99 -Wall -Wextra -Werror -ffp-contract=off -O2 -Iinclude -I$(TT)/e2e -I$(TGT)/e2e $< $(BUILD)/minimal/libzcal.a -lm -o $@
+$(TGT)/e2e/fp_host_min.txt: $(TGT)/e2e/fp_host_min
+	$< > $@.tmp || { cat $@.tmp; rm -f $@.tmp; exit 1; }
+	@mv $@.tmp $@
 $(foreach t,$(FP_TARGETS),$(foreach k,$(FP_KNOBS),$(eval $(call FP_KNOB_RULES,$(t),$(k)))))
 
 # ---- all of it, then the figures --------------------------------------------

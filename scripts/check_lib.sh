@@ -1,6 +1,7 @@
 #!/bin/sh
 # Library hygiene, for every compiler (gcc, clang) x optimisation (-O0, -O2)
-# x precision (double, float):
+# x precision (double, float), and at -O2 the smallest configuration
+# (ZCAL_MIN_DEFS from the Makefile: every optional stage compiled out):
 #  - builds clean with the strict warning set (-Werror);
 #  - no allocator symbol among the undefined symbols (nm -u);
 #  - .data + .bss of the library objects is 0 bytes.
@@ -17,10 +18,14 @@ fail=0
 for cc in gcc clang; do
   command -v $cc >/dev/null || { echo "check_lib: $cc not found" >&2; exit 1; }
   for opt in -O0 -O2; do
-    for prec in f64 f32; do
+    precs="f64 f32"
+    [ $opt = -O2 ] && [ -n "${ZCAL_MIN_DEFS:-}" ] && precs="f64 f32 min-f64 min-f32"
+    for prec in $precs; do
       d=build/check/$cc$opt-$prec
       rm -rf "$d"; mkdir -p "$d"
-      def=""; [ $prec = f32 ] && def=-DZCAL_REAL_FLOAT
+      def=""
+      case $prec in *f32) def=-DZCAL_REAL_FLOAT ;; esac
+      case $prec in min-*) def="$def $ZCAL_MIN_DEFS" ;; esac
       for f in src/*.c; do
         $cc $WARN -ffp-contract=off $opt $def -Iinclude -Isrc -c "$f" -o "$d/$(basename "$f" .c).o"
       done
@@ -56,5 +61,5 @@ readme_map=$(sed -n '/^| `src\/` file | what |/,/^$/p' README.md)
 for f in $present; do
   echo "$readme_map" | grep -q "\`$f\`" || { echo "check_lib: README.md's src/ map does not name $f"; fail=1; }
 done
-[ $fail = 0 ] && echo "lib-check: gcc+clang x -O0,-O2 x double,float: clean build, no allocator, .data+.bss = 0; longest function in src/ $longest lines (limit $maxlines); docs/DESIGN.md and README.md source maps = src/ ($(echo "$present" | wc -l) files)"
+[ $fail = 0 ] && echo "lib-check: gcc+clang x -O0,-O2 x double,float${ZCAL_MIN_DEFS:+ (and -O2 smallest configuration)}: clean build, no allocator, .data+.bss = 0; longest function in src/ $longest lines (limit $maxlines); docs/DESIGN.md and README.md source maps = src/ ($(echo "$present" | wc -l) files)"
 exit $fail

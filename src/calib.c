@@ -474,7 +474,7 @@ zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_options *opt, zcal_r
  * differ by a translation only. */
 static zcal_status classify_degenerate(const zcal_calib *s)
 {
-    zcal_real R0[9], maxang = ZR(0);
+    zcal_real R0[9], cmin = ZR(1);
     uint32_t i, first = s->priv.n_views;
     for (i = 0; i < s->priv.n_views; ++i) {
         zcal_real R[9], c;
@@ -497,9 +497,13 @@ static zcal_status classify_degenerate(const zcal_calib *s)
         /* cos of the relative angle: (trace(R0^T R) - 1) / 2 */
         c = ZR(0.5) * (R0[0] * R[0] + R0[1] * R[1] + R0[2] * R[2] + R0[3] * R[3] + R0[4] * R[4] +
                        R0[5] * R[5] + R0[6] * R[6] + R0[7] * R[7] + R0[8] * R[8] - ZR(1));
-        maxang = zmax(maxang, zacos(zmax(ZR(-1), zmin(ZR(1), c))));
+        cmin = zmin(cmin, c);
     }
-    return maxang < ZR(0.01) ? ZCAL_ERR_PURE_TRANSLATION : ZCAL_ERR_PARALLEL_VIEWS;
+    /* Every relative angle below 0.01 rad, compared as cosines: the cosine
+     * falls as the angle grows, so the verdict is the angles' (but for
+     * rounding at the threshold) and the firmware links no acos (692 B on
+     * the Cortex-M4F). The constant is cos(0.01). */
+    return cmin > ZR(0.99995000041666528) ? ZCAL_ERR_PURE_TRANSLATION : ZCAL_ERR_PARALLEL_VIEWS;
 }
 
 /* Largest undistorted normalised radius of a used point at the current poses. */

@@ -19,7 +19,6 @@
 #define zsin sinf
 #define zcos cosf
 #define zatan2 atan2f
-#define zacos acosf
 /* Precision-specific tolerances, side by side with their double twins. */
 #define ZCAL_TOL_RANK ZR(2e-4)       /* relative singular value below which a system is rank-deficient */
 #define ZCAL_TOL_DUP ZR(1e-5)        /* normalised distance below which two points coincide */
@@ -40,7 +39,6 @@
 #define zsin sin
 #define zcos cos
 #define zatan2 atan2
-#define zacos acos
 #define ZCAL_TOL_RANK ZR(1e-9)
 #define ZCAL_TOL_DUP ZR(1e-9)
 #define ZCAL_TOL_COLLINEAR ZR(1e-8)

@@ -6,8 +6,10 @@
 #                                  fp_record (arm-none-eabi-nm -S)
 #   DIR/<variant>/stack-<program>.txt  tools/stackgraph.awk's entry lines
 #   DIR/<variant>/<program>.log    the QEMU run, and its .icount marks
+#   HOST                           fp_host.c's line (the smallest configuration
+#                                  on the host, in double)
 #
-#   tests/target/tools/footprint.sh DIR "VARIANTS" "PROGRAMS" "MIN-FLAGS"
+#   tests/target/tools/footprint.sh DIR "VARIANTS" "PROGRAMS" "MIN-FLAGS" HOST
 #
 # Prints mapsize.awk's lines with the variant in front of the program
 # ("fp default/calib_only zcal ..."), then per program and variant
@@ -17,11 +19,12 @@
 # and one fp-summary line per program. Fails when a map or an image is
 # missing, or a run did not pass.
 set -u
-dir=$1 variants=$2 progs=$3 minflags=$4
+dir=$1 variants=$2 progs=$3 minflags=$4 host=$5
 here=$(dirname "$0")
 NM=${ARM_NM:-arm-none-eabi-nm}
 fail=0
 echo "fp-config min $minflags"
+grep '^fp-host ' "$host" || { echo "footprint: $host: no fp-host line" >&2; fail=1; }
 for v in $variants; do
   for p in $progs; do
     m=$dir/$v/$p.map e=$dir/$v/$p.elf

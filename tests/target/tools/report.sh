@@ -7,6 +7,7 @@
 #   e2e.log          "zt-fig" lines of the end-to-end run (tests/target/e2e/e2e_target.c)
 #   e2e.icount       instruction counts at each zt_mark() (tools/icount.c)
 #   unit-summary.txt unit-test programs passed / run, exclusions
+#   footprint.txt    what a firmware links (tools/footprint.sh), where built
 #
 #   tests/target/tools/report.sh BUILD/target TARGET...
 set -u
@@ -53,6 +54,69 @@ use_rows() {
   echo "| Remap RAM, sample camera: ring of $strip source rows × $w + row table + the above | $(num $ring) + $tab + $((nrows + st_map + st_remap)) B; stack $(sk zcal_remap_row) B | ≤ the largest vertical spread of one output row + 2 = $span rows: $( [ "$strip" -le "$span" ] && echo met || echo "**missed** by $((strip - span)) rows") | same |"
   echo "| Stack: pose / undistort points / new camera (measured) | $(sk zcal_pose_planar) / $(sk zcal_undistort_points) / $(sk zcal_undistort_new_camera) B | — | same |"
   echo "| Use run checked against host double (poses of $nviews views, new camera, frame; streamed = whole-frame) | $( [ "$ok" -ge 1 ] && echo pass || echo '**fail**') | pass | $L/use.log |"
+}
+
+# The footprint of a firmware that calibrates (footprint.txt, made by
+# make target-footprint-<target>: tools/footprint.sh): the three programs in
+# the default and the smallest configuration, each knob's saving, and the
+# largest functions that calibrate-only keeps.
+fp_rows() {
+  t=$1 f=$2 L=$3
+  awk -v t="$t" -v L="$L" -v goal=24576 '
+    function num(n,   s, o) { s = sprintf("%d", n); o = ""; while (length(s) > 3) { o = "," substr(s, length(s) - 2) o; s = substr(s, 1, length(s) - 3) } return s o }
+    function sgn(n) { return (n < 0 ? "−" num(-n) : num(n)) }
+    function sci(n,   s) { s = sprintf("%.2g", n / 1e9); sub(/^-/, "−", s); return s }
+    $1 == "fp-config" && $2 == "min" { $1 = $2 = ""; sub(/^ +/, ""); minflags = $0 }
+    $1 == "fp" && $3 == "zcal" { z[$2] = $4; zr[$2] = $5 }
+    $1 == "fp" && $3 == "runtime" { id = $2; rt[id] = $4; $1 = $2 = $3 = $4 = ""; sub(/^ +/, ""); rtn[id] = $0 }
+    $1 == "fp-ram" { lib[$2] = $4; ses[$2] = $6; ws[$2] = $8; rec[$2] = $10 }
+    $1 == "fp-stack" { st[$2] = $3; ste[$2] = $4 }
+    $1 == "fp-run" { ok[$2] = $3; iv[$2] = $5; is[$2] = $7
+                     if (match($0, /minus host double: fx -?[0-9]+/)) { s = substr($0, RSTART, RLENGTH); sub(/.* /, "", s); dfx[$2] = s }
+                     if (match($0, /cx -?[0-9]+ cy/)) { s = substr($0, RSTART, RLENGTH); split(s, a, " "); dcx[$2] = a[2] }
+                     if (match($0, /iterations [0-9]+ starts/)) { s = substr($0, RSTART, RLENGTH); split(s, a, " "); it[$2] = a[2] } }
+    $1 == "fp-host" { host = $0; sub(/^fp-host /, "", host) }
+    $1 == "fpfn" && $2 == "min/calib_only" { sub(/^\.text\./, "", $4); fn = fn (nf++ ? ", " : "") $4 " " num($3) " B (" $5 ")" }
+    $1 == "fpobj" && $2 == "min/calib_only" { ob = ob (no++ ? ", " : "") $3 " " num($4) }
+    END {
+      split("calib_only calib_blob everything", P, " ")
+      name["calib_only"] = "calibrate only (init, add_view, options_default, solve)"
+      name["calib_blob"] = "calibrate + blob (+ blob_from_result, _write, _read)"
+      name["everything"] = "everything (every public function kept)"
+      print "| Program | Configuration | Flash: the library | + C library it brings in | RAM: library + session + workspace (20 × 54, grid) | Stack, call graph (deepest entry point) | Goal |"
+      print "|---|---|---:|---:|---:|---:|---|"
+      for (i = 1; i <= 3; i++) for (c = 1; c <= 2; c++) {
+        v = (c == 1 ? "default" : "min"); k = v "/" P[i]
+        g = "—"
+        if (P[i] == "calib_only" && t == "m4f") g = (z[k] <= goal ? sprintf("≤ 24 KiB: met (%d%% of the goal)", int(100 * z[k] / goal + 0.5)) : sprintf("≤ 24 KiB: **missed** by %s B (%d%%)", num(z[k] - goal), int(100 * (z[k] - goal) / goal + 0.5)))
+        printf "| %s | %s | %s B | %s B | %s + %s + %s B%s | %s B (%s) | %s |\n", (c == 1 ? name[P[i]] : ""), (c == 1 ? "default" : "smallest"), num(z[k]), num(rt[k]),
+               num(lib[k] + zr[k]), num(ses[k]), num(ws[k]), (rec[k] > 0 ? " (+ " num(rec[k]) " B blob record)" : ""), num(st[k]), ste[k], g
+      }
+      printf "\nThe smallest configuration is `%s`. Reproduce: `make target-footprint-%s` → %s/footprint.txt (`fp <configuration>/<program> zcal` flash and .data + .bss, `runtime`, `fp-ram`, `fp-stack`).\n", minflags, t, L
+      printf "\nRuns under QEMU (calib_only; calib_blob gives the same), against the host double result: default %s, fx %s relative, cx %s px, %s LM iterations, %s + %s instructions (views + solve); smallest %s, fx %s, cx %s px, %s LM iterations, %s + %s instructions (%s/fp/<configuration>/calib_only.log, .icount). The smallest configuration on the host in double (tests/target/footprint/fp_host.c) against the default result: %s.\n",
+             ok["default/calib_only"], sci(dfx["default/calib_only"]), sci(dcx["default/calib_only"]), it["default/calib_only"], num(iv["default/calib_only"]), num(is["default/calib_only"]),
+             ok["min/calib_only"], sci(dfx["min/calib_only"]), sci(dcx["min/calib_only"]), it["min/calib_only"], num(iv["min/calib_only"]), num(is["min/calib_only"]), L, host
+      lost["NDEBUG"] = "ZCAL_ASSERT (internal invariants only; no input reaches one) and newlib'"'"'s `__assert_func`, `abort`, `signal`"
+      lost["ZCAL_STATUS_MESSAGES"] = "the English sentence of `zcal_status_message()` (it returns the name)"
+      lost["ZCAL_WITH_ROBUST"] = "robust mode: `ZCAL_FLAG_ROBUST` returns `ZCAL_ERR_NOT_BUILT`"
+      lost["ZCAL_WITH_HOMOGRAPHY_ML"] = "the ML homography: the DLT'"'"'s is used (float: 1.6× the noise-free error at 4000 px, 13× with 20,000 points; the calibration on the sample views: same result in double, more LM iterations in float, see above)"
+      lost["ZCAL_WITH_RADIAL_START"] = "the radial-camera start: strongly distorted lenses with the principal point off centre can end in a local minimum"
+      lost["ZCAL_WITH_FOCAL_SEARCH"] = "the focal search: view sets the closed form cannot start fail (`ZCAL_ERR_PARALLEL_VIEWS`); in float, boards of 1e9 units per square fail"
+      print ""
+      print "| Knob off (alone, the rest default) | calibrate only saves | calibrate + blob | everything | What is lost |"
+      print "|---|---:|---:|---:|---|"
+      n = split("NDEBUG ZCAL_STATUS_MESSAGES ZCAL_WITH_ROBUST ZCAL_WITH_HOMOGRAPHY_ML ZCAL_WITH_RADIAL_START ZCAL_WITH_FOCAL_SEARCH", K, " ")
+      for (j = 1; j <= n; j++) {
+        row = "| `" (K[j] == "NDEBUG" ? "-DNDEBUG" : "-D" K[j] "=0") "` |"
+        for (i = 1; i <= 3; i++) {
+          d = z["default/" P[i]] - z[K[j] "/" P[i]]; r = rt["default/" P[i]] - rt[K[j] "/" P[i]]
+          row = row " " sgn(d) " B" (r != 0 ? " + " sgn(r) " B C library" : "") " |"
+        }
+        print row " " lost[K[j]] " |"
+      }
+      printf "\nCalibrate only, smallest configuration, largest functions kept (%s): %s; per object: %s.\n", L "/footprint.txt `fpfn`", fn, ob
+      printf "\nThe C library it brings in (smallest configuration): %s.\n", rtn["min/calib_only"]
+    }' "$f"
 }
 
 nv=$(sed -n 's/^zt-fig views //p' "$dir/$1/e2e.log" 2>/dev/null | tail -n 1)
@@ -119,9 +183,9 @@ for t in "$@"; do
   L="build/target/$t"
   echo "| Figure | Measured | Goal | Reproduce |"
   echo "|---|---|---|---|"
-  echo "| Library flash, .text + .rodata | $(num $flash) B ($(kib $flash)): $(num $text) + $(num $rodata) | $( [ "$t" = m4f ] && echo "≤ 24 KiB: $(goal $flash 24576 B)" || echo "—") | \`make target-$t\` → \`size $t TOTAL\` in $L/lib-check.txt |"
+  echo "| Library flash, .text + .rodata | $(num $flash) B ($(kib $flash)): $(num $text) + $(num $rodata) | $( [ -s "$d/footprint.txt" ] && echo "— (the 24 KiB goal is calibrate-only's: footprint table below)" || echo "—") | \`make target-$t\` → \`size $t TOTAL\` in $L/lib-check.txt |"
   if [ -n "$ndebug" ]; then
-    echo "| … built with -DNDEBUG -DZCAL_STATUS_MESSAGES=0 (no asserts, no status sentences) | $(num $ndebug) B ($(kib $ndebug)) | $( [ "$t" = m4f ] && echo "≤ 24 KiB: $(goal $ndebug 24576 B)") | \`make target-$t\` → $L/lib-check-min.txt |"
+    echo "| … every object in the smallest configuration (every optional stage off, no asserts, no status sentences; linked or not) | $(num $ndebug) B ($(kib $ndebug)) | — | \`make target-$t\` → $L/lib-check-min.txt |"
   fi
   echo "| Library RAM, .data + .bss | $((data + bss)) B | 0: $( [ $((data + bss)) = 0 ] && echo met || echo '**missed**') | same; \`arm-none-eabi-nm -u\`: no allocator symbol |"
   echo "| Workspace, 20 views × 54 points | $(num $ws) B board points stored; $(num $wsg) B grid session | $( [ "$prec" = float ] && echo "≤ 16 KiB: stored $(goal $ws 16384 B); grid $(goal $wsg 16384 B)" || echo "— (double)") | \`make target-e2e-$t\` → \`zt-fig workspace_20x54*\` in $L/e2e.log (ZCAL_WORKSPACE_BYTES as compiled for the target) |"
@@ -157,6 +221,14 @@ for t in "$@"; do
   echo "- flash, largest functions: $big; per object (text + rodata): $(awk -v t="$t" '$1 == "size" && $3 != "TOTAL" { printf "%s%s %d", (n++ ? ", " : ""), $3, $4 + $5 }' "$d/lib-check.txt")"
   echo "- deepest stack path (disassembly, bytes per frame): $(awk -v w="${wc_elf#* }" '$1 == "entry" && $2 == w { $1 = $2 = $3 = ""; sub(/^ +/, ""); print }' "$d/stack-elf.txt")"
   echo
+  if [ -s "$d/footprint.txt" ]; then
+    echo "Footprint of a firmware that calibrates ($t): what three programs (tests/target/footprint/) link of"
+    echo "zcal with \`--gc-sections\`. Flash: the library's input sections in the link map (alignment padding"
+    echo "not counted); \"C library it brings in\": the libc/libm members the library's references pull in."
+    echo
+    fp_rows "$t" "$d/footprint.txt" "$L" || fail=1
+    echo
+  fi
   echo "<details><summary>Stack per public entry point, bytes ($t)</summary>"
   echo
   echo "| Entry point | call graph (library) | disassembly (all code) | measured |"
