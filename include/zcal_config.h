@@ -138,59 +138,75 @@ typedef double zcal_real;
  * the default, today's behaviour) or 0 (compiled out; with the firmware's
  * -ffunction-sections and --gc-sections its code is not linked). A call
  * that needs a stage the build left out returns ZCAL_ERR_NOT_BUILT. The
- * bytes each knob saves are measured on the Cortex-M4F by
- * `make target-footprint-m4f` (docs/FIRMWARE.md section 2.1). */
+ * bytes each knob saves are those of a firmware that calibrates, on the
+ * Cortex-M4F at -Os (float), measured by `make target-footprint-m4f`
+ * (docs/FIRMWARE.md section 2). All of them off, with -DNDEBUG and
+ * ZCAL_STATUS_MESSAGES 0, is the smallest configuration: 22.4 KB of flash
+ * for init + add_view + solve instead of 29.4 KB. `make test-minimal` builds
+ * and tests it on the host. */
 
-/** Robust mode: the outlier rounds of ZCAL_FLAG_ROBUST (robust.c). 0:
- *  zcal_calib_initialize(), _refine() and _solve() refuse the flag with
- *  ZCAL_ERR_NOT_BUILT; no point or view is ever rejected. */
+/** Robust mode: the outlier rounds of ZCAL_FLAG_ROBUST (robust.c). 0 saves
+ *  0.9 KB: zcal_calib_initialize(), _refine() and _solve() refuse the flag
+ *  with ZCAL_ERR_NOT_BUILT; no point or view is ever rejected. */
 #ifndef ZCAL_WITH_ROBUST
 #define ZCAL_WITH_ROBUST 1
 #endif
 
 /** The maximum-likelihood refinement of each homography (LM on the image
  *  error after the normalised DLT; zcal_homography_estimate() and every
- *  view a session adds). 0: the normalised DLT's homography is used as it
- *  is (zcal_homography_info.ml_iterations 0). The session's own LM refines
- *  every pose and the intrinsics on the reprojection error anyway, so a
- *  calibration loses little: the homographies only start it (measured on
- *  OpenCV's sample views, docs/FIRMWARE.md section 2.1); a caller of
- *  zcal_homography_estimate() gets the algebraic rather than the
- *  maximum-likelihood estimate. */
+ *  view a session adds). 0 saves 1.3 KB: the normalised DLT's homography
+ *  is used as it is (zcal_homography_info.ml_iterations 0). The session's
+ *  own LM refines every pose and the intrinsics on the reprojection error,
+ *  so a calibration loses little: on OpenCV's 13 sample views the double
+ *  build ends within 2e-10 relative of the default result (the same
+ *  minimum); the float build on the Cortex-M4F needs 11 LM iterations
+ *  instead of 6 (19.8 M instructions instead of 12.9 M) and ends 9e-6
+ *  relative from the host's fx instead of 6e-7, within the float build's
+ *  tolerance. A caller of zcal_homography_estimate() gets the algebraic
+ *  estimate: in float, noise-free, up to 1.7 times the error the ML build
+ *  is held to at 4000 px, 13 times with 20,000 points
+ *  (tests/test_homography.c under make test-minimal). */
 #ifndef ZCAL_WITH_HOMOGRAPHY_ML
 #define ZCAL_WITH_HOMOGRAPHY_ML 1
 #endif
 
 /** The radial-camera start of zcal_calib_solve() (start_radial.c): its
  *  second start, tried only when the first gives no solution or one that
- *  looks like a local minimum. 0: strongly distorted lenses with the
- *  principal point off centre can end in such a minimum (a higher RMS, or
- *  a failed solve) where the default build reaches the true one. */
+ *  looks like a local minimum. 0 saves 4.0 KB: strongly distorted lenses
+ *  with the principal point off centre can end in such a minimum (a higher
+ *  RMS, or a failed solve) where the default build reaches the true one;
+ *  with the focal search off too, a lens the closed form cannot start is
+ *  not solved at all (tests/test_calib.c, the fold inside the data). */
 #ifndef ZCAL_WITH_RADIAL_START
 #define ZCAL_WITH_RADIAL_START 1
 #endif
 
 /** The focal-length search (start.c): the start of zcal_calib_initialize()
  *  when Zhang's closed form and its fallback cannot answer, and the last
- *  start zcal_calib_solve() tries. 0: such view sets fail with
- *  ZCAL_ERR_PARALLEL_VIEWS (or the closed form's own status), and solve has
- *  one retry start fewer. */
+ *  start zcal_calib_solve() tries. 0 saves 0.7 KB: such view sets fail with
+ *  ZCAL_ERR_PARALLEL_VIEWS (the closed form's status), and solve has one
+ *  retry start fewer. The float build's documented domain (zcal.h) then
+ *  ends below board squares of 1e9 units, where the other starts end in a
+ *  wrong minimum (tests/test_session_rules.c). */
 #ifndef ZCAL_WITH_FOCAL_SEARCH
 #define ZCAL_WITH_FOCAL_SEARCH 1
 #endif
 
 /* ---- Status messages -------------------------------------------------------
  * ZCAL_STATUS_MESSAGES 1: zcal_status_message() returns an English sentence
- * per status (about 1.3 KB of .rodata); 0: it returns the status name, as
- * zcal_status_str() does, and the sentences are not compiled in. */
+ * per status (1.4 KB of .rodata, linked only where zcal_status_message() is
+ * called); 0: it returns the status name, as zcal_status_str() does, and
+ * the sentences are not compiled in. */
 #ifndef ZCAL_STATUS_MESSAGES
 #define ZCAL_STATUS_MESSAGES 1
 #endif
 
 /* ---- Assertions -------------------------------------------------------------
  * ZCAL_ASSERT(x) guards internal invariants only (never caller mistakes:
- * those return a status). Default: the C library's assert(). Define
- * ZCAL_ASSERT(x) yourself (e.g. to a fault handler) or to ((void)0). */
+ * those return a status). Default: the C library's assert() (-DNDEBUG
+ * removes it: 137 B of a calibrating firmware, and 811 B of newlib's
+ * __assert_func, abort and signal on the Cortex-M4F). Define ZCAL_ASSERT(x)
+ * yourself (e.g. to a fault handler) or to ((void)0). */
 #ifndef ZCAL_ASSERT
 #include <assert.h>
 #define ZCAL_ASSERT(x) assert(x)
