@@ -99,7 +99,7 @@ fp_rows() {
       lost["NDEBUG"] = "ZCAL_ASSERT (internal invariants only; no input reaches one) and newlib'"'"'s `__assert_func`, `abort`, `signal`"
       lost["ZCAL_STATUS_MESSAGES"] = "the English sentence of `zcal_status_message()` (it returns the name)"
       lost["ZCAL_WITH_ROBUST"] = "robust mode: `ZCAL_FLAG_ROBUST` returns `ZCAL_ERR_NOT_BUILT`"
-      lost["ZCAL_WITH_HOMOGRAPHY_ML"] = "the ML homography: the DLT'"'"'s is used (float: 1.6× the noise-free error at 4000 px, 13× with 20,000 points; the calibration on the sample views: same result in double, more LM iterations in float, see above)"
+      lost["ZCAL_WITH_HOMOGRAPHY_ML"] = "the ML homography: the DLT'"'"'s is used (float, noise-free: up to 1.7× the error the ML build is held to at 4000 px, 13× with 20,000 points (make test-minimal); the calibration on the sample views: same result in double, more LM iterations in float, see above)"
       lost["ZCAL_WITH_RADIAL_START"] = "the radial-camera start: strongly distorted lenses with the principal point off centre can end in a local minimum"
       lost["ZCAL_WITH_FOCAL_SEARCH"] = "the focal search: view sets the closed form cannot start fail (`ZCAL_ERR_PARALLEL_VIEWS`); in float, boards of 1e9 units per square fail"
       print ""
