@@ -81,12 +81,20 @@ typedef enum zcal_status {
                                            changed from outside the library */
     ZCAL_ERR_OPTIONS_MISMATCH = -28,  /**< zcal_calib_refine() given ZCAL_FLAG_USE_GUESS with a
                                            guess the session's estimate did not start from */
+    ZCAL_ERR_FLASH_GEOMETRY = -29,    /**< store: the zcal_flash geometry is invalid (unit, erase
+                                           block, slot placement or size; zcal_store.h) */
+    ZCAL_ERR_FLASH_IO = -30,          /**< store: a flash callback reported a failure */
+    ZCAL_ERR_FLASH_VERIFY = -31,      /**< store: the flash did not read back as erased or
+                                           programmed (worn or stuck bits) */
+    ZCAL_ERR_STORE_EMPTY = -32,       /**< store: both slots empty, nothing was ever saved */
+    ZCAL_ERR_STORE_CORRUPT = -33,     /**< store: no slot holds a valid record, and one is not
+                                           empty (an interrupted first save, or damaged flash) */
     ZCAL_STATUS_FORCE_INT32 = 0x7FFFFFFF /**< not a status: keeps the enum int-sized under
                                               -fshort-enums (arm-none-eabi's default ABI) */
 } zcal_status;
 
 /** Number of distinct status codes (0 down to the last error). */
-#define ZCAL_STATUS_COUNT 29
+#define ZCAL_STATUS_COUNT 34
 
 /**
  * @brief Name of a status code ("ZCAL_OK", "ZCAL_ERR_COLLINEAR", ...).

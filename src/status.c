@@ -36,12 +36,17 @@ static const char status_names[] =
     "ZCAL_ERR_BLOB_CONTENT\0"
     "ZCAL_ERR_BEYOND_VALID_RADIUS\0"
     "ZCAL_ERR_CORRUPT\0"
-    "ZCAL_ERR_OPTIONS_MISMATCH\0";
+    "ZCAL_ERR_OPTIONS_MISMATCH\0"
+    "ZCAL_ERR_FLASH_GEOMETRY\0"
+    "ZCAL_ERR_FLASH_IO\0"
+    "ZCAL_ERR_FLASH_VERIFY\0"
+    "ZCAL_ERR_STORE_EMPTY\0"
+    "ZCAL_ERR_STORE_CORRUPT\0";
 
 static const unsigned short status_name_at[ZCAL_STATUS_COUNT] = {
-    0, 8, 22, 35, 64, 83, 107, 133, 152, 169, 192, 217, 240, 264, 287, 311, 337, 361, 379, 414, 429, 456, 475, 495, 517, 535, 557, 586, 603};
+    0, 8, 22, 35, 64, 83, 107, 133, 152, 169, 192, 217, 240, 264, 287, 311, 337, 361, 379, 414, 429, 456, 475, 495, 517, 535, 557, 586, 603, 629, 653, 671, 693, 714};
 
-typedef char zcal_check_status_names[(sizeof status_names == 630) ? 1 : -1];
+typedef char zcal_check_status_names[(sizeof status_names == 738) ? 1 : -1];
 
 #if ZCAL_STATUS_MESSAGES
 static const char status_messages[] =
@@ -73,12 +78,17 @@ static const char status_messages[] =
     "stored calibration has invalid fields\0"
     "a point lies beyond the lens model's valid radius (where it folds)\0"
     "the session or its workspace was changed from outside zcal\0"
-    "refine was given a guess (USE_GUESS) the estimate did not start from\0";
+    "refine was given a guess (USE_GUESS) the estimate did not start from\0"
+    "the flash descriptor's geometry is invalid (unit, erase block, slots)\0"
+    "a flash callback reported a failure\0"
+    "the flash did not read back as erased or programmed (worn or stuck bits)\0"
+    "no calibration stored: both slots are empty\0"
+    "no slot holds a valid calibration record\0";
 
 static const unsigned short status_message_at[ZCAL_STATUS_COUNT] = {
-    0, 8, 35, 79, 132, 166, 196, 226, 267, 325, 363, 404, 447, 501, 536, 602, 668, 718, 759, 823, 869, 924, 964, 1002, 1051, 1089, 1127, 1194, 1253};
+    0, 8, 35, 79, 132, 166, 196, 226, 267, 325, 363, 404, 447, 501, 536, 602, 668, 718, 759, 823, 869, 924, 964, 1002, 1051, 1089, 1127, 1194, 1253, 1322, 1392, 1428, 1501, 1545};
 
-typedef char zcal_check_status_messages[(sizeof status_messages == 1323) ? 1 : -1];
+typedef char zcal_check_status_messages[(sizeof status_messages == 1587) ? 1 : -1];
 #endif
 
 /* Index of a status in the tables (0 for ZCAL_OK, 1 for -1, ...); -1 when unknown. */
