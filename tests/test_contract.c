@@ -29,7 +29,9 @@
 #include <string.h>
 
 #include "scene4.h"
+#include "simflash.h"
 #include "zcal.h"
+#include "zcal_store.h"
 #include "ztest.h"
 
 /* ==== The scene: tests/support/scene4.c =================================== */
@@ -111,7 +113,8 @@ static void test_status_names(void **state)
         "ZCAL_ERR_STATE", "ZCAL_ERR_TOO_MANY_OUTLIERS", "ZCAL_ERR_BLOB_SIZE",
         "ZCAL_ERR_BLOB_MAGIC", "ZCAL_ERR_BLOB_VERSION", "ZCAL_ERR_BLOB_CRC",
         "ZCAL_ERR_BLOB_CONTENT", "ZCAL_ERR_BEYOND_VALID_RADIUS", "ZCAL_ERR_CORRUPT",
-        "ZCAL_ERR_OPTIONS_MISMATCH"};
+        "ZCAL_ERR_OPTIONS_MISMATCH", "ZCAL_ERR_FLASH_GEOMETRY", "ZCAL_ERR_FLASH_IO",
+        "ZCAL_ERR_FLASH_VERIFY", "ZCAL_ERR_STORE_EMPTY", "ZCAL_ERR_STORE_CORRUPT"};
     /* Values outside the enum that every ABI can hold: arm-none-eabi (AAPCS)
      * makes zcal_status one signed byte, so 1000 would not survive the
      * conversion there. The int extremes are tried only where the enum is an
@@ -1628,6 +1631,234 @@ static void test_refusals_leave_session_intact(void **state)
     if (!same_result(&ra, &rb)) fail_msg("refused views or solve changed the result");
 }
 
+/* ==== Power-safe store (zcal_store.h) ============================================= */
+
+static unsigned char ts_mem[2048];
+static unsigned char ts_work[ZCAL_STORE_WORK_BYTES(8) + 16];
+static zt_flash ts_sim;
+
+/* A valid calibration to store. */
+static void ts_calib(zcal_blob_calib *c)
+{
+    memset(c, 0, sizeof *c);
+    zs_camera(&c->camera);
+    c->std.fx = c->std.fy = (zcal_real)0.5;
+    c->rms = (zcal_real)0.1;
+    c->sigma = (zcal_real)0.11;
+    c->image_width = ZS_W;
+    c->image_height = ZS_H;
+    c->dist = ZCAL_DIST_K1K2;
+    c->init = ZCAL_INIT_ZHANG;
+    c->stop = ZCAL_STOP_GTOL;
+}
+
+/* The good descriptor: unit 8, erase blocks of 256, slots of 512 at 0x08000000 and + 1024;
+ * the flash erased, one record saved in slot 0 when `one`. */
+static zcal_flash ts_flash(int one)
+{
+    zcal_flash d;
+    zt_flash_init(&ts_sim, ts_mem, 0x08000000u, sizeof ts_mem, 256, 8);
+    d = zt_flash_desc(&ts_sim, 0, 1024, 512);
+    if (one) {
+        zcal_blob_calib c;
+        ts_calib(&c);
+        CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, sizeof ts_work, NULL), ZCAL_OK);
+        zt_flash_reset(&ts_sim);
+    }
+    return d;
+}
+
+/* A callback failing with a positive code (any non-zero is a failure). */
+static int ts_read_fails(void *ctx, uint32_t addr, void *dst, uint32_t len)
+{
+    (void)ctx; (void)addr; (void)dst; (void)len;
+    return 7;
+}
+
+/* Save and load with descriptor d (work of `bytes`) refused with `want`:
+ * outputs untouched, no flash call made, the flash unchanged. */
+static void ts_refused(const char *what, const zcal_flash *d, size_t bytes, zcal_status want)
+{
+    static unsigned char before[sizeof ts_mem];
+    zcal_blob_calib c, out, out0;
+    zcal_store_info info, info0;
+    zcal_status st;
+    ts_calib(&c);
+    memcpy(before, ts_mem, sizeof ts_mem);
+    memset(&out, PAT, sizeof out);
+    memset(&info, PAT, sizeof info);
+    out0 = out;
+    info0 = info;
+    zt_flash_reset(&ts_sim);
+    st = zcal_store_save(d, &c, ZCAL_BLOB_REAL_F64, ts_work, bytes, &info);
+    if (st != want) fail_msg("%s: save returned %s, documented %s", what, zcal_status_str(st), zcal_status_str(want));
+    st = zcal_store_load(d, ts_work, bytes, &out, &info);
+    if (st != want) fail_msg("%s: load returned %s, documented %s", what, zcal_status_str(st), zcal_status_str(want));
+    UNCHANGED(out, out0);
+    UNCHANGED(info, info0);
+    assert_int_equal(ts_sim.reads + ts_sim.programs + ts_sim.erases, 0);
+    assert_memory_equal(ts_mem, before, sizeof ts_mem);
+}
+
+static void test_store_contract(void **state)
+{
+    const size_t wb = ZCAL_STORE_WORK_BYTES(8);
+    zcal_flash good = ts_flash(1), d;
+    zcal_blob_calib c, out, out0;
+    zcal_store_info info, info0;
+    static const uint32_t bad_units[] = {0, 3, 6, 12, 8192, 0x80000000u};
+    static const uint32_t bad_fmts[] = {0, 1, 2, 3, 5, 16, 0xFFFFFFFFu};
+    unsigned i;
+    (void)state;
+    ts_calib(&c);
+    memset(&out, PAT, sizeof out);
+    memset(&info, PAT, sizeof info);
+    out0 = out;
+    info0 = info;
+    /* NULLs */
+    CHECK_ST(zcal_store_save(NULL, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_store_save(&good, NULL, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_store_save(&good, &c, ZCAL_BLOB_REAL_F32, NULL, wb, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_store_load(NULL, ts_work, wb, &out, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_store_load(&good, NULL, wb, &out, &info), ZCAL_ERR_NULL);
+    CHECK_ST(zcal_store_load(&good, ts_work, wb, NULL, &info), ZCAL_ERR_NULL);
+    UNCHANGED(out, out0);
+    UNCHANGED(info, info0);
+    assert_int_equal(ts_sim.reads + ts_sim.programs + ts_sim.erases, 0);
+    d = good; d.read = NULL; ts_refused("read NULL", &d, wb, ZCAL_ERR_NULL);
+    d = good; d.program = NULL; ts_refused("program NULL", &d, wb, ZCAL_ERR_NULL);
+    d = good; d.erase = NULL; ts_refused("erase NULL", &d, wb, ZCAL_ERR_NULL);
+    /* real format (save only) */
+    for (i = 0; i < sizeof bad_fmts / sizeof bad_fmts[0]; i++) {
+        CHECK_ST(zcal_store_save(&good, &c, bad_fmts[i], ts_work, wb, &info), ZCAL_ERR_ARG);
+    }
+    c.camera.fx = -1; /* outside the blob's content rules */
+    CHECK_ST(zcal_store_save(&good, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_ARG);
+    ts_calib(&c);
+    UNCHANGED(info, info0);
+    assert_int_equal(ts_sim.reads + ts_sim.programs + ts_sim.erases, 0);
+    /* geometry: each rule broken alone */
+    for (i = 0; i < sizeof bad_units / sizeof bad_units[0]; i++) {
+        d = good; d.unit_bytes = bad_units[i]; ts_refused("unit", &d, sizeof ts_work, ZCAL_ERR_FLASH_GEOMETRY);
+    }
+    d = good; d.erase_bytes = 0; ts_refused("erase 0", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    d = good; d.erase_bytes = 260; d.slot_bytes = 520; d.slot_addr[1] = 0x08000000u + 1040;
+    ts_refused("erase block not whole units", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    d = good; d.slot_bytes = 0; ts_refused("slot 0 bytes", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    d = good; d.slot_bytes = 384; ts_refused("slot not whole blocks", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    d = good; d.erase_bytes = 64; d.slot_bytes = 192; /* < 208, the binary32 record */
+    ts_refused("slot smaller than a record", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    d = good; d.slot_addr[0] += 8; ts_refused("slot 0 not at a block", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    d = good; d.slot_addr[1] += 128; ts_refused("slot 1 not at a block", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    d = good; d.slot_addr[1] = d.slot_addr[0] + 256; ts_refused("slots overlap", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    d = good; d.slot_addr[1] = d.slot_addr[0] - 256; ts_refused("slots overlap (below)", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    d = good; d.slot_addr[1] = d.slot_addr[0]; ts_refused("same slot", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    d = good; d.slot_addr[1] = 0xFFFFFF00u; ts_refused("slot past 2^32", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    /* the work buffer: one byte short, then exactly enough */
+    ts_refused("work one byte short", &good, wb - 1u, ZCAL_ERR_WORKSPACE_TOO_SMALL);
+    ts_refused("work 0 bytes", &good, 0, ZCAL_ERR_WORKSPACE_TOO_SMALL);
+    CHECK_ST(zcal_store_load(&good, ts_work, wb, &out, NULL), ZCAL_OK);   /* info may be NULL */
+    CHECK_ST(zcal_store_save(&good, &c, ZCAL_BLOB_REAL_F64, ts_work, wb, NULL), ZCAL_OK);
+    /* a slot that holds a binary32 record but not a binary64 one: saves of binary32 only */
+    good = ts_flash(0);
+    d = good; d.slot_bytes = 256; d.slot_addr[1] = d.slot_addr[0] + 256;
+    zt_flash_reset(&ts_sim);
+    CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F64, ts_work, wb, &info), ZCAL_ERR_FLASH_GEOMETRY);
+    assert_int_equal(ts_sim.reads + ts_sim.programs + ts_sim.erases, 0);
+    CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_OK);
+    CHECK_ST(zcal_store_load(&d, ts_work, wb, &out, &info), ZCAL_OK);
+    /* slots at the top of the address space, unit 1 (the smallest) */
+    zt_flash_init(&ts_sim, ts_mem, 0xFFFFF800u, sizeof ts_mem, 1024, 1);
+    d = zt_flash_desc(&ts_sim, 1024, 0, 1024);
+    CHECK_ST(zcal_store_load(&d, ts_work, ZCAL_STORE_WORK_BYTES(1), &out, &info), ZCAL_ERR_STORE_EMPTY);
+    CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F64, ts_work, ZCAL_STORE_WORK_BYTES(1), &info), ZCAL_OK);
+    assert_int_equal(info.slot, 0);
+    assert_int_equal(ts_sim.violations, 0);
+}
+
+/* Callbacks that fail: ZCAL_ERR_FLASH_IO, outputs untouched; any non-zero return counts. */
+static void test_store_callback_contract(void **state)
+{
+    const size_t wb = ZCAL_STORE_WORK_BYTES(8);
+    zcal_flash d = ts_flash(1);
+    zcal_blob_calib c, out, out0;
+    zcal_store_info info, info0;
+    (void)state;
+    ts_calib(&c);
+    memset(&out, PAT, sizeof out);
+    memset(&info, PAT, sizeof info);
+    out0 = out;
+    info0 = info;
+    ts_sim.fail_read = 1;
+    CHECK_ST(zcal_store_load(&d, ts_work, wb, &out, &info), ZCAL_ERR_FLASH_IO);
+    zt_flash_reset(&ts_sim);
+    ts_sim.fail_read = 3; /* slot 1's header */
+    CHECK_ST(zcal_store_load(&d, ts_work, wb, &out, &info), ZCAL_ERR_FLASH_IO);
+    zt_flash_reset(&ts_sim);
+    ts_sim.fail_read = 2;
+    CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_FLASH_IO);
+    zt_flash_reset(&ts_sim);
+    ts_sim.fail_erase = 1;
+    CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_FLASH_IO);
+    zt_flash_reset(&ts_sim);
+    ts_sim.fail_program = 1;
+    CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_FLASH_IO);
+    zt_flash_reset(&ts_sim);
+    ts_sim.fail_program = 2;
+    CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_FLASH_IO);
+    d.read = ts_read_fails;
+    CHECK_ST(zcal_store_load(&d, ts_work, wb, &out, &info), ZCAL_ERR_FLASH_IO);
+    CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_FLASH_IO);
+    UNCHANGED(out, out0);
+    UNCHANGED(info, info0);
+    assert_int_equal(ts_sim.violations, 0);
+    /* the record of slot 0 survived every failed save */
+    d = zt_flash_desc(&ts_sim, 0, 1024, 512);
+    zt_flash_reset(&ts_sim);
+    CHECK_ST(zcal_store_load(&d, ts_work, wb, &out, &info), ZCAL_OK);
+    assert_int_equal(info.slot, 0);
+    assert_int_equal(info.sequence, 1);
+}
+
+/* The largest program unit: a record of 8 KiB (header and blob in one unit, the
+ * commit area in the next), where memory allows (host). */
+static void test_store_max_unit(void **state)
+{
+    const uint32_t u = ZCAL_STORE_MAX_UNIT;
+    const size_t wb = ZCAL_STORE_WORK_BYTES(ZCAL_STORE_MAX_UNIT);
+    unsigned char *m, *w;
+    zt_flash sim;
+    zcal_flash d;
+    zcal_blob_calib c, out;
+    zcal_store_info info;
+    (void)state;
+#ifdef ZCAL_TEST_SMALL
+    skip();
+#endif
+    assert_int_equal(wb, 2u * u);
+    m = (unsigned char *)malloc(4u * u);
+    w = (unsigned char *)malloc(wb);
+    if (m == NULL || w == NULL) {
+        free(m);
+        free(w);
+        print_message("no memory for the largest unit: skipped\n");
+        skip();
+        return;
+    }
+    ts_calib(&c);
+    zt_flash_init(&sim, m, 0, 4u * u, u, u);
+    d = zt_flash_desc(&sim, 0, 2u * u, 2u * u);
+    CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F64, w, wb - 1u, &info), ZCAL_ERR_WORKSPACE_TOO_SMALL);
+    CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F64, w, wb, &info), ZCAL_OK);
+    CHECK_ST(zcal_store_load(&d, w, wb, &out, &info), ZCAL_OK);
+    assert_int_equal(sim.violations, 0);
+    d.unit_bytes = 2u * u;
+    d.erase_bytes = 2u * u;
+    CHECK_ST(zcal_store_load(&d, w, wb, &out, &info), ZCAL_ERR_FLASH_GEOMETRY);
+    free(m);
+    free(w);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1657,6 +1888,9 @@ int main(void)
         cmocka_unit_test(test_point_outlier_contract),
         cmocka_unit_test(test_workspace_guards_and_alignment),
         cmocka_unit_test(test_refusals_leave_session_intact),
+        cmocka_unit_test(test_store_contract),
+        cmocka_unit_test(test_store_callback_contract),
+        cmocka_unit_test(test_store_max_unit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

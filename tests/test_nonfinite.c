@@ -12,7 +12,8 @@
  * The calibration session gets the same treatment for the grid pitch, a
  * sample of board and image coordinates (first, middle and last point of
  * the first and the last view) and every real of zcal_options that the
- * chosen flags make it use. Under emulation and valgrind (zt_quick) each
+ * chosen flags make it use; the store's save gets every real of the
+ * calibration it stores. Under emulation and valgrind (zt_quick) each
  * value and coordinate is put at one of those six places, a different one
  * for each pair, so that every value, coordinate and place is still used.
  *
@@ -31,7 +32,9 @@
 #include "scene4.h"
 #include "ztest.h"
 #include "zcal.h"
+#include "simflash.h"
 #include "zcal_pose.h"
+#include "zcal_store.h"
 #include "zcal_undistort.h"
 
 /* ==== The scene (tests/support/scene4.c), with a full lens for projection ==== */
@@ -959,6 +962,89 @@ static void test_nonfinite_new_camera_and_map(void **state)
     end();
 }
 
+/* ==== Power-safe store ======================================================== */
+
+/* Pointers to the 24 reals of a stored calibration: camera (with its valid
+ * radius), standard deviations (with std.valid_radius, which is not stored),
+ * rms, sigma. */
+#define CALIB_REALS 24
+static void calib_slots(zcal_blob_calib *c, zcal_real *p[CALIB_REALS])
+{
+    camera_slots(&c->camera, p);
+    camera_slots(&c->std, p + CAM_REALS);
+    p[22] = &c->rms;
+    p[23] = &c->sigma;
+}
+
+/* zcal_store_save() with each real of the calibration in turn replaced, in
+ * both real formats: a NaN or infinity is refused (the blob's rules), before
+ * any flash call, and a save that succeeds loads back finite, as written. */
+static void test_nonfinite_store(void **state)
+{
+    static const zcal_status doc_save[] = {ZCAL_ERR_NULL, ZCAL_ERR_ARG, ZCAL_ERR_NONFINITE,
+                                           ZCAL_ERR_FLASH_GEOMETRY, ZCAL_ERR_WORKSPACE_TOO_SMALL,
+                                           ZCAL_ERR_FLASH_IO, ZCAL_ERR_FLASH_VERIFY};
+    static unsigned char flash_mem[1024];
+    static unsigned char work[ZCAL_STORE_WORK_BYTES(8)];
+    static const uint32_t fmts[2] = {ZCAL_BLOB_REAL_F32, ZCAL_BLOB_REAL_F64};
+    int k, i, f;
+    (void)state;
+    begin();
+    for (f = 0; f < 2; f++) {
+        for (k = 0; k < NVALS; k++) {
+            for (i = 0; i < CALIB_REALS; i++) {
+                zt_flash sim;
+                zcal_flash d;
+                zcal_blob_calib c, back;
+                zcal_real *slot[CALIB_REALS], *bslot[CALIB_REALS];
+                zcal_store_info info, info0;
+                zcal_status st;
+                int j, fin = 1;
+                char what[48];
+                zt_flash_init(&sim, flash_mem, 0x08000000u, sizeof flash_mem, 256, 8);
+                d = zt_flash_desc(&sim, 0, 512, 512);
+                memset(&c, 0, sizeof c);
+                tn_camera(&c.camera);
+                c.std.fx = c.std.fy = (zcal_real)0.5;
+                c.std.cx = c.std.cy = (zcal_real)0.25;
+                for (j = 0; j < 5; j++) c.std.dist[j] = (zcal_real)0.001;
+                c.rms = (zcal_real)0.2;
+                c.sigma = (zcal_real)0.21;
+                c.image_width = ZS_W;
+                c.image_height = ZS_H;
+                c.dist = ZCAL_DIST_K1K2P1P2K3;
+                c.init = ZCAL_INIT_ZHANG;
+                c.stop = ZCAL_STOP_FTOL;
+                calib_slots(&c, slot);
+                *slot[i] = val(k);
+                snprintf(what, sizeof what, "%s%s (format %u)", i < CAM_REALS ? "camera." : (i < 22 ? "std." : ""),
+                         i < 2 * CAM_REALS ? cam_name[i % CAM_REALS] : (i == 22 ? "rms" : "sigma"),
+                         (unsigned)fmts[f]);
+                memset(&info, PAT, sizeof info);
+                info0 = info;
+                st = zcal_store_save(&d, &c, fmts[f], work, sizeof work, &info);
+                if (st != ZCAL_OK) {
+                    verdict("zcal_store_save", what, k, 1, st, doc_save, NLIST(doc_save), 1,
+                            memcmp(&info, &info0, sizeof info) == 0);
+                    if (sim.reads + sim.programs + sim.erases != 0)
+                        VIOLATION("zcal_store_save, %s = %s: refused after %lu flash calls\n", what, val_name[k],
+                                  sim.reads + sim.programs + sim.erases);
+                    continue;
+                }
+                /* std.valid_radius (i == 21) is not stored: any value is saved */
+                verdict("zcal_store_save", what, k, i != 21, st, doc_save, NLIST(doc_save), 1, 1);
+                st = zcal_store_load(&d, work, sizeof work, &back, &info);
+                calib_slots(&back, bslot);
+                for (j = 0; j < CALIB_REALS; j++) fin = fin && finite_r(*bslot[j]);
+                if (st != ZCAL_OK || !fin || info.slot != 0)
+                    VIOLATION("zcal_store_save, %s = %s: saved, then load %s, finite %d\n", what, val_name[k],
+                              zcal_status_str(st), fin);
+            }
+        }
+    }
+    end();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -973,6 +1059,7 @@ int main(void)
         cmocka_unit_test(test_nonfinite_pose),
         cmocka_unit_test(test_nonfinite_undistort_points),
         cmocka_unit_test(test_nonfinite_new_camera_and_map),
+        cmocka_unit_test(test_nonfinite_store),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
