@@ -13,6 +13,8 @@
 #   homography  zcal_homography_estimate on arbitrary points     (double, float)
 #   calib       zcal_calib_init/add_view/solve on arbitrary data (double, float)
 #   blob        zcal_blob_read (and zcal_blob_write) on any bytes (double, float)
+#   store       zcal_store_load on any flash image, then zcal_store_save on it,
+#               whole or with the power cut (double, float)
 #   sequence    random sequences of session calls, each checked against a
 #               shadow session (double, float)
 #   workspace   session calls on a workspace overwritten between calls
@@ -36,7 +38,7 @@ FUZZ_SAN   := -fsanitize=address,undefined,float-divide-by-zero,float-cast-overf
 FUZZ_CFLAGS := -std=c99 -g -O1 -ffp-contract=off -Wall -Wextra -Werror $(FUZZ_SAN) -Iinclude -Isrc
 FUZZ_CXXFLAGS := -std=c++17 -g -O1 -Wall -Wextra -Werror $(FUZZ_SAN) -Ihost_tools
 
-FUZZ_C_TARGETS := homography calib blob sequence workspace pose umap
+FUZZ_C_TARGETS := homography calib blob store sequence workspace pose umap
 FUZZ_TARGETS   := $(FUZZ_C_TARGETS) corners
 # Binaries: one per C target and precision, plus the C++ parser.
 FUZZ_BINS := $(foreach t,$(FUZZ_C_TARGETS),$(FUZZ_DIR)/bin/$(t)-f64 $(FUZZ_DIR)/bin/$(t)-f32) \
@@ -48,6 +50,7 @@ FUZZ_BINS := $(foreach t,$(FUZZ_C_TARGETS),$(FUZZ_DIR)/bin/$(t)-f64 $(FUZZ_DIR)/
 FUZZ_RUNS_homography ?= 300000
 FUZZ_RUNS_calib      ?= 30000
 FUZZ_RUNS_blob       ?= 2000000
+FUZZ_RUNS_store      ?= 1000000
 FUZZ_RUNS_sequence   ?= 1000000
 FUZZ_RUNS_workspace  ?= 1000000
 FUZZ_RUNS_corners    ?= 500000
@@ -60,6 +63,7 @@ FUZZ_SMOKE_SECONDS   ?= 8
 FUZZ_MAXLEN_homography := 4096
 FUZZ_MAXLEN_calib      := 8192
 FUZZ_MAXLEN_blob       := 512
+FUZZ_MAXLEN_store      := 2052
 FUZZ_MAXLEN_sequence   := 4096
 FUZZ_MAXLEN_workspace  := 4096
 FUZZ_MAXLEN_corners    := 4096
@@ -89,6 +93,15 @@ $(FUZZ_DIR)/bin/%-f64: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h tests/suppor
 $(FUZZ_DIR)/bin/%-f32: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h tests/support/synth.c tests/support/synth.h $(FUZZ_OBJ32)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -Itests/support -fsanitize=fuzzer -DZCAL_REAL_FLOAT $< tests/support/synth.c $(FUZZ_OBJ32) -lm -o $@
+# The store harness runs the store on the unit tests' simulated NOR flash
+# (tests/support/simflash.c).
+FUZZ_STORE_DEPS := tests/fuzz/fuzz_common.h tests/support/simflash.c tests/support/simflash.h tests/support/synth.c tests/support/synth.h
+$(FUZZ_DIR)/bin/store-f64: tests/fuzz/fuzz_store.c $(FUZZ_STORE_DEPS) $(FUZZ_OBJ64)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -Itests/support -fsanitize=fuzzer $< tests/support/simflash.c tests/support/synth.c $(FUZZ_OBJ64) -lm -o $@
+$(FUZZ_DIR)/bin/store-f32: tests/fuzz/fuzz_store.c $(FUZZ_STORE_DEPS) $(FUZZ_OBJ32)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -Itests/support -fsanitize=fuzzer -DZCAL_REAL_FLOAT $< tests/support/simflash.c tests/support/synth.c $(FUZZ_OBJ32) -lm -o $@
 # The session harnesses (sharing tests/fuzz/fuzz_session.h) spend their time
 # in the library's arithmetic. Comparison tracing there (trace-cmp, which
 # steers the fuzzer through parsers and magic values) made them 2.8 times
@@ -160,6 +173,7 @@ define fuzz_run_all
 	    homography) runs=$(FUZZ_RUNS_homography); ml=$(FUZZ_MAXLEN_homography);; \
 	    calib)      runs=$(FUZZ_RUNS_calib);      ml=$(FUZZ_MAXLEN_calib);; \
 	    blob)       runs=$(FUZZ_RUNS_blob);       ml=$(FUZZ_MAXLEN_blob);; \
+	    store)      runs=$(FUZZ_RUNS_store);      ml=$(FUZZ_MAXLEN_store);; \
 	    sequence)   runs=$(FUZZ_RUNS_sequence);   ml=$(FUZZ_MAXLEN_sequence);; \
 	    workspace)  runs=$(FUZZ_RUNS_workspace);  ml=$(FUZZ_MAXLEN_workspace);; \
 	    pose)       runs=$(FUZZ_RUNS_pose);       ml=$(FUZZ_MAXLEN_pose);; \

@@ -114,6 +114,12 @@ TGT_PUBLIC = $(shell grep -h -E '^[A-Za-z].*[ *]zcal_[a-z0-9_]+[$(tgt_lp)]' incl
 tgt_comma := ,
 TGT_KEEP_PUBLIC = $(foreach f,$(TGT_PUBLIC),-Wl$(tgt_comma)-u$(tgt_comma)$(f))
 
+# The library's one use of function pointers: the store's flash callbacks
+# (zcal_store.h). Both stack checks allow indirect calls in these files'
+# functions and nowhere else; a store entry point's figure is the library's
+# frames plus the deepest of the caller's callbacks.
+TGT_INDIRECT_SRCS := src/store.c
+
 TGT_TEST_NAMES := $(patsubst tests/%.c,%,$(sort $(wildcard tests/test_*.c)))
 TGT_SUPPORT    := $(sort $(wildcard tests/support/*.c))
 
@@ -175,7 +181,7 @@ $(TGT)/$(1)/lib-check.txt: $$($(1)_OBJS) $(TT)/tools/libcheck.sh
 	@cat $$@
 # Worst-case stack of every public entry point from the call graph (-Os).
 $(TGT)/$(1)/stack-graph.txt: $$($(1)_OBJS) $(TT)/tools/stackgraph.awk include/zcal.h
-	awk -f $(TT)/tools/stackgraph.awk -v entries="$$(TGT_PUBLIC)" $$(patsubst %.o,%.ci,$$($(1)_OBJS)) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	awk -f $(TT)/tools/stackgraph.awk -v entries="$$(TGT_PUBLIC)" -v indirect_ok="$(TGT_INDIRECT_SRCS)" $$(patsubst %.o,%.ci,$$($(1)_OBJS)) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
 	@mv $$@.tmp $$@
 
 $(TGT)/$(1)/tests/%.o: tests/%.c $(wildcard tests/support/*.h) $(LIB_HDRS) $(TGT_RT_HDRS) | target-deps
@@ -197,8 +203,10 @@ $(TGT)/$(1)/e2e.elf: $(TT)/e2e/e2e_target.c $(TGT)/e2e/e2e_data.h $(TGT)/e2e/e2e
 # Worst-case stack from the disassembly of the linked program: covers the
 # libc, libm and libgcc routines the library calls. The assertion-failure
 # exit (__assert_func, which prints and aborts) is not followed.
+# Indirect calls are allowed in the functions of TGT_INDIRECT_SRCS' objects.
 $(TGT)/$(1)/stack-elf.txt: $(TGT)/$(1)/e2e.elf $(TT)/tools/elfstack.awk
-	$(ARM_OBJDUMP) -d --no-show-raw-insn $$< | awk -f $(TT)/tools/elfstack.awk -v entries="$$(TGT_PUBLIC)" -v stop="__assert_func" > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	ok=$$$$($(ARM_NM) --defined-only $(patsubst src/%.c,$(TGT)/$(1)/lib/%.o,$(TGT_INDIRECT_SRCS)) | awk '$$$$2 ~ /^[tT]$$$$/ {print $$$$3}' | tr '\n' ' '); \
+	$(ARM_OBJDUMP) -d --no-show-raw-insn $$< | awk -f $(TT)/tools/elfstack.awk -v entries="$$(TGT_PUBLIC)" -v stop="__assert_func" -v indirect_ok="$$$$ok" > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
 	@mv $$@.tmp $$@
 $(TGT)/$(1)/desc.txt: mk/target.mk
 	@mkdir -p $$(@D)
@@ -297,5 +305,6 @@ $(CG_DIR)/f32/%.ci: src/%.c $(LIB_HDRS)
 	@mkdir -p $(@D)
 	$(CC) $(WARN) -ffp-contract=off -O0 -DZCAL_REAL_FLOAT -fcallgraph-info=su -Iinclude -Isrc -c $< -o $(@:.ci=.o)
 callgraph-check: $(CG_CI64) $(CG_CI32)
-	@awk -f $(TT)/tools/stackgraph.awk $(CG_CI64) && awk -f $(TT)/tools/stackgraph.awk $(CG_CI32) && \
-	  echo "callgraph-check: host library at -O0, double and float: no recursion, no indirect call, no dynamic frame ($(words $(LIB_SRCS)) files)"
+	@awk -f $(TT)/tools/stackgraph.awk -v indirect_ok="$(TGT_INDIRECT_SRCS)" $(CG_CI64) && \
+	  awk -f $(TT)/tools/stackgraph.awk -v indirect_ok="$(TGT_INDIRECT_SRCS)" $(CG_CI32) && \
+	  echo "callgraph-check: host library at -O0, double and float: no recursion, no dynamic frame, no indirect call outside $(TGT_INDIRECT_SRCS)'s flash callbacks ($(words $(LIB_SRCS)) files)"

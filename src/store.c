@@ -22,10 +22,10 @@
 
 #include "zcal_math.h"
 
-/* Offsets of the header fields (zcal_store.h). */
+/* Offsets of the header fields (zcal_store.h). The version (u16) and the
+ * unit (u16, at 6) are read and written as one u32, version | unit << 16. */
 #define STORE_OFF_MAGIC 0u
 #define STORE_OFF_VERSION 4u
-#define STORE_OFF_UNIT 6u
 #define STORE_OFF_SEQ 8u
 #define STORE_OFF_LEN 12u
 #define STORE_OFF_PCRC 16u
@@ -133,22 +133,23 @@ static zcal_status store_verify(const zcal_flash *f, uint32_t addr, const unsign
 {
     unsigned char chunk[STORE_CHUNK];
     uint32_t done;
+    zcal_status st = ZCAL_OK;
 
-    for (done = 0; done < len; done += STORE_CHUNK) {
-        const uint32_t n = ((len - done) < STORE_CHUNK) ? (len - done) : STORE_CHUNK;
+    for (done = 0; (done < len) && (st == ZCAL_OK); done += STORE_CHUNK) {
+        uint32_t n = len - done;
         uint32_t i;
-        const zcal_status st = store_read(f, addr + done, chunk, n);
-        if (st != ZCAL_OK) {
-            return st;
+        if (n > STORE_CHUNK) {
+            n = STORE_CHUNK;
         }
-        for (i = 0; i < n; ++i) {
+        st = store_read(f, addr + done, chunk, n);
+        for (i = 0; (i < n) && (st == ZCAL_OK); ++i) {
             const unsigned char w = (want != NULL) ? want[done + i] : STORE_ERASED;
             if (chunk[i] != w) {
-                return ZCAL_ERR_FLASH_VERIFY;
+                st = ZCAL_ERR_FLASH_VERIFY;
             }
         }
     }
-    return ZCAL_OK;
+    return st;
 }
 
 /* 1 when the n bytes at b all equal v. */
@@ -362,8 +363,14 @@ static ZCAL_NOINLINE zcal_status store_target(const zcal_flash *f, unsigned char
     if (st != ZCAL_OK) {
         return st;
     }
-    t->slot = (r.newest == 0) ? 1u : 0u;
-    t->sequence = (r.newest < 0) ? 1u : (r.seq[r.newest] + 1u);
+    t->slot = 0u;
+    t->sequence = 1u;
+    if (r.newest >= 0) {
+        t->sequence = r.seq[r.newest] + 1u;
+    }
+    if (r.newest == 0) {
+        t->slot = 1u;
+    }
     t->other = r.verdict[1u - t->slot];
     return ZCAL_OK;
 }

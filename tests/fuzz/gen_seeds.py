@@ -5,7 +5,8 @@
 
 Deterministic (fixed random seed): re-running gives the same files. The byte
 layouts follow the harnesses' decoders (fuzz_homography.c, fuzz_calib.c);
-the blob seeds come from gen_blob_vectors.py, the corner seeds are small
+the blob seeds come from gen_blob_vectors.py, the store seeds (flash images
+of records) from gen_store_vectors.py, the corner seeds are small
 corner files in the format of docs/DESIGN.md section 5.
 """
 import os
@@ -198,6 +199,10 @@ def blob(d):
     subprocess.check_call([sys.executable, os.path.join(HERE, 'gen_blob_vectors.py'), 'seeds', d])
 
 
+def store(d):
+    subprocess.check_call([sys.executable, os.path.join(HERE, 'gen_store_vectors.py'), 'seeds', d])
+
+
 def corners(d):
     lines = ['# seed', 'image_size 640 480']
     for v in range(3):
@@ -245,6 +250,7 @@ def main():
     r3 = random.Random(20261215)  # the use-the-calibration targets' own stream
     pose(os.path.join(root, 'pose'), r3)
     umap(os.path.join(root, 'umap'), r3)
+    store(os.path.join(root, 'store'))
 
 
 if __name__ == '__main__':

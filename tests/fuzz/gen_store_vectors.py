@@ -10,9 +10,9 @@ The payloads come from gen_blob_vectors.py (the blob's own encoder).
 
 A fuzz input (tests/fuzz/fuzz_store.c) is: one byte choosing the geometry
 (GEOMETRIES below, the same table as the harness's, index modulo its
-length), one byte choosing what the harness does after the load (a power
-cut during a save, see the harness), then the flash image from address 0;
-bytes beyond the input read as erased (0xFF).
+length; bit 7 makes the harness's save binary64), one byte choosing whether
+and where that save's power is cut, two bytes of the cut's argument, then
+the flash image from address 0; bytes beyond the input read as erased (0xFF).
 """
 import os
 import struct
@@ -107,10 +107,18 @@ def seeds(d):
             ('interrupted', {0: rec(m32, 8), 1: half}),
             ('v1_payload', {1: rec(v1, 1)}),
         )
-        for name, slots in cases:
-            for action in (0, 0x41):
-                data = bytes([gi, action]) + image(geo, slots)
-                with open(os.path.join(d, 'g%d_%s_a%02x' % (gi, name, action)), 'wb') as f:
+        # (format bit, cut byte, cut argument): no cut; program cut after 100 bytes at
+        # call 1; a half-programmed byte 7 at call 2; erase prefix of 50 bytes at call
+        # 0; a random erase mix at call 0; a cut before call 2
+        actions = ((0, 0, 0), (0x80, 0, 0), (0, 0x11, 100), (0x80, 0x22, 7), (0, 0x30, 50),
+                   (0x80, 0x40, 3), (0, 0x02, 0))
+        for ci, (name, slots) in enumerate(cases):
+            # each case whole, and with one of the cuts (in turn); trailing erased
+            # bytes are left out (the harness reads them as erased)
+            for fbit, action, arg in (actions[0], actions[1 + (gi + ci) % (len(actions) - 1)]):
+                data = bytes([gi | fbit, action, arg & 0xFF, arg >> 8]) + image(geo, slots).rstrip(b'\xff')
+                fname = 'g%d_%s_%s_a%02x' % (gi, name, 'f64' if fbit else 'f32', action)
+                with open(os.path.join(d, fname), 'wb') as f:
                     f.write(data)
 
 

@@ -4,7 +4,7 @@
 # have no -fstack-usage data) are counted too. POSIX awk.
 #
 #   arm-none-eabi-objdump -d --no-show-raw-insn ELF |
-#     awk -f elfstack.awk -v entries="f g" [-v stop="__assert_func abort"]
+#     awk -f elfstack.awk -v entries="f g" [-v stop="__assert_func abort"] [-v indirect_ok="f g"]
 #
 # A function's frame is the sum of its push / stmdb sp! / vpush / sub sp,#N
 # instructions, and of the Thumb-1 form for large frames, `ldr rX, [pc, #]`
@@ -15,7 +15,10 @@
 # over-estimate). Functions in `stop` (the assertion-failure exit) count 0
 # and are listed. Prints "entry NAME BYTES PATH" per entry point; fails on
 # recursion, indirect calls (blx reg) and a stack pointer moved by a
-# register (dynamic frame) anywhere reachable from an entry point.
+# register (dynamic frame) anywhere reachable from an entry point. Indirect
+# calls are allowed in the functions named in indirect_ok (the store's,
+# which call the caller's flash callbacks): such a callee counts 0 bytes, and
+# the entry points that reach one end their line with "+ callbacks".
 function hex(s,   i, v, c) {
     v = 0; s = tolower(s); sub(/^0x/, "", s)
     for (i = 1; i <= length(s); i++) { c = index("0123456789abcdef", substr(s, i, 1)); v = v * 16 + c - 1 }
@@ -88,12 +91,21 @@ function visit(n,   i, m, w, best, bestm, k, cyc) {
     }
     color[n] = 1; path[++depth] = n
     if (dyn[n]) { print "elfstack: DYNAMIC FRAME in " n; bad = 1 }
-    if (ind[n]) { print "elfstack: INDIRECT CALL in " n; bad = 1 }
+    if (ind[n] && !(n in indok)) { print "elfstack: INDIRECT CALL in " n; bad = 1 }
+    if (ind[n]) calls_back[n] = 1
     best = 0; bestm = ""
     for (i = 1; i <= ns[n]; i++) { m = succ[n, i]; w = visit(m); if (bestm == "" || w > best) { best = w; bestm = m } }
     depth--; color[n] = 2
     worst[n] = frame[n] + best; via[n] = bestm
     return worst[n]
+}
+# reaches_callback(n): an indirect call is reachable from n.
+function reaches_callback(n,   i) {
+    if (n in seenb) return 0
+    seenb[n] = 1
+    if (calls_back[n]) return 1
+    for (i = 1; i <= ns[n]; i++) if (reaches_callback(succ[n, i])) return 1
+    return 0
 }
 END {
     # add sp, rX with a negative literal allocates; a positive one frees.
@@ -106,13 +118,15 @@ END {
         }
     }
     ns_ = split(stop, sl, " "); for (i = 1; i <= ns_; i++) stopset[sl[i]] = 1
+    ni_ = split(indirect_ok, il, " "); for (i = 1; i <= ni_; i++) indok[il[i]] = 1
     ne = split(entries, ent, " ")
     for (e = 1; e <= ne; e++) {
         n = ent[e]
         if (!(n in isfn)) { print "elfstack: entry point not in the image: " n; bad = 1; continue }
         w = visit(n); p = ""; m = n; steps = 0
         while (m != "" && steps++ < 1000) { p = p (p == "" ? "" : " > ") m "(" frame[m] ")"; m = via[m] }
-        printf "entry %s %d %s\n", n, w, p
+        split("", seenb); cb = reaches_callback(n)
+        printf "entry %s %d %s%s\n", n, w, p, (cb ? " + callbacks" : "")
     }
     s = ""; for (t in stopped) s = s " " t
     if (s != "") print "elfstack: not followed (failure exits):" s

@@ -2,7 +2,7 @@
 # Worst-case stack of entry points, and call-graph cycles, from GCC's
 # -fcallgraph-info=su output (.ci files, VCG text). POSIX awk (mawk, gawk).
 #
-#   awk -f stackgraph.awk [-v entries="f g h"] [-v extern_ok="sqrtf ..."] FILE.ci...
+#   awk -f stackgraph.awk [-v entries="f g h"] [-v indirect_ok="src/x.c ..."] FILE.ci...
 #
 # Every function with a frame size is a node; calls are edges; a callee
 # with no frame size in any file is "outside the graph" (libc, libm,
@@ -14,7 +14,11 @@
 #   entry <name> <bytes> <path f(frame) > g(frame) ...> | outside: a b c
 # and fails (exit 1) on: a cycle (recursion, direct or mutual), an indirect
 # call (a function pointer hides the graph), a frame of dynamic size, an
-# entry point that is not defined.
+# entry point that is not defined. Indirect calls are allowed only in the
+# functions of the source files listed in indirect_ok (the store's flash
+# callbacks, src/store.c): the callee is the caller's and counts 0 bytes
+# here, and the entry points that reach one list "callbacks" among their
+# outside callees.
 function unq(s) { sub(/^"/, "", s); sub(/"$/, "", s); return s }
 function field(line, key,   i, s) {
     i = index(line, key ": \"")
@@ -65,6 +69,12 @@ function visit(n,   i, m, w, best, bestm, k, cyc) {
     via[n] = bestm
     return worst[n]
 }
+# allowed(w): the location w ("src/x.c:12:3") lies in a file of indirect_ok.
+function allowed(w,   n, i, f) {
+    n = split(indirect_ok, f, " ")
+    for (i = 1; i <= n; i++) if (index(w, f[i] ":") == 1) return 1
+    return 0
+}
 # reach(n, tag): mark everything reachable from n with tag.
 function reach(n, tag,   i) {
     if (mark[n] == tag) return
@@ -80,7 +90,7 @@ END {
         if ((t in defined) && kind[t] != "static" && kind[t] != "dynamic,bounded") {
             print "stackgraph: DYNAMIC FRAME: " t " (" where[t] ") " kind[t]; bad = 1
         }
-        if (t in defined) for (k = 1; k <= nsucc[t]; k++) if (succ[t, k] == "__indirect_call") {
+        if (t in defined) for (k = 1; k <= nsucc[t]; k++) if (succ[t, k] == "__indirect_call" && !allowed(where[t])) {
             print "stackgraph: INDIRECT CALL in " t " (" where[t] ")"; bad = 1
         }
     }
@@ -97,7 +107,7 @@ END {
         out = ""
         for (i = 1; i <= nnodes; i++) {
             t = order[i]
-            if (mark[t] == "e" e && !(t in defined) && t != "__indirect_call") out = out " " t
+            if (mark[t] == "e" e && !(t in defined)) out = out " " (t == "__indirect_call" ? "callbacks" : t)
         }
         printf "entry %s %d %s |outside:%s\n", n, worst[n], p, (out == "" ? " none" : out)
     }
