@@ -364,8 +364,8 @@ static void golden_case(const geo *g, uint32_t fmt, const unsigned char *want, u
 
 static void test_golden_records(void **state)
 {
-    const geo g8 = {8, 2048, 0x08000000u, 0, 2048, 2048};
-    const geo g32 = {32, 1024, 0, 1024, 0, 1024};
+    const geo g8 = {8, 256, 0x08000000u, 0, 256, 256};
+    const geo g32 = {32, 512, 0, 512, 0, 512};
     (void)state;
     assert_int_equal(ZCAL_STORE_RECORD_BYTES(ZCAL_BLOB_REAL_F32, 8), 208);
     assert_int_equal(ZCAL_STORE_RECORD_BYTES(ZCAL_BLOB_REAL_F64, 8), 296);
@@ -659,9 +659,12 @@ static zcal_status cut_save(const plan *p, int kind, unsigned long op, uint32_t 
 }
 
 #define CUT_FAIL(p, kind, op, arg, ...)                                                          \
-    fail_msg("geometry unit %u erase %u, format %u, start \"%s\", cut kind %d at call %lu (%u): " \
-             __VA_ARGS__, (unsigned)(p)->g->unit, (unsigned)(p)->g->erase, (unsigned)(p)->fmt,    \
-             start_names[(p)->start], kind, op, (unsigned)(arg))
+    do {                                                                                         \
+        print_message("geometry unit %u erase %u, format %u, start \"%s\", cut kind %d at call " \
+                      "%lu (%u):\n", (unsigned)(p)->g->unit, (unsigned)(p)->g->erase,            \
+                      (unsigned)(p)->fmt, start_names[(p)->start], kind, op, (unsigned)(arg));    \
+        fail_msg(__VA_ARGS__);                                                                   \
+    } while (0)
 
 /* One cut point: cut, power on, load; the previous or the new calibration
  * (which one where the cut fell says), bit for bit; then save and load again. */

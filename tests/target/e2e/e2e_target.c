@@ -8,6 +8,8 @@
  *    QEMU plugin counts its instructions; its result is what is checked;
  *  - every other public entry point called on the same data, its stack
  *    measured (painted before the call, scanned after);
+ *  - the result saved through the power-safe store onto a NOR flash
+ *    simulated in RAM, and loaded back bit for bit;
  *  - pass B, the session again with zcal_calib_initialize and
  *    zcal_calib_refine apart (instructions of the LM alone), each call's
  *    stack measured; its result must equal pass A's bit for bit.
@@ -26,6 +28,7 @@
 #include "rt.h"
 #include "zcal.h"
 #include "zcal_blob.h"
+#include "zcal_store.h"
 
 #ifndef ZT_BOARD
 #define ZT_BOARD "?"
@@ -328,6 +331,86 @@ static void probe_session(void)
     check_status("zcal_rodrigues_from_matrix", st);
 }
 
+/* ---- a NOR flash in RAM for the store: erase sets bits, program clears them */
+enum { FLASH_ERASE = 256, FLASH_UNIT = 8, FLASH_BYTES = 2 * FLASH_ERASE };
+
+static int ram_read(void *ctx, uint32_t addr, void *dst, uint32_t len)
+{
+    if (addr > FLASH_BYTES || len > FLASH_BYTES - addr) {
+        return -1;
+    }
+    memcpy(dst, (const unsigned char *)ctx + addr, len);
+    return 0;
+}
+
+static int ram_program(void *ctx, uint32_t addr, const void *src, uint32_t len)
+{
+    unsigned char *f = (unsigned char *)ctx;
+    const unsigned char *b = (const unsigned char *)src;
+    uint32_t i;
+    if (addr > FLASH_BYTES || len > FLASH_BYTES - addr || addr % FLASH_UNIT != 0 || len % FLASH_UNIT != 0) {
+        return -1;
+    }
+    for (i = 0; i < len; ++i) {
+        f[addr + i] &= b[i];
+    }
+    return 0;
+}
+
+static int ram_erase(void *ctx, uint32_t addr)
+{
+    if (addr % FLASH_ERASE != 0 || addr >= FLASH_BYTES) {
+        return -1;
+    }
+    memset((unsigned char *)ctx + addr, 0xFF, FLASH_ERASE);
+    return 0;
+}
+
+/* Save the blob's calibration twice through the store (slots 0 and 1), load
+   it back each time: the same blob bit for bit, the newest record. */
+static void probe_store(const zcal_blob_calib *bc, const unsigned char *blob, size_t written,
+                        unsigned char *scratch)
+{
+    unsigned char *const flash = scratch;
+    unsigned char *const work = scratch + FLASH_BYTES;
+    unsigned char again[ZCAL_BLOB_MAX_BYTES];
+    zcal_flash f;
+    zcal_blob_calib back;
+    zcal_store_info info;
+    zcal_status st = ZCAL_OK;
+    size_t n = 0;
+    uint32_t k;
+
+    memset(flash, 0xFF, FLASH_BYTES);
+    f.ctx = flash;
+    f.read = ram_read;
+    f.program = ram_program;
+    f.erase = ram_erase;
+    f.erase_bytes = FLASH_ERASE;
+    f.unit_bytes = FLASH_UNIT;
+    f.slot_addr[0] = 0;
+    f.slot_addr[1] = FLASH_ERASE;
+    f.slot_bytes = FLASH_ERASE;
+    for (k = 0; k < 2u; ++k) {
+        STACK_OF("zcal_store_save", st = zcal_store_save(&f, bc, ZCAL_BLOB_REAL_F32, work,
+                                                         ZCAL_STORE_WORK_BYTES(FLASH_UNIT), &info));
+        check_status("zcal_store_save", st);
+        memset(&back, 0, sizeof back);
+        STACK_OF("zcal_store_load", st = zcal_store_load(&f, work, ZCAL_STORE_WORK_BYTES(FLASH_UNIT),
+                                                         &back, &info));
+        check_status("zcal_store_load", st);
+        if (st == ZCAL_OK) {
+            st = zcal_blob_write(&back, ZCAL_BLOB_REAL_F32, again, sizeof again, &n);
+        }
+        if (st != ZCAL_OK || n != written || memcmp(again, blob, n) != 0 || info.slot != k ||
+            info.sequence != k + 1u) {
+            printf("e2e: store round trip %u: FAIL\n", (unsigned)k);
+            ++failures;
+        }
+    }
+    printf("e2e: store: saved and loaded twice (slots 0, 1), the blob bit for bit\n");
+}
+
 static void probe_scratch(void)
 {
     zcal_real(*const H)[9] = (zcal_real(*)[9])(void *)e2e_ws.bytes;
@@ -345,8 +428,9 @@ static void probe_scratch(void)
     uint32_t u32 = 0, v;
     zcal_options opt;
 
-    /* Scratch: E2E_VIEWS homographies and one blob. */
-    typedef char scratch_fits[sizeof(zcal_real[E2E_VIEWS][9]) + ZCAL_BLOB_MAX_BYTES <=
+    /* Scratch: E2E_VIEWS homographies, one blob, the store's flash and work buffer. */
+    typedef char scratch_fits[sizeof(zcal_real[E2E_VIEWS][9]) + ZCAL_BLOB_MAX_BYTES + FLASH_BYTES +
+                                          ZCAL_STORE_WORK_BYTES(FLASH_UNIT) <=
                                       sizeof e2e_ws.bytes
                                   ? 1
                                   : -1];
@@ -391,6 +475,7 @@ static void probe_scratch(void)
                (unsigned long)written);
         ++failures;
     }
+    probe_store(&bc, blob, written, blob + ZCAL_BLOB_MAX_BYTES);
 
     STACK_OF("zcal_status_str", str = zcal_status_str(ZCAL_ERR_COLLINEAR));
     STACK_OF("zcal_status_message", str = zcal_status_message(ZCAL_ERR_COLLINEAR));
