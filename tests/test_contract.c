@@ -1633,9 +1633,15 @@ static void test_refusals_leave_session_intact(void **state)
 
 /* ==== Power-safe store (zcal_store.h) ============================================= */
 
-static unsigned char ts_mem[2048];
-static unsigned char ts_work[ZCAL_STORE_WORK_BYTES(8) + 16];
-static zt_flash ts_sim;
+/* The simulated flash lives in tc_ws, the copy to compare with in tc_ws2, the
+ * store's work buffer after the flash (the session tests use them at other
+ * times), so that this program still fits the 16 KiB board. */
+#define TS_FLASH 1024u
+#define ts_mem tc_ws
+#define ts_work (tc_ws + TS_FLASH)
+#define TS_WORK_BYTES (sizeof tc_ws - TS_FLASH)
+typedef char ts_fits[(TC_WS_BYTES + 64u >= TS_FLASH + ZCAL_STORE_WORK_BYTES(ZCAL_STORE_MAX_UNIT / 16u)) ? 1 : -1];
+static zt_flash *ts_sim; /* the running test's, on its stack (no room for it in .bss) */
 
 /* A valid calibration to store. */
 static void ts_calib(zcal_blob_calib *c)
@@ -1652,18 +1658,18 @@ static void ts_calib(zcal_blob_calib *c)
     c->stop = ZCAL_STOP_GTOL;
 }
 
-/* The good descriptor: unit 8, erase blocks of 256, slots of 512 at 0x08000000 and + 1024;
+/* The good descriptor: unit 8, erase blocks of 256, slots of 512 at 0x08000000 and + 512;
  * the flash erased, one record saved in slot 0 when `one`. */
 static zcal_flash ts_flash(int one)
 {
     zcal_flash d;
-    zt_flash_init(&ts_sim, ts_mem, 0x08000000u, sizeof ts_mem, 256, 8);
-    d = zt_flash_desc(&ts_sim, 0, 1024, 512);
+    zt_flash_init(ts_sim, ts_mem, 0x08000000u, TS_FLASH, 256, 8);
+    d = zt_flash_desc(ts_sim, 0, 512, 512);
     if (one) {
         zcal_blob_calib c;
         ts_calib(&c);
-        CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, sizeof ts_work, NULL), ZCAL_OK);
-        zt_flash_reset(&ts_sim);
+        CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, TS_WORK_BYTES, NULL), ZCAL_OK);
+        zt_flash_reset(ts_sim);
     }
     return d;
 }
@@ -1679,37 +1685,40 @@ static int ts_read_fails(void *ctx, uint32_t addr, void *dst, uint32_t len)
  * outputs untouched, no flash call made, the flash unchanged. */
 static void ts_refused(const char *what, const zcal_flash *d, size_t bytes, zcal_status want)
 {
-    static unsigned char before[sizeof ts_mem];
+    unsigned char *const before = tc_ws2;
     zcal_blob_calib c, out, out0;
     zcal_store_info info, info0;
     zcal_status st;
     ts_calib(&c);
-    memcpy(before, ts_mem, sizeof ts_mem);
+    memcpy(before, ts_mem, TS_FLASH);
     memset(&out, PAT, sizeof out);
     memset(&info, PAT, sizeof info);
     out0 = out;
     info0 = info;
-    zt_flash_reset(&ts_sim);
+    zt_flash_reset(ts_sim);
     st = zcal_store_save(d, &c, ZCAL_BLOB_REAL_F64, ts_work, bytes, &info);
     if (st != want) fail_msg("%s: save returned %s, documented %s", what, zcal_status_str(st), zcal_status_str(want));
     st = zcal_store_load(d, ts_work, bytes, &out, &info);
     if (st != want) fail_msg("%s: load returned %s, documented %s", what, zcal_status_str(st), zcal_status_str(want));
     UNCHANGED(out, out0);
     UNCHANGED(info, info0);
-    assert_int_equal(ts_sim.reads + ts_sim.programs + ts_sim.erases, 0);
-    assert_memory_equal(ts_mem, before, sizeof ts_mem);
+    assert_int_equal(ts_sim->reads + ts_sim->programs + ts_sim->erases, 0);
+    assert_memory_equal(ts_mem, before, TS_FLASH);
 }
 
 static void test_store_contract(void **state)
 {
     const size_t wb = ZCAL_STORE_WORK_BYTES(8);
-    zcal_flash good = ts_flash(1), d;
+    zt_flash sim;
+    zcal_flash good, d;
     zcal_blob_calib c, out, out0;
     zcal_store_info info, info0;
     static const uint32_t bad_units[] = {0, 3, 6, 12, 8192, 0x80000000u};
     static const uint32_t bad_fmts[] = {0, 1, 2, 3, 5, 16, 0xFFFFFFFFu};
     unsigned i;
     (void)state;
+    ts_sim = &sim;
+    good = ts_flash(1);
     ts_calib(&c);
     memset(&out, PAT, sizeof out);
     memset(&info, PAT, sizeof info);
@@ -1724,7 +1733,7 @@ static void test_store_contract(void **state)
     CHECK_ST(zcal_store_load(&good, ts_work, wb, NULL, &info), ZCAL_ERR_NULL);
     UNCHANGED(out, out0);
     UNCHANGED(info, info0);
-    assert_int_equal(ts_sim.reads + ts_sim.programs + ts_sim.erases, 0);
+    assert_int_equal(ts_sim->reads + ts_sim->programs + ts_sim->erases, 0);
     d = good; d.read = NULL; ts_refused("read NULL", &d, wb, ZCAL_ERR_NULL);
     d = good; d.program = NULL; ts_refused("program NULL", &d, wb, ZCAL_ERR_NULL);
     d = good; d.erase = NULL; ts_refused("erase NULL", &d, wb, ZCAL_ERR_NULL);
@@ -1736,22 +1745,26 @@ static void test_store_contract(void **state)
     CHECK_ST(zcal_store_save(&good, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_ARG);
     ts_calib(&c);
     UNCHANGED(info, info0);
-    assert_int_equal(ts_sim.reads + ts_sim.programs + ts_sim.erases, 0);
+    assert_int_equal(ts_sim->reads + ts_sim->programs + ts_sim->erases, 0);
     /* geometry: each rule broken alone */
     for (i = 0; i < sizeof bad_units / sizeof bad_units[0]; i++) {
-        d = good; d.unit_bytes = bad_units[i]; ts_refused("unit", &d, sizeof ts_work, ZCAL_ERR_FLASH_GEOMETRY);
+        d = good; d.unit_bytes = bad_units[i]; ts_refused("unit", &d, TS_WORK_BYTES, ZCAL_ERR_FLASH_GEOMETRY);
     }
     d = good; d.erase_bytes = 0; ts_refused("erase 0", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
-    d = good; d.erase_bytes = 260; d.slot_bytes = 520; d.slot_addr[1] = 0x08000000u + 1040;
+    d = good; d.erase_bytes = 260; d.slot_bytes = 260; d.slot_addr[1] = 0x08000000u + 520;
     ts_refused("erase block not whole units", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
     d = good; d.slot_bytes = 0; ts_refused("slot 0 bytes", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
     d = good; d.slot_bytes = 384; ts_refused("slot not whole blocks", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    d = good; d.slot_bytes = 128; d.erase_bytes = 128; ts_refused("slot smaller than a binary32 record", &d, wb,
+                                                                   ZCAL_ERR_FLASH_GEOMETRY);
     d = good; d.erase_bytes = 64; d.slot_bytes = 192; /* < 208, the binary32 record */
     ts_refused("slot smaller than a record", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
     d = good; d.slot_addr[0] += 8; ts_refused("slot 0 not at a block", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
     d = good; d.slot_addr[1] += 128; ts_refused("slot 1 not at a block", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
-    d = good; d.slot_addr[1] = d.slot_addr[0] + 256; ts_refused("slots overlap", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
-    d = good; d.slot_addr[1] = d.slot_addr[0] - 256; ts_refused("slots overlap (below)", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    d = good; d.slot_bytes = 1024; d.slot_addr[1] = d.slot_addr[0] + 768;
+    ts_refused("slots overlap", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
+    d = good; d.slot_bytes = 1024; d.slot_addr[1] = d.slot_addr[0] - 256;
+    ts_refused("slots overlap (below)", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
     d = good; d.slot_addr[1] = d.slot_addr[0]; ts_refused("same slot", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
     d = good; d.slot_addr[1] = 0xFFFFFF00u; ts_refused("slot past 2^32", &d, wb, ZCAL_ERR_FLASH_GEOMETRY);
     /* the work buffer: one byte short, then exactly enough */
@@ -1762,59 +1775,62 @@ static void test_store_contract(void **state)
     /* a slot that holds a binary32 record but not a binary64 one: saves of binary32 only */
     good = ts_flash(0);
     d = good; d.slot_bytes = 256; d.slot_addr[1] = d.slot_addr[0] + 256;
-    zt_flash_reset(&ts_sim);
+    zt_flash_reset(ts_sim);
     CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F64, ts_work, wb, &info), ZCAL_ERR_FLASH_GEOMETRY);
-    assert_int_equal(ts_sim.reads + ts_sim.programs + ts_sim.erases, 0);
+    assert_int_equal(ts_sim->reads + ts_sim->programs + ts_sim->erases, 0);
     CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_OK);
     CHECK_ST(zcal_store_load(&d, ts_work, wb, &out, &info), ZCAL_OK);
     /* slots at the top of the address space, unit 1 (the smallest) */
-    zt_flash_init(&ts_sim, ts_mem, 0xFFFFF800u, sizeof ts_mem, 1024, 1);
-    d = zt_flash_desc(&ts_sim, 1024, 0, 1024);
+    zt_flash_init(ts_sim, ts_mem, 0xFFFFFC00u, TS_FLASH, 512, 1);
+    d = zt_flash_desc(ts_sim, 512, 0, 512);
     CHECK_ST(zcal_store_load(&d, ts_work, ZCAL_STORE_WORK_BYTES(1), &out, &info), ZCAL_ERR_STORE_EMPTY);
     CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F64, ts_work, ZCAL_STORE_WORK_BYTES(1), &info), ZCAL_OK);
     assert_int_equal(info.slot, 0);
-    assert_int_equal(ts_sim.violations, 0);
+    assert_int_equal(ts_sim->violations, 0);
 }
 
 /* Callbacks that fail: ZCAL_ERR_FLASH_IO, outputs untouched; any non-zero return counts. */
 static void test_store_callback_contract(void **state)
 {
     const size_t wb = ZCAL_STORE_WORK_BYTES(8);
-    zcal_flash d = ts_flash(1);
+    zt_flash sim;
+    zcal_flash d;
     zcal_blob_calib c, out, out0;
     zcal_store_info info, info0;
     (void)state;
+    ts_sim = &sim;
+    d = ts_flash(1);
     ts_calib(&c);
     memset(&out, PAT, sizeof out);
     memset(&info, PAT, sizeof info);
     out0 = out;
     info0 = info;
-    ts_sim.fail_read = 1;
+    ts_sim->fail_read = 1;
     CHECK_ST(zcal_store_load(&d, ts_work, wb, &out, &info), ZCAL_ERR_FLASH_IO);
-    zt_flash_reset(&ts_sim);
-    ts_sim.fail_read = 3; /* slot 1's header */
+    zt_flash_reset(ts_sim);
+    ts_sim->fail_read = 3; /* slot 1's header */
     CHECK_ST(zcal_store_load(&d, ts_work, wb, &out, &info), ZCAL_ERR_FLASH_IO);
-    zt_flash_reset(&ts_sim);
-    ts_sim.fail_read = 2;
+    zt_flash_reset(ts_sim);
+    ts_sim->fail_read = 2;
     CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_FLASH_IO);
-    zt_flash_reset(&ts_sim);
-    ts_sim.fail_erase = 1;
+    zt_flash_reset(ts_sim);
+    ts_sim->fail_erase = 1;
     CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_FLASH_IO);
-    zt_flash_reset(&ts_sim);
-    ts_sim.fail_program = 1;
+    zt_flash_reset(ts_sim);
+    ts_sim->fail_program = 1;
     CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_FLASH_IO);
-    zt_flash_reset(&ts_sim);
-    ts_sim.fail_program = 2;
+    zt_flash_reset(ts_sim);
+    ts_sim->fail_program = 2;
     CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_FLASH_IO);
     d.read = ts_read_fails;
     CHECK_ST(zcal_store_load(&d, ts_work, wb, &out, &info), ZCAL_ERR_FLASH_IO);
     CHECK_ST(zcal_store_save(&d, &c, ZCAL_BLOB_REAL_F32, ts_work, wb, &info), ZCAL_ERR_FLASH_IO);
     UNCHANGED(out, out0);
     UNCHANGED(info, info0);
-    assert_int_equal(ts_sim.violations, 0);
+    assert_int_equal(ts_sim->violations, 0);
     /* the record of slot 0 survived every failed save */
-    d = zt_flash_desc(&ts_sim, 0, 1024, 512);
-    zt_flash_reset(&ts_sim);
+    d = zt_flash_desc(ts_sim, 0, 512, 512);
+    zt_flash_reset(ts_sim);
     CHECK_ST(zcal_store_load(&d, ts_work, wb, &out, &info), ZCAL_OK);
     assert_int_equal(info.slot, 0);
     assert_int_equal(info.sequence, 1);

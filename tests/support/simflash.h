@@ -41,7 +41,7 @@ typedef struct zt_flash_op {
     uint32_t len;  /* bytes (the block size for an erase) */
 } zt_flash_op;
 
-#define ZT_FLASH_LOG 64
+#define ZT_FLASH_LOG 16
 
 typedef struct zt_flash {
     unsigned char *mem; /* the caller's bytes, the flash at addresses base .. base + size - 1 */
