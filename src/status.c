@@ -3,7 +3,7 @@
  * The strings live in constant character arrays with 16-bit offsets (not
  * arrays of pointers), so the tables are pure .rodata even in
  * position-independent builds: no relocations, nothing in .data. The
- * messages (about 1.3 KB) can be left out with ZCAL_STATUS_MESSAGES 0. */
+ * messages (about 1.7 KB) can be left out with ZCAL_STATUS_MESSAGES 0. */
 #include "zcal.h"
 
 /* Names, "NAME\0" for status 0, -1, -2, ... */
