@@ -83,12 +83,20 @@ typedef enum zcal_status {
                                            guess the session's estimate did not start from */
     ZCAL_ERR_NOT_BUILT = -29,         /**< the call needs a stage this build compiled out
                                            (a ZCAL_WITH_* knob of zcal_config.h set to 0) */
+    ZCAL_ERR_FLASH_GEOMETRY = -30,    /**< store: the zcal_flash geometry is invalid (unit, erase
+                                           block, slot placement or size; zcal_store.h) */
+    ZCAL_ERR_FLASH_IO = -31,          /**< store: a flash callback reported a failure */
+    ZCAL_ERR_FLASH_VERIFY = -32,      /**< store: the flash did not read back as erased or
+                                           programmed (worn or stuck bits) */
+    ZCAL_ERR_STORE_EMPTY = -33,       /**< store: both slots empty, nothing was ever saved */
+    ZCAL_ERR_STORE_CORRUPT = -34,     /**< store: no slot holds a valid record, and one is not
+                                           empty (an interrupted first save, or damaged flash) */
     ZCAL_STATUS_FORCE_INT32 = 0x7FFFFFFF /**< not a status: keeps the enum int-sized under
                                               -fshort-enums (arm-none-eabi's default ABI) */
 } zcal_status;
 
 /** Number of distinct status codes (0 down to the last error). */
-#define ZCAL_STATUS_COUNT 30
+#define ZCAL_STATUS_COUNT 35
 
 /**
  * @brief Name of a status code ("ZCAL_OK", "ZCAL_ERR_COLLINEAR", ...).

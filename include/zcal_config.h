@@ -194,7 +194,7 @@ typedef double zcal_real;
 
 /* ---- Status messages -------------------------------------------------------
  * ZCAL_STATUS_MESSAGES 1: zcal_status_message() returns an English sentence
- * per status (1.4 KB of .rodata, linked only where zcal_status_message() is
+ * per status (1.7 KB of .rodata, linked only where zcal_status_message() is
  * called); 0: it returns the status name, as zcal_status_str() does, and
  * the sentences are not compiled in. */
 #ifndef ZCAL_STATUS_MESSAGES
