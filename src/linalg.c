@@ -61,6 +61,37 @@ void zcal_qr_add_row(zcal_real *R, unsigned n, const zcal_real *row)
     }
 }
 
+void zcal_qr_reset_packed(zcal_real *R, unsigned n)
+{
+    unsigned i;
+    for (i = 0; i < ZCAL_TRI_REALS(n); ++i) {
+        R[i] = ZR(0);
+    }
+}
+
+void zcal_qr_add_row_packed(zcal_real *R, unsigned n, const zcal_real *row)
+{
+    zcal_real w[ZCAL_LA_MAX];
+    unsigned i, j;
+    ZCAL_ASSERT(n <= ZCAL_LA_MAX);
+    for (i = 0; i < n; ++i) {
+        w[i] = row[i];
+    }
+    for (i = 0; i < n; ++i) {
+        const unsigned b = ZCAL_TRI_ROW(n, i) - i; /* R(i, j) at R[b + j], j >= i */
+        zcal_real c, s;
+        if (w[i] == ZR(0)) { /* nothing to eliminate (exact zero: a skip, not a rank decision) */
+            continue;
+        }
+        R[b + i] = givens(R[b + i], w[i], &c, &s);
+        for (j = i + 1; j < n; ++j) {
+            const zcal_real t = R[b + j];
+            R[b + j] = c * t + s * w[j];
+            w[j] = c * w[j] - s * t;
+        }
+    }
+}
+
 int zcal_all_finite(const zcal_real *x, unsigned n)
 {
     unsigned i;

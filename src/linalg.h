@@ -19,6 +19,16 @@ void zcal_qr_reset(zcal_real *R, unsigned n);
  * which matters in float). */
 void zcal_qr_add_row(zcal_real *R, unsigned n, const zcal_real *row);
 
+/* The same factor stored packed: row i of the upper triangle (columns i to
+ * n - 1) from ZCAL_TRI_ROW(n, i) on, ZCAL_TRI_REALS(n) reals in all, a little
+ * over half of n*n (what the pose's DLT keeps on the stack). The rotations
+ * and their order are those of zcal_qr_add_row(), so the factors agree bit
+ * for bit. Cleared with zcal_qr_reset_packed(). */
+#define ZCAL_TRI_REALS(n) ((n) * ((n) + 1u) / 2u)
+#define ZCAL_TRI_ROW(n, i) ((i) * (2u * (n) - (i) + 1u) / 2u)
+void zcal_qr_reset_packed(zcal_real *R, unsigned n);
+void zcal_qr_add_row_packed(zcal_real *R, unsigned n, const zcal_real *row);
+
 /* One-sided (Hestenes) Jacobi SVD of the m x n matrix A (m >= n, n <= ZCAL_LA_MAX).
  * On return the columns of A hold U*diag(sv), V (n x n) the right singular
  * vectors, sv the singular values in decreasing order (columns permuted to

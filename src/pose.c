@@ -24,20 +24,17 @@
 #include "camera.h"
 #include "linalg.h"
 
+/* The defaults (zcal_pose_options_default()); a call given no options
+ * reads them here rather than from a copy on its stack. */
+static const zcal_pose_options pose_defaults = {
+    0u, {{ZR(0), ZR(0), ZR(0)}, {ZR(0), ZR(0), ZR(0)}}, ZCAL_POSE_DEFAULT_MAX_ITER, ZR(0),
+    ZR(ZCAL_POSE_AMBIGUITY_RATIO)};
+
 void zcal_pose_options_default(zcal_pose_options *opt)
 {
-    unsigned k;
-    if (opt == 0) {
-        return;
+    if (opt != 0) {
+        *opt = pose_defaults;
     }
-    opt->flags = 0;
-    for (k = 0; k < 3; ++k) {
-        opt->guess.rvec[k] = ZR(0);
-        opt->guess.tvec[k] = ZR(0);
-    }
-    opt->max_iterations = ZCAL_POSE_DEFAULT_MAX_ITER;
-    opt->sigma = ZR(0);
-    opt->ambiguity_ratio = ZR(ZCAL_POSE_AMBIGUITY_RATIO);
 }
 
 static zcal_status check_options(const zcal_pose_options *o)
@@ -63,7 +60,7 @@ static zcal_status check_options(const zcal_pose_options *o)
  * options (the defaults for NULL). */
 static zcal_status check_args(const zcal_camera *cam, const void *model, const zcal_point2 *image,
                               uint32_t n, const zcal_pose_options *opt, const zcal_pose_result *res,
-                              zcal_pose_options *o)
+                              const zcal_pose_options **o)
 {
     zcal_status st;
     if (cam == 0 || model == 0 || image == 0 || res == 0) {
@@ -75,11 +72,8 @@ static zcal_status check_args(const zcal_camera *cam, const void *model, const z
     if (n < 4u) {
         return ZCAL_ERR_TOO_FEW_POINTS;
     }
-    zcal_pose_options_default(o);
-    if (opt != 0) {
-        *o = *opt;
-    }
-    st = check_options(o);
+    *o = opt != 0 ? opt : &pose_defaults;
+    st = check_options(*o);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -135,14 +129,24 @@ static unsigned start_order(const zcal_camera *cam, const zcal_pose_src *s, cons
     return kept;
 }
 
-/* Refine every start, keep the survivors, order and judge them. *res is
- * written from the first success on, which makes the call a success (a
- * later start can only be dropped): a failed call leaves it untouched. */
-static zcal_status finish(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose_norm *nm,
-                          const zcal_pose_options *o, const zcal_pose *start, unsigned ns,
-                          zcal_pose_result *res)
+/* Exchange the two solutions of res (its own frame: a solution is 352 bytes
+ * in double, kept off the stack of the refinements). */
+static ZCAL_NOINLINE void swap_solutions(zcal_pose_result *res)
 {
-    zcal_pose_solution sol;
+    const zcal_pose_solution t = res->sol[0];
+    res->sol[0] = res->sol[1];
+    res->sol[1] = t;
+}
+
+/* Refine every start, keep the survivors, order and judge them. Each
+ * refinement writes its solution straight into res->sol[count], and only on
+ * success, which makes the call a success (a later start can only be
+ * dropped): a failed call leaves *res untouched. Not inlined: the basin is
+ * not on the stack of the starts. */
+static ZCAL_NOINLINE zcal_status finish(const zcal_camera *cam, const zcal_pose_src *s,
+                                        zcal_real scale, const zcal_pose_options *o,
+                                        const zcal_pose *start, unsigned ns, zcal_pose_result *res)
+{
     zcal_pose_basin basin;
     zcal_status fail = ZCAL_ERR_BEHIND_CAMERA;
     unsigned order[ZCAL_POSE_MAX_SOLUTIONS], k, kept, count = 0;
@@ -150,9 +154,8 @@ static zcal_status finish(const zcal_camera *cam, const zcal_pose_src *s, const 
     kept = start_order(cam, s, start, ns, order, &fail);
     for (k = 0; k < kept; ++k) {
         const unsigned j = order[k];
-        const zcal_status st = zcal_pose_refine(cam, s, nm, o, &start[j], &basin, &sol);
+        const zcal_status st = zcal_pose_refine(cam, s, scale, o, &start[j], &basin, &res->sol[count]);
         if (st == ZCAL_OK && !basin.merged) {
-            res->sol[count] = sol;
             ++count;
         } else if (st != ZCAL_OK && failure_rank(st) > failure_rank(fail)) {
             fail = st;
@@ -167,12 +170,10 @@ static zcal_status finish(const zcal_camera *cam, const zcal_pose_src *s, const 
     res->flags = 0;
     if (count == 2u) {
         if (res->sol[1].rms < res->sol[0].rms) {
-            sol = res->sol[0];
-            res->sol[0] = res->sol[1];
-            res->sol[1] = sol;
+            swap_solutions(res);
         }
         if (res->sol[1].rms <=
-            o->ambiguity_ratio * zmax(res->sol[0].rms, ZCAL_POSE_RMS_FLOOR(nm->scale))) {
+            o->ambiguity_ratio * zmax(res->sol[0].rms, ZCAL_POSE_RMS_FLOOR(scale))) {
             res->flags |= ZCAL_POSE_AMBIGUOUS;
         }
     }
@@ -205,37 +206,51 @@ static ZCAL_NOINLINE zcal_status space_start(const zcal_camera *cam, const zcal_
     return zcal_pose_dlt3d(F, nm, start);
 }
 
-/* Solve a problem once its points are known to be a plane (as_plane) or not. */
-static zcal_status solve(const zcal_camera *cam, const zcal_pose_src *s, int as_plane,
-                         const zcal_pose_options *o, zcal_pose_result *res)
+/* The normalisations of a problem, and its starts (*ns of them); *scale
+ * gets the rounding scale, all the refinement needs of the normalisations
+ * (which stay in this frame, off the refinement's stack). */
+static ZCAL_NOINLINE zcal_status make_starts(const zcal_camera *cam, const zcal_pose_src *s,
+                                             int as_plane, const zcal_pose_options *o,
+                                             zcal_pose start[2], unsigned *ns, zcal_real *scale)
 {
     zcal_pose_norm nm;
-    zcal_pose start[ZCAL_POSE_MAX_SOLUTIONS];
-    unsigned ns = 1;
     zcal_status st = zcal_pose_prepare(cam, s, as_plane, &nm);
     if (st != ZCAL_OK) {
         return st;
     }
+    *scale = nm.scale;
+    *ns = 1;
     if ((o->flags & ZCAL_POSE_USE_GUESS) != 0u) {
         st = zcal_pose_undistort_pass(cam, s, &nm, ZCAL_POSE_DLT_NONE, 0, 0);
         start[0] = o->guess;
     } else if (as_plane) {
         st = plane_starts(cam, s, &nm, start);
-        ns = 2;
+        *ns = 2;
     } else {
         st = space_start(cam, s, &nm, &start[0]);
     }
+    return st;
+}
+
+/* Solve a problem once its points are known to be a plane (as_plane) or not. */
+static zcal_status solve(const zcal_camera *cam, const zcal_pose_src *s, int as_plane,
+                         const zcal_pose_options *o, zcal_pose_result *res)
+{
+    zcal_pose start[ZCAL_POSE_MAX_SOLUTIONS];
+    zcal_real scale = ZR(1);
+    unsigned ns = 1;
+    const zcal_status st = make_starts(cam, s, as_plane, o, start, &ns, &scale);
     if (st != ZCAL_OK) {
         return st;
     }
-    return finish(cam, s, &nm, o, start, ns, res);
+    return finish(cam, s, scale, o, start, ns, res);
 }
 
 zcal_status zcal_pose_planar(const zcal_camera *cam, const zcal_point2 *board,
                              const zcal_point2 *image, uint32_t n, const zcal_pose_options *opt,
                              zcal_pose_result *res)
 {
-    zcal_pose_options o;
+    const zcal_pose_options *o;
     zcal_pose_src s;
     zcal_status st = check_args(cam, board, image, n, opt, res, &o);
     if (st != ZCAL_OK) {
@@ -246,14 +261,14 @@ zcal_status zcal_pose_planar(const zcal_camera *cam, const zcal_point2 *board,
     s.image = image;
     s.n = n;
     s.plane = 0;
-    return solve(cam, &s, 1, &o, res);
+    return solve(cam, &s, 1, o, res);
 }
 
 zcal_status zcal_pose_points(const zcal_camera *cam, const zcal_point3 *object,
                              const zcal_point2 *image, uint32_t n, const zcal_pose_options *opt,
                              zcal_pose_result *res)
 {
-    zcal_pose_options o;
+    const zcal_pose_options *o;
     zcal_pose_src s;
     zcal_status st = check_args(cam, object, image, n, opt, res, &o);
     if (st != ZCAL_OK) {
@@ -271,5 +286,5 @@ zcal_status zcal_pose_points(const zcal_camera *cam, const zcal_point3 *object,
     if (!s.plane && n < 6u) {
         return ZCAL_ERR_TOO_FEW_POINTS;
     }
-    return solve(cam, &s, s.plane, &o, res);
+    return solve(cam, &s, s.plane, o, res);
 }

@@ -73,8 +73,9 @@ typedef struct zcal_pose_norm {
 #define ZCAL_POSE_DLT_PLANE 3u /* the homography, rows acting on (X, Y, 1) */
 #define ZCAL_POSE_DLT_SPACE 4u /* [R | t], rows acting on (X, Y, Z, 1) */
 
-/* Reals of the DLT factor for block size m: a 3m x 3m triangle. */
-#define ZCAL_POSE_DLT_REALS(m) (9u * (m) * (m))
+/* Reals of the DLT factor for block size m: a 3m x 3m triangle, packed
+ * (linalg.h: ZCAL_TRI_REALS). */
+#define ZCAL_POSE_DLT_REALS(m) (3u * (m) * (3u * (m) + 1u) / 2u)
 
 /* Clear the factor; fold in one correspondence (the normalised model point
  * P, of which the first m - 1 values are used, and image point x); solve for
@@ -119,10 +120,17 @@ zcal_status zcal_pose_ippe(const zcal_real *F, const zcal_pose_tsums *ts, const 
  * (pose_init3d.c). */
 zcal_status zcal_pose_dlt3d(const zcal_real *F, const zcal_pose_norm *nm, zcal_pose *start);
 
-/* Normal equations of the pose at one state: N = J^T J (lower triangle,
- * 6 x 6), g = J^T e (e = observed - projected pixels), cost = |e|^2. */
+/* The 21 reals of the lower triangle of a 6 x 6 symmetric matrix, packed
+ * row by row: entry (r, c), c <= r, at ZCAL_POSE_TRI(r, c). Two normal
+ * matrices and the basin's are live on the pose's deepest stack path: the
+ * upper triangles would add 360 bytes in double. */
+#define ZCAL_POSE_TRI_REALS 21u
+#define ZCAL_POSE_TRI(r, c) ((r) * ((r) + 1u) / 2u + (c))
+
+/* Normal equations of the pose at one state: N = J^T J (packed lower
+ * triangle), g = J^T e (e = observed - projected pixels), cost = |e|^2. */
 typedef struct zcal_pose_normal {
-    zcal_real N[36];
+    zcal_real N[ZCAL_POSE_TRI_REALS];
     zcal_real g[6];
     zcal_real cost;
     int complete; /* 0: the pass stopped once the cost reached its bound */
@@ -136,24 +144,27 @@ zcal_status zcal_pose_normal_pass(const zcal_camera *cam, const zcal_pose_src *s
                                   const zcal_pose *pose, zcal_real bound, zcal_pose_normal *o);
 
 /* The minimum a first refinement reached, for the refinement of a second
- * start: x, the normal matrix N there and the cost. */
+ * start: x, the normal matrix N there and the cost. x points at the pose of
+ * the first solution, which stays where that refinement wrote it while the
+ * second runs (a copy would be 48 more bytes on the deepest stack path). */
 typedef struct zcal_pose_basin {
-    zcal_pose x;
-    zcal_real N[36];
+    const zcal_pose *x;
+    zcal_real N[ZCAL_POSE_TRI_REALS]; /* packed lower triangle */
     zcal_real cost;
     int set;    /* filled by a successful refinement */
     int merged; /* the second refinement entered this basin (its run stopped) */
 } zcal_pose_basin;
 
 /* LM over the 6 pose parameters from start (its normal equations made
- * first), in pixels with the full lens model (pose_lm.c); out gets the
- * pose, RMS, covariance, iterations and stop reason.
+ * first), in pixels with the full lens model (pose_lm.c); scale is the
+ * problem's rounding scale (zcal_pose_norm.scale); out gets the pose, RMS,
+ * covariance, iterations and stop reason, and is written only on success.
  * ZCAL_ERR_NO_CONVERGENCE at max_iterations, ZCAL_ERR_SINGULAR when the
  * covariance is. With basin->set, the run stops as soon as it enters that
  * basin (basin->merged = 1, ZCAL_OK, out not filled); otherwise a success
  * fills basin. */
-zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
-                             const zcal_pose_norm *nm, const zcal_pose_options *opt,
+zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s, zcal_real scale,
+                             const zcal_pose_options *opt,
                              const zcal_pose *start, zcal_pose_basin *basin,
                              zcal_pose_solution *out);
 

@@ -8,9 +8,9 @@
  * the system A h = 0. The first equation never involves h2 nor the second
  * h1: A^T A has zero blocks, and everything it holds is in the moments of
  * the one row w = [p, -x p, -y p] per point. So w alone is folded into a
- * 3m x 3m triangular factor by Givens rotations (zcal_qr_add_row: memory
- * independent of n, condition number not squared; 3m rotations a point
- * where A's two rows would take 4m):
+ * 3m x 3m triangular factor by Givens rotations (zcal_qr_add_row_packed:
+ * memory independent of n, condition number not squared; 3m rotations a
+ * point where A's two rows would take 4m; the triangle stored packed):
  *     R = [R11 R1x R1y; 0 Rxx Rxy; 0 0 Ryy],   R^T R = sum w w^T.
  * For any h3 the best h1 solves P^T P h1 = P^T X P h3, i.e.
  * h1 = -R11^-1 R1x h3, and h2 = -R11^-1 R1y h3 (P the matrix of the p, X and
@@ -32,7 +32,7 @@
 
 void zcal_pose_dlt_reset(zcal_real *F, unsigned m)
 {
-    zcal_qr_reset(F, 3u * m);
+    zcal_qr_reset_packed(F, 3u * m);
 }
 
 void zcal_pose_dlt_add(zcal_real *F, unsigned m, const zcal_real P[3], const zcal_real x[2])
@@ -45,51 +45,71 @@ void zcal_pose_dlt_add(zcal_real *F, unsigned m, const zcal_real P[3], const zca
         row[m + k] = -x[0] * p;
         row[2u * m + k] = -x[1] * p;
     }
-    zcal_qr_add_row(F, 3u * m, row);
+    zcal_qr_add_row_packed(F, 3u * m, row);
+}
+
+/* Entry (i, j), j >= i, of the packed n x n factor R. */
+static zcal_real tri_at(const zcal_real *R, unsigned n, unsigned i, unsigned j)
+{
+    return R[ZCAL_TRI_ROW(n, i) + (j - i)];
+}
+
+/* Row r of R from column c0 on, m values, the zeros below the diagonal
+ * included. */
+static void tri_row(const zcal_real *R, unsigned n, unsigned r, unsigned c0, unsigned m,
+                    zcal_real w[4])
+{
+    unsigned k;
+    for (k = 0; k < m; ++k) {
+        w[k] = (c0 + k >= r) ? tri_at(R, n, r, c0 + k) : ZR(0);
+    }
 }
 
 /* Solve the upper triangular R11 y = -R1b h3, R1b the m x m block of the
- * first block row at column offset off. */
-static void block_solve(const zcal_real *R, unsigned m, unsigned ld, unsigned off,
+ * first block row at column offset off (R packed, of order n). */
+static void block_solve(const zcal_real *R, unsigned m, unsigned n, unsigned off,
                         const zcal_real *h3, zcal_real *y)
 {
     unsigned i, k;
     for (i = m; i-- > 0;) {
         zcal_real v = ZR(0);
         for (k = 0; k < m; ++k) {
-            v -= R[i * ld + off + k] * h3[k];
+            v -= tri_at(R, n, i, off + k) * h3[k];
         }
         for (k = i + 1; k < m; ++k) {
-            v -= R[i * ld + k] * y[k];
+            v -= tri_at(R, n, i, k) * y[k];
         }
-        y[i] = v / R[i * ld + i];
+        y[i] = v / tri_at(R, n, i, i);
     }
 }
 
 zcal_status zcal_pose_dlt_solve(const zcal_real *F, unsigned m, zcal_real *h)
 {
     const unsigned ld = 3u * m;
-    zcal_real Rc[16], V[16], sv[4], f2 = ZR(0), scale;
+    zcal_real Rc[16], V[16], sv[4], w[4], f2 = ZR(0), scale;
     unsigned r, k;
     zcal_status st;
-    if (!zcal_all_finite(F, ld * ld)) {
+    if (!zcal_all_finite(F, ZCAL_TRI_REALS(ld))) {
         return ZCAL_ERR_NONFINITE;
     }
-    for (k = 0; k < ld * ld; ++k) {
+    for (k = 0; k < ZCAL_TRI_REALS(ld); ++k) { /* the norm of R, row by row */
         f2 += F[k] * F[k];
     }
     scale = zsqrt(f2);
     for (k = 0; k < m; ++k) {
-        if (!(zfabs(F[k * ld + k]) > ZCAL_TOL_RANK * scale)) {
+        if (!(zfabs(tri_at(F, ld, k, k)) > ZCAL_TOL_RANK * scale)) {
             return ZCAL_ERR_DEGENERATE_VIEW;
         }
     }
     /* S = Rxx^T Rxx + Rxy^T Rxy + Ryy^T Ryy: fold the rows of the three blocks */
     zcal_qr_reset(Rc, m);
     for (r = m; r < 2u * m; ++r) {
-        zcal_qr_add_row(Rc, m, &F[r * ld + m]);
-        zcal_qr_add_row(Rc, m, &F[r * ld + 2u * m]);
-        zcal_qr_add_row(Rc, m, &F[(r + m) * ld + 2u * m]);
+        tri_row(F, ld, r, m, m, w);
+        zcal_qr_add_row(Rc, m, w);
+        tri_row(F, ld, r, 2u * m, m, w);
+        zcal_qr_add_row(Rc, m, w);
+        tri_row(F, ld, r + m, 2u * m, m, w);
+        zcal_qr_add_row(Rc, m, w);
     }
     st = zcal_svd_jacobi(Rc, m, m, V, sv, 0);
     if (st != ZCAL_OK) {

@@ -169,15 +169,15 @@ static zcal_status pose_from_plane(const zcal_pose_src *s, const zcal_real R[9],
 }
 
 
-zcal_status zcal_pose_ippe(const zcal_real *F, const zcal_pose_tsums *ts, const zcal_pose_src *s,
-                           const zcal_pose_norm *nm, zcal_pose start[2])
+/* The two starts from the normalised homography h. Not inlined: its
+ * locals and those of the DLT's solve are never on the stack at once. */
+static ZCAL_NOINLINE zcal_status ippe_starts(const zcal_real h[9], const zcal_pose_tsums *ts,
+                                             const zcal_pose_src *s, const zcal_pose_norm *nm,
+                                             zcal_pose start[2])
 {
-    zcal_real h[9], H[9], Rv[9], A[4], C[4], Rk[9], t[3], gamma, b0, b1;
+    zcal_real H[9], Rv[9], A[4], C[4], Rk[9], t[3], gamma, b0, b1;
     unsigned k;
-    zcal_status st = zcal_pose_dlt_solve(F, ZCAL_POSE_DLT_PLANE, h);
-    if (st == ZCAL_OK) {
-        st = camera_homography(h, nm, H);
-    }
+    zcal_status st = camera_homography(h, nm, H);
     if (st == ZCAL_OK) {
         st = ippe_block(H, Rv, A);
     }
@@ -216,3 +216,10 @@ zcal_status zcal_pose_ippe(const zcal_real *F, const zcal_pose_tsums *ts, const 
     return ZCAL_OK;
 }
 
+zcal_status zcal_pose_ippe(const zcal_real *F, const zcal_pose_tsums *ts, const zcal_pose_src *s,
+                           const zcal_pose_norm *nm, zcal_pose start[2])
+{
+    zcal_real h[9];
+    const zcal_status st = zcal_pose_dlt_solve(F, ZCAL_POSE_DLT_PLANE, h);
+    return st == ZCAL_OK ? ippe_starts(h, ts, s, nm, start) : st;
+}

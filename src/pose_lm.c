@@ -35,10 +35,11 @@
 #include "lm.h"
 
 #define NP 6u
+#define TRI ZCAL_POSE_TRI
 
 /* Add one point's Jacobian rows pu, pv and residual (eu, ev): N += pu pu^T
- * + pv pv^T (lower triangle, written out: the loop form costs twice the
- * instructions on a Cortex-M), g += pu eu + pv ev. */
+ * + pv pv^T (the packed lower triangle, in its order; written out: the loop
+ * form costs twice the instructions on a Cortex-M), g += pu eu + pv ev. */
 static void accumulate(zcal_pose_normal *restrict o, const zcal_real *restrict pu,
                        const zcal_real *restrict pv, zcal_real eu, zcal_real ev)
 {
@@ -46,26 +47,26 @@ static void accumulate(zcal_pose_normal *restrict o, const zcal_real *restrict p
     const zcal_real u0 = pu[0], u1 = pu[1], u2 = pu[2], u3 = pu[3], u4 = pu[4], u5 = pu[5];
     const zcal_real v0 = pv[0], v1 = pv[1], v2 = pv[2], v3 = pv[3], v4 = pv[4], v5 = pv[5];
     N[0] += u0 * u0 + v0 * v0;
-    N[6] += u1 * u0 + v1 * v0;
-    N[7] += u1 * u1 + v1 * v1;
-    N[12] += u2 * u0 + v2 * v0;
-    N[13] += u2 * u1 + v2 * v1;
-    N[14] += u2 * u2 + v2 * v2;
-    N[18] += u3 * u0 + v3 * v0;
-    N[19] += u3 * u1 + v3 * v1;
-    N[20] += u3 * u2 + v3 * v2;
-    N[21] += u3 * u3 + v3 * v3;
-    N[24] += u4 * u0 + v4 * v0;
-    N[25] += u4 * u1 + v4 * v1;
-    N[26] += u4 * u2 + v4 * v2;
-    N[27] += u4 * u3 + v4 * v3;
-    N[28] += u4 * u4 + v4 * v4;
-    N[30] += u5 * u0 + v5 * v0;
-    N[31] += u5 * u1 + v5 * v1;
-    N[32] += u5 * u2 + v5 * v2;
-    N[33] += u5 * u3 + v5 * v3;
-    N[34] += u5 * u4 + v5 * v4;
-    N[35] += u5 * u5 + v5 * v5;
+    N[1] += u1 * u0 + v1 * v0;
+    N[2] += u1 * u1 + v1 * v1;
+    N[3] += u2 * u0 + v2 * v0;
+    N[4] += u2 * u1 + v2 * v1;
+    N[5] += u2 * u2 + v2 * v2;
+    N[6] += u3 * u0 + v3 * v0;
+    N[7] += u3 * u1 + v3 * v1;
+    N[8] += u3 * u2 + v3 * v2;
+    N[9] += u3 * u3 + v3 * v3;
+    N[10] += u4 * u0 + v4 * v0;
+    N[11] += u4 * u1 + v4 * v1;
+    N[12] += u4 * u2 + v4 * v2;
+    N[13] += u4 * u3 + v4 * v3;
+    N[14] += u4 * u4 + v4 * v4;
+    N[15] += u5 * u0 + v5 * v0;
+    N[16] += u5 * u1 + v5 * v1;
+    N[17] += u5 * u2 + v5 * v2;
+    N[18] += u5 * u3 + v5 * v3;
+    N[19] += u5 * u4 + v5 * v4;
+    N[20] += u5 * u5 + v5 * v5;
     o->g[0] += u0 * eu + v0 * ev;
     o->g[1] += u1 * eu + v1 * ev;
     o->g[2] += u2 * eu + v2 * ev;
@@ -106,46 +107,52 @@ static void left_jacobian(const zcal_real r[3], zcal_real L[9])
  * the left), turned into (rvec, tvec): with L the left Jacobian at rvec,
  * J_rvec = J_w L, so with T = diag(L, I), N = T^T N_w T and g = T^T g_w:
  * the same normal equations as the Rodrigues Jacobian of every point, for
- * one 3 x 3 product per pass instead of per point. */
-static void to_rvec(const zcal_real rvec[3], zcal_pose_normal *o)
+ * one 3 x 3 product per pass instead of per point. N_tw L replaces N_tw row
+ * by row (each row of it depends on that row alone). */
+static ZCAL_NOINLINE void to_rvec(const zcal_real rvec[3], zcal_pose_normal *o)
 {
-    zcal_real L[9], AL[9], BL[9], g[3];
+    zcal_real L[9], AL[9], g[3];
     unsigned r, c, j;
     left_jacobian(rvec, L);
-    for (r = 0; r < 3; ++r) { /* AL = N_ww L (N_ww from its lower triangle), BL = N_tw L */
+    for (r = 0; r < 3; ++r) { /* AL = N_ww L (N_ww from its lower triangle) */
         for (c = 0; c < 3; ++c) {
-            AL[r * 3 + c] = BL[r * 3 + c] = ZR(0);
+            AL[r * 3 + c] = ZR(0);
             for (j = 0; j < 3; ++j) {
-                AL[r * 3 + c] += (j <= r ? o->N[r * NP + j] : o->N[j * NP + r]) * L[j * 3 + c];
-                BL[r * 3 + c] += o->N[(3 + r) * NP + j] * L[j * 3 + c];
+                AL[r * 3 + c] += (j <= r ? o->N[TRI(r, j)] : o->N[TRI(j, r)]) * L[j * 3 + c];
             }
         }
         g[r] = L[0 * 3 + r] * o->g[0] + L[1 * 3 + r] * o->g[1] + L[2 * 3 + r] * o->g[2];
     }
     for (r = 0; r < 3; ++r) {
+        zcal_real bl[3];
+        for (c = 0; c < 3; ++c) { /* row r of N_tw L */
+            bl[c] = ZR(0);
+            for (j = 0; j < 3; ++j) {
+                bl[c] += o->N[TRI(3 + r, j)] * L[j * 3 + c];
+            }
+        }
         for (c = 0; c <= r; ++c) { /* L^T N_ww L */
-            o->N[r * NP + c] = L[0 * 3 + r] * AL[0 * 3 + c] + L[1 * 3 + r] * AL[1 * 3 + c] +
-                               L[2 * 3 + r] * AL[2 * 3 + c];
+            o->N[TRI(r, c)] = L[0 * 3 + r] * AL[0 * 3 + c] + L[1 * 3 + r] * AL[1 * 3 + c] +
+                              L[2 * 3 + r] * AL[2 * 3 + c];
         }
         for (c = 0; c < 3; ++c) {
-            o->N[(3 + r) * NP + c] = BL[r * 3 + c];
+            o->N[TRI(3 + r, c)] = bl[c];
         }
         o->g[r] = g[r];
     }
 }
 
-zcal_status zcal_pose_normal_pass(const zcal_camera *cam, const zcal_pose_src *s,
-                                  const zcal_pose *pose, zcal_real bound, zcal_pose_normal *o)
+/* The sums of a normal pass at the prepared pose g, in (w, t): the points'
+ * loop of zcal_pose_normal_pass(), in a frame of its own, so that its locals
+ * and the rotation's (zcal_pose_geom_init()) are never on the stack at once. */
+static ZCAL_NOINLINE zcal_status normal_sums(const zcal_camera *cam, const zcal_pose_src *s,
+                                             const zcal_pose_geom *geom, zcal_real bound,
+                                             zcal_pose_normal *o)
 {
-    zcal_pose_geom geom;
     zcal_real cost = ZR(0);
     uint32_t i;
     unsigned k;
-    zcal_status st = zcal_pose_geom_init(pose, &geom);
-    if (st != ZCAL_OK) {
-        return st;
-    }
-    for (k = 0; k < NP * NP; ++k) {
+    for (k = 0; k < ZCAL_POSE_TRI_REALS; ++k) {
         o->N[k] = ZR(0);
     }
     for (k = 0; k < NP; ++k) {
@@ -154,8 +161,9 @@ zcal_status zcal_pose_normal_pass(const zcal_camera *cam, const zcal_pose_src *s
     o->complete = 0;
     for (i = 0; i < s->n; ++i) {
         zcal_real X[3], uv[2], pu[NP], pv[NP], eu, ev;
+        zcal_status st;
         zcal_pose_src_model(s, i, X);
-        st = zcal_project_point_local_jac(cam, &geom, X, uv, pu, pv);
+        st = zcal_project_point_local_jac(cam, geom, X, uv, pu, pv);
         if (st != ZCAL_OK) {
             return st;
         }
@@ -170,14 +178,28 @@ zcal_status zcal_pose_normal_pass(const zcal_camera *cam, const zcal_pose_src *s
     }
     o->cost = cost;
     o->complete = 1;
+    return ZCAL_OK;
+}
+
+zcal_status zcal_pose_normal_pass(const zcal_camera *cam, const zcal_pose_src *s,
+                                  const zcal_pose *pose, zcal_real bound, zcal_pose_normal *o)
+{
+    zcal_pose_geom geom;
+    zcal_status st = zcal_pose_geom_init(pose, &geom);
+    if (st == ZCAL_OK) {
+        st = normal_sums(cam, s, &geom, bound, o);
+    }
+    if (st != ZCAL_OK || !o->complete) {
+        return st;
+    }
     to_rvec(pose->rvec, o);
     return zcal_all_finite(o->g, NP) ? ZCAL_OK : ZCAL_ERR_NONFINITE;
 }
 
 /* The cost of n points at the rounding floor of pixel coordinates. */
-static zcal_real floor_cost(const zcal_pose_src *s, const zcal_pose_norm *nm)
+static zcal_real floor_cost(const zcal_pose_src *s, zcal_real scale)
 {
-    return (zcal_real)s->n * zsq(ZCAL_POSE_RMS_FLOOR(nm->scale));
+    return (zcal_real)s->n * zsq(ZCAL_POSE_RMS_FLOOR(scale));
 }
 
 /* A trial step of the damped system at cur. */
@@ -193,9 +215,9 @@ static zcal_status damped_step(const zcal_pose_normal *cur, zcal_real lambda, po
     unsigned k, b;
     for (k = 0; k < NP; ++k) {
         for (b = 0; b <= k; ++b) {
-            F[k * NP + b] = cur->N[k * NP + b];
+            F[k * NP + b] = cur->N[TRI(k, b)];
         }
-        F[k * NP + k] += lambda * cur->N[k * NP + k];
+        F[k * NP + k] += lambda * cur->N[TRI(k, k)];
         t->delta[k] = cur->g[k];
     }
     if (zcal_spd_solve_scaled(F, NP, NP, t->delta, d) != ZCAL_OK) {
@@ -204,7 +226,7 @@ static zcal_status damped_step(const zcal_pose_normal *cur, zcal_real lambda, po
     t->pred = ZR(0);
     t->zstep = ZR(0);
     for (k = 0; k < NP; ++k) {
-        const zcal_real dk = t->delta[k], nkk = cur->N[k * NP + k];
+        const zcal_real dk = t->delta[k], nkk = cur->N[TRI(k, k)];
         t->pred += dk * (cur->g[k] + lambda * nkk * dk);
         t->zstep = zmax(t->zstep, zfabs(dk) * zsqrt(nkk));
     }
@@ -237,8 +259,9 @@ static zcal_real ftol_at(zcal_real cost, zcal_real scale)
     return cost > ZR(0) ? zmax(ZCAL_TOL_STEP, noise / cost) : ZCAL_TOL_STEP;
 }
 
-/* Stop tests after a trial from (x, cur) to cost_new was accepted. */
-static zcal_stop_reason pose_step_stop(const zcal_pose *x, const zcal_pose_normal *cur,
+/* Stop tests after a trial from (x, cur) to cost_new was accepted (not
+ * inlined: its arithmetic would make lm_trial() save every FPU register). */
+static ZCAL_NOINLINE zcal_stop_reason pose_step_stop(const zcal_pose *x, const zcal_pose_normal *cur,
                                   zcal_real cost_new, const pose_trial *t, uint32_t n,
                                   zcal_real scale)
 {
@@ -280,13 +303,13 @@ static zcal_real basin_excess(const zcal_pose_basin *b, const zcal_pose *x, zcal
     zcal_real D[NP], q = ZR(0);
     unsigned k, j;
     for (k = 0; k < 3; ++k) {
-        D[k] = x->rvec[k] - b->x.rvec[k];
-        D[3 + k] = x->tvec[k] - b->x.tvec[k];
+        D[k] = x->rvec[k] - b->x->rvec[k];
+        D[3 + k] = x->tvec[k] - b->x->tvec[k];
     }
     for (k = 0; k < NP; ++k) { /* N1 holds its lower triangle */
         ND[k] = ZR(0);
         for (j = 0; j < NP; ++j) {
-            ND[k] += (j <= k ? b->N[k * NP + j] : b->N[j * NP + k]) * D[j];
+            ND[k] += (j <= k ? b->N[TRI(k, j)] : b->N[TRI(j, k)]) * D[j];
         }
         q += D[k] * ND[k];
     }
@@ -320,8 +343,8 @@ static int in_basin(const zcal_pose_basin *b, const zcal_pose *x, const zcal_pos
         return 0;
     }
     for (k = 0; k < NP; ++k) {
-        e2 += zsq(cur->g[k] + ND[k]) / b->N[k * NP + k];
-        r2 += zsq(ND[k]) / b->N[k * NP + k];
+        e2 += zsq(cur->g[k] + ND[k]) / b->N[TRI(k, k)];
+        r2 += zsq(ND[k]) / b->N[TRI(k, k)];
     }
     return e2 <= zsq(BASIN_MODEL) * r2;
 }
@@ -413,8 +436,9 @@ static int pose_trial_pass(const zcal_camera *cam, const zcal_pose_src *s, const
 }
 
 /* One trial from r->x: accepted (r moves, the stop tests run) or rejected
- * (the damping grows). */
-static void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, const zcal_pose_norm *nm,
+ * (the damping grows). Not inlined: its trial normal equations then share
+ * the stack only with the calls a trial makes, not with the covariance. */
+static ZCAL_NOINLINE void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, zcal_real scale,
                      zcal_lm_damping *dmp, zcal_pose_basin *b, pose_run *r)
 {
     zcal_pose_normal next;
@@ -422,13 +446,13 @@ static void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, const zcal_
     zcal_pose xt;
     ++r->it; /* a singular damped system counts as a rejected trial */
     if (damped_step(&r->cur, dmp->lambda, &t) == ZCAL_OK) {
-        if (zcal_lm_small_prediction(t.pred, r->cur.cost, ftol_at(r->cur.cost, nm->scale))) {
+        if (zcal_lm_small_prediction(t.pred, r->cur.cost, ftol_at(r->cur.cost, scale))) {
             --r->it; /* no trial made */
             r->stop = ZCAL_STOP_FTOL; /* nothing left to gain */
             return;
         }
         apply_step(&r->x, t.delta, &xt);
-        if (b->set && step_lands_in_basin(b, &r->x, &r->cur, &xt, floor_cost(s, nm))) {
+        if (b->set && step_lands_in_basin(b, &r->x, &r->cur, &xt, floor_cost(s, scale))) {
             --r->it; /* no trial made */
             b->merged = 1;
             return;
@@ -436,10 +460,10 @@ static void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, const zcal_
         if (pose_trial_pass(cam, s, &xt, r, &next)) {
             r->rejected = 0;
             zcal_lm_accepted(dmp, zcal_lm_gain(r->cur.cost, next.cost, t.pred));
-            r->stop = pose_step_stop(&r->x, &r->cur, next.cost, &t, s->n, nm->scale);
+            r->stop = pose_step_stop(&r->x, &r->cur, next.cost, &t, s->n, scale);
             r->x = xt;
             r->cur = next;
-            if (b->set && in_basin(b, &r->x, &r->cur, floor_cost(s, nm))) {
+            if (b->set && in_basin(b, &r->x, &r->cur, floor_cost(s, scale))) {
                 b->merged = 1;
             }
             return;
@@ -461,8 +485,9 @@ static void lm_trial(const zcal_camera *cam, const zcal_pose_src *s, const zcal_
  * predicts a decrease the cost could not see and stays within one standard
  * deviation, where the quadratic model holds. No pass is made: the RMS and
  * the covariance keep the last pass's values, which the step changes by
- * less than their rounding. */
-static void polish(pose_run *r, uint32_t n, zcal_real scale)
+ * less than their rounding. Not inlined: its trial stays off the frame of
+ * the LM loop. */
+static ZCAL_NOINLINE void polish(pose_run *r, uint32_t n, zcal_real scale)
 {
     pose_trial t;
     zcal_pose xt;
@@ -477,16 +502,18 @@ static void polish(pose_run *r, uint32_t n, zcal_real scale)
     }
 }
 
-/* sigma^2 N^-1 into cov (6 x 6, both triangles); its buffers kept off the
- * frame of the LM loop. */
+/* sigma^2 N^-1 into cov (6 x 6, both triangles), written only when it is
+ * finite; its buffers kept off the frame of the LM loop. */
 static ZCAL_NOINLINE zcal_status pose_covariance(const zcal_pose_normal *cur, zcal_real sigma2,
                                             zcal_real cov[NP * NP])
 {
     zcal_real F[NP * NP], W[NP * NP], d[NP];
     unsigned a, b, k;
-    for (a = 0; a < NP * NP; ++a) {
-        F[a] = cur->N[a];
-        W[a] = ZR(0);
+    for (a = 0; a < NP; ++a) {
+        for (b = 0; b < NP; ++b) {
+            F[a * NP + b] = b <= a ? cur->N[TRI(a, b)] : ZR(0);
+            W[a * NP + b] = ZR(0);
+        }
     }
     if (zcal_spd_factor_scaled(F, NP, NP, d) != ZCAL_OK) {
         return ZCAL_ERR_SINGULAR;
@@ -503,20 +530,26 @@ static ZCAL_NOINLINE zcal_status pose_covariance(const zcal_pose_normal *cur, zc
             W[a * NP + b] = v / F[a * NP + a];
         }
     }
-    for (a = 0; a < NP; ++a) {
+    for (a = 0; a < NP; ++a) { /* into F, free once W is made */
         for (b = 0; b <= a; ++b) {
             zcal_real v = ZR(0);
             for (k = a; k < NP; ++k) {
                 v += W[k * NP + a] * W[k * NP + b];
             }
-            cov[a * NP + b] = cov[b * NP + a] = sigma2 * d[a] * d[b] * v;
+            F[a * NP + b] = F[b * NP + a] = sigma2 * d[a] * d[b] * v;
         }
     }
-    return zcal_all_finite(cov, NP * NP) ? ZCAL_OK : ZCAL_ERR_SINGULAR;
+    if (!zcal_all_finite(F, NP * NP)) {
+        return ZCAL_ERR_SINGULAR;
+    }
+    for (a = 0; a < NP * NP; ++a) {
+        cov[a] = F[a];
+    }
+    return ZCAL_OK;
 }
 
 zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
-                             const zcal_pose_norm *nm, const zcal_pose_options *opt,
+                             zcal_real scale, const zcal_pose_options *opt,
                              const zcal_pose *start, zcal_pose_basin *basin,
                              zcal_pose_solution *out)
 {
@@ -532,9 +565,9 @@ zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
     if (st != ZCAL_OK) {
         return st;
     }
-    basin->merged = basin->set && in_basin(basin, &r.x, &r.cur, floor_cost(s, nm));
+    basin->merged = basin->set && in_basin(basin, &r.x, &r.cur, floor_cost(s, scale));
     zcal_lm_start(&dmp, &zcal_lm_nielsen);
-    if (zcal_lm_cost_at_floor(r.cur.cost, s->n, nm->scale)) {
+    if (zcal_lm_cost_at_floor(r.cur.cost, s->n, scale)) {
         r.stop = ZCAL_STOP_SMALL_COST;
     }
     while (r.stop == ZCAL_STOP_NONE && !basin->merged) {
@@ -542,7 +575,7 @@ zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
             r.stop = ZCAL_STOP_MAX_ITER;
             break;
         }
-        lm_trial(cam, s, nm, &dmp, basin, &r);
+        lm_trial(cam, s, scale, &dmp, basin, &r);
     }
     if (basin->merged) {
         return ZCAL_OK;
@@ -550,7 +583,7 @@ zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
     if (r.stop == ZCAL_STOP_MAX_ITER) {
         return ZCAL_ERR_NO_CONVERGENCE;
     }
-    polish(&r, s->n, nm->scale);
+    polish(&r, s->n, scale);
     sigma = opt->sigma > ZR(0) ? opt->sigma : zsqrt(r.cur.cost / (zcal_real)(2u * s->n - NP));
     st = pose_covariance(&r.cur, sigma * sigma, out->cov);
     if (st != ZCAL_OK) {
@@ -562,8 +595,8 @@ zcal_status zcal_pose_refine(const zcal_camera *cam, const zcal_pose_src *s,
     out->stop = r.stop;
     if (!basin->set) {
         unsigned k;
-        basin->x = r.x;
-        for (k = 0; k < NP * NP; ++k) {
+        basin->x = &out->pose;
+        for (k = 0; k < ZCAL_POSE_TRI_REALS; ++k) {
             basin->N[k] = r.cur.N[k];
         }
         basin->cost = r.cur.cost;

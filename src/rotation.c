@@ -70,13 +70,18 @@ zcal_status zcal_rodrigues_to_matrix(const zcal_real rvec[3], zcal_real R[9], zc
     if (dR != 0) {
         for (k = 0; k < 3; ++k) {
             zcal_real e[3] = {ZR(0), ZR(0), ZR(0)};
-            zcal_real E[9], EK[9], KE[9];
+            zcal_real E[9];
             e[k] = ZR(1);
             skew3(e, E);
-            zcal_mat3_mul(E, K, EK);
-            zcal_mat3_mul(K, E, KE);
             for (i = 0; i < 9; ++i) {
-                dR[i * 3 + k] = a * E[i] + b * (EK[i] + KE[i]) + c * rvec[k] * K[i] +
+                /* (E K)[i] and (K E)[i] as zcal_mat3_mul() forms them, one
+                 * entry at a time: no 3 x 3 products on the stack */
+                const unsigned row = (i / 3u) * 3u, col = i % 3u;
+                const zcal_real ek = E[row] * K[col] + E[row + 1u] * K[3u + col] +
+                                     E[row + 2u] * K[6u + col];
+                const zcal_real ke = K[row] * E[col] + K[row + 1u] * E[3u + col] +
+                                     K[row + 2u] * E[6u + col];
+                dR[i * 3 + k] = a * E[i] + b * (ek + ke) + c * rvec[k] * K[i] +
                                 d * rvec[k] * K2[i];
             }
         }
