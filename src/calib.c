@@ -20,6 +20,10 @@ typedef char zcal_check_point[(sizeof(zcal_point2) == 2u * sizeof(zcal_real)) ? 
 typedef char zcal_check_lm[(VIEW_R_E + ZCAL_POSE_REALS == ZCAL_WS_VIEW_REALS &&
                             VIEW_R_LM + VIEW_LM_REALS == ZCAL_WS_VIEW_REALS) ? 1 : -1];
 typedef char zcal_check_dist[(ZCAL_P_K1 + ZCAL_DIST_TERMS == ZCAL_NUM_INTRINSICS) ? 1 : -1];
+typedef char zcal_check_result[(sizeof(zcal_result) <= sizeof(zcal_ws_global)) ? 1 : -1];
+typedef char zcal_check_hom[(sizeof(zcal_hom_scratch) <= sizeof(zcal_ws_global)) ? 1 : -1];
+typedef char zcal_check_geom[(sizeof(zcal_view_geom) <=
+                              ZCAL_P_MAX * ZCAL_P_MAX * sizeof(zcal_real)) ? 1 : -1];
 
 /* Every member of c zero. */
 static void zero_camera(zcal_camera *c)
@@ -176,10 +180,11 @@ static zcal_status add_view_check(const zcal_calib *s, const zcal_point2 *board,
 }
 
 /* The next view record (index n_views) filled: its header, the reals zero
- * but for the homography H, the image points, the board points (sessions
- * without a grid), an empty outlier mask. */
+ * but for the homography, which the fit has written there (VIEW_R_H), the
+ * image points, the board points (sessions without a grid), an empty
+ * outlier mask. */
 static void view_store(const zcal_calib *s, const zcal_point2 *board, const zcal_point2 *image,
-                       uint32_t n, const zcal_real H[9])
+                       uint32_t n)
 {
     const uint32_t i = s->priv.n_views;
     view_hdr *h = zcal_view_hdr(s, i);
@@ -192,10 +197,9 @@ static void view_store(const zcal_calib *s, const zcal_point2 *board, const zcal
     h->outliers = 0;
     h->used = n;
     for (j = 0; j < ZCAL_WS_VIEW_REALS; ++j) {
-        r[j] = ZR(0);
-    }
-    for (j = 0; j < 9; ++j) {
-        r[VIEW_R_H + j] = H[j];
+        if (j < VIEW_R_H || j >= VIEW_R_H + 9u) {
+            r[j] = ZR(0);
+        }
     }
     for (j = 0; j < n; ++j) {
         img[j] = image[j];
@@ -211,27 +215,28 @@ static void view_store(const zcal_calib *s, const zcal_point2 *board, const zcal
     }
 }
 
+/* The fit's scratch is on the stack: a refused view must leave the
+ * workspace as it was, byte for byte, and the fit can still refuse one. H
+ * and info are written only when the fit succeeds, H straight into the new
+ * view record (not yet counted). */
 zcal_status zcal_calib_add_view(zcal_calib *s, const zcal_point2 *board, const zcal_point2 *image,
                                 uint32_t n, zcal_homography_info *info)
 {
-    zcal_real H[9];
+    zcal_hom_scratch w;
     zcal_board_src bs;
     zcal_view_norms norms;
-    zcal_homography_info hi;
     zcal_status st = add_view_check(s, board, image, n, &bs, &norms);
     if (st != ZCAL_OK) {
         return st;
     }
-    st = zcal_homography_fit(&bs, image, n, &norms, H, &hi); /* points checked above */
+    st = zcal_homography_fit(&bs, image, n, &norms, zcal_view_reals(s, s->priv.n_views) + VIEW_R_H,
+                             info, &w); /* points checked above */
     if (st != ZCAL_OK) {
         return st;
     }
-    view_store(s, board, image, n, H);
+    view_store(s, board, image, n);
     s->priv.n_views += 1u;
     s->priv.stage = ZCAL_STAGE_VIEWS; /* the new view has no pose yet */
-    if (info != 0) {
-        *info = hi;
-    }
     return ZCAL_OK;
 }
 
@@ -448,8 +453,9 @@ zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_options *opt, zcal_r
 }
 
 /* Which of the two named degeneracies: all rotations alike means the views
- * differ by a translation only. */
-static zcal_status classify_degenerate(const zcal_calib *s)
+ * differ by a translation only. Not inlined: its rotations stay off the
+ * frame of the refinement. */
+static ZCAL_NOINLINE zcal_status classify_degenerate(const zcal_calib *s)
 {
     zcal_real R0[9], maxang = ZR(0);
     uint32_t i, first = s->priv.n_views;
@@ -480,7 +486,7 @@ static zcal_status classify_degenerate(const zcal_calib *s)
 }
 
 /* Largest undistorted normalised radius of a used point at the current poses. */
-static zcal_status data_radius(const zcal_calib *s, zcal_real *out)
+static ZCAL_NOINLINE zcal_status data_radius(const zcal_calib *s, zcal_real *out)
 {
     zcal_real r2max = ZR(0);
     uint32_t i, j;
@@ -488,12 +494,12 @@ static zcal_status data_radius(const zcal_calib *s, zcal_real *out)
         const view_hdr *h = zcal_view_hdr(s, i);
         const unsigned char *mask = zcal_view_mask(s, i);
         zcal_board_src bs;
-        zcal_view_geom g;
+        zcal_pose_geom g;
         zcal_status st;
         if ((h->flags & ZCAL_VIEW_REJECTED) != 0u) {
             continue;
         }
-        st = zcal_view_prepare(s, i, &bs, &g, 0);
+        st = zcal_view_prepare(s, i, &bs, &g);
         if (st != ZCAL_OK) {
             return st;
         }
@@ -570,8 +576,9 @@ static zcal_status judge_domain(const zcal_calib *s, const zcal_options *opt, zc
     return ZCAL_OK;
 }
 
-/* The result of a refinement from its camera, LM report and domain. */
-static void fill_result(const zcal_calib *s, const zcal_camera *cam, const lm_report *rep,
+/* The result of a refinement from its camera, LM report and domain. Not
+ * inlined: the result it builds is not on the stack while the LM runs. */
+static ZCAL_NOINLINE void fill_result(const zcal_calib *s, const zcal_camera *cam, const lm_report *rep,
                         const param_map *pm, const domain_out *d, zcal_result *res)
 {
     zcal_result out;
@@ -712,7 +719,7 @@ static int good_enough(const zcal_calib *s, const zcal_options *opt, const zcal_
 zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result *res)
 {
     start_kind kinds[ZCAL_MAX_STARTS];
-    zcal_result tmp; /* the last start's result; only the best RMS is kept (stack) */
+    zcal_result *tmp; /* the last start's result; only the best RMS is kept */
     zcal_real best_rms = ZR(0);
     zcal_status st, first = ZCAL_OK, first_refined = ZCAL_OK;
     uint32_t n, a, best_a = ZCAL_MAX_STARTS, last = ZCAL_MAX_STARTS;
@@ -720,24 +727,25 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
     if (st != ZCAL_OK) {
         return st;
     }
+    tmp = zcal_global_result(s);
     n = make_attempts(opt, kinds);
     for (a = 0; a < n; ++a) {
         last = a;
         st = run_start(s, opt, kinds[a]);
         if (st == ZCAL_OK) {
-            st = refine_run(s, opt, &tmp);
+            st = refine_run(s, opt, tmp);
             if (first_refined == ZCAL_OK && st != ZCAL_OK) {
                 first_refined = st;
             }
         }
-        if (st == ZCAL_OK && (best_a == ZCAL_MAX_STARTS || tmp.rms < best_rms)) {
-            best_rms = tmp.rms;
+        if (st == ZCAL_OK && (best_a == ZCAL_MAX_STARTS || tmp->rms < best_rms)) {
+            best_rms = tmp->rms;
             best_a = a;
         }
         if (first == ZCAL_OK && st != ZCAL_OK) {
             first = st;
         }
-        if (st == ZCAL_OK && good_enough(s, opt, &tmp)) {
+        if (st == ZCAL_OK && good_enough(s, opt, tmp)) {
             break; /* the common case stops at the first start */
         }
     }
@@ -752,9 +760,9 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
          * (deterministic: the same result bit for bit). */
         st = run_start(s, opt, kinds[best_a]);
         if (st == ZCAL_OK) {
-            st = refine_run(s, opt, &tmp);
+            st = refine_run(s, opt, tmp);
         }
-        if (st == ZCAL_OK && tmp.rms != best_rms) {
+        if (st == ZCAL_OK && tmp->rms != best_rms) {
             /* Deterministic on the library's own data: a different answer
              * means a stored point no longer matches the homography stored
              * with it (the workspace was written from outside). */
@@ -765,8 +773,8 @@ zcal_status zcal_calib_solve(zcal_calib *s, const zcal_options *opt, zcal_result
         }
     }
     s->priv.starts = last + 1u;
-    tmp.starts = last + 1u;
-    (void)memcpy(res, &tmp, sizeof tmp);
+    tmp->starts = last + 1u;
+    (void)memcpy(res, tmp, sizeof *tmp);
     return ZCAL_OK;
 }
 

@@ -37,18 +37,11 @@ void zcal_distort_normalized(const zcal_real dist[5], zcal_real x, zcal_real y, 
     }
 }
 
-/* Derivatives of one projection from camera coordinates. */
-typedef struct cam_deriv {
-    zcal_real xd, yd;  /* distorted normalised coordinates */
-    zcal_real dxk[5];  /* dxd / d(k1 k2 p1 p2 k3) */
-    zcal_real dyk[5];  /* dyd / d(k1 k2 p1 p2 k3) */
-    zcal_real dX[2][3];/* d(u, v) / dXc */
-} cam_deriv;
-
 /* From camera coordinates Xc: pixels, and when d is not NULL the
- * derivatives every Jacobian of this file is built from. */
+ * derivatives every Jacobian of this file is built from: the lens part into
+ * *d, d(u, v) / dXc into dX. */
 static zcal_status project_core(const zcal_camera *cam, const zcal_real Xc[3], zcal_real uv[2],
-                                cam_deriv *d)
+                                zcal_lens_jac *d, zcal_real dX[2][3])
 {
     zcal_real iz, x, y, p[2], D[4];
     if (!(Xc[2] > ZR(0))) {
@@ -82,12 +75,12 @@ static zcal_status project_core(const zcal_camera *cam, const zcal_real Xc[3], z
         d->dyk[2] = r2 + ZR(2) * y * y;
         d->dyk[3] = xy2;
         d->dyk[4] = y * r4 * r2;
-        d->dX[0][0] = a00 * iz;
-        d->dX[0][1] = a01 * iz;
-        d->dX[0][2] = -(a00 * x + a01 * y) * iz;
-        d->dX[1][0] = a10 * iz;
-        d->dX[1][1] = a11 * iz;
-        d->dX[1][2] = -(a10 * x + a11 * y) * iz;
+        dX[0][0] = a00 * iz;
+        dX[0][1] = a01 * iz;
+        dX[0][2] = -(a00 * x + a01 * y) * iz;
+        dX[1][0] = a10 * iz;
+        dX[1][1] = a11 * iz;
+        dX[1][2] = -(a10 * x + a11 * y) * iz;
     }
     return ZCAL_OK;
 }
@@ -137,9 +130,9 @@ static void pose_jacobian(zcal_real dX[2][3], const zcal_real dR[27], const zcal
 zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, const zcal_real X[3],
                                 zcal_real uv[2], zcal_proj_jacobian *jac)
 {
-    zcal_real R[9], dR[27], Xc[3], out[2];
+    zcal_real R[9], dR[27], Xc[3], out[2], dX[2][3];
     zcal_proj_jacobian J;
-    cam_deriv d;
+    zcal_lens_jac d;
     zcal_status st;
     unsigned i, r;
     if (cam == 0 || pose == 0 || X == 0 || uv == 0) {
@@ -163,9 +156,9 @@ zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, c
         return ZCAL_ERR_BEYOND_VALID_RADIUS;
     }
     if (jac == 0) {
-        return project_core(cam, Xc, uv, 0);
+        return project_core(cam, Xc, uv, 0, 0);
     }
-    st = project_core(cam, Xc, out, &d);
+    st = project_core(cam, Xc, out, &d, dX);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -183,11 +176,11 @@ zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, c
         J.d_intr[0][ZCAL_P_K1 + i] = cam->fx * d.dxk[i] + cam->skew * d.dyk[i];
         J.d_intr[1][ZCAL_P_K1 + i] = cam->fy * d.dyk[i];
     }
-    pose_jacobian(d.dX, dR, X, J.d_pose);
+    pose_jacobian(dX, dR, X, J.d_pose);
     for (r = 0; r < 2; ++r) { /* dXc/dX = R */
         for (i = 0; i < 3; ++i) {
-            J.d_point[r][i] = d.dX[r][0] * R[0 * 3 + i] + d.dX[r][1] * R[1 * 3 + i] +
-                              d.dX[r][2] * R[2 * 3 + i];
+            J.d_point[r][i] = dX[r][0] * R[0 * 3 + i] + dX[r][1] * R[1 * 3 + i] +
+                              dX[r][2] * R[2 * 3 + i];
         }
     }
     /* a finite point can still overflow the derivatives (huge coefficients) */
@@ -201,7 +194,7 @@ zcal_status zcal_camera_project(const zcal_camera *cam, const zcal_pose *pose, c
     return ZCAL_OK;
 }
 
-zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g, int with_jacobian)
+zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g)
 {
     unsigned i;
     if (!zcal_all_finite(pose->tvec, 3)) {
@@ -210,7 +203,7 @@ zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g, int wi
     for (i = 0; i < 3; ++i) {
         g->t[i] = pose->tvec[i];
     }
-    return zcal_rodrigues_to_matrix(pose->rvec, g->R, with_jacobian ? g->dR : 0);
+    return zcal_rodrigues_to_matrix(pose->rvec, g->R, g->dR);
 }
 
 zcal_status zcal_pose_geom_init(const zcal_pose *pose, zcal_pose_geom *g)
@@ -225,7 +218,7 @@ zcal_status zcal_pose_geom_init(const zcal_pose *pose, zcal_pose_geom *g)
     return zcal_rodrigues_to_matrix(pose->rvec, g->R, 0);
 }
 
-zcal_status zcal_project_board(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,
+zcal_status zcal_project_board(const zcal_camera *cam, const zcal_pose_geom *g, zcal_real X,
                                zcal_real Y, zcal_real uv[2])
 {
     zcal_real Xc[3];
@@ -233,37 +226,30 @@ zcal_status zcal_project_board(const zcal_camera *cam, const zcal_view_geom *g, 
     for (i = 0; i < 3; ++i) {
         Xc[i] = g->R[i * 3 + 0] * X + g->R[i * 3 + 1] * Y + g->t[i];
     }
-    return project_core(cam, Xc, uv, 0);
+    return project_core(cam, Xc, uv, 0, 0);
 }
 
 zcal_status zcal_project_board_jac(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,
                                    zcal_real Y, zcal_real uv[2], zcal_board_jac *j)
 {
-    zcal_real Xc[3];
-    cam_deriv d;
+    zcal_real Xc[3], dX[2][3];
     zcal_status st;
     unsigned i, k;
     for (i = 0; i < 3; ++i) {
         Xc[i] = g->R[i * 3 + 0] * X + g->R[i * 3 + 1] * Y + g->t[i];
     }
-    st = project_core(cam, Xc, uv, &d);
+    st = project_core(cam, Xc, uv, &j->lens, dX);
     if (st != ZCAL_OK) {
         return st;
-    }
-    j->xd = d.xd;
-    j->yd = d.yd;
-    for (k = 0; k < 5; ++k) {
-        j->dxk[k] = d.dxk[k];
-        j->dyk[k] = d.dyk[k];
     }
     for (k = 0; k < 3; ++k) { /* dXc/drvec_k = dR/drvec_k (X, Y, 0); dXc/dt = I */
         const zcal_real c0 = g->dR[0 * 3 + k] * X + g->dR[1 * 3 + k] * Y;
         const zcal_real c1 = g->dR[3 * 3 + k] * X + g->dR[4 * 3 + k] * Y;
         const zcal_real c2 = g->dR[6 * 3 + k] * X + g->dR[7 * 3 + k] * Y;
-        j->pu[k] = d.dX[0][0] * c0 + d.dX[0][1] * c1 + d.dX[0][2] * c2;
-        j->pv[k] = d.dX[1][0] * c0 + d.dX[1][1] * c1 + d.dX[1][2] * c2;
-        j->pu[3 + k] = d.dX[0][k];
-        j->pv[3 + k] = d.dX[1][k];
+        j->pu[k] = dX[0][0] * c0 + dX[0][1] * c1 + dX[0][2] * c2;
+        j->pv[k] = dX[1][0] * c0 + dX[1][1] * c1 + dX[1][2] * c2;
+        j->pu[3 + k] = dX[0][k];
+        j->pv[3 + k] = dX[1][k];
     }
     return ZCAL_OK;
 }

@@ -4,18 +4,19 @@
 
 #include "zcal_math.h"
 
-/* A pose prepared for projecting many points: R, dR/drvec, t. */
+/* A pose prepared for projecting many points: R, dR/drvec, t, for the
+ * board-point Jacobian of the session's LM (zcal_project_board_jac). */
 typedef struct zcal_view_geom {
     zcal_real R[9];
-    zcal_real dR[27]; /* dR[i*3+k] = dR_i / drvec_k; filled when asked */
+    zcal_real dR[27]; /* dR[i*3+k] = dR_i / drvec_k */
     zcal_real t[3];
 } zcal_view_geom;
 
-zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g, int with_jacobian);
+zcal_status zcal_view_geom_init(const zcal_pose *pose, zcal_view_geom *g);
 
-/* The same without dR, for projections whose pose Jacobian is taken in a
- * rotation increment (zcal_project_point_local_jac): 108 bytes less on the
- * pose's deepest stack path in float. */
+/* The same without dR, for projections without a pose Jacobian and those
+ * whose pose Jacobian is taken in a rotation increment
+ * (zcal_project_point_local_jac): 216 bytes less on the stack in double. */
 typedef struct zcal_pose_geom {
     zcal_real R[9];
     zcal_real t[3];
@@ -47,17 +48,21 @@ void zcal_camera_from_vec(const zcal_real x[ZCAL_NUM_INTRINSICS], zcal_camera *c
 
 /* Project the board point (X, Y, 0) to uv. ZCAL_ERR_BEHIND_CAMERA when
  * Zc <= 0, ZCAL_ERR_NONFINITE on overflow. */
-zcal_status zcal_project_board(const zcal_camera *cam, const zcal_view_geom *g, zcal_real X,
+zcal_status zcal_project_board(const zcal_camera *cam, const zcal_pose_geom *g, zcal_real X,
                                zcal_real Y, zcal_real uv[2]);
 
 /* The Jacobian of one board point in the structured form the LM
  * accumulates (the intrinsics Jacobian has fixed zeros and ones:
  * du/d(fx, cx, skew) = (xd, 1, yd), dv/d(fy, cy) = (yd, 1), and the
  * distortion columns are fx dxk + skew dyk and fy dyk). */
-typedef struct zcal_board_jac {
+typedef struct zcal_lens_jac {
     zcal_real xd, yd;   /* distorted normalised coordinates */
     zcal_real dxk[5];   /* dxd / d(k1 k2 p1 p2 k3) */
     zcal_real dyk[5];   /* dyd / d(k1 k2 p1 p2 k3) */
+} zcal_lens_jac;
+
+typedef struct zcal_board_jac {
+    zcal_lens_jac lens; /* written in place by the projection (no copy on its stack) */
     zcal_real pu[6];    /* du / d(rvec, tvec) */
     zcal_real pv[6];    /* dv / d(rvec, tvec) */
 } zcal_board_jac;

@@ -232,15 +232,17 @@ static zcal_real ml_cost(const zcal_real h[9], const zcal_board_src *board, cons
     return zfinite(cost) ? cost : ZR(-1);
 }
 
-/* Normal equations of the ML problem at h: A (9x9, full), g = J^T r; returns cost. */
-static zcal_real ml_normal(const zcal_real h[9], const zcal_board_src *board,
+/* Normal equations of the ML problem at h: A (packed lower triangle,
+ * ZCAL_TRI_LOWER), g = J^T r; returns cost. Not inlined: its per-point rows
+ * are not on the stack of the trials. */
+static ZCAL_NOINLINE zcal_real ml_normal(const zcal_real h[9], const zcal_board_src *board,
                            const zcal_point2 *image, uint32_t n, const zcal_point_norm *tb,
                            const zcal_point_norm *ti, zcal_real *A, zcal_real *g)
 {
     zcal_real cost = ZR(0);
     uint32_t i;
     unsigned j, k;
-    for (j = 0; j < 81; ++j) {
+    for (j = 0; j < ZCAL_TRI_REALS(9u); ++j) {
         A[j] = ZR(0);
     }
     for (j = 0; j < 9; ++j) {
@@ -274,7 +276,7 @@ static zcal_real ml_normal(const zcal_real h[9], const zcal_board_src *board,
         for (j = 0; j < 9; ++j) {
             g[j] += ju[j] * eu + jv[j] * ev;
             for (k = 0; k <= j; ++k) {
-                A[j * 9 + k] += ju[j] * ju[k] + jv[j] * jv[k];
+                A[ZCAL_TRI_LOWER(j, k)] += ju[j] * ju[k] + jv[j] * jv[k];
             }
         }
     }
@@ -295,49 +297,49 @@ static void normalize9(zcal_real h[9])
     }
 }
 
-/* Gauge term of the ML normal matrix M at h: adds rho h h^T / |h|^2 with
- * rho the mean diagonal (lower triangle); returns |h|^2. */
+/* Gauge term of the ML normal matrix M (packed) at h: adds rho h h^T / |h|^2
+ * with rho the mean diagonal; returns |h|^2. */
 static zcal_real ml_gauge(zcal_real *M, const zcal_real h[9])
 {
     zcal_real rho = ZR(0), hn = ZR(0);
     unsigned j, k;
     for (j = 0; j < 9; ++j) {
-        rho += M[j * 9 + j];
+        rho += M[ZCAL_TRI_LOWER(j, j)];
         hn += h[j] * h[j];
     }
     rho /= ZR(9) * hn;
     for (j = 0; j < 9; ++j) {
         for (k = 0; k <= j; ++k) {
-            M[j * 9 + k] += rho * h[j] * h[k];
+            M[ZCAL_TRI_LOWER(j, k)] += rho * h[j] * h[k];
         }
     }
     return hn;
 }
 
-/* One damped trial from h: factors M + lambda diag M in F and solves it for
- * the step d, then ht = h + d; *step2 = |d|^2, *pred the predicted decrease
- * (lm.h). */
-static zcal_status ml_trial(const zcal_real *M, const zcal_real g[9], const zcal_real h[9],
-                            zcal_real lambda, zcal_real *F, zcal_real ht[9], zcal_real *step2,
+/* One damped trial from w->ml.h: factors N + lambda diag N in F and solves
+ * it for the step, then ht = h + step; *step2 = |step|^2, *pred the
+ * predicted decrease (lm.h). */
+static zcal_status ml_trial(zcal_hom_scratch *w, zcal_real lambda, zcal_real *step2,
                             zcal_real *pred)
 {
-    zcal_real d[9];
+    const zcal_real *M = w->ml.N, *g = w->ml.g, *h = w->ml.h;
+    zcal_real *F = w->ml.F, *ht = w->ml.ht;
     unsigned j, k;
     for (j = 0; j < 9; ++j) {
         for (k = 0; k <= j; ++k) {
-            F[j * 9 + k] = M[j * 9 + k];
+            F[j * 9 + k] = M[ZCAL_TRI_LOWER(j, k)];
         }
-        F[j * 9 + j] += lambda * M[j * 9 + j];
+        F[j * 9 + j] += lambda * M[ZCAL_TRI_LOWER(j, j)];
         ht[j] = g[j];
     }
-    if (zcal_spd_solve_scaled(F, 9, 9, ht, d) != ZCAL_OK) {
+    if (zcal_spd_solve_scaled(F, 9, 9, ht, w->ml.d) != ZCAL_OK) {
         return ZCAL_ERR_DEGENERATE_VIEW;
     }
     *step2 = ZR(0);
     *pred = ZR(0);
     for (j = 0; j < 9; ++j) {
         *step2 += ht[j] * ht[j];
-        *pred += ht[j] * (g[j] + lambda * M[j * 9 + j] * ht[j]);
+        *pred += ht[j] * (g[j] + lambda * M[ZCAL_TRI_LOWER(j, j)] * ht[j]);
         ht[j] += h[j];
     }
     return ZCAL_OK;
@@ -351,19 +353,21 @@ typedef struct ml_problem {
     const zcal_point_norm *tb, *ti;
 } ml_problem;
 
-/* One LM iteration from h (cost *cost): trials until one lowers the cost or
- * a stop test holds (*done = 1: converged). M and F are 81-real scratch. */
-static zcal_status ml_iteration(const ml_problem *p, zcal_real h[9], zcal_real *cost,
-                                zcal_lm_damping *dmp, zcal_real *M, zcal_real *F, int *done)
+/* One LM iteration from h = w->ml.h (cost *cost): trials until one lowers
+ * the cost or a stop test holds (*done = 1: converged). */
+static zcal_status ml_iteration(const ml_problem *p, zcal_real *cost, zcal_lm_damping *dmp,
+                                zcal_hom_scratch *w, int *done)
 {
-    zcal_real g[9], ht[9], hn;
+    zcal_real *h = w->ml.h;
+    const zcal_real *ht = w->ml.ht;
+    zcal_real hn;
     unsigned j;
-    (void)ml_normal(h, p->board, p->image, p->n, p->tb, p->ti, M, g);
-    hn = ml_gauge(M, h);
+    (void)ml_normal(h, p->board, p->image, p->n, p->tb, p->ti, w->ml.N, w->ml.g);
+    hn = ml_gauge(w->ml.N, h);
     *done = 0;
     for (;;) {
         zcal_real ct, step2, pred;
-        if (ml_trial(M, g, h, dmp->lambda, F, ht, &step2, &pred) != ZCAL_OK) {
+        if (ml_trial(w, dmp->lambda, &step2, &pred) != ZCAL_OK) {
             return ZCAL_ERR_DEGENERATE_VIEW;
         }
         ct = ml_cost(ht, p->board, p->image, p->n, p->tb, p->ti);
@@ -387,12 +391,12 @@ static zcal_status ml_iteration(const ml_problem *p, zcal_real h[9], zcal_real *
     }
 }
 
-/* Levenberg-Marquardt on h (lm.h's policy). M and F are 81-real scratch. */
-static zcal_status ml_refine(zcal_real h[9], const ml_problem *p, zcal_real *M, zcal_real *F,
-                             uint32_t *iters)
+/* Levenberg-Marquardt on h = w->ml.h (lm.h's policy). Not inlined: its
+ * normal-equation pass is not on the stack of the DLT. */
+static ZCAL_NOINLINE zcal_status ml_refine(const ml_problem *p, zcal_hom_scratch *w, uint32_t *iters)
 {
     zcal_lm_damping dmp;
-    zcal_real cost = ml_cost(h, p->board, p->image, p->n, p->tb, p->ti);
+    zcal_real cost = ml_cost(w->ml.h, p->board, p->image, p->n, p->tb, p->ti);
     unsigned it;
     if (cost < ZR(0)) {
         return ZCAL_ERR_DEGENERATE_VIEW;
@@ -405,7 +409,7 @@ static zcal_status ml_refine(zcal_real h[9], const ml_problem *p, zcal_real *M, 
         if (zcal_lm_cost_at_floor(cost, p->n, ZR(1))) {
             return ZCAL_OK;
         }
-        st = ml_iteration(p, h, &cost, &dmp, M, F, &done);
+        st = ml_iteration(p, &cost, &dmp, w, &done);
         if (st != ZCAL_OK) {
             return st;
         }
@@ -421,6 +425,7 @@ static zcal_status ml_refine(zcal_real h[9], const ml_problem *p, zcal_real *M, 
 zcal_status zcal_homography_estimate(const zcal_point2 *board, const zcal_point2 *image, uint32_t n,
                                      zcal_real H[9], zcal_homography_info *info)
 {
+    zcal_hom_scratch w;
     zcal_board_src b;
     zcal_view_norms nv;
     zcal_status st;
@@ -432,16 +437,18 @@ zcal_status zcal_homography_estimate(const zcal_point2 *board, const zcal_point2
     if (st != ZCAL_OK) {
         return st;
     }
-    return zcal_homography_fit(&b, image, n, &nv, H, info);
+    return zcal_homography_fit(&b, image, n, &nv, H, info, &w);
 }
 
-/* Normalised DLT: h (unit norm, w > 0 at the points) from the right singular
- * vector of the smallest singular value; sv gets the singular values. M and F
- * are 81-real scratch. */
-static zcal_status dlt(const ml_problem *p, zcal_real *M, zcal_real *F, zcal_real h[9],
-                       zcal_real sv[9], unsigned *sweeps)
+/* Normalised DLT: h into w->ml.h (unit norm, w > 0 at the points) from the
+ * right singular vector of the smallest singular value; *rcond the ratio of
+ * the second smallest singular value to the largest. Not inlined: its
+ * singular values and rows are not on the stack of the ML refinement. */
+static ZCAL_NOINLINE zcal_status dlt(const ml_problem *p, zcal_hom_scratch *w, zcal_real *rcond,
+                                     unsigned *sweeps)
 {
-    zcal_real X, Y;
+    zcal_real *M = w->dlt.R, *F = w->dlt.V, *h = w->ml.h;
+    zcal_real X, Y, sv[9];
     zcal_status st;
     unsigned j;
     uint32_t i;
@@ -464,7 +471,8 @@ static zcal_status dlt(const ml_problem *p, zcal_real *M, zcal_real *F, zcal_rea
     if (!(sv[7] > ZCAL_TOL_RANK * sv[0])) {
         return ZCAL_ERR_DEGENERATE_VIEW; /* null space of dimension >= 2 */
     }
-    for (j = 0; j < 9; ++j) {
+    *rcond = sv[7] / sv[0];
+    for (j = 0; j < 9; ++j) { /* h over R, which the SVD has left behind */
         h[j] = F[j * 9 + 8];
     }
     /* Sign: w = h7 X + h8 Y + h9 must be positive at every point. */
@@ -481,8 +489,9 @@ static zcal_status dlt(const ml_problem *p, zcal_real *M, zcal_real *F, zcal_rea
  * board origin lies (nearly) on the vanishing line compared with the points:
  * w = h7 X + h8 Y + h9 is positive at every point, and out[8] is w at the
  * origin; below 1e-3 of the largest w over the points the origin's pixel is
- * meaningless and out gets unit norm. */
-static zcal_status denormalise(const ml_problem *p, const zcal_real h[9], zcal_real out[9])
+ * meaningless and out gets unit norm. Not inlined: its matrices are not on
+ * the stack of the DLT and the refinement. */
+static ZCAL_NOINLINE zcal_status denormalise(const ml_problem *p, const zcal_real h[9], zcal_real out[9])
 {
     zcal_real T[9], tmp[9], nrm = ZR(0), wmax = ZR(0), sc;
     unsigned j;
@@ -529,36 +538,26 @@ static zcal_real pixel_rms(const ml_problem *p, const zcal_real H[9])
 
 zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
                                 const zcal_view_norms *norms, zcal_real H[9],
-                                zcal_homography_info *info)
+                                zcal_homography_info *info, zcal_hom_scratch *w)
 {
-    zcal_view_norms nv;
-    const zcal_view_norms *vn = norms;
     ml_problem p;
-    zcal_real M[81], F[81], sv[9], h[9], out[9];
+    zcal_real *out = w->ml.F; /* free once the refinement is over */
+    zcal_real rcond = ZR(0);
     zcal_status st;
     unsigned sweeps = 0, j;
     uint32_t iters = 0;
 
-    if (vn == 0) {
-        /* cannot fail on points zcal_homography_check_points() accepted; a
-         * session's stored points changed from outside can fail here */
-        st = view_norms(board, image, n, &nv);
-        if (st != ZCAL_OK) {
-            return st;
-        }
-        vn = &nv;
-    }
     p.board = board;
     p.image = image;
     p.n = n;
-    p.tb = &vn->board;
-    p.ti = &vn->image;
-    st = dlt(&p, M, F, h, sv, &sweeps);
+    p.tb = &norms->board;
+    p.ti = &norms->image;
+    st = dlt(&p, w, &rcond, &sweeps);
     if (st == ZCAL_OK) {
-        st = ml_refine(h, &p, M, F, &iters);
+        st = ml_refine(&p, w, &iters);
     }
     if (st == ZCAL_OK) {
-        st = denormalise(&p, h, out);
+        st = denormalise(&p, w->ml.h, out);
     }
     if (st != ZCAL_OK) {
         return st;
@@ -566,11 +565,21 @@ zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *
     if (info != 0) {
         info->svd_sweeps = sweeps;
         info->ml_iterations = iters;
-        info->rcond = sv[7] / sv[0];
+        info->rcond = rcond;
         info->rms = pixel_rms(&p, out);
     }
     for (j = 0; j < 9; ++j) {
         H[j] = out[j];
     }
     return ZCAL_OK;
+}
+
+zcal_status zcal_homography_refit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
+                                  zcal_real H[9], zcal_hom_scratch *w)
+{
+    zcal_view_norms nv;
+    /* cannot fail on points zcal_homography_check_points() accepted; a
+     * session's stored points changed from outside can fail here */
+    const zcal_status st = view_norms(board, image, n, &nv);
+    return st == ZCAL_OK ? zcal_homography_fit(board, image, n, &nv, H, 0, w) : st;
 }

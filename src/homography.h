@@ -47,10 +47,33 @@ typedef struct zcal_view_norms {
 zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal_point2 *image,
                                          uint32_t n, zcal_view_norms *norms);
 
-/* The estimate proper, on points zcal_homography_check_points() accepted;
- * norms are the normalisations it gave, or NULL to compute them again. */
+/* The scratch of one fit, 162 reals: the DLT's 9 x 9 triangular factor R
+ * and the right singular vectors V, then the ML's normal matrix N (packed
+ * lower triangle, linalg.h's ZCAL_TRI_*), the normalised h (over R, which
+ * the DLT leaves behind as it writes h), N's damped factor F (9 x 9, lower
+ * triangle), and the gradient g, trial ht and scaling d of a trial.
+ * The caller's: on the stack of zcal_homography_estimate() and
+ * zcal_calib_add_view() (a refused view must leave the workspace as it
+ * was), in the workspace's idle global block for the refits of a start. */
+typedef union zcal_hom_scratch {
+    struct {
+        zcal_real R[81], V[81];
+    } dlt;
+    struct {
+        zcal_real N[45], h[9], F[81], g[9], ht[9], d[9];
+    } ml;
+} zcal_hom_scratch;
+
+/* The estimate proper, on points zcal_homography_check_points() accepted
+ * and the normalisations it gave; H and info (may be NULL) are written only
+ * on success. */
 zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
                                 const zcal_view_norms *norms, zcal_real H[9],
-                                zcal_homography_info *info);
+                                zcal_homography_info *info, zcal_hom_scratch *w);
+
+/* The same with the normalisations computed again (a session's refit of
+ * its stored points). */
+zcal_status zcal_homography_refit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
+                                  zcal_real H[9], zcal_hom_scratch *w);
 
 #endif /* ZCAL_HOMOGRAPHY_H */

@@ -26,6 +26,10 @@ void zcal_qr_add_row(zcal_real *R, unsigned n, const zcal_real *row);
  * for bit. Cleared with zcal_qr_reset_packed(). */
 #define ZCAL_TRI_REALS(n) ((n) * ((n) + 1u) / 2u)
 #define ZCAL_TRI_ROW(n, i) ((i) * (2u * (n) - (i) + 1u) / 2u)
+
+/* A symmetric matrix kept as its lower triangle packed row by row: entry
+ * (r, c), c <= r, at ZCAL_TRI_LOWER(r, c), ZCAL_TRI_REALS(n) reals. */
+#define ZCAL_TRI_LOWER(r, c) ((r) * ((r) + 1u) / 2u + (c))
 void zcal_qr_reset_packed(zcal_real *R, unsigned n);
 void zcal_qr_add_row_packed(zcal_real *R, unsigned n, const zcal_real *row);
 

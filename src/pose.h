@@ -6,6 +6,7 @@
 #ifndef ZCAL_POSE_PRIV_H
 #define ZCAL_POSE_PRIV_H
 
+#include "linalg.h"
 #include "zcal_math.h"
 #include "zcal_pose.h"
 
@@ -120,12 +121,11 @@ zcal_status zcal_pose_ippe(const zcal_real *F, const zcal_pose_tsums *ts, const 
  * (pose_init3d.c). */
 zcal_status zcal_pose_dlt3d(const zcal_real *F, const zcal_pose_norm *nm, zcal_pose *start);
 
-/* The 21 reals of the lower triangle of a 6 x 6 symmetric matrix, packed
- * row by row: entry (r, c), c <= r, at ZCAL_POSE_TRI(r, c). Two normal
- * matrices and the basin's are live on the pose's deepest stack path: the
- * upper triangles would add 360 bytes in double. */
-#define ZCAL_POSE_TRI_REALS 21u
-#define ZCAL_POSE_TRI(r, c) ((r) * ((r) + 1u) / 2u + (c))
+/* The 6 x 6 normal matrices are kept as packed lower triangles
+ * (ZCAL_TRI_LOWER, 21 reals): two and the basin's are live on the pose's
+ * deepest stack path, and the upper triangles would add 360 bytes in
+ * double. */
+#define ZCAL_POSE_TRI_REALS ZCAL_TRI_REALS(6u)
 
 /* Normal equations of the pose at one state: N = J^T J (packed lower
  * triangle), g = J^T e (e = observed - projected pixels), cost = |e|^2. */

@@ -35,7 +35,7 @@
 #include "lm.h"
 
 #define NP 6u
-#define TRI ZCAL_POSE_TRI
+#define TRI ZCAL_TRI_LOWER
 
 /* Add one point's Jacobian rows pu, pv and residual (eu, ev): N += pu pu^T
  * + pv pv^T (the packed lower triangle, in its order; written out: the loop

@@ -97,12 +97,12 @@ static void accumulate_point(zcal_real *restrict M, zcal_real *restrict Ud, zcal
                              const zcal_camera *restrict cam, const zcal_board_jac *restrict j,
                              zcal_real eu, zcal_real ev)
 {
-    const zcal_real xd = j->xd, yd = j->yd;
+    const zcal_real xd = j->lens.xd, yd = j->lens.yd;
     zcal_real Du[ZCAL_DIST_TERMS], Dv[ZCAL_DIST_TERMS];
     unsigned i, k, b;
     for (i = 0; i < ZCAL_DIST_TERMS; ++i) {
-        Du[i] = cam->fx * j->dxk[i] + cam->skew * j->dyk[i];
-        Dv[i] = cam->fy * j->dyk[i];
+        Du[i] = cam->fx * j->lens.dxk[i] + cam->skew * j->lens.dyk[i];
+        Dv[i] = cam->fy * j->lens.dyk[i];
     }
     M[SFX * NS + SFX] += xd * xd;
     M[SFY * NS + SFY] += yd * yd;
@@ -216,16 +216,18 @@ static zcal_status view_points_pass(const zcal_calib *s, uint32_t i, const zcal_
 }
 
 /* One view of a pass: its points, then the elimination of its pose;
- * *gnum gets the pose part of the gradient-cosine numerator. */
+ * *gnum gets the pose part of the gradient-cosine numerator. The view's
+ * pose, prepared for projecting, lives in the global block's S, idle during
+ * the pass (session.h): 312 bytes in double off the pass's stack. */
 static zcal_status view_pass(const zcal_calib *s, uint32_t i, const zcal_camera *cam,
                              zcal_real lambda, pass_out *o, zcal_real *gnum)
 {
     zcal_ws_global *g = zcal_global(s);
     zcal_real *r = zcal_view_reals(s, i);
     zcal_real *F = r + VIEW_R_F, *E = r + VIEW_R_E;
-    zcal_view_geom geom;
+    zcal_view_geom *geom = zcal_pass_geom(s);
     unsigned a;
-    zcal_status st = zcal_view_geom_load(s, i, &geom, 1);
+    zcal_status st = zcal_view_geom_load(s, i, geom);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -236,7 +238,7 @@ static zcal_status view_pass(const zcal_calib *s, uint32_t i, const zcal_camera 
         F[a] = ZR(0);
     }
     zcal_view_hdr(s, i)->flags &= ~VIEW_H_VALID;
-    st = view_points_pass(s, i, cam, &geom, F, E, o);
+    st = view_points_pass(s, i, cam, geom, F, E, o);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -338,8 +340,9 @@ static void reduce_free(zcal_ws_global *g, const param_map *pm, zcal_real *rhs_f
 }
 
 /* Damped Schur system: da (free) = (S + l diag(U_f))^-1 rhs_f, and its image
- * in the 10 slots. */
-static zcal_status solve_step(const zcal_calib *s, const param_map *pm, zcal_real lambda,
+ * in the 10 slots. Not inlined: its buffers are not on the stack of the
+ * trial pass. */
+static ZCAL_NOINLINE zcal_status solve_step(const zcal_calib *s, const param_map *pm, zcal_real lambda,
                               zcal_real da[ZCAL_P_MAX], zcal_real da10[NS], zcal_real *pred,
                               zcal_real *zstep)
 {
@@ -462,7 +465,7 @@ static void accept_poses(const zcal_calib *s, const zcal_real *da10)
 }
 
 zcal_status zcal_point_residual(const zcal_calib *s, uint32_t i, uint32_t j, const zcal_camera *cam,
-                                const zcal_view_geom *geom, zcal_real e[2])
+                                const zcal_pose_geom *geom, zcal_real e[2])
 {
     const zcal_point2 *img = zcal_view_image(s, i);
     zcal_board_src bs;
@@ -485,10 +488,10 @@ zcal_status zcal_view_sse(const zcal_calib *s, uint32_t i, const zcal_camera *ca
 {
     const view_hdr *h = zcal_view_hdr(s, i);
     const unsigned char *mask = zcal_view_mask(s, i);
-    zcal_view_geom geom;
+    zcal_pose_geom geom;
     zcal_real total = ZR(0);
     uint32_t j, n = 0;
-    zcal_status st = zcal_view_geom_init(pose, &geom, 0);
+    zcal_status st = zcal_pose_geom_init(pose, &geom);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -682,6 +685,28 @@ static ZCAL_NOINLINE int try_step(zcal_calib *s, const param_map *pm, const zcal
     return 1;
 }
 
+/* One step from the pass po: the damped system solved and tried; when it
+ * lowers the cost, the poses and *cur move to it. The damping and *stop
+ * follow. Not inlined: the trial (a camera, the step) is not on the stack
+ * of the Jacobian pass. Returns 1 when the state moved. */
+static ZCAL_NOINLINE int lm_step(zcal_calib *s, const param_map *pm, const zcal_options *opt,
+                                 zcal_real scale, const pass_out *po, zcal_lm_damping *dmp,
+                                 zcal_camera *cur, zcal_stop_reason *stop)
+{
+    lm_trial t;
+    if (try_step(s, pm, opt, cur, dmp->lambda, po, &t, stop)) {
+        accept_poses(s, t.da10);
+        *cur = t.cam;
+        zcal_lm_accepted(dmp, zcal_lm_gain(po->cost, t.cost, t.pred));
+        *stop = step_stop(po, &t, pm, opt, scale);
+        return 1;
+    }
+    if (*stop == ZCAL_STOP_NONE && zcal_lm_rejected(dmp)) {
+        *stop = ZCAL_STOP_NO_PROGRESS;
+    }
+    return 0; /* rejected: try again with more damping, or FTOL set by try_step */
+}
+
 /* The report of a run from its final undamped pass; the covariance (its
  * buffers kept off the stack of the LM loop). */
 static ZCAL_NOINLINE zcal_status lm_finish(const zcal_calib *s, const param_map *pm,
@@ -722,7 +747,6 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
     rep->vif = ZR(0);
     zcal_lm_start(&dmp, &zcal_lm_nielsen);
     while (stop == ZCAL_STOP_NONE) {
-        lm_trial t;
         if (it >= opt->max_iterations) {
             stop = ZCAL_STOP_MAX_ITER;
             break;
@@ -740,16 +764,8 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
         if (stop != ZCAL_STOP_NONE) {
             break;
         }
-        if (try_step(s, pm, opt, &cur, dmp.lambda, &po, &t, &stop)) {
-            accept_poses(s, t.da10);
-            cur = t.cam;
+        if (lm_step(s, pm, opt, scale, &po, &dmp, &cur, &stop)) {
             fresh = 0; /* moved: the last pass no longer describes the state */
-            zcal_lm_accepted(&dmp, zcal_lm_gain(po.cost, t.cost, t.pred));
-            stop = step_stop(&po, &t, pm, opt, scale);
-        } else if (stop == ZCAL_STOP_NONE && zcal_lm_rejected(&dmp)) {
-            stop = ZCAL_STOP_NO_PROGRESS;
-        } else {
-            /* rejected: try again with more damping, or FTOL set by try_step */
         }
     }
     /* Final undamped pass: cost, per-view sums, and the exact Schur complement

@@ -37,7 +37,7 @@ zcal_status zcal_lm_run(zcal_calib *s, const zcal_options *opt, const param_map 
 
 /* Residual (observed - projected, pixels) of point j of view i at geom. */
 zcal_status zcal_point_residual(const zcal_calib *s, uint32_t i, uint32_t j, const zcal_camera *cam,
-                                const zcal_view_geom *geom, zcal_real e[2]);
+                                const zcal_pose_geom *geom, zcal_real e[2]);
 
 /* Sum of squared residuals over the inliers of view i at pose. */
 zcal_status zcal_view_sse(const zcal_calib *s, uint32_t i, const zcal_camera *cam,

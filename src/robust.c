@@ -77,13 +77,13 @@ static zcal_status run_pass(zcal_calib *s, const zcal_camera *cam, robust_pass *
     for (i = 0; i < s->priv.n_views; ++i) {
         view_hdr *h = zcal_view_hdr(s, i);
         unsigned char *mask = zcal_view_mask(s, i);
-        zcal_view_geom geom;
+        zcal_pose_geom geom;
         uint32_t nout = 0;
         zcal_status st;
         if ((h->flags & ZCAL_VIEW_REJECTED) != 0u || h->n < MIN_VIEW_POINTS) {
             continue; /* a view of 4 or 5 points is not judged */
         }
-        st = zcal_view_geom_load(s, i, &geom, 0);
+        st = zcal_pose_geom_load(s, i, &geom);
         if (st != ZCAL_OK) {
             return st;
         }

@@ -101,6 +101,31 @@ static inline zcal_ws_global *zcal_global(const zcal_calib *s)
     return (zcal_ws_global *)(void *)s->priv.global;
 }
 
+/* A Jacobian pass (refine.c) keeps the pose of the view it is on, prepared
+ * for projecting, in the global block's S: S is written from M only once
+ * the pass is over (calib.c checks the size). */
+static inline zcal_view_geom *zcal_pass_geom(const zcal_calib *s)
+{
+    return (zcal_view_geom *)(void *)zcal_global(s)->S;
+}
+
+/* A start's refits of the homographies (start.c) take their scratch from
+ * the global block, idle before the LM's first pass (calib.c checks the
+ * size). */
+static inline zcal_hom_scratch *zcal_global_hom(const zcal_calib *s)
+{
+    return (zcal_hom_scratch *)(void *)s->priv.global;
+}
+
+/* zcal_calib_solve() keeps the result of its last start in the global
+ * block, which is idle from the end of one refinement to the next start
+ * (the global block is aligned to ZCAL_WS_ALIGN; calib.c checks the size):
+ * a zcal_result off the stack. */
+static inline zcal_result *zcal_global_result(const zcal_calib *s)
+{
+    return (zcal_result *)(void *)s->priv.global;
+}
+
 /* Board source of the session: its grid, or else the points pts. */
 static inline void zcal_session_board_src(const zcal_calib *s, const zcal_point2 *pts,
                                           zcal_board_src *b)
@@ -138,22 +163,29 @@ static inline void zcal_pose_store(zcal_real *r, const zcal_pose *p)
     }
 }
 
-/* The pose of view i prepared for projecting (dR too when with_jacobian). */
-static inline zcal_status zcal_view_geom_load(const zcal_calib *s, uint32_t i, zcal_view_geom *g,
-                                              int with_jacobian)
+/* The pose of view i prepared for projecting, with dR (the LM's Jacobian
+ * pass) or without. */
+static inline zcal_status zcal_view_geom_load(const zcal_calib *s, uint32_t i, zcal_view_geom *g)
 {
     zcal_pose pose;
     zcal_pose_load(zcal_view_reals(s, i), &pose);
-    return zcal_view_geom_init(&pose, g, with_jacobian);
+    return zcal_view_geom_init(&pose, g);
+}
+
+static inline zcal_status zcal_pose_geom_load(const zcal_calib *s, uint32_t i, zcal_pose_geom *g)
+{
+    zcal_pose pose;
+    zcal_pose_load(zcal_view_reals(s, i), &pose);
+    return zcal_pose_geom_init(&pose, g);
 }
 
 /* What a pass over the points of view i needs: its board source and its
- * pose prepared for projecting (dR too when with_jacobian). */
+ * pose prepared for projecting. */
 static inline zcal_status zcal_view_prepare(const zcal_calib *s, uint32_t i, zcal_board_src *b,
-                                            zcal_view_geom *g, int with_jacobian)
+                                            zcal_pose_geom *g)
 {
     zcal_view_board_src(s, i, b);
-    return zcal_view_geom_load(s, i, g, with_jacobian);
+    return zcal_pose_geom_load(s, i, g);
 }
 
 #endif /* ZCAL_SESSION_H */

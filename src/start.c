@@ -53,18 +53,15 @@ zcal_status zcal_start_homographies(const zcal_calib *s)
         view_hdr *h = zcal_view_hdr(s, i);
         if ((h->flags & VIEW_H_VALID) == 0u) {
             zcal_board_src bs;
-            zcal_real H[9];
-            unsigned j;
             zcal_status st;
             zcal_view_board_src(s, i, &bs);
-            st = zcal_homography_fit(&bs, zcal_view_image(s, i), h->n, 0, H, 0);
+            /* the fit's scratch in the global block, idle before a start */
+            st = zcal_homography_refit(&bs, zcal_view_image(s, i), h->n,
+                                       zcal_view_reals(s, i) + VIEW_R_H, zcal_global_hom(s));
             if (st != ZCAL_OK) {
                 /* add_view fitted these points: only a workspace written
                  * from outside can make the refit fail */
                 return ZCAL_ERR_CORRUPT;
-            }
-            for (j = 0; j < 9; ++j) {
-                zcal_view_reals(s, i)[VIEW_R_H + j] = H[j];
             }
             h->flags |= VIEW_H_VALID;
         }
@@ -104,8 +101,8 @@ zcal_status zcal_start_radial(const zcal_calib *s, zcal_dist_model dist, zcal_ca
         const view_hdr *h = zcal_view_hdr(s, i);
         const zcal_point2 *img = zcal_view_image(s, i);
         zcal_board_src bs;
-        zcal_view_geom g;
-        st = zcal_view_prepare(s, i, &bs, &g, 0);
+        zcal_pose_geom g;
+        st = zcal_view_prepare(s, i, &bs, &g);
         if (st != ZCAL_OK) {
             return st;
         }

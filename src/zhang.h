@@ -32,7 +32,7 @@ int zcal_pinhole_finite(const zcal_camera *cam);
 /* Add one board point (X, Y, 0) observed at (u, v) to the k1 k2 least
  * squares (zhang_dist.c). */
 zcal_status zcal_radial_add_point(zcal_radial_acc *acc, const zcal_camera *cam,
-                                  const zcal_view_geom *g, zcal_real X, zcal_real Y, zcal_real u,
+                                  const zcal_pose_geom *g, zcal_real X, zcal_real Y, zcal_real u,
                                   zcal_real v);
 
 #endif /* ZCAL_ZHANG_H */

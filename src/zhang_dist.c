@@ -33,7 +33,7 @@ zcal_status zcal_radial_init(zcal_radial_acc *acc)
 }
 
 zcal_status zcal_radial_add_point(zcal_radial_acc *acc, const zcal_camera *cam,
-                                  const zcal_view_geom *g, zcal_real X, zcal_real Y, zcal_real u,
+                                  const zcal_pose_geom *g, zcal_real X, zcal_real Y, zcal_real u,
                                   zcal_real v)
 {
     zcal_real Xc[3], x, y, r2, r4, du, dv, eu, ev;
@@ -67,7 +67,7 @@ zcal_status zcal_radial_add_point(zcal_radial_acc *acc, const zcal_camera *cam,
 zcal_status zcal_radial_add(zcal_radial_acc *acc, const zcal_camera *cam, const zcal_pose *pose,
                             const zcal_point2 *board, const zcal_point2 *image, uint32_t n)
 {
-    zcal_view_geom g;
+    zcal_pose_geom g;
     zcal_radial_acc tmp;
     zcal_status st;
     uint32_t i;
@@ -77,7 +77,7 @@ zcal_status zcal_radial_add(zcal_radial_acc *acc, const zcal_camera *cam, const 
     if (!zcal_pinhole_finite(cam)) {
         return ZCAL_ERR_NONFINITE;
     }
-    st = zcal_view_geom_init(pose, &g, 0);
+    st = zcal_pose_geom_init(pose, &g);
     if (st != ZCAL_OK) {
         return st;
     }
