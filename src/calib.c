@@ -22,6 +22,7 @@ typedef char zcal_check_lm[(VIEW_R_E + ZCAL_POSE_REALS == ZCAL_WS_VIEW_REALS &&
 typedef char zcal_check_dist[(ZCAL_P_K1 + ZCAL_DIST_TERMS == ZCAL_NUM_INTRINSICS) ? 1 : -1];
 typedef char zcal_check_result[(sizeof(zcal_result) <= sizeof(zcal_ws_global)) ? 1 : -1];
 typedef char zcal_check_hom[(sizeof(zcal_hom_scratch) <= sizeof(zcal_ws_global)) ? 1 : -1];
+typedef char zcal_check_zhang[(sizeof(zcal_zhang_scratch) <= sizeof(zcal_ws_global)) ? 1 : -1];
 typedef char zcal_check_geom[(sizeof(zcal_view_geom) <=
                               ZCAL_P_MAX * ZCAL_P_MAX * sizeof(zcal_real)) ? 1 : -1];
 

@@ -22,6 +22,7 @@
 
 #include "camera.h"
 #include "homography.h"
+#include "zhang.h"
 
 #define ZCAL_SESSION_MAGIC 0x7A63616Cu /* "zcal" */
 
@@ -115,6 +116,13 @@ static inline zcal_view_geom *zcal_pass_geom(const zcal_calib *s)
 static inline zcal_hom_scratch *zcal_global_hom(const zcal_calib *s)
 {
     return (zcal_hom_scratch *)(void *)s->priv.global;
+}
+
+/* The closed form of a start (start.c) takes its 6 x 6 matrices from the
+ * global block, idle before the LM's first pass (calib.c checks the size). */
+static inline zcal_zhang_scratch *zcal_global_zhang(const zcal_calib *s)
+{
+    return (zcal_zhang_scratch *)(void *)s->priv.global;
 }
 
 /* zcal_calib_solve() keeps the result of its last start in the global

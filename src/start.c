@@ -149,7 +149,7 @@ zcal_status zcal_start_closed(const zcal_calib *s, const zcal_options *opt, zcal
                                          s->priv.width, s->priv.height,
                                          opt->flags & (ZCAL_FLAG_SKEW | ZCAL_FLAG_FIX_ASPECT |
                                                        ZCAL_FLAG_FIX_PRINCIPAL_POINT),
-                                         guess, cam, kind);
+                                         guess, cam, kind, zcal_global_zhang(s));
 }
 
 /* Cost of the candidate focal f: poses from the homographies, linear k1 k2,

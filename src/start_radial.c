@@ -93,13 +93,16 @@ static void radial_board_norm(const zcal_calib *s, uint32_t i, zcal_real *mx, zc
 
 /* Radial camera of view i for the centre (cu, cv) in normalised image
  * coordinates: P (6, normalised board coordinates) and the residual (the
- * smallest singular value squared). 0 when the view cannot give one. */
+ * smallest singular value squared). 0 when the view cannot give one. The
+ * 6 x 6 factor and its right singular vectors in the global block's M and
+ * S, idle while a start runs (576 bytes in double off the stack). */
 static int view_radial(const zcal_calib *s, uint32_t i, const radial_geom *g, zcal_real cu,
                        zcal_real cv, zcal_real P[RADIAL_P], zcal_real *res)
 {
     const view_hdr *h = zcal_view_hdr(s, i);
     const zcal_point2 *img = zcal_view_image(s, i);
-    zcal_real R[RADIAL_P * RADIAL_P], V[RADIAL_P * RADIAL_P], sv[RADIAL_P], mx, my, sc;
+    zcal_real *R = zcal_global(s)->M, *V = zcal_global(s)->S;
+    zcal_real sv[RADIAL_P], mx, my, sc;
     zcal_board_src bs;
     uint32_t j;
     unsigned k;
@@ -173,7 +176,10 @@ static void centre_try(const zcal_calib *s, const radial_geom *g, zcal_real u, z
     }
 }
 
-static void centre_search(const zcal_calib *s, const radial_geom *g, zcal_real *cu, zcal_real *cv)
+/* The centre of the radial distortion (see the top, step 1). Not inlined
+ * (nor upgrade_views(), linear_focal()): their locals are not on the stack
+ * of the focal search. */
+static ZCAL_NOINLINE void centre_search(const zcal_calib *s, const radial_geom *g, zcal_real *cu, zcal_real *cv)
 {
     const uint32_t gaps = CENTRE_GRID - 1u;
     const zcal_real step0 = ZR(2) * CENTRE_SPAN / (zcal_real)gaps;
@@ -440,7 +446,7 @@ static zcal_real focal_cost(const zcal_calib *s, const zcal_options *opt, const 
  * k1') fit has the larger (positive) focal length. The rotation goes to the
  * scratch and the pose slots (rvec), t1 t2 to the pose slots; the view is
  * marked VIEW_TMP_POSED. Returns the views that have one. */
-static uint32_t upgrade_views(const zcal_calib *s, const radial_geom *g, zcal_real cu, zcal_real cv)
+static ZCAL_NOINLINE uint32_t upgrade_views(const zcal_calib *s, const radial_geom *g, zcal_real cu, zcal_real cv)
 {
     uint32_t i, used = 0;
     unsigned k;
@@ -487,7 +493,7 @@ static uint32_t upgrade_views(const zcal_calib *s, const radial_geom *g, zcal_re
 
 /* The focal length of the linear fit with f unknown (see the top), normalised;
  * 0 when the fit gives none. */
-static zcal_real linear_focal(const zcal_calib *s, const radial_geom *g, zcal_real cu, zcal_real cv)
+static ZCAL_NOINLINE zcal_real linear_focal(const zcal_calib *s, const radial_geom *g, zcal_real cu, zcal_real cv)
 {
     zcal_real G[16], x[3];
     uint32_t i;

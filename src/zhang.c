@@ -82,10 +82,12 @@ static void vij(const zcal_real H[9], unsigned i, unsigned j, zcal_real v[6])
     v[5] = h3i * h3j;
 }
 
-/* Orthonormal basis of null(C), C = k rows of 6: Q is 6 x (6 - k) row-major. */
-static zcal_status null_basis(const zcal_real *C, unsigned k, zcal_real Q[36])
+/* Orthonormal basis of null(C), C = k rows of 6 in A (6 x 6, the rows
+ * after the k-th zero; destroyed): Q is 6 x (6 - k) row-major. V: 36 reals
+ * of scratch. */
+static zcal_status null_basis(zcal_real A[36], unsigned k, zcal_real Q[36], zcal_real V[36])
 {
-    zcal_real A[36], V[36], sv[6];
+    zcal_real sv[6];
     unsigned i, j;
     zcal_status st;
     const unsigned m = 6u - k;
@@ -94,9 +96,6 @@ static zcal_status null_basis(const zcal_real *C, unsigned k, zcal_real Q[36])
             Q[i] = (i % 7u == 0u) ? ZR(1) : ZR(0);
         }
         return ZCAL_OK;
-    }
-    for (i = 0; i < 36; ++i) {
-        A[i] = (i < 6u * k) ? C[i] : ZR(0);
     }
     st = zcal_svd_jacobi(A, 6, 6, V, sv, 0);
     if (st != ZCAL_OK) {
@@ -179,12 +178,13 @@ static void fixed_values(uint32_t flags, const zcal_camera *guess, uint32_t widt
 }
 
 /* The rows of C (k of them, 6 reals each, returns k) for the structure the
- * flags fix: zero skew, then the aspect, then the principal point (u0, v0). */
+ * flags fix: zero skew, then the aspect, then the principal point (u0, v0);
+ * C is 6 x 6, the rows after the k-th zero. */
 static unsigned constraint_rows(uint32_t flags, zcal_real aspect, zcal_real u0, zcal_real v0,
-                                zcal_real C[24])
+                                zcal_real C[36])
 {
     unsigned k = 0, i;
-    for (i = 0; i < 24; ++i) {
+    for (i = 0; i < 36; ++i) {
         C[i] = ZR(0);
     }
     if ((flags & ZCAL_FLAG_SKEW) == 0u) {
@@ -210,8 +210,9 @@ static unsigned constraint_rows(uint32_t flags, zcal_real aspect, zcal_real u0, 
 }
 
 /* R = the m x m triangular factor of the reduced system: the two rows
- * v12^T Q and (v11 - v22)^T Q of every normalised view. */
-static zcal_status reduced_system(const zcal_real *H, size_t stride, uint32_t n,
+ * v12^T Q and (v11 - v22)^T Q of every normalised view. Not inlined (nor
+ * null_vector()): the two are never on the stack at once. */
+static ZCAL_NOINLINE zcal_status reduced_system(const zcal_real *H, size_t stride, uint32_t n,
                                   const img_norm *nn, const zcal_real Q[36], unsigned m,
                                   zcal_real R[36])
 {
@@ -242,14 +243,15 @@ static zcal_status reduced_system(const zcal_real *H, size_t stride, uint32_t n,
 
 /* c = the null vector of the m x m factor R (destroyed), the right singular
  * vector of the smallest singular value; *determined = 0 when the second
- * smallest is also negligible (c not unique). */
-static zcal_status null_vector(zcal_real R[36], unsigned m, zcal_real c[6], int *determined)
+ * smallest is also negligible (c not unique). V: 36 reals of scratch. */
+static ZCAL_NOINLINE zcal_status null_vector(zcal_real R[36], unsigned m, zcal_real c[6],
+                                             int *determined, zcal_real V[36])
 {
     *determined = 0;
     if (m == 1) {
         c[0] = ZR(1);
     } else {
-        zcal_real V[36], sv[6];
+        zcal_real sv[6];
         unsigned j;
         const zcal_status st = zcal_svd_jacobi(R, m, m, V, sv, 0);
         if (st != ZCAL_OK) {
@@ -287,27 +289,27 @@ static void b_from_null(const zcal_real Q[36], unsigned m, const zcal_real c[6],
  * *ok = 0 when the views do not support it (rank or positive definiteness). */
 static zcal_status closed_form(const zcal_real *H, size_t stride, uint32_t n, const img_norm *nn,
                                uint32_t flags, zcal_real aspect, zcal_real u0, zcal_real v0,
-                               zcal_camera *cam, int *ok)
+                               zcal_camera *cam, int *ok, zcal_zhang_scratch *w)
 {
-    zcal_real C[24], Q[36], R[36], b[6], c[6];
-    const unsigned k = constraint_rows(flags, aspect, u0, v0, C);
+    zcal_real b[6], c[6];
+    const unsigned k = constraint_rows(flags, aspect, u0, v0, w->R); /* C, in R until the basis */
     const unsigned m = 6u - k;
     int determined;
     zcal_status st;
     *ok = 0;
-    st = null_basis(C, k, Q);
+    st = null_basis(w->R, k, w->Q, w->V);
     if (st != ZCAL_OK) {
         return st;
     }
-    st = reduced_system(H, stride, n, nn, Q, m, R);
+    st = reduced_system(H, stride, n, nn, w->Q, m, w->R);
     if (st != ZCAL_OK) {
         return st;
     }
-    st = null_vector(R, m, c, &determined);
+    st = null_vector(w->R, m, c, &determined, w->V);
     if (st != ZCAL_OK || !determined) {
         return st; /* not determined: ZCAL_OK with *ok = 0, fall back */
     }
-    b_from_null(Q, m, c, b);
+    b_from_null(w->Q, m, c, b);
     *ok = b_to_camera(b, cam);
     return ZCAL_OK;
 }
@@ -430,7 +432,7 @@ static void to_pixels(const img_norm *nn, uint32_t flags, zcal_real fcx, zcal_re
 zcal_status zcal_zhang_intrinsics_strided(const zcal_real *H, size_t stride, uint32_t n,
                                           uint32_t width, uint32_t height, uint32_t flags,
                                           const zcal_camera *guess, zcal_camera *cam,
-                                          zcal_init_kind *kind)
+                                          zcal_init_kind *kind, zcal_zhang_scratch *w)
 {
     img_norm nn;
     zcal_camera out;
@@ -447,7 +449,7 @@ zcal_status zcal_zhang_intrinsics_strided(const zcal_real *H, size_t stride, uin
     /* Fix-aspect with skew is not linear in b: solve without it, impose it after. */
     st = closed_form(H, stride, n, &nn,
                      ((flags & ZCAL_FLAG_SKEW) != 0u) ? (flags & ~ZCAL_FLAG_FIX_ASPECT) : flags,
-                     aspect, u0, v0, &out, &ok);
+                     aspect, u0, v0, &out, &ok, w);
     if (st != ZCAL_OK) {
         return st;
     }
@@ -477,6 +479,7 @@ zcal_status zcal_zhang_intrinsics(const zcal_real (*H)[9], uint32_t n, uint32_t 
                                   uint32_t height, uint32_t flags, const zcal_camera *guess,
                                   zcal_camera *cam, zcal_init_kind *kind)
 {
+    zcal_zhang_scratch w;
     uint32_t v;
     if (H == 0 || cam == 0) {
         return ZCAL_ERR_NULL;
@@ -497,5 +500,6 @@ zcal_status zcal_zhang_intrinsics(const zcal_real (*H)[9], uint32_t n, uint32_t 
                        !zfinite(guess->cy))) {
         return ZCAL_ERR_NONFINITE;
     }
-    return zcal_zhang_intrinsics_strided(&H[0][0], 9, n, width, height, flags, guess, cam, kind);
+    return zcal_zhang_intrinsics_strided(&H[0][0], 9, n, width, height, flags, guess, cam, kind,
+                                         &w);
 }

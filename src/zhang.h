@@ -6,12 +6,20 @@
 
 #include "camera.h"
 
+/* The closed form's 6 x 6 matrices (108 reals): the constraint rows (then
+ * the reduced system's factor) R, the null basis Q, and the right singular
+ * vectors V of an SVD. The caller's: on the stack of zcal_zhang_intrinsics(),
+ * in the session's idle global block for a start (start.c). */
+typedef struct zcal_zhang_scratch {
+    zcal_real R[36], Q[36], V[36];
+} zcal_zhang_scratch;
+
 /* zcal_zhang_intrinsics() over homographies stored every `stride` reals
- * (arguments already validated by the caller). */
+ * (arguments already validated by the caller), with the scratch w. */
 zcal_status zcal_zhang_intrinsics_strided(const zcal_real *H, size_t stride, uint32_t n,
                                           uint32_t width, uint32_t height, uint32_t flags,
                                           const zcal_camera *guess, zcal_camera *cam,
-                                          zcal_init_kind *kind);
+                                          zcal_init_kind *kind, zcal_zhang_scratch *w);
 
 /* The values ZCAL_FLAG_FIX_ASPECT and ZCAL_FLAG_FIX_PRINCIPAL_POINT fix (the
  * rule of zcal.h): aspect guess->fx / guess->fy when both are positive, else
