@@ -22,6 +22,25 @@
 #include "linalg.h"
 #include "lm.h"
 
+/* The scratch of a fit (zcal_hom_scratch, offsets in reals). The DLT: its
+ * 9 x 9 triangular factor, whose SVD leaves it behind, and the right
+ * singular vectors. Then the ML, over them: the normal matrix N (packed
+ * lower triangle, ZCAL_TRI_LOWER), the normalised h (written by the DLT over
+ * its spent factor), N's damped factor F (9 x 9, lower triangle), and the
+ * gradient g, trial ht and scaling d of a trial; the pixel homography goes
+ * to F's place once the refinement is over. */
+#define HS_DLT_R 0u
+#define HS_DLT_V 81u
+#define HS_N 0u
+#define HS_H 45u
+#define HS_F 54u
+#define HS_G 135u
+#define HS_HT 144u
+#define HS_D 153u
+#if HS_D + 9u != ZCAL_HOM_SCRATCH_REALS || HS_H + 9u > HS_DLT_V || HS_N + 45u != HS_H
+#error "homography.c: the scratch layout does not fit zcal_hom_scratch"
+#endif
+
 static zcal_status make_norm(const zcal_board_src *b, uint32_t n, zcal_point_norm *t)
 {
     zcal_real sx = ZR(0), sy = ZR(0), sd = ZR(0);
@@ -316,14 +335,14 @@ static zcal_real ml_gauge(zcal_real *M, const zcal_real h[9])
     return hn;
 }
 
-/* One damped trial from w->ml.h: factors N + lambda diag N in F and solves
+/* One damped trial from the scratch's h: factors N + lambda diag N in F and solves
  * it for the step, then ht = h + step; *step2 = |step|^2, *pred the
  * predicted decrease (lm.h). */
 static zcal_status ml_trial(zcal_hom_scratch *w, zcal_real lambda, zcal_real *step2,
                             zcal_real *pred)
 {
-    const zcal_real *M = w->ml.N, *g = w->ml.g, *h = w->ml.h;
-    zcal_real *F = w->ml.F, *ht = w->ml.ht;
+    const zcal_real *M = &w->r[HS_N], *g = &w->r[HS_G], *h = &w->r[HS_H];
+    zcal_real *F = &w->r[HS_F], *ht = &w->r[HS_HT];
     unsigned j, k;
     for (j = 0; j < 9; ++j) {
         for (k = 0; k <= j; ++k) {
@@ -332,7 +351,7 @@ static zcal_status ml_trial(zcal_hom_scratch *w, zcal_real lambda, zcal_real *st
         F[j * 9 + j] += lambda * M[ZCAL_TRI_LOWER(j, j)];
         ht[j] = g[j];
     }
-    if (zcal_spd_solve_scaled(F, 9, 9, ht, w->ml.d) != ZCAL_OK) {
+    if (zcal_spd_solve_scaled(F, 9, 9, ht, &w->r[HS_D]) != ZCAL_OK) {
         return ZCAL_ERR_DEGENERATE_VIEW;
     }
     *step2 = ZR(0);
@@ -353,17 +372,17 @@ typedef struct ml_problem {
     const zcal_point_norm *tb, *ti;
 } ml_problem;
 
-/* One LM iteration from h = w->ml.h (cost *cost): trials until one lowers
+/* One LM iteration from the scratch's h (cost *cost): trials until one lowers
  * the cost or a stop test holds (*done = 1: converged). */
 static zcal_status ml_iteration(const ml_problem *p, zcal_real *cost, zcal_lm_damping *dmp,
                                 zcal_hom_scratch *w, int *done)
 {
-    zcal_real *h = w->ml.h;
-    const zcal_real *ht = w->ml.ht;
+    zcal_real *h = &w->r[HS_H];
+    const zcal_real *ht = &w->r[HS_HT];
     zcal_real hn;
     unsigned j;
-    (void)ml_normal(h, p->board, p->image, p->n, p->tb, p->ti, w->ml.N, w->ml.g);
-    hn = ml_gauge(w->ml.N, h);
+    (void)ml_normal(h, p->board, p->image, p->n, p->tb, p->ti, &w->r[HS_N], &w->r[HS_G]);
+    hn = ml_gauge(&w->r[HS_N], h);
     *done = 0;
     for (;;) {
         zcal_real ct, step2, pred;
@@ -391,12 +410,12 @@ static zcal_status ml_iteration(const ml_problem *p, zcal_real *cost, zcal_lm_da
     }
 }
 
-/* Levenberg-Marquardt on h = w->ml.h (lm.h's policy). Not inlined: its
+/* Levenberg-Marquardt on the scratch's h (lm.h's policy). Not inlined: its
  * normal-equation pass is not on the stack of the DLT. */
 static ZCAL_NOINLINE zcal_status ml_refine(const ml_problem *p, zcal_hom_scratch *w, uint32_t *iters)
 {
     zcal_lm_damping dmp;
-    zcal_real cost = ml_cost(w->ml.h, p->board, p->image, p->n, p->tb, p->ti);
+    zcal_real cost = ml_cost(&w->r[HS_H], p->board, p->image, p->n, p->tb, p->ti);
     unsigned it;
     if (cost < ZR(0)) {
         return ZCAL_ERR_DEGENERATE_VIEW;
@@ -440,14 +459,14 @@ zcal_status zcal_homography_estimate(const zcal_point2 *board, const zcal_point2
     return zcal_homography_fit(&b, image, n, &nv, H, info, &w);
 }
 
-/* Normalised DLT: h into w->ml.h (unit norm, w > 0 at the points) from the
+/* Normalised DLT: h into the scratch (unit norm, w > 0 at the points) from the
  * right singular vector of the smallest singular value; *rcond the ratio of
  * the second smallest singular value to the largest. Not inlined: its
  * singular values and rows are not on the stack of the ML refinement. */
 static ZCAL_NOINLINE zcal_status dlt(const ml_problem *p, zcal_hom_scratch *w, zcal_real *rcond,
                                      unsigned *sweeps)
 {
-    zcal_real *M = w->dlt.R, *F = w->dlt.V, *h = w->ml.h;
+    zcal_real *M = &w->r[HS_DLT_R], *F = &w->r[HS_DLT_V], *h = &w->r[HS_H];
     zcal_real X, Y, sv[9];
     zcal_status st;
     unsigned j;
@@ -541,7 +560,7 @@ zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *
                                 zcal_homography_info *info, zcal_hom_scratch *w)
 {
     ml_problem p;
-    zcal_real *out = w->ml.F; /* free once the refinement is over */
+    zcal_real *out = &w->r[HS_F]; /* free once the refinement is over */
     zcal_real rcond = ZR(0);
     zcal_status st;
     unsigned sweeps = 0, j;
@@ -557,7 +576,7 @@ zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *
         st = ml_refine(&p, w, &iters);
     }
     if (st == ZCAL_OK) {
-        st = denormalise(&p, w->ml.h, out);
+        st = denormalise(&p, &w->r[HS_H], out);
     }
     if (st != ZCAL_OK) {
         return st;

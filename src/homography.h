@@ -47,21 +47,15 @@ typedef struct zcal_view_norms {
 zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal_point2 *image,
                                          uint32_t n, zcal_view_norms *norms);
 
-/* The scratch of one fit, 162 reals: the DLT's 9 x 9 triangular factor R
- * and the right singular vectors V, then the ML's normal matrix N (packed
- * lower triangle, linalg.h's ZCAL_TRI_*), the normalised h (over R, which
- * the DLT leaves behind as it writes h), N's damped factor F (9 x 9, lower
- * triangle), and the gradient g, trial ht and scaling d of a trial.
+/* The scratch of one fit, 162 reals, laid out by homography.c: the DLT's
+ * 9 x 9 triangular factor and right singular vectors, then over them the
+ * ML's normal matrix (packed), h, its damped factor and a trial's vectors.
  * The caller's: on the stack of zcal_homography_estimate() and
  * zcal_calib_add_view() (a refused view must leave the workspace as it
  * was), in the workspace's idle global block for the refits of a start. */
-typedef union zcal_hom_scratch {
-    struct {
-        zcal_real R[81], V[81];
-    } dlt;
-    struct {
-        zcal_real N[45], h[9], F[81], g[9], ht[9], d[9];
-    } ml;
+#define ZCAL_HOM_SCRATCH_REALS 162u
+typedef struct zcal_hom_scratch {
+    zcal_real r[ZCAL_HOM_SCRATCH_REALS];
 } zcal_hom_scratch;
 
 /* The estimate proper, on points zcal_homography_check_points() accepted

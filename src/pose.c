@@ -133,7 +133,8 @@ static unsigned start_order(const zcal_camera *cam, const zcal_pose_src *s, cons
  * in double, kept off the stack of the refinements). */
 static ZCAL_NOINLINE void swap_solutions(zcal_pose_result *res)
 {
-    const zcal_pose_solution t = res->sol[0];
+    zcal_pose_solution t;
+    t = res->sol[0];
     res->sol[0] = res->sol[1];
     res->sol[1] = t;
 }

@@ -49,19 +49,19 @@ void zcal_pose_dlt_add(zcal_real *F, unsigned m, const zcal_real P[3], const zca
 }
 
 /* Entry (i, j), j >= i, of the packed n x n factor R. */
-static zcal_real tri_at(const zcal_real *R, unsigned n, unsigned i, unsigned j)
+static ZCAL_ALWAYS_INLINE zcal_real factor_at(const zcal_real *R, unsigned n, unsigned i, unsigned j)
 {
     return R[ZCAL_TRI_ROW(n, i) + (j - i)];
 }
 
 /* Row r of R from column c0 on, m values, the zeros below the diagonal
  * included. */
-static void tri_row(const zcal_real *R, unsigned n, unsigned r, unsigned c0, unsigned m,
+static ZCAL_ALWAYS_INLINE void factor_row(const zcal_real *R, unsigned n, unsigned r, unsigned c0, unsigned m,
                     zcal_real w[4])
 {
     unsigned k;
     for (k = 0; k < m; ++k) {
-        w[k] = (c0 + k >= r) ? tri_at(R, n, r, c0 + k) : ZR(0);
+        w[k] = (c0 + k >= r) ? factor_at(R, n, r, c0 + k) : ZR(0);
     }
 }
 
@@ -74,12 +74,12 @@ static void block_solve(const zcal_real *R, unsigned m, unsigned n, unsigned off
     for (i = m; i-- > 0;) {
         zcal_real v = ZR(0);
         for (k = 0; k < m; ++k) {
-            v -= tri_at(R, n, i, off + k) * h3[k];
+            v -= factor_at(R, n, i, off + k) * h3[k];
         }
         for (k = i + 1; k < m; ++k) {
-            v -= tri_at(R, n, i, k) * y[k];
+            v -= factor_at(R, n, i, k) * y[k];
         }
-        y[i] = v / tri_at(R, n, i, i);
+        y[i] = v / factor_at(R, n, i, i);
     }
 }
 
@@ -97,18 +97,18 @@ zcal_status zcal_pose_dlt_solve(const zcal_real *F, unsigned m, zcal_real *h)
     }
     scale = zsqrt(f2);
     for (k = 0; k < m; ++k) {
-        if (!(zfabs(tri_at(F, ld, k, k)) > ZCAL_TOL_RANK * scale)) {
+        if (!(zfabs(factor_at(F, ld, k, k)) > ZCAL_TOL_RANK * scale)) {
             return ZCAL_ERR_DEGENERATE_VIEW;
         }
     }
     /* S = Rxx^T Rxx + Rxy^T Rxy + Ryy^T Ryy: fold the rows of the three blocks */
     zcal_qr_reset(Rc, m);
     for (r = m; r < 2u * m; ++r) {
-        tri_row(F, ld, r, m, m, w);
+        factor_row(F, ld, r, m, m, w);
         zcal_qr_add_row(Rc, m, w);
-        tri_row(F, ld, r, 2u * m, m, w);
+        factor_row(F, ld, r, 2u * m, m, w);
         zcal_qr_add_row(Rc, m, w);
-        tri_row(F, ld, r + m, 2u * m, m, w);
+        factor_row(F, ld, r + m, 2u * m, m, w);
         zcal_qr_add_row(Rc, m, w);
     }
     st = zcal_svd_jacobi(Rc, m, m, V, sv, 0);

@@ -35,7 +35,10 @@
 #include "lm.h"
 
 #define NP 6u
-#define TRI ZCAL_TRI_LOWER
+
+/* Where row r of a packed 6 x 6 lower triangle starts, ZCAL_TRI_LOWER(r, 0): a table,
+ * so that loops over the rows do not multiply. */
+static const unsigned char tri6_row[NP] = {0u, 1u, 3u, 6u, 10u, 15u};
 
 /* Add one point's Jacobian rows pu, pv and residual (eu, ev): N += pu pu^T
  * + pv pv^T (the packed lower triangle, in its order; written out: the loop
@@ -111,14 +114,16 @@ static void left_jacobian(const zcal_real r[3], zcal_real L[9])
  * by row (each row of it depends on that row alone). */
 static ZCAL_NOINLINE void to_rvec(const zcal_real rvec[3], zcal_pose_normal *o)
 {
+    const zcal_real *N = o->N;
+    const zcal_real Nww[9] = {N[0], N[1], N[3], N[1], N[2], N[4], N[3], N[4], N[5]};
     zcal_real L[9], AL[9], g[3];
     unsigned r, c, j;
     left_jacobian(rvec, L);
-    for (r = 0; r < 3; ++r) { /* AL = N_ww L (N_ww from its lower triangle) */
+    for (r = 0; r < 3; ++r) { /* AL = N_ww L */
         for (c = 0; c < 3; ++c) {
             AL[r * 3 + c] = ZR(0);
             for (j = 0; j < 3; ++j) {
-                AL[r * 3 + c] += (j <= r ? o->N[TRI(r, j)] : o->N[TRI(j, r)]) * L[j * 3 + c];
+                AL[r * 3 + c] += Nww[r * 3 + j] * L[j * 3 + c];
             }
         }
         g[r] = L[0 * 3 + r] * o->g[0] + L[1 * 3 + r] * o->g[1] + L[2 * 3 + r] * o->g[2];
@@ -128,15 +133,15 @@ static ZCAL_NOINLINE void to_rvec(const zcal_real rvec[3], zcal_pose_normal *o)
         for (c = 0; c < 3; ++c) { /* row r of N_tw L */
             bl[c] = ZR(0);
             for (j = 0; j < 3; ++j) {
-                bl[c] += o->N[TRI(3 + r, j)] * L[j * 3 + c];
+                bl[c] += o->N[tri6_row[3u + r] + j] * L[j * 3 + c];
             }
         }
         for (c = 0; c <= r; ++c) { /* L^T N_ww L */
-            o->N[TRI(r, c)] = L[0 * 3 + r] * AL[0 * 3 + c] + L[1 * 3 + r] * AL[1 * 3 + c] +
+            o->N[tri6_row[r] + c] = L[0 * 3 + r] * AL[0 * 3 + c] + L[1 * 3 + r] * AL[1 * 3 + c] +
                               L[2 * 3 + r] * AL[2 * 3 + c];
         }
         for (c = 0; c < 3; ++c) {
-            o->N[TRI(3 + r, c)] = bl[c];
+            o->N[tri6_row[3u + r] + c] = bl[c];
         }
         o->g[r] = g[r];
     }
@@ -215,9 +220,9 @@ static zcal_status damped_step(const zcal_pose_normal *cur, zcal_real lambda, po
     unsigned k, b;
     for (k = 0; k < NP; ++k) {
         for (b = 0; b <= k; ++b) {
-            F[k * NP + b] = cur->N[TRI(k, b)];
+            F[k * NP + b] = cur->N[tri6_row[k] + b];
         }
-        F[k * NP + k] += lambda * cur->N[TRI(k, k)];
+        F[k * NP + k] += lambda * cur->N[tri6_row[k] + k];
         t->delta[k] = cur->g[k];
     }
     if (zcal_spd_solve_scaled(F, NP, NP, t->delta, d) != ZCAL_OK) {
@@ -226,7 +231,7 @@ static zcal_status damped_step(const zcal_pose_normal *cur, zcal_real lambda, po
     t->pred = ZR(0);
     t->zstep = ZR(0);
     for (k = 0; k < NP; ++k) {
-        const zcal_real dk = t->delta[k], nkk = cur->N[TRI(k, k)];
+        const zcal_real dk = t->delta[k], nkk = cur->N[tri6_row[k] + k];
         t->pred += dk * (cur->g[k] + lambda * nkk * dk);
         t->zstep = zmax(t->zstep, zfabs(dk) * zsqrt(nkk));
     }
@@ -306,10 +311,16 @@ static zcal_real basin_excess(const zcal_pose_basin *b, const zcal_pose *x, zcal
         D[k] = x->rvec[k] - b->x->rvec[k];
         D[3 + k] = x->tvec[k] - b->x->tvec[k];
     }
-    for (k = 0; k < NP; ++k) { /* N1 holds its lower triangle */
+    for (k = 0; k < NP; ++k) { /* N1 packed: row k up to the diagonal, then column k below it */
+        unsigned p = tri6_row[k];
         ND[k] = ZR(0);
-        for (j = 0; j < NP; ++j) {
-            ND[k] += (j <= k ? b->N[TRI(k, j)] : b->N[TRI(j, k)]) * D[j];
+        for (j = 0; j <= k; ++j) {
+            ND[k] += b->N[p + j] * D[j];
+        }
+        p += k;
+        for (j = k + 1u; j < NP; ++j) {
+            p += j; /* (j, k) */
+            ND[k] += b->N[p] * D[j];
         }
         q += D[k] * ND[k];
     }
@@ -343,8 +354,8 @@ static int in_basin(const zcal_pose_basin *b, const zcal_pose *x, const zcal_pos
         return 0;
     }
     for (k = 0; k < NP; ++k) {
-        e2 += zsq(cur->g[k] + ND[k]) / b->N[TRI(k, k)];
-        r2 += zsq(ND[k]) / b->N[TRI(k, k)];
+        e2 += zsq(cur->g[k] + ND[k]) / b->N[tri6_row[k] + k];
+        r2 += zsq(ND[k]) / b->N[tri6_row[k] + k];
     }
     return e2 <= zsq(BASIN_MODEL) * r2;
 }
@@ -509,10 +520,15 @@ static ZCAL_NOINLINE zcal_status pose_covariance(const zcal_pose_normal *cur, zc
 {
     zcal_real F[NP * NP], W[NP * NP], d[NP];
     unsigned a, b, k;
-    for (a = 0; a < NP; ++a) {
+    k = 0;
+    for (a = 0; a < NP; ++a) { /* N unpacked row by row, zeros above the diagonal */
         for (b = 0; b < NP; ++b) {
-            F[a * NP + b] = b <= a ? cur->N[TRI(a, b)] : ZR(0);
+            F[a * NP + b] = ZR(0);
             W[a * NP + b] = ZR(0);
+        }
+        for (b = 0; b <= a; ++b) {
+            F[a * NP + b] = cur->N[k];
+            ++k;
         }
     }
     if (zcal_spd_factor_scaled(F, NP, NP, d) != ZCAL_OK) {
