@@ -176,10 +176,7 @@ static void centre_try(const zcal_calib *s, const radial_geom *g, zcal_real u, z
     }
 }
 
-/* The centre of the radial distortion (see the top, step 1). Not inlined
- * (nor upgrade_views(), linear_focal()): their locals are not on the stack
- * of the focal search. */
-static ZCAL_NOINLINE void centre_search(const zcal_calib *s, const radial_geom *g, zcal_real *cu, zcal_real *cv)
+static void centre_search(const zcal_calib *s, const radial_geom *g, zcal_real *cu, zcal_real *cv)
 {
     const uint32_t gaps = CENTRE_GRID - 1u;
     const zcal_real step0 = ZR(2) * CENTRE_SPAN / (zcal_real)gaps;
@@ -445,7 +442,8 @@ static zcal_real focal_cost(const zcal_calib *s, const zcal_options *opt, const 
 /* Each view's rotation and (t1, t2): the sign hypothesis whose own (t_z, f,
  * k1') fit has the larger (positive) focal length. The rotation goes to the
  * scratch and the pose slots (rvec), t1 t2 to the pose slots; the view is
- * marked VIEW_TMP_POSED. Returns the views that have one. */
+ * marked VIEW_TMP_POSED. Returns the views that have one. Not inlined (nor
+ * linear_focal()): their locals are not on the stack of the focal search. */
 static ZCAL_NOINLINE uint32_t upgrade_views(const zcal_calib *s, const radial_geom *g, zcal_real cu, zcal_real cv)
 {
     uint32_t i, used = 0;

@@ -1,4 +1,4 @@
-/* test_linalg.c - streaming QR, one-sided Jacobi SVD, Cholesky, nearest rotation. */
+/* test_linalg.c - streaming QR (square and packed), one-sided Jacobi SVD, Cholesky, nearest rotation. */
 #include "ztest.h"
 
 #include "linalg.h"
@@ -45,6 +45,41 @@ static void test_qr_matches_normal_matrix(void **state)
                 assert_true(R[i * 9 + j] == 0); /* strictly upper triangular */
             }
         }
+    }
+}
+
+/* The packed update keeps the same factor bit for bit, for every order the
+ * library uses and rows with exact zeros (the skip), and writes nothing
+ * past its ZCAL_TRI_REALS(n) reals. */
+static void test_qr_packed_matches_square(void **state)
+{
+    static const unsigned orders[] = {1, 3, 6, 9, 12};
+    zt_rng r;
+    unsigned t;
+    (void)state;
+    zt_seed(&r, 11);
+    for (t = 0; t < sizeof orders / sizeof orders[0]; ++t) {
+        const unsigned n = orders[t];
+        zcal_real A[30 * 12], R[144], P[ZCAL_TRI_REALS(12u) + 1u];
+        unsigned i, j;
+        random_matrix(&r, 30, n, A);
+        for (i = 0; i < 30u * n; i += 5u) {
+            A[i] = ZR(0);
+        }
+        zcal_qr_reset(R, n);
+        zcal_qr_reset_packed(P, n);
+        P[ZCAL_TRI_REALS(n)] = ZR(12345); /* guard */
+        for (i = 0; i < 30; ++i) {
+            zcal_qr_add_row(R, n, &A[i * n]);
+            zcal_qr_add_row_packed(P, n, &A[i * n]);
+        }
+        for (i = 0; i < n; ++i) {
+            for (j = i; j < n; ++j) {
+                assert_memory_equal(&R[i * n + j], &P[ZCAL_TRI_ROW(n, i) + (j - i)],
+                                    sizeof(zcal_real));
+            }
+        }
+        assert_true(P[ZCAL_TRI_REALS(n)] == ZR(12345));
     }
 }
 
@@ -236,6 +271,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_qr_matches_normal_matrix),
+        cmocka_unit_test(test_qr_packed_matches_square),
         cmocka_unit_test(test_svd_reconstructs),
         cmocka_unit_test(test_svd_known_values_and_null_space),
         cmocka_unit_test(test_svd_rank_deficient_converges),
