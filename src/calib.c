@@ -486,7 +486,8 @@ static ZCAL_NOINLINE zcal_status classify_degenerate(const zcal_calib *s)
     return maxang < ZR(0.01) ? ZCAL_ERR_PURE_TRANSLATION : ZCAL_ERR_PARALLEL_VIEWS;
 }
 
-/* Largest undistorted normalised radius of a used point at the current poses. */
+/* Largest undistorted normalised radius of a used point at the current poses
+ * (not inlined: its pass stays off the frame of the refinement). */
 static ZCAL_NOINLINE zcal_status data_radius(const zcal_calib *s, zcal_real *out)
 {
     zcal_real r2max = ZR(0);
