@@ -47,10 +47,27 @@ typedef struct zcal_view_norms {
 zcal_status zcal_homography_check_points(const zcal_board_src *board, const zcal_point2 *image,
                                          uint32_t n, zcal_view_norms *norms);
 
-/* The estimate proper, on points zcal_homography_check_points() accepted;
- * norms are the normalisations it gave, or NULL to compute them again. */
+/* The scratch of one fit, 162 reals, laid out by homography.c: the DLT's
+ * 9 x 9 triangular factor and right singular vectors, then over them the
+ * ML's normal matrix (packed), h, its damped factor and a trial's vectors.
+ * The caller's: on the stack of zcal_homography_estimate() and
+ * zcal_calib_add_view() (a refused view must leave the workspace as it
+ * was), in the workspace's idle global block for the refits of a start. */
+#define ZCAL_HOM_SCRATCH_REALS 162u
+typedef struct zcal_hom_scratch {
+    zcal_real r[ZCAL_HOM_SCRATCH_REALS];
+} zcal_hom_scratch;
+
+/* The estimate proper, on points zcal_homography_check_points() accepted
+ * and the normalisations it gave; H and info (may be NULL) are written only
+ * on success. */
 zcal_status zcal_homography_fit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
                                 const zcal_view_norms *norms, zcal_real H[9],
-                                zcal_homography_info *info);
+                                zcal_homography_info *info, zcal_hom_scratch *w);
+
+/* The same with the normalisations computed again (a session's refit of
+ * its stored points). */
+zcal_status zcal_homography_refit(const zcal_board_src *board, const zcal_point2 *image, uint32_t n,
+                                  zcal_real H[9], zcal_hom_scratch *w);
 
 #endif /* ZCAL_HOMOGRAPHY_H */
