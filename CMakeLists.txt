@@ -94,12 +94,6 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
       list(APPEND ZCAL_PRIVATE_OPTIONS -Werror)
     endif()
   endif()
-  if(ZCAL_WARNINGS AND ZCAL_WERROR AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
-    # GCC's maybe-uninitialized changes with the optimisation level: at -O3
-    # (Release) GCC 12 flags an array in calib.c that is written before it is
-    # read, which -O2 (the Makefile, RelWithDebInfo) and -Os do not. A warning.
-    list(APPEND ZCAL_PRIVATE_OPTIONS -Wno-error=maybe-uninitialized)
-  endif()
 endif()
 
 # The user's config header: an absolute path while building, its file name

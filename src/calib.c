@@ -481,7 +481,7 @@ zcal_status zcal_calib_initialize(zcal_calib *s, const zcal_options *opt, zcal_r
  * frame of the refinement. */
 static ZCAL_NOINLINE zcal_status classify_degenerate(const zcal_calib *s)
 {
-    zcal_real R0[9], cmin = ZR(1);
+    zcal_real R0[9] = {0}, cmin = ZR(1); /* every entry written at the first view kept; zeroed for GCC -O3 */
     uint32_t i, first = s->priv.n_views;
     for (i = 0; i < s->priv.n_views; ++i) {
         zcal_real R[9], c;
