@@ -286,9 +286,11 @@ endef
 $(foreach t,$(USE_TARGETS),$(eval $(call USE_RULES,$(t))))
 
 # ---- footprint of a firmware that calibrates ---------------------------------
-# Three programs (tests/target/footprint/): calib_only (init, add_view,
-# options_default, solve), calib_blob (+ blob from_result, write, read) and
-# everything (calib_blob's program with every public function kept, -u),
+# Four programs (tests/target/footprint/): calib_only (init, add_view,
+# options_default, solve), calib_blob (+ blob from_result, write, read),
+# calib_store (+ blob from_result, store save, load, into a NOR flash kept
+# in RAM whose callbacks are the program's) and everything (calib_blob's
+# program with every public function kept, -u),
 # each linked with --gc-sections against the -Os library in several
 # configurations:
 #   default   the library as built above;
@@ -300,21 +302,25 @@ $(foreach t,$(USE_TARGETS),$(eval $(call USE_RULES,$(t))))
 #             comment).
 # Flash: the library's input sections in the link map (tools/mapsize.awk);
 # RAM: the library's .data/.bss there plus the caller's session and
-# workspace (nm -S); stack: the call-graph worst of the entry points the
-# program calls (tools/stackgraph.awk, default and min). calib_only and
-# calib_blob also run under QEMU (default and min) and check their result
+# workspace (nm -S; and the blob record, the flash image, the store's work
+# buffer where the program has them); stack: the call-graph worst of the
+# entry points the program calls (tools/stackgraph.awk, default and min;
+# the store's callbacks are the caller's and count 0). calib_only,
+# calib_blob and calib_store also run under QEMU (default and min) and
+# check their result
 # against the host reference, and fp_host.c runs the same calibration on the
 # host in double against the smallest configuration (build/minimal, made by
 # mk/check.mk), to compare with the default result without float rounding.
 # All of it goes to footprint.txt, which tools/report.sh turns into the
 # footprint table (make target-report).
 FP_TARGETS := m4f
-FP_PROGS   := calib_only calib_blob everything
-FP_RUNS    := calib_only calib_blob
+FP_PROGS   := calib_only calib_blob calib_store everything
+FP_RUNS    := calib_only calib_blob calib_store
 FP_KNOBS   := $(subst =0,,$(patsubst -D%,%,$(ZCAL_MIN_DEFS)))
 FP_VARIANTS := default min $(FP_KNOBS)
 FP_ENTRIES_calib_only := zcal_calib_init zcal_calib_add_view zcal_options_default zcal_calib_solve
 FP_ENTRIES_calib_blob := $(FP_ENTRIES_calib_only) zcal_blob_from_result zcal_blob_write zcal_blob_read
+FP_ENTRIES_calib_store := $(FP_ENTRIES_calib_only) zcal_blob_from_result zcal_store_save zcal_store_load
 FP_ENTRIES_everything = $(TGT_PUBLIC)
 # The knob's flag in ZCAL_MIN_DEFS; what its sources name.
 fp_def   = $(filter -D$(1) -D$(1)=0,$(ZCAL_MIN_DEFS))
@@ -350,6 +356,8 @@ $(TGT)/$(1)/fp/%/calib_only.elf: $(TGT)/$(1)/fp/calib_only.o $(TGT)/$(1)/fp/%/li
 	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$< $$(@D)/libzcal.a -lm -o $$@
 $(TGT)/$(1)/fp/%/calib_blob.elf: $(TGT)/$(1)/fp/calib_blob.o $(TGT)/$(1)/fp/%/libzcal.a $$($(1)_RT) $$($(1)_LD) $(TT)/sections.ld
 	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$< $$(@D)/libzcal.a -lm -o $$@
+$(TGT)/$(1)/fp/%/calib_store.elf: $(TGT)/$(1)/fp/calib_store.o $(TGT)/$(1)/fp/%/libzcal.a $$($(1)_RT) $$($(1)_LD) $(TT)/sections.ld
+	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$< $$(@D)/libzcal.a -lm -o $$@
 $(TGT)/$(1)/fp/%/everything.elf: $(TGT)/$(1)/fp/calib_blob.o $(TGT)/$(1)/fp/%/libzcal.a $$($(1)_RT) $$($(1)_LD) $(TT)/sections.ld
 	$(ARM_CC) $$($(1)_CPU) $(TGT_LDFLAGS) $$(TGT_KEEP_PUBLIC) -T$$($(1)_LD) -Wl,-Map=$$(@:.elf=.map) $$($(1)_RT) $$< $$(@D)/libzcal.a -lm -o $$@
 # The runs: exit 0 (result within the tolerances), instructions at the marks.
@@ -360,11 +368,11 @@ $(TGT)/$(1)/fp/%.log: $(TGT)/$(1)/fp/%.elf $(TGT)/icount.so
 # Stack: the call-graph worst of each program's entry points.
 $(TGT)/$(1)/fp/default/stack-%.txt: $$($(1)_OBJS) $(TT)/tools/stackgraph.awk include/zcal.h
 	@mkdir -p $$(@D)
-	awk -f $(TT)/tools/stackgraph.awk -v entries="$$(FP_ENTRIES_$$*)" $$($(1)_OBJS:.o=.ci) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	awk -f $(TT)/tools/stackgraph.awk -v entries="$$(FP_ENTRIES_$$*)" -v indirect_ok="$(TGT_INDIRECT_SRCS)" $$($(1)_OBJS:.o=.ci) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
 	@mv $$@.tmp $$@
 $(TGT)/$(1)/fp/min/stack-%.txt: $$($(1)_MIN_OBJS) $(TT)/tools/stackgraph.awk include/zcal.h
 	@mkdir -p $$(@D)
-	awk -f $(TT)/tools/stackgraph.awk -v entries="$$(FP_ENTRIES_$$*)" $$($(1)_MIN_OBJS:.o=.ci) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
+	awk -f $(TT)/tools/stackgraph.awk -v entries="$$(FP_ENTRIES_$$*)" -v indirect_ok="$(TGT_INDIRECT_SRCS)" $$($(1)_MIN_OBJS:.o=.ci) > $$@.tmp || { cat $$@.tmp; rm -f $$@.tmp; exit 1; }
 	@mv $$@.tmp $$@
 $(1)_FP_FILES := $(TGT)/e2e/fp_host_min.txt \
                  $$(foreach v,$(FP_VARIANTS),$$(foreach p,$(FP_PROGS),$(TGT)/$(1)/fp/$$(v)/$$(p).elf)) \

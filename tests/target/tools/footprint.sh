@@ -3,7 +3,8 @@
 # files mk/target.mk leaves in DIR (build/target/<target>/fp):
 #   DIR/<variant>/<program>.map    link map -> tools/mapsize.awk
 #   DIR/<variant>/<program>.elf    the caller's RAM: fp_session, fp_workspace,
-#                                  fp_record (arm-none-eabi-nm -S)
+#                                  fp_record, fp_flash, fp_store_work
+#                                  (arm-none-eabi-nm -S)
 #   DIR/<variant>/stack-<program>.txt  tools/stackgraph.awk's entry lines
 #   DIR/<variant>/<program>.log    the QEMU run, and its .icount marks
 #   HOST                           fp_host.c's line (the smallest configuration
@@ -13,7 +14,10 @@
 #
 # Prints mapsize.awk's lines with the variant in front of the program
 # ("fp default/calib_only zcal ..."), then per program and variant
-#   fp-ram V/P library BYTES session BYTES workspace BYTES record BYTES
+#   fp-ram V/P library BYTES session BYTES workspace BYTES record BYTES flash BYTES storework BYTES
+#                                       (record: the blob; flash: the NOR flash image
+#                                       kept in RAM; storework: the store's work buffer;
+#                                       0 where the program has none)
 #   fp-stack V/P BYTES ENTRY PATH...    the worst of the program's entry points
 #   fp-run V/P PASS|FAIL views INSTR solve INSTR | the log's result lines
 # and one fp-summary line per program. Fails when a map or an image is
@@ -36,7 +40,9 @@ for v in $variants; do
       NF == 4 && $4 == "fp_session" { s = hex($2) }
       NF == 4 && $4 == "fp_workspace" { w = hex($2) }
       NF == 4 && $4 == "fp_record" { r = hex($2) }
-      END { printf "fp-ram %s library %d session %d workspace %d record %d\n", id, lib, s, w, r }'
+      NF == 4 && $4 == "fp_flash" { f = hex($2) }
+      NF == 4 && $4 == "fp_store_work" { sw = hex($2) }
+      END { printf "fp-ram %s library %d session %d workspace %d record %d flash %d storework %d\n", id, lib, s, w, r, f, sw }'
     st=$dir/$v/stack-$p.txt
     if [ -s "$st" ]; then
       awk -v id="$v/$p" '$1 == "entry" && ($3 + 0 > best || n == "") { best = $3 + 0; n = $2; line = $0 }

@@ -57,7 +57,7 @@ use_rows() {
 }
 
 # The footprint of a firmware that calibrates (footprint.txt, made by
-# make target-footprint-<target>: tools/footprint.sh): the three programs in
+# make target-footprint-<target>: tools/footprint.sh): the four programs in
 # the default and the smallest configuration, each knob's saving, and the
 # largest functions that calibrate-only keeps.
 fp_rows() {
@@ -69,31 +69,37 @@ fp_rows() {
     $1 == "fp-config" && $2 == "min" { $1 = $2 = ""; sub(/^ +/, ""); minflags = $0 }
     $1 == "fp" && $3 == "zcal" { z[$2] = $4; zr[$2] = $5 }
     $1 == "fp" && $3 == "runtime" { id = $2; rt[id] = $4; $1 = $2 = $3 = $4 = ""; sub(/^ +/, ""); rtn[id] = $0 }
-    $1 == "fp-ram" { lib[$2] = $4; ses[$2] = $6; ws[$2] = $8; rec[$2] = $10 }
+    $1 == "fp-ram" { lib[$2] = $4; ses[$2] = $6; ws[$2] = $8; rec[$2] = $10; fl[$2] = $12; sw[$2] = $14 }
     $1 == "fp-stack" { st[$2] = $3; ste[$2] = $4 }
     $1 == "fp-run" { ok[$2] = $3; iv[$2] = $5; is[$2] = $7
                      if (match($0, /minus host double: fx -?[0-9]+/)) { s = substr($0, RSTART, RLENGTH); sub(/.* /, "", s); dfx[$2] = s }
                      if (match($0, /cx -?[0-9]+ cy/)) { s = substr($0, RSTART, RLENGTH); split(s, a, " "); dcx[$2] = a[2] }
-                     if (match($0, /iterations [0-9]+ starts/)) { s = substr($0, RSTART, RLENGTH); split(s, a, " "); it[$2] = a[2] } }
+                     if (match($0, /iterations [0-9]+ starts/)) { s = substr($0, RSTART, RLENGTH); split(s, a, " "); it[$2] = a[2] }
+                     if (match($0, /\|fx [0-9a-f]+ fy .* init -?[0-9]+\|/)) bits[$2] = substr($0, RSTART, RLENGTH) }
     $1 == "fp-host" { host = $0; sub(/^fp-host /, "", host) }
     $1 == "fpfn" && $2 == "min/calib_only" { sub(/^\.text\./, "", $4); fn = fn (nf++ ? ", " : "") $4 " " num($3) " B (" $5 ")" }
     $1 == "fpobj" && $2 == "min/calib_only" { ob = ob (no++ ? ", " : "") $3 " " num($4) }
     END {
-      split("calib_only calib_blob everything", P, " ")
+      np = split("calib_only calib_blob calib_store everything", P, " ")
       name["calib_only"] = "calibrate only (init, add_view, options_default, solve)"
       name["calib_blob"] = "calibrate + blob (+ blob_from_result, _write, _read)"
+      name["calib_store"] = "calibrate + power-safe store (+ blob_from_result, store_save, store_load)"
       name["everything"] = "everything (every public function kept)"
       print "| Program | Configuration | Flash: the library | + C library it brings in | RAM: library + session + workspace (20 × 54, grid) | Stack, call graph (deepest entry point) | Goal |"
       print "|---|---|---:|---:|---:|---:|---|"
-      for (i = 1; i <= 3; i++) for (c = 1; c <= 2; c++) {
+      for (i = 1; i <= np; i++) for (c = 1; c <= 2; c++) {
         v = (c == 1 ? "default" : "min"); k = v "/" P[i]
         g = "—"
         if (P[i] == "calib_only" && t == "m4f") g = (z[k] <= goal ? sprintf("≤ 24 KiB: met (%d%% of the goal)", int(100 * z[k] / goal + 0.5)) : sprintf("≤ 24 KiB: **missed** by %s B (%d%%)", num(z[k] - goal), int(100 * (z[k] - goal) / goal + 0.5)))
         printf "| %s | %s | %s B | %s B | %s + %s + %s B%s | %s B (%s) | %s |\n", (c == 1 ? name[P[i]] : ""), (c == 1 ? "default" : "smallest"), num(z[k]), num(rt[k]),
-               num(lib[k] + zr[k]), num(ses[k]), num(ws[k]), (rec[k] > 0 ? " (+ " num(rec[k]) " B blob record)" : ""), num(st[k]), ste[k], g
+               num(lib[k] + zr[k]), num(ses[k]), num(ws[k]), (rec[k] > 0 ? " (+ " num(rec[k]) " B blob record)" : "") (fl[k] > 0 ? " (+ " num(fl[k]) " B flash image in RAM + " num(sw[k]) " B store work)" : ""), num(st[k]), ste[k], g
       }
+      if (("default/calib_store") in fl)
+        printf "\nCalibrate + store: the stack of zcal_store_save and zcal_store_load counts the library'"'"'s frames only; the flash read, program and erase callbacks are the caller'"'"'s (the program'"'"'s own three, not in the flash column either), so a firmware adds its deepest callback'"'"'s stack to theirs. The NOR flash it writes is a %s B array in RAM here (two slots of %s B: 8-byte program units, 256-byte erase blocks); a firmware has that in its flash, not its RAM. The store'"'"'s work buffer, ZCAL_STORE_WORK_BYTES(8) = %s B, is needed only during a save or a load.\n", num(fl["default/calib_store"]), num(fl["default/calib_store"] / 2), num(sw["default/calib_store"])
       printf "\nThe smallest configuration is `%s`. Reproduce: `make target-footprint-%s` → %s/footprint.txt (`fp <configuration>/<program> zcal` flash and .data + .bss, `runtime`, `fp-ram`, `fp-stack`).\n", minflags, t, L
-      printf "\nRuns under QEMU (calib_only; calib_blob gives the same), against the host double result: default %s, fx %s relative, cx %s px, %s LM iterations, %s + %s instructions (views + solve); smallest %s, fx %s, cx %s px, %s LM iterations, %s + %s instructions (%s/fp/<configuration>/calib_only.log, .icount). The smallest configuration on the host in double (tests/target/footprint/fp_host.c) against the default result: %s.\n",
+      same = "the same result bits"
+      for (i = 2; i <= np; i++) for (c = 1; c <= 2; c++) { v = (c == 1 ? "default" : "min"); if ((v "/" P[i]) in ok && bits[v "/" P[i]] != bits[v "/calib_only"]) same = "**different result bits**" }
+      printf "\nRuns under QEMU (calib_only; calib_blob and calib_store give %s), against the host double result: default %s, fx %s relative, cx %s px, %s LM iterations, %s + %s instructions (views + solve); smallest %s, fx %s, cx %s px, %s LM iterations, %s + %s instructions (%s/fp/<configuration>/calib_only.log, .icount). The smallest configuration on the host in double (tests/target/footprint/fp_host.c) against the default result: %s.\n", same,
              ok["default/calib_only"], sci(dfx["default/calib_only"]), sci(dcx["default/calib_only"]), it["default/calib_only"], num(iv["default/calib_only"]), num(is["default/calib_only"]),
              ok["min/calib_only"], sci(dfx["min/calib_only"]), sci(dcx["min/calib_only"]), it["min/calib_only"], num(iv["min/calib_only"]), num(is["min/calib_only"]), L, host
       lost["NDEBUG"] = "ZCAL_ASSERT (internal invariants only; no input reaches one) and newlib'"'"'s `__assert_func`, `abort`, `signal`"
@@ -103,12 +109,12 @@ fp_rows() {
       lost["ZCAL_WITH_RADIAL_START"] = "the radial-camera start: strongly distorted lenses with the principal point off centre can end in a local minimum"
       lost["ZCAL_WITH_FOCAL_SEARCH"] = "the focal search: view sets the closed form cannot start fail (`ZCAL_ERR_PARALLEL_VIEWS`); in float, boards of 1e9 units per square fail"
       print ""
-      print "| Knob off (alone, the rest default) | calibrate only saves | calibrate + blob | everything | What is lost |"
-      print "|---|---:|---:|---:|---|"
+      print "| Knob off (alone, the rest default) | calibrate only saves | calibrate + blob | calibrate + store | everything | What is lost |"
+      print "|---|---:|---:|---:|---:|---|"
       n = split("NDEBUG ZCAL_STATUS_MESSAGES ZCAL_WITH_ROBUST ZCAL_WITH_HOMOGRAPHY_ML ZCAL_WITH_RADIAL_START ZCAL_WITH_FOCAL_SEARCH", K, " ")
       for (j = 1; j <= n; j++) {
         row = "| `" (K[j] == "NDEBUG" ? "-DNDEBUG" : "-D" K[j] "=0") "` |"
-        for (i = 1; i <= 3; i++) {
+        for (i = 1; i <= np; i++) {
           d = z["default/" P[i]] - z[K[j] "/" P[i]]; r = rt["default/" P[i]] - rt[K[j] "/" P[i]]
           row = row " " sgn(d) " B" (r != 0 ? " + " sgn(r) " B C library" : "") " |"
         }
@@ -222,7 +228,7 @@ for t in "$@"; do
   echo "- deepest stack path (disassembly, bytes per frame): $(awk -v w="${wc_elf#* }" '$1 == "entry" && $2 == w { $1 = $2 = $3 = ""; sub(/^ +/, ""); print }' "$d/stack-elf.txt")"
   echo
   if [ -s "$d/footprint.txt" ]; then
-    echo "Footprint of a firmware that calibrates ($t): what three programs (tests/target/footprint/) link of"
+    echo "Footprint of a firmware that calibrates ($t): what four programs (tests/target/footprint/) link of"
     echo "zcal with \`--gc-sections\`. Flash: the library's input sections in the link map (alignment padding"
     echo "not counted); \"C library it brings in\": the libc/libm members the library's references pull in."
     echo
