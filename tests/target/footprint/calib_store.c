@@ -32,7 +32,7 @@
 unsigned char fp_flash[2u * FP_SLOT];
 unsigned char fp_store_work[ZCAL_STORE_WORK_BYTES(FP_UNIT)];
 
-/* 0 when addr .. addr+len-1 lies in the image. */
+/* Nonzero when addr .. addr+len-1 leaves the image. */
 static int fp_out(uint32_t addr, uint32_t len)
 {
     return addr > sizeof fp_flash || len > sizeof fp_flash - addr;

@@ -1,10 +1,10 @@
 /*
- * The footprint programs (calib_only.c, calib_blob.c; mk/target.mk): what a
- * firmware that calibrates links of zcal, on the end-to-end corner data
- * (e2e_data.h, OpenCV's left*.jpg views) so that the programs also run
- * under QEMU. Their flash figure is the library's share of the linked image
- * (tests/target/tools/mapsize.awk over the link map), so the harness below
- * (printing, checks) does not count.
+ * The footprint programs (calib_only.c, calib_blob.c, calib_store.c;
+ * mk/target.mk): what a firmware that calibrates links of zcal, on the
+ * end-to-end corner data (e2e_data.h, OpenCV's left*.jpg views) so that
+ * the programs also run under QEMU. Their flash figure is the library's
+ * share of the linked image (tests/target/tools/mapsize.awk over the link
+ * map), so the harness below (printing, checks) does not count.
  *
  * The session and workspace are static, sized for 20 views x 54 points
  * (the size docs/FIRMWARE.md quotes), with the grid board of the corner
