@@ -41,7 +41,11 @@
 #define HS_G 135u
 #define HS_HT 144u
 #define HS_D 153u
-#if HS_D + 9u != ZCAL_HOM_SCRATCH_REALS || HS_H + 9u > HS_DLT_V || HS_N + 45u != HS_H
+/* The regions follow one another (the ML's N, h, F, g, ht, d) and N is a
+ * packed 9 x 9 triangle; checked in every configuration. */
+#if HS_D + 9u != ZCAL_HOM_SCRATCH_REALS || HS_H + 9u > HS_DLT_V || \
+    HS_N + ZCAL_TRI_LOWER(8u, 8u) + 1u != HS_H || HS_F + 81u != HS_G || HS_G + 9u != HS_HT || \
+    HS_HT + 9u != HS_D
 #error "homography.c: the scratch layout does not fit zcal_hom_scratch"
 #endif
 
