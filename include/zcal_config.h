@@ -141,8 +141,8 @@ typedef double zcal_real;
  * bytes each knob saves are those of a firmware that calibrates, on the
  * Cortex-M4F at -Os (float), measured by `make target-footprint-m4f`
  * (docs/FIRMWARE.md section 2). All of them off, with -DNDEBUG and
- * ZCAL_STATUS_MESSAGES 0, is the smallest configuration: 22.4 KB of flash
- * for init + add_view + solve instead of 29.4 KB. `make test-minimal` builds
+ * ZCAL_STATUS_MESSAGES 0, is the smallest configuration: 22.8 KB of flash
+ * for init + add_view + solve instead of 30.1 KB. `make test-minimal` builds
  * and tests it on the host. */
 
 /** Robust mode: the outlier rounds of ZCAL_FLAG_ROBUST (robust.c). 0 saves
@@ -154,13 +154,13 @@ typedef double zcal_real;
 
 /** The maximum-likelihood refinement of each homography (LM on the image
  *  error after the normalised DLT; zcal_homography_estimate() and every
- *  view a session adds). 0 saves 1.3 KB: the normalised DLT's homography
+ *  view a session adds). 0 saves 1.5 KB: the normalised DLT's homography
  *  is used as it is (zcal_homography_info.ml_iterations 0). The session's
  *  own LM refines every pose and the intrinsics on the reprojection error,
  *  so a calibration loses little: on OpenCV's 13 sample views the double
  *  build ends within 2e-10 relative of the default result (the same
  *  minimum); the float build on the Cortex-M4F needs 11 LM iterations
- *  instead of 6 (19.8 M instructions instead of 12.9 M) and ends 9e-6
+ *  instead of 6 (19.4 M instructions instead of 12.8 M) and ends 9e-6
  *  relative from the host's fx instead of 6e-7, within the float build's
  *  tolerance. A caller of zcal_homography_estimate() gets the algebraic
  *  estimate: in float, noise-free, up to 1.7 times the error the ML build
@@ -172,7 +172,7 @@ typedef double zcal_real;
 
 /** The radial-camera start of zcal_calib_solve() (start_radial.c): its
  *  second start, tried only when the first gives no solution or one that
- *  looks like a local minimum. 0 saves 4.0 KB: strongly distorted lenses
+ *  looks like a local minimum. 0 saves 4.1 KB: strongly distorted lenses
  *  with the principal point off centre can end in such a minimum (a higher
  *  RMS, or a failed solve) where the default build reaches the true one;
  *  with the focal search off too, a lens the closed form cannot start is
