@@ -196,7 +196,7 @@ $(TGT)/$(1)/tests/%.elf: $(TGT)/$(1)/tests/%.o $$(patsubst tests/support/%.c,$(T
 
 # End-to-end calibration on the corner data, checked against the host
 # double reference inside the guest.
-$(TGT)/$(1)/e2e.elf: $(TT)/e2e/e2e_target.c $(TGT)/e2e/e2e_data.h $(TGT)/e2e/e2e_ref.h $$($(1)_RT) $$($(1)_LIB) $$($(1)_LD) $(TT)/sections.ld $(LIB_HDRS) $(TT)/rt.h
+$(TGT)/$(1)/e2e.elf: $(TT)/e2e/e2e_target.c $(TGT)/e2e/e2e_data.h $(TGT)/e2e/e2e_ref.h $$($(1)_RT) $$($(1)_LIB) $$($(1)_LD) $(TT)/sections.ld $(LIB_HDRS) $(TT)/rt.h $(TT)/ramflash.h
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) -std=c99 -Wall -Wextra -Werror -Wdouble-promotion -ffp-contract=off -Os -g \
 	  -Iinclude -I$(TT) -I$(TGT)/e2e -DZT_BOARD='"$$($(1)_BOARD)"' $$($(1)_E2E) -c $$< -o $$(@:.elf=.o)
@@ -348,7 +348,7 @@ $(TGT)/$(1)/fp/min/libzcal.a: $$($(1)_MIN_OBJS)
 	@mkdir -p $$(@D)
 	@rm -f $$@
 	$(ARM_AR) rcs $$@ $$^
-$(TGT)/$(1)/fp/%.o: $(TT)/footprint/%.c $(TT)/footprint/footprint.h $(TGT)/e2e/e2e_data.h $(TGT)/e2e/e2e_ref.h $(LIB_HDRS) $(TT)/rt.h | target-deps
+$(TGT)/$(1)/fp/%.o: $(TT)/footprint/%.c $(TT)/footprint/footprint.h $(TT)/ramflash.h $(TGT)/e2e/e2e_data.h $(TGT)/e2e/e2e_ref.h $(LIB_HDRS) $(TT)/rt.h | target-deps
 	@mkdir -p $$(@D)
 	$(ARM_CC) $$($(1)_CPU) $$($(1)_PREC) -std=c99 -Wall -Wextra -Werror -Wdouble-promotion -ffp-contract=off -Os -g \
 	  -Iinclude -I$(TT) -I$(TGT)/e2e -c $$< -o $$@

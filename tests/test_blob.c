@@ -20,6 +20,7 @@
 #include <float.h>
 #include <string.h>
 
+#include "golden.h"
 #include "zcal_blob.h"
 
 /* ==== Test vectors ========================================================= */
@@ -140,46 +141,10 @@ static const unsigned char golden_v1_f64[252] = {
 #define T_V1 1u
 #define T_V2 2u
 
-static void golden_calib(zcal_blob_calib *c)
-{
-    static const zcal_real cam[10] = {812.5, 811.25, 319.75, 241.125, 0.5, -0.28125,
-                                      0.0859375, 0.0009765625, -0.00048828125, 0.015625};
-    static const zcal_real sd[10] = {0.75, 0.625, 0.5, 0.4375, 0.03125, 0.001953125,
-                                     0.00390625, 0.0001220703125, 6.103515625e-05, 0.0078125};
-    int k;
-    memset(c, 0, sizeof *c);
-    c->camera.fx = cam[0]; c->camera.fy = cam[1]; c->camera.cx = cam[2];
-    c->camera.cy = cam[3]; c->camera.skew = cam[4];
-    c->std.fx = sd[0]; c->std.fy = sd[1]; c->std.cx = sd[2]; c->std.cy = sd[3]; c->std.skew = sd[4];
-    for (k = 0; k < 5; k++) {
-        c->camera.dist[k] = cam[5 + k];
-        c->std.dist[k] = sd[5 + k];
-    }
-    c->rms = 0.1875;
-    c->sigma = 0.203125;
-    c->image_width = 640u;
-    c->image_height = 480u;
-    c->dist = ZCAL_DIST_K1K2P1P2K3;
-    c->flags = ZCAL_FLAG_SKEW;
-    c->init = ZCAL_INIT_ZHANG;
-    c->stop = ZCAL_STOP_FTOL;
-    c->iterations = 17u;
-    c->points_used = 1080u;
-    c->outliers = 3u;
-    c->views_used = 20u;
-    c->views_rejected = 1u;
-    c->tag[0] = 0xDEADBEEFu;
-    c->tag[1] = 20240607u;
-    c->tag[2] = 7u;
-    c->tag[3] = 0x01020304u;
-    c->camera.valid_radius = 0.75;
-    c->result_flags = ZCAL_RESULT_CORNERS_BEYOND_VALID;
-}
-
 /* What golden_v1_* holds: the golden record without what version 1 lacks. */
 static void golden_calib_v1(zcal_blob_calib *c)
 {
-    golden_calib(c);
+    zt_golden_calib(c);
     c->camera.valid_radius = 0;
     c->result_flags = 0u;
 }
@@ -518,7 +483,7 @@ static void test_write_golden_bytes(void **state)
     unsigned char buf[ZCAL_BLOB_MAX_BYTES + 16];
     size_t written, i;
     (void)state;
-    golden_calib(&c);
+    zt_golden_calib(&c);
     for (i = 0; i < 2; i++) {
         uint32_t fmt = both_formats[i];
         written = 12345u;
@@ -538,7 +503,7 @@ static void test_write_golden_bytes(void **state)
         size_t j;
         for (j = 0; j < 4; j++) {
             volatile zcal_real zero = 0;
-            golden_calib(&c);
+            zt_golden_calib(&c);
             c.std.valid_radius = (j < 3) ? (zcal_real)junk[j] : zero / zero;
             for (i = 0; i < 2; i++) {
                 uint32_t fmt = both_formats[i];
@@ -554,7 +519,7 @@ static void test_read_golden_bytes(void **state)
     zcal_blob_calib want, got;
     size_t i;
     (void)state;
-    golden_calib(&want);
+    zt_golden_calib(&want);
     for (i = 0; i < 2; i++) {
         memset(&got, 0x33, sizeof got);
         assert_int_equal(zcal_blob_read(golden_bytes(both_formats[i]), golden_size(both_formats[i]), &got),
@@ -574,7 +539,7 @@ static void test_read_golden_v1_bytes(void **state)
     size_t i;
     (void)state;
     golden_calib_v1(&want);
-    golden_calib(&v2);
+    zt_golden_calib(&v2);
     for (i = 0; i < 2; i++) {
         uint32_t fmt = both_formats[i];
         memset(&got, 0x33, sizeof got);
@@ -629,7 +594,7 @@ static void test_layout_offsets(void **state)
         for (i = 0; i < 16u; i++) {
             size_t off = (i < 15u) ? T_OFF_WIDTH + 4u * i : T_OFF_RFLAGS(fmt);
             uint64_t v;
-            golden_calib(&c);
+            zt_golden_calib(&c);
             switch (i) {
             case 0: c.image_width = 0x0A0B0C0Du; break;
             case 1: c.image_height = 0x01020304u; break;
@@ -673,7 +638,7 @@ static void test_layout_offsets(void **state)
         /* reals, the valid radius last */
         for (i = 0; i < T_NUM_REALS; i++) {
             size_t off = T_OFF_REALS + (size_t)fmt * i;
-            golden_calib(&c);
+            zt_golden_calib(&c);
             *real_slot(&c, i) = (zcal_real)1.5;
             assert_int_equal(zcal_blob_write(&c, fmt, b, sizeof b, NULL), ZCAL_OK);
             if (fmt == ZCAL_BLOB_REAL_F32) {
@@ -753,7 +718,7 @@ static void test_roundtrip_each_field_extremes(void **state)
         /* counters and tags take any u32 */
         for (j = 0; j < sizeof u32s / sizeof u32s[0]; j++) {
             for (i = 0; i < 8u; i++) {
-                golden_calib(&c);
+                zt_golden_calib(&c);
                 switch (i) {
                 case 0: c.points_used = u32s[j]; break;
                 case 1: c.outliers = u32s[j]; break;
@@ -764,13 +729,13 @@ static void test_roundtrip_each_field_extremes(void **state)
                 roundtrip_one(&c, fmt);
             }
             if (u32s[j] != 0u) {
-                golden_calib(&c);
+                zt_golden_calib(&c);
                 c.image_width = u32s[j];
                 c.image_height = u32s[j];
                 roundtrip_one(&c, fmt);
             }
         }
-        golden_calib(&c);
+        zt_golden_calib(&c);
         c.iterations = 0u;
         roundtrip_one(&c, fmt);
         c.iterations = ZCAL_LM_HARD_MAX_ITER;
@@ -792,7 +757,7 @@ static void test_roundtrip_each_field_extremes(void **state)
         /* every model, with its unestimated terms at +0 and at -0 */
         for (j = 0; j < 5; j++) {
             int k;
-            golden_calib(&c);
+            zt_golden_calib(&c);
             c.dist = all_models[j];
             for (k = model_terms[j]; k < 5; k++) {
                 c.camera.dist[k] = (k & 1) ? -(zcal_real)0 : (zcal_real)0;
@@ -806,7 +771,7 @@ static void test_roundtrip_each_field_extremes(void **state)
             static const float edge[] = {0.0f, -0.0f, FLT_MIN, FLT_MAX, 1.4e-45f, 1e-40f, 1.0f};
             for (j = 0; j < sizeof edge / sizeof edge[0]; j++) {
                 zcal_real v = (zcal_real)edge[j];
-                golden_calib(&c);
+                zt_golden_calib(&c);
                 if ((i == T_R_FX || i == T_R_FY) && !(v > 0)) continue;
                 *real_slot(&c, i) = v;
                 roundtrip_one(&c, fmt);
@@ -826,7 +791,7 @@ static void test_from_result(void **state)
     zcal_blob_calib c, before, want;
     unsigned char b[ZCAL_BLOB_MAX_BYTES];
     (void)state;
-    golden_calib(&want);
+    zt_golden_calib(&want);
     memset(&res, 0, sizeof res);
     memset(&opt, 0, sizeof opt);
     res.camera = want.camera;
@@ -1252,7 +1217,7 @@ static void test_real_fields_checked(void **state)
         for (fi = 0; fi < 2; fi++) {
             uint32_t fmt = both_formats[fi];
             size_t n = golden_size(fmt);
-            golden_calib(&c);
+            zt_golden_calib(&c);
             c.dist = ZCAL_DIST_K1K2;
             c.camera.dist[2] = c.camera.dist[3] = c.camera.dist[4] = 0;
             c.std.dist[2] = c.std.dist[3] = c.std.dist[4] = 0;
@@ -1284,7 +1249,7 @@ static void test_write_arguments(void **state)
     size_t written, fi;
     static const uint32_t bad_fmt[] = {0u, 1u, 2u, 3u, 5u, 16u, 0x0804u, 0xFFFFFFFFu};
     (void)state;
-    golden_calib(&c);
+    zt_golden_calib(&c);
     memset(buf, 0xEE, sizeof buf);
     memcpy(before, buf, sizeof buf);
     written = 777u;
@@ -1312,7 +1277,7 @@ static void test_write_arguments(void **state)
     /* the reader reads only len bytes, at any alignment, both versions */
     {
         zcal_blob_calib out, want;
-        golden_calib(&want);
+        zt_golden_calib(&want);
         memset(buf, 0xEE, sizeof buf);
         memcpy(buf + 3, golden_v2_f32, sizeof golden_v2_f32);
         assert_int_equal(zcal_blob_read(buf + 3, sizeof golden_v2_f32, &out), ZCAL_OK);
@@ -1355,7 +1320,7 @@ static void test_write_content_rules(void **state)
     const zcal_real nan = zero / zero;
     (void)state;
     for (i = 0; i < T_NUM_REALS; i++) {
-        golden_calib(&c);
+        zt_golden_calib(&c);
         *real_slot(&c, i) = nan;
         expect_write_refused(&c, ZCAL_ERR_NONFINITE);
         *real_slot(&c, i) = inf;
@@ -1363,31 +1328,31 @@ static void test_write_content_rules(void **state)
         *real_slot(&c, i) = -inf;
         expect_write_refused(&c, ZCAL_ERR_NONFINITE);
     }
-    golden_calib(&c); c.image_width = 0; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.image_height = 0; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.dist = (zcal_dist_model)3; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.dist = (zcal_dist_model)-1; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.dist = ZCAL_DIST_K1K2P1P2; expect_write_refused(&c, ZCAL_ERR_ARG); /* k3 != 0 */
-    golden_calib(&c); c.dist = ZCAL_DIST_K1K2P1P2; c.camera.dist[4] = 0; expect_write_refused(&c, ZCAL_ERR_ARG); /* std k3 */
-    golden_calib(&c); c.flags = 0x40u; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.init = ZCAL_INIT_NONE; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.init = (zcal_init_kind)6; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.result_flags = 0x08u; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.result_flags = 0x80000000u; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.result_flags = 0xFFFFFFFFu; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.result_flags = 0x0Fu; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.camera.valid_radius = -(zcal_real)1; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.camera.valid_radius = -ZCAL_REAL_MIN; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.stop = (zcal_stop_reason)7; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.iterations = ZCAL_LM_HARD_MAX_ITER + 1u; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.image_width = 0; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.image_height = 0; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.dist = (zcal_dist_model)3; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.dist = (zcal_dist_model)-1; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.dist = ZCAL_DIST_K1K2P1P2; expect_write_refused(&c, ZCAL_ERR_ARG); /* k3 != 0 */
+    zt_golden_calib(&c); c.dist = ZCAL_DIST_K1K2P1P2; c.camera.dist[4] = 0; expect_write_refused(&c, ZCAL_ERR_ARG); /* std k3 */
+    zt_golden_calib(&c); c.flags = 0x40u; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.init = ZCAL_INIT_NONE; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.init = (zcal_init_kind)6; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.result_flags = 0x08u; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.result_flags = 0x80000000u; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.result_flags = 0xFFFFFFFFu; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.result_flags = 0x0Fu; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.camera.valid_radius = -(zcal_real)1; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.camera.valid_radius = -ZCAL_REAL_MIN; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.stop = (zcal_stop_reason)7; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.iterations = ZCAL_LM_HARD_MAX_ITER + 1u; expect_write_refused(&c, ZCAL_ERR_ARG);
     /* the members that only keep the enums int-sized are not values */
-    golden_calib(&c); c.dist = ZCAL_DIST_FORCE_INT32; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.init = ZCAL_INIT_FORCE_INT32; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.stop = ZCAL_STOP_FORCE_INT32; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.camera.fx = 0; expect_write_refused(&c, ZCAL_ERR_ARG);
-    golden_calib(&c); c.camera.fy = -(zcal_real)1; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.dist = ZCAL_DIST_FORCE_INT32; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.init = ZCAL_INIT_FORCE_INT32; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.stop = ZCAL_STOP_FORCE_INT32; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.camera.fx = 0; expect_write_refused(&c, ZCAL_ERR_ARG);
+    zt_golden_calib(&c); c.camera.fy = -(zcal_real)1; expect_write_refused(&c, ZCAL_ERR_ARG);
     for (i = T_R_STD; i < T_NUM_REALS; i++) {
-        golden_calib(&c);
+        zt_golden_calib(&c);
         *real_slot(&c, i) = -(zcal_real)0.25;
         expect_write_refused(&c, ZCAL_ERR_ARG);
     }
@@ -1395,14 +1360,14 @@ static void test_write_content_rules(void **state)
     /* positive in double, zero in binary32: refused in binary32 only */
     {
         unsigned char b[ZCAL_BLOB_MAX_BYTES];
-        golden_calib(&c);
+        zt_golden_calib(&c);
         c.camera.fy = 1e-46;
         assert_int_equal(zcal_blob_write(&c, ZCAL_BLOB_REAL_F32, b, sizeof b, NULL), ZCAL_ERR_ARG);
         roundtrip_one(&c, ZCAL_BLOB_REAL_F64);
         c.camera.fy = 1e39; /* beyond binary32 */
         assert_int_equal(zcal_blob_write(&c, ZCAL_BLOB_REAL_F32, b, sizeof b, NULL), ZCAL_ERR_ARG);
         roundtrip_one(&c, ZCAL_BLOB_REAL_F64);
-        golden_calib(&c);
+        zt_golden_calib(&c);
         c.camera.valid_radius = 1e39; /* beyond binary32 */
         assert_int_equal(zcal_blob_write(&c, ZCAL_BLOB_REAL_F32, b, sizeof b, NULL), ZCAL_ERR_ARG);
         roundtrip_one(&c, ZCAL_BLOB_REAL_F64);
@@ -1412,25 +1377,25 @@ static void test_write_content_rules(void **state)
     }
 #endif
     /* -0.0 is not negative: accepted and kept */
-    golden_calib(&c);
+    zt_golden_calib(&c);
     c.rms = -(zcal_real)0;
     c.std.cx = -(zcal_real)0;
     c.camera.valid_radius = -(zcal_real)0;
     roundtrip_one(&c, ZCAL_BLOB_REAL_F32);
     roundtrip_one(&c, ZCAL_BLOB_REAL_F64);
     /* new in version 2: the search and radial starts, a valid radius of 0 */
-    golden_calib(&c); c.init = ZCAL_INIT_SEARCH;
+    zt_golden_calib(&c); c.init = ZCAL_INIT_SEARCH;
     roundtrip_one(&c, ZCAL_BLOB_REAL_F32); roundtrip_one(&c, ZCAL_BLOB_REAL_F64);
-    golden_calib(&c); c.init = ZCAL_INIT_RADIAL;
+    zt_golden_calib(&c); c.init = ZCAL_INIT_RADIAL;
     roundtrip_one(&c, ZCAL_BLOB_REAL_F32); roundtrip_one(&c, ZCAL_BLOB_REAL_F64);
-    golden_calib(&c); c.camera.valid_radius = 0;
+    zt_golden_calib(&c); c.camera.valid_radius = 0;
     roundtrip_one(&c, ZCAL_BLOB_REAL_F32); roundtrip_one(&c, ZCAL_BLOB_REAL_F64);
     /* std.valid_radius is not stored, so not checked: NaN, infinite, negative written, 0 read */
-    golden_calib(&c); c.std.valid_radius = nan;
+    zt_golden_calib(&c); c.std.valid_radius = nan;
     roundtrip_one(&c, ZCAL_BLOB_REAL_F32); roundtrip_one(&c, ZCAL_BLOB_REAL_F64);
-    golden_calib(&c); c.std.valid_radius = -inf;
+    zt_golden_calib(&c); c.std.valid_radius = -inf;
     roundtrip_one(&c, ZCAL_BLOB_REAL_F32); roundtrip_one(&c, ZCAL_BLOB_REAL_F64);
-    golden_calib(&c); c.std.valid_radius = -(zcal_real)3;
+    zt_golden_calib(&c); c.std.valid_radius = -(zcal_real)3;
     roundtrip_one(&c, ZCAL_BLOB_REAL_F32); roundtrip_one(&c, ZCAL_BLOB_REAL_F64);
 }
 
@@ -1505,7 +1470,7 @@ static void check_narrow(double d)
     unsigned char b[ZCAL_BLOB_MAX_BYTES];
     zcal_blob_calib c;
     zcal_status st;
-    golden_calib(&c);
+    zt_golden_calib(&c);
     c.camera.cx = d;
     st = zcal_blob_write(&c, ZCAL_BLOB_REAL_F32, b, sizeof b, NULL);
     if (!ok) {
@@ -1547,7 +1512,7 @@ static void check_widen(uint32_t fbits)
 #ifdef ZCAL_REAL_FLOAT
     unsigned char b[ZCAL_BLOB_MAX_BYTES];
     zcal_blob_calib c;
-    golden_calib(&c);
+    zt_golden_calib(&c);
     c.camera.cx = f32_from_bits(fbits);
     assert_int_equal(zcal_blob_write(&c, ZCAL_BLOB_REAL_F64, b, sizeof b, NULL), ZCAL_OK);
     if (le_get(b, T_OFF_REALS + 8u * T_R_CX, 8u) != f64_bits(want)) {

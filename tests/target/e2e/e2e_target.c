@@ -25,6 +25,7 @@
 
 #include "e2e_calib.h"
 #include "e2e_ref.h"
+#include "ramflash.h"
 #include "rt.h"
 #include "zcal.h"
 #include "zcal_blob.h"
@@ -331,40 +332,8 @@ static void probe_session(void)
     check_status("zcal_rodrigues_from_matrix", st);
 }
 
-/* ---- a NOR flash in RAM for the store: erase sets bits, program clears them */
-enum { FLASH_ERASE = 256, FLASH_UNIT = 8, FLASH_BYTES = 2 * FLASH_ERASE };
-
-static int ram_read(void *ctx, uint32_t addr, void *dst, uint32_t len)
-{
-    if (addr > FLASH_BYTES || len > FLASH_BYTES - addr) {
-        return -1;
-    }
-    memcpy(dst, (const unsigned char *)ctx + addr, len);
-    return 0;
-}
-
-static int ram_program(void *ctx, uint32_t addr, const void *src, uint32_t len)
-{
-    unsigned char *f = (unsigned char *)ctx;
-    const unsigned char *b = (const unsigned char *)src;
-    uint32_t i;
-    if (addr > FLASH_BYTES || len > FLASH_BYTES - addr || addr % FLASH_UNIT != 0 || len % FLASH_UNIT != 0) {
-        return -1;
-    }
-    for (i = 0; i < len; ++i) {
-        f[addr + i] &= b[i];
-    }
-    return 0;
-}
-
-static int ram_erase(void *ctx, uint32_t addr)
-{
-    if (addr % FLASH_ERASE != 0 || addr >= FLASH_BYTES) {
-        return -1;
-    }
-    memset((unsigned char *)ctx + addr, 0xFF, FLASH_ERASE);
-    return 0;
-}
+/* ---- a NOR flash in RAM for the store (ramflash.h): two one-block slots */
+enum { FLASH_BYTES = 2 * ZT_RAMFLASH_ERASE };
 
 /* Save the blob's calibration twice through the store (slots 0 and 1), load
    it back each time: the same blob bit for bit, the newest record. */
@@ -375,28 +344,20 @@ static void probe_store(const zcal_blob_calib *bc, const unsigned char *blob, si
     unsigned char *const work = scratch + FLASH_BYTES;
     unsigned char again[ZCAL_BLOB_MAX_BYTES];
     zcal_flash f;
+    zt_ramflash image;
     zcal_blob_calib back;
     zcal_store_info info;
     zcal_status st = ZCAL_OK;
     size_t n = 0;
     uint32_t k;
 
-    memset(flash, 0xFF, FLASH_BYTES);
-    f.ctx = flash;
-    f.read = ram_read;
-    f.program = ram_program;
-    f.erase = ram_erase;
-    f.erase_bytes = FLASH_ERASE;
-    f.unit_bytes = FLASH_UNIT;
-    f.slot_addr[0] = 0;
-    f.slot_addr[1] = FLASH_ERASE;
-    f.slot_bytes = FLASH_ERASE;
+    zt_ramflash_init(&f, &image, flash, ZT_RAMFLASH_ERASE);
     for (k = 0; k < 2u; ++k) {
         STACK_OF("zcal_store_save", st = zcal_store_save(&f, bc, ZCAL_BLOB_REAL_F32, work,
-                                                         ZCAL_STORE_WORK_BYTES(FLASH_UNIT), &info));
+                                                         ZCAL_STORE_WORK_BYTES(ZT_RAMFLASH_UNIT), &info));
         check_status("zcal_store_save", st);
         memset(&back, 0, sizeof back);
-        STACK_OF("zcal_store_load", st = zcal_store_load(&f, work, ZCAL_STORE_WORK_BYTES(FLASH_UNIT),
+        STACK_OF("zcal_store_load", st = zcal_store_load(&f, work, ZCAL_STORE_WORK_BYTES(ZT_RAMFLASH_UNIT),
                                                          &back, &info));
         check_status("zcal_store_load", st);
         if (st == ZCAL_OK) {
@@ -430,7 +391,7 @@ static void probe_scratch(void)
 
     /* Scratch: E2E_VIEWS homographies, one blob, the store's flash and work buffer. */
     typedef char scratch_fits[sizeof(zcal_real[E2E_VIEWS][9]) + ZCAL_BLOB_MAX_BYTES + FLASH_BYTES +
-                                          ZCAL_STORE_WORK_BYTES(FLASH_UNIT) <=
+                                          ZCAL_STORE_WORK_BYTES(ZT_RAMFLASH_UNIT) <=
                                       sizeof e2e_ws.bytes
                                   ? 1
                                   : -1];

@@ -6,11 +6,13 @@
  * calibration through power cuts. Exit 0 when the result matches the host
  * reference and the camera loaded equals the one stored.
  *
- * The flash's three callbacks are the program's, not the library's: the
+ * The flash's three callbacks (tests/target/ramflash.h) are the program's,
+ * not the library's: the
  * flash figure does not count them, and the stack figure of the store's
  * entry points leaves out their frames (zcal_store.h).
  */
 #include "footprint.h"
+#include "ramflash.h"
 #include "zcal_store.h"
 
 #ifdef ZCAL_REAL_FLOAT
@@ -19,12 +21,11 @@
 #define FP_BLOB_REAL ZCAL_BLOB_REAL_F64
 #endif
 
-/* A small NOR flash: 8-byte program units, 256-byte erase blocks, two slots
-   of the fewest blocks that hold a record of this precision (one block in
-   float: 208 bytes). */
-#define FP_UNIT 8u
-#define FP_ERASE 256u
-#define FP_SLOT ZCAL_STORE_ROUND(ZCAL_STORE_RECORD_BYTES(FP_BLOB_REAL, FP_UNIT), FP_ERASE)
+/* Two slots of the fewest 256-byte erase blocks that hold a record of this
+   precision (one block in float: 208 bytes), 8-byte program units
+   (tests/target/ramflash.h). */
+#define FP_UNIT ZT_RAMFLASH_UNIT
+#define FP_SLOT ZCAL_STORE_ROUND(ZCAL_STORE_RECORD_BYTES(FP_BLOB_REAL, FP_UNIT), ZT_RAMFLASH_ERASE)
 
 /* The flash image and the store's work buffer, named for the RAM figure
    (fp_flash stands for flash the firmware would have anyway; fp_store_work
@@ -32,51 +33,10 @@
 unsigned char fp_flash[2u * FP_SLOT];
 unsigned char fp_store_work[ZCAL_STORE_WORK_BYTES(FP_UNIT)];
 
-/* Nonzero when addr .. addr+len-1 leaves the image. */
-static int fp_out(uint32_t addr, uint32_t len)
-{
-    return addr > sizeof fp_flash || len > sizeof fp_flash - addr;
-}
-
-static int fp_read(void *ctx, uint32_t addr, void *dst, uint32_t len)
-{
-    (void)ctx;
-    if (fp_out(addr, len)) {
-        return -1;
-    }
-    memcpy(dst, &fp_flash[addr], len);
-    return 0;
-}
-
-/* NOR programming only clears bits. */
-static int fp_program(void *ctx, uint32_t addr, const void *src, uint32_t len)
-{
-    const unsigned char *s = (const unsigned char *)src;
-    uint32_t k;
-    (void)ctx;
-    if (fp_out(addr, len) || addr % FP_UNIT != 0u || len % FP_UNIT != 0u) {
-        return -1;
-    }
-    for (k = 0; k < len; ++k) {
-        fp_flash[addr + k] &= s[k];
-    }
-    return 0;
-}
-
-/* NOR erasing sets every bit of the block. */
-static int fp_erase(void *ctx, uint32_t addr)
-{
-    (void)ctx;
-    if (fp_out(addr, FP_ERASE) || addr % FP_ERASE != 0u) {
-        return -1;
-    }
-    memset(&fp_flash[addr], 0xFF, FP_ERASE);
-    return 0;
-}
-
 int main(void)
 {
     zcal_flash flash;
+    zt_ramflash image;
     zcal_options opt;
     zcal_result res;
     zcal_blob_calib blob, back;
@@ -85,16 +45,7 @@ int main(void)
     if (fp_calibrate(&opt, &res) != ZCAL_OK) {
         return 1;
     }
-    memset(&flash, 0, sizeof flash);
-    flash.read = fp_read;
-    flash.program = fp_program;
-    flash.erase = fp_erase;
-    flash.erase_bytes = FP_ERASE;
-    flash.unit_bytes = FP_UNIT;
-    flash.slot_addr[0] = 0;
-    flash.slot_addr[1] = FP_SLOT;
-    flash.slot_bytes = FP_SLOT;
-    memset(fp_flash, 0xFF, sizeof fp_flash); /* as a part leaves the factory: erased */
+    zt_ramflash_init(&flash, &image, fp_flash, FP_SLOT); /* erased, as a part leaves the factory */
     st = zcal_store_load(&flash, fp_store_work, sizeof fp_store_work, &back, &loaded);
     if (st != ZCAL_ERR_STORE_EMPTY) {
         printf("footprint: store: load of the blank flash: status %d, not STORE_EMPTY: FAIL\n",
