@@ -69,12 +69,13 @@ $(ASAN_DIR)/tests/asan-f32/%: tests/%.c $(ASAN_SUP32) $(TEST_SUPPORT_HDRS) $(ASA
 # blob reader honest if that ever changes (a reader that converted a stored
 # u32 to a one-byte enum before checking it accepted 0x80000005 as model 5).
 SHORT_ENUM_BINS := $(ASAN_DIR)/tests/asan-short-enums-f64/test_blob $(ASAN_DIR)/tests/asan-short-enums-f32/test_blob
-$(ASAN_DIR)/tests/asan-short-enums-f64/test_blob: tests/test_blob.c $(LIB_SRCS) $(LIB_HDRS)
+# The golden calibration (tests/support/golden.c) is built with it, the same way.
+$(ASAN_DIR)/tests/asan-short-enums-f64/test_blob: tests/test_blob.c tests/support/golden.c tests/support/golden.h $(LIB_SRCS) $(LIB_HDRS)
 	@mkdir -p $(@D)
-	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) -fshort-enums $< $(LIB_SRCS) $(TEST_LIBS) -o $@
-$(ASAN_DIR)/tests/asan-short-enums-f32/test_blob: tests/test_blob.c $(LIB_SRCS) $(LIB_HDRS)
+	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) -fshort-enums $< tests/support/golden.c $(LIB_SRCS) $(TEST_LIBS) -o $@
+$(ASAN_DIR)/tests/asan-short-enums-f32/test_blob: tests/test_blob.c tests/support/golden.c tests/support/golden.h $(LIB_SRCS) $(LIB_HDRS)
 	@mkdir -p $(@D)
-	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) -fshort-enums -DZCAL_REAL_FLOAT $< $(LIB_SRCS) $(TEST_LIBS) -o $@
+	$(CC) $(TEST_CFLAGS) $(ASAN_FLAGS) -fshort-enums -DZCAL_REAL_FLOAT $< tests/support/golden.c $(LIB_SRCS) $(TEST_LIBS) -o $@
 
 test-asan: $(ASAN_BINS64) $(ASAN_BINS32) $(SHORT_ENUM_BINS)
 	@echo "test-asan: ASan + UBSan (-fno-sanitize-recover=all), double and float (+ test_blob with -fshort-enums)"
