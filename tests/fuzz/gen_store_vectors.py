@@ -59,14 +59,6 @@ def record(blob, seq, unit):
     return body + commit
 
 
-def c_array(name, data):
-    lines = ['static const unsigned char %s[%d] = {' % (name, len(data))]
-    for i in range(0, len(data), 12):
-        lines.append('    ' + ', '.join('0x%02X' % b for b in data[i:i + 12]) + ',')
-    lines.append('};')
-    return '\n'.join(lines)
-
-
 def image(geo, slots):
     """The flash image of a geometry: slots = {slot index: bytes}, the rest erased."""
     unit, erase, s0, s1, sb = geo
@@ -127,8 +119,8 @@ def main():
         # what zcal_store_save() writes for the blob golden record: binary32 with a
         # program unit of 8 as the first record (sequence 1); binary64 with a unit
         # of 32 as the second (sequence 2, in slot 1)
-        print(c_array('golden_store_f32_u8', record(gbv.encode_v2(gbv.GOLDEN, 4), 1, 8)))
-        print(c_array('golden_store_f64_u32', record(gbv.encode_v2(gbv.GOLDEN, 8), 2, 32)))
+        print(gbv.c_array('golden_store_f32_u8', record(gbv.encode_v2(gbv.GOLDEN, 4), 1, 8)))
+        print(gbv.c_array('golden_store_f64_u32', record(gbv.encode_v2(gbv.GOLDEN, 8), 2, 32)))
     elif len(sys.argv) == 3 and sys.argv[1] == 'seeds':
         seeds(sys.argv[2])
     else:
