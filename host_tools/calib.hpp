@@ -30,7 +30,7 @@ struct SolveOptions {
     int repeat = 1;            // solve this many times, report the median time
     int max_iterations = 0;    // zcal LM bound; 0 = the library's default
     bool one_start = false;    // zcal: initialize + refine (the first start only), not solve
-    bool round_to_float = false;  // feed zcal float32-rounded pixels (what OpenCV sees)
+    bool round_to_float = false;  // feed zcal float32-rounded board points and pixels (what OpenCV sees)
     int cv_max_iterations = 100;  // OpenCV TermCriteria COUNT (with EPS = DBL_EPSILON)
 };
 
@@ -47,7 +47,20 @@ struct ViewResult {
     std::uint32_t points = 0, outliers = 0;
     bool rejected = false;  // robust mode dropped the whole view
     std::vector<char> outlier;  // robust mode: 1 for each point it rejected (empty otherwise)
+    // zcal only: flag_views(). A view is flagged when its RMS exceeds
+    // kFlagRatio x the median view RMS (at least 3 views kept).
+    double rms_ratio = 0;       // rms / median view RMS (0: fewer than 3 views)
+    bool flagged = false;
+    std::string cause;          // flagged: "merged corners", "grid order", "lens edge", "outlier points", "unknown"
+    std::string cause_detail;   // what the cause is based on
+    double spacing_ratio = 0;   // the view's smallest neighbour distance / local spacing (0: not a lattice)
 };
+
+// A view whose RMS is more than kFlagRatio times the median view RMS, and
+// more than kFlagFloorPx (so that noise-free data at rounding level is not
+// flagged), is flagged.
+constexpr double kFlagRatio = 3.0;
+constexpr double kFlagFloorPx = 0.01;
 
 struct RefusedView {
     std::string name;
@@ -88,11 +101,20 @@ struct CalibResult {
     bool have_fold = false;
     double fold_radius = 0, fold_radius_px = 0, fold_data_radius = 0, fold_data_radius_px = 0;
     int threads = 0;                   // OpenCV: cv::getNumThreads() during the timed runs
+    double median_view_rms = 0;        // zcal: over the views kept (flag_views)
+    std::uint32_t flagged_views = 0;   // zcal: views above kFlagRatio x median_view_rms
 };
 
 // zcal on every view of the set; views the library refuses are listed in
 // result.refused and left out. Never throws.
 CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt);
+
+// Fills the flag fields of r's views (kFlagRatio), with the likely cause of
+// each flag: the view's corners fail check_view() (viewcheck.hpp); or a few
+// points carry its error (dropping the worst tenth brings it under the bar):
+// "lens edge" when they are all in the outer quarter of the view's radii from
+// the principal point, else "outlier points"; else "unknown". run_zcal() calls it; r.flagged_views counts the flags.
+void flag_views(const CornerSet &set, CalibResult *r);
 
 // CalibResult::status of run_opencv() when it did not run OpenCV at all: its
 // dense solver would need more memory than this tool gives it.

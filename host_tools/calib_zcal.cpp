@@ -6,6 +6,8 @@
 #include <cstring>
 
 #include "calib.hpp"
+#include "camera_zcal.hpp"
+#include "viewcheck.hpp"
 #include "zcal.h"
 
 namespace zc {
@@ -118,15 +120,19 @@ std::size_t load_views(const CornerSet &set, const SolveOptions &opt, std::vecto
         const CornerView &v = set.views[i];
         max_points = std::max(max_points, v.points.size());
         for (const CornerPoint &p : v.points) {
-            double u = p.u, w = p.v;
+            double X = p.X, Y = p.Y, u = p.u, w = p.v;
             if (opt.round_to_float) {
-                // Through a volatile float: g++ 12 at -O2 was seen folding
+                // What OpenCV is given (cv::Point3f, cv::Point2f). Through a
+                // volatile float: g++ 12 at -O2 was seen folding
                 // (double)(float)x back to x when it vectorised the u/v pair.
+                volatile float fX = static_cast<float>(X), fY = static_cast<float>(Y);
                 volatile float fu = static_cast<float>(u), fw = static_cast<float>(w);
+                X = fX;
+                Y = fY;
                 u = fu;
                 w = fw;
             }
-            (*data)[i].board.push_back(zcal_point2{static_cast<zcal_real>(p.X), static_cast<zcal_real>(p.Y)});
+            (*data)[i].board.push_back(zcal_point2{static_cast<zcal_real>(X), static_cast<zcal_real>(Y)});
             (*data)[i].image.push_back(zcal_point2{static_cast<zcal_real>(u), static_cast<zcal_real>(w)});
         }
     }
@@ -335,7 +341,104 @@ CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
         r.views.push_back(v);
     }
     check_finite(&r);
+    if (r.ok) flag_views(set, &r);
     return r;
+}
+
+namespace {
+
+struct PointError {
+    double e;  // |detection - reprojection|, px
+    double r;  // distance of the detection from the principal point, px
+};
+
+// The error of each point of solution view k that projects.
+std::vector<PointError> view_errors(const CornerSet &set, const CalibResult &r, std::size_t k) {
+    const zcal_camera cam = to_zcal(r.camera);
+    zcal_pose pose;
+    for (int j = 0; j < 3; ++j) {
+        pose.rvec[j] = static_cast<zcal_real>(r.views[k].rvec[j]);
+        pose.tvec[j] = static_cast<zcal_real>(r.views[k].tvec[j]);
+    }
+    std::vector<PointError> e;
+    for (const CornerPoint &p : set.views[r.used_index[k]].points) {
+        zcal_real X[3] = {static_cast<zcal_real>(p.X), static_cast<zcal_real>(p.Y), 0};
+        zcal_real uv[2];
+        if (zcal_camera_project(&cam, &pose, X, uv, nullptr) != ZCAL_OK) continue;
+        e.push_back(PointError{std::hypot(p.u - static_cast<double>(uv[0]), p.v - static_cast<double>(uv[1])),
+                               std::hypot(p.u - r.camera.cx, p.v - r.camera.cy)});
+    }
+    return e;
+}
+
+// Whether the worst `drop` points of e (sorted worst first) all lie in the
+// outer quarter of the view's radii: the lens model, not the points, is short.
+bool errors_at_edge(const std::vector<PointError> &e, std::size_t drop) {
+    std::vector<double> radii;
+    for (const PointError &p : e) radii.push_back(p.r);
+    std::sort(radii.begin(), radii.end());
+    const double outer = radii[(radii.size() * 3) / 4];
+    for (std::size_t j = 0; j < drop; ++j)
+        if (e[j].r < outer) return false;
+    return true;
+}
+
+// The likely cause of flagged view k (bar: the RMS above which it is flagged).
+void explain_flag(const CornerSet &set, const CalibResult &r, std::size_t k, double bar, const ViewCheck &chk,
+                  ViewResult *v) {
+    if (view_faulty(chk)) {
+        v->cause = chk.cause;
+        v->cause_detail = chk.detail;
+        return;
+    }
+    std::vector<PointError> e = view_errors(set, r, k);
+    std::sort(e.begin(), e.end(), [](const PointError &a, const PointError &b) { return a.e > b.e; });
+    const std::size_t drop = std::max<std::size_t>(1, e.size() / 10);
+    double ss = 0;
+    for (std::size_t j = drop; j < e.size(); ++j) ss += e[j].e * e[j].e;
+    const double rest = e.size() > drop ? std::sqrt(ss / static_cast<double>(e.size() - drop)) : 0;
+    char b[240];
+    if (e.size() > drop && rest <= bar && errors_at_edge(e, drop)) {
+        v->cause = "lens edge";
+        std::snprintf(b, sizeof b, "its %zu points farthest from the principal point carry the error (largest %.3g px; "
+                                   "%.3g px RMS without them): the lens model falls short there (more distortion "
+                                   "terms, or views that cover the image edge)", drop, e[0].e, rest);
+    } else if (e.size() > drop && rest <= bar) {
+        v->cause = "outlier points";
+        std::snprintf(b, sizeof b, "%zu of its %zu points carry the error (largest %.3g px; %.3g px RMS without them); "
+                                   "--robust rejects such points", drop, e.size(), e[0].e, rest);
+    } else {
+        v->cause = "unknown";
+        std::snprintf(b, sizeof b, "the whole view fits badly (%.3g px RMS without its worst %zu points): blur, motion, "
+                                   "a board that is not flat, or another board", rest, drop);
+    }
+    v->cause_detail = b;
+}
+
+}  // namespace
+
+void flag_views(const CornerSet &set, CalibResult *r) {
+    std::vector<double> rms;
+    std::vector<ViewCheck> chk(r->views.size());
+    for (std::size_t k = 0; k < r->views.size(); ++k) {
+        chk[k] = check_view(set.views[r->used_index[k]]);
+        r->views[k].spacing_ratio = chk[k].kind == ViewCheck::Kind::NotLattice ? 0 : chk[k].min_ratio;
+        if (!r->views[k].rejected) rms.push_back(r->views[k].rms);
+    }
+    if (rms.size() < 3) return;
+    std::sort(rms.begin(), rms.end());
+    const std::size_t n = rms.size();
+    r->median_view_rms = n % 2 ? rms[n / 2] : 0.5 * (rms[n / 2 - 1] + rms[n / 2]);
+    const double bar = std::max(kFlagRatio * r->median_view_rms, kFlagFloorPx);
+    for (std::size_t k = 0; k < r->views.size(); ++k) {
+        ViewResult &v = r->views[k];
+        if (v.rejected) continue;
+        v.rms_ratio = r->median_view_rms > 0 ? v.rms / r->median_view_rms : 0;
+        if (!(v.rms > bar)) continue;
+        v.flagged = true;
+        ++r->flagged_views;
+        explain_flag(set, *r, k, bar, chk[k], &v);
+    }
 }
 
 CornerSet kept_points(const CornerSet &set, const CalibResult &zcal) {

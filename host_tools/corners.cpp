@@ -295,6 +295,12 @@ std::string format_shortest(double d) {
     return std::string(b, r.ptr);
 }
 
+std::string format_shortest_float(float f) {
+    char b[64];
+    auto r = std::to_chars(b, b + sizeof b, f);
+    return std::string(b, r.ptr);
+}
+
 void write_corners(std::ostream &os, const CornerSet &set, const std::vector<std::string> &comments,
                    int pixel_decimals) {
     for (const std::string &c : comments) os << "# " << c << '\n';
@@ -303,7 +309,10 @@ void write_corners(std::ostream &os, const CornerSet &set, const std::vector<std
     for (const CornerView &v : set.views) {
         for (const CornerPoint &p : v.points) {
             os << v.name << ' ' << format_shortest(p.X) << ' ' << format_shortest(p.Y) << ' ';
-            if (pixel_decimals < 0) {
+            if (pixel_decimals == kPixelsFloat) {
+                os << format_shortest_float(static_cast<float>(p.u)) << ' '
+                   << format_shortest_float(static_cast<float>(p.v)) << '\n';
+            } else if (pixel_decimals < 0) {
                 os << format_shortest(p.u) << ' ' << format_shortest(p.v) << '\n';
             } else {
                 std::snprintf(b, sizeof b, "%.*f %.*f", pixel_decimals, p.u, pixel_decimals, p.v);

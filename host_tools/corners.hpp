@@ -80,14 +80,22 @@ private:
 // Whether s is a valid view name (1..kMaxNameChars characters of [A-Za-z0-9._/-]).
 bool valid_view_name(const std::string &s);
 
-// Write a corner file. Pixel coordinates with 6 decimals (enough to give back
-// a float32 detector's value), board coordinates in shortest round-trip form.
-// Comment lines are written first, each prefixed with "# ".
+// write_corners' pixel_decimals: pixels in shortest round-trip form, of the
+// double (kPixelsShortest) or of the value rounded to float (kPixelsFloat: a
+// float32 detector's corners, which read back, rounded to float, exactly).
+constexpr int kPixelsShortest = -1, kPixelsFloat = -2;
+
+// Write a corner file. Pixel coordinates with pixel_decimals decimals, or in
+// one of the shortest forms above; board coordinates in shortest round-trip
+// form. Comment lines are written first, each prefixed with "# ".
 void write_corners(std::ostream &os, const CornerSet &set,
                    const std::vector<std::string> &comments, int pixel_decimals = 6);
 
 // Shortest decimal text that reads back as exactly d.
 std::string format_shortest(double d);
+
+// Shortest decimal text that reads back, as a float, exactly f.
+std::string format_shortest_float(float f);
 
 }  // namespace zc
 

@@ -1,11 +1,18 @@
 // Chessboard detection. Classic: cv::findChessboardCorners (adaptive threshold,
-// normalised image) then cv::cornerSubPix (11x11 window, 30 iterations or
-// 0.001 px), the settings of OpenCV's own calibration samples. Sector-based:
+// normalised image) then cv::cornerSubPix (30 iterations or 0.001 px) with a
+// window sized per corner from its distance to its grid neighbours, so that it
+// never reaches the next saddle (OpenCV's samples use 11 for every corner;
+// --subpix-win N restores a fixed window). Sector-based:
 // cv::findChessboardCornersSB (exhaustive, accurate), which is sub-pixel by
-// itself. Board point k is ((k % cols) * square, (k / cols) * square).
+// itself. Board point k is ((k % cols) * square, (k / cols) * square). Every
+// view found is then checked for merged corners and grid order (viewcheck.hpp).
 #include "detect.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <map>
 
@@ -14,6 +21,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io.hpp"
+#include "viewcheck.hpp"
 
 namespace zc {
 
@@ -55,14 +63,16 @@ std::string picture_name(const std::string &view) {
     return s + ".png";
 }
 
-// The overlay of one view, staged in opt.drawings; false with *err.
+// The overlay of one view, staged in opt.drawings; false with *err. A refused
+// view is drawn with its cause in red.
 bool draw(cv::Mat &color, const cv::Size &pattern, const std::vector<cv::Point2f> &c, const std::string &name,
-          const DetectOptions &opt, std::string *err) {
+          const std::string &refused, const DetectOptions &opt, std::string *err) {
     cv::drawChessboardCorners(color, pattern, c, true);
-    const std::string caption = name + (opt.sector_based ? "  (sector-based)" : "  (classic + cornerSubPix)");
+    std::string caption = name + (opt.sector_based ? "  (sector-based)" : "  (classic + cornerSubPix)");
+    if (!refused.empty()) caption += "  REFUSED: " + refused;
+    const cv::Scalar fg = refused.empty() ? cv::Scalar(255, 255, 255) : cv::Scalar(60, 60, 255);
     cv::putText(color, caption, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-    cv::putText(color, caption, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1,
-                cv::LINE_AA);
+    cv::putText(color, caption, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, fg, 1, cv::LINE_AA);
     const std::string out = opt.draw_dir + "/" + picture_name(name);
     std::vector<unsigned char> png;
     try {
@@ -77,49 +87,104 @@ bool draw(cv::Mat &color, const cv::Size &pattern, const std::vector<cv::Point2f
     return opt.drawings->add(out, png.data(), png.size(), err);
 }
 
+// The half side of each corner's cornerSubPix window (auto mode): a fraction
+// of its smallest image distance to a grid neighbour, within [2, opt.subpix_max].
+std::vector<int> subpix_windows(const std::vector<cv::Point2f> &c, const DetectOptions &opt) {
+    std::vector<int> w(c.size(), opt.subpix_window);
+    if (opt.subpix_window > 0) return w;
+    const int cols = opt.cols, rows = opt.rows;
+    for (int j = 0; j < rows; ++j)
+        for (int i = 0; i < cols; ++i) {
+            const std::size_t k = static_cast<std::size_t>(j * cols + i);
+            double s = 1e30;
+            const int nb[4][2] = {{i - 1, j}, {i + 1, j}, {i, j - 1}, {i, j + 1}};
+            for (const auto &n : nb)
+                if (n[0] >= 0 && n[0] < cols && n[1] >= 0 && n[1] < rows)
+                    s = std::min(s, static_cast<double>(cv::norm(c[k] - c[static_cast<std::size_t>(n[1] * cols + n[0])])));
+            w[k] = std::max(2, std::min(opt.subpix_max, static_cast<int>(std::floor(kSubpixFraction * s))));
+        }
+    return w;
+}
+
+// cornerSubPix on each corner with its own window (corners of one window size together).
+void refine_corners(const cv::Mat &gray, std::vector<cv::Point2f> *c, const DetectOptions &opt) {
+    const std::vector<int> w = subpix_windows(*c, opt);
+    const cv::TermCriteria term(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.001);
+    for (int size = 2; size <= std::max(opt.subpix_max, opt.subpix_window); ++size) {
+        std::vector<cv::Point2f> group;
+        std::vector<std::size_t> at;
+        for (std::size_t k = 0; k < w.size(); ++k)
+            if (w[k] == size) {
+                group.push_back((*c)[k]);
+                at.push_back(k);
+            }
+        if (group.empty()) continue;
+        cv::cornerSubPix(gray, group, cv::Size(size, size), cv::Size(-1, -1), term);
+        for (std::size_t m = 0; m < at.size(); ++m) (*c)[at[m]] = group[m];
+    }
+}
+
+// Reads one image: false (with the image named in the report) when it cannot
+// be read or is not of the reference size, which the first usable image sets.
+bool read_image(const std::string &path, const std::string &prefix, const DetectOptions &opt, CornerSet *set,
+                DetectReport *rep, cv::Mat *color) {
+    *color = cv::imread(path, cv::IMREAD_COLOR);
+    if (color->empty()) {
+        if (!opt.quiet) std::cerr << prefix << "cannot read the image (not an image OpenCV can decode), skipped\n";
+        rep->unreadable.push_back(path);
+        return false;
+    }
+    if (set->width == 0) {
+        set->width = color->cols;
+        set->height = color->rows;
+    } else if (color->cols != set->width || color->rows != set->height) {
+        if (!opt.quiet)
+            std::cerr << prefix << color->cols << "x" << color->rows << ", not " << set->width << "x" << set->height
+                      << (opt.width > 0 ? " (--size)" : " like the first image") << ", skipped\n";
+        rep->other_size.push_back(path + " (" + std::to_string(color->cols) + "x" + std::to_string(color->rows) + ")");
+        return false;
+    }
+    return true;
+}
+
+// The chessboard's corners in gray, sub-pixel; false when none is found.
+bool find_chessboard(const cv::Mat &gray, const DetectOptions &opt, std::vector<cv::Point2f> *c) {
+    const cv::Size pattern(opt.cols, opt.rows);
+    bool found;
+    if (opt.sector_based) {
+        found = cv::findChessboardCornersSB(gray, pattern, *c, cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
+    } else {
+        found = cv::findChessboardCorners(gray, pattern, *c, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+        if (found) refine_corners(gray, c, opt);
+    }
+    return found && c->size() == static_cast<std::size_t>(opt.cols * opt.rows);
+}
+
 }  // namespace
+
+double board_coord(long k, double square) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.15g", static_cast<double>(k) * square);
+    return std::strtod(b, nullptr);
+}
 
 CornerSet detect_boards(const std::vector<std::string> &images, const DetectOptions &opt,
                         DetectReport *rep) {
     CornerSet set;
+    set.width = opt.width;
+    set.height = opt.height;
     std::vector<std::string> names = view_names(images);
     const cv::Size pattern(opt.cols, opt.rows);
-    std::size_t n = images.size();
+    const std::size_t n = images.size();
+    rep->images = n;
     for (std::size_t i = 0; i < n; ++i) {
         const std::string &path = images[i];
-        cv::Mat color = cv::imread(path, cv::IMREAD_COLOR);
         std::string prefix = "detect: [" + std::to_string(i + 1) + "/" + std::to_string(n) + "] " + path + ": ";
-        if (color.empty()) {
-            if (!opt.quiet) std::cerr << prefix << "cannot read the image\n";
-            rep->unreadable.push_back(path);
-            continue;
-        }
-        if (set.width == 0) {
-            set.width = color.cols;
-            set.height = color.rows;
-        } else if (color.cols != set.width || color.rows != set.height) {
-            if (!opt.quiet)
-                std::cerr << prefix << color.cols << "x" << color.rows << ", not " << set.width << "x"
-                          << set.height << " like the first image\n";
-            rep->unreadable.push_back(path);
-            continue;
-        }
-        cv::Mat gray;
+        cv::Mat color, gray;
+        if (!read_image(path, prefix, opt, &set, rep, &color)) continue;
         cv::cvtColor(color, gray, cv::COLOR_BGR2GRAY);
         std::vector<cv::Point2f> c;
-        bool found;
-        if (opt.sector_based) {
-            found = cv::findChessboardCornersSB(gray, pattern, c, cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
-        } else {
-            found = cv::findChessboardCorners(gray, pattern, c,
-                                              cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
-            if (found) {
-                int w = opt.subpix_window;
-                cv::cornerSubPix(gray, c, cv::Size(w, w), cv::Size(-1, -1),
-                                 cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.001));
-            }
-        }
-        if (!found || c.size() != static_cast<std::size_t>(opt.cols * opt.rows)) {
+        if (!find_chessboard(gray, opt, &c)) {
             if (!opt.quiet) std::cerr << prefix << "no " << opt.cols << "x" << opt.rows << " board found, skipped\n";
             rep->skipped.push_back(path);
             continue;
@@ -127,16 +192,24 @@ CornerSet detect_boards(const std::vector<std::string> &images, const DetectOpti
         CornerView v;
         v.name = names[i];
         for (std::size_t k = 0; k < c.size(); ++k) {
-            double X = static_cast<double>(k % static_cast<std::size_t>(opt.cols)) * opt.square;
-            double Y = static_cast<double>(k / static_cast<std::size_t>(opt.cols)) * opt.square;
-            v.points.push_back(CornerPoint{X, Y, c[k].x, c[k].y});
+            const long col = static_cast<long>(k % static_cast<std::size_t>(opt.cols));
+            const long row = static_cast<long>(k / static_cast<std::size_t>(opt.cols));
+            v.points.push_back(CornerPoint{board_coord(col, opt.square), board_coord(row, opt.square), c[k].x, c[k].y});
         }
-        set.views.push_back(std::move(v));
-        if (!opt.quiet) std::cerr << prefix << c.size() << " corners\n";
+        const ViewCheck chk = check_view(v);
+        const std::string why = view_faulty(chk) ? chk.cause + ": " + chk.detail : std::string();
+        if (!why.empty()) {
+            if (!opt.quiet) std::cerr << prefix << "view refused: " << why << "\n";
+            rep->refused.push_back(path + ": " + why);
+        } else {
+            if (!opt.quiet) std::cerr << prefix << c.size() << " corners\n";
+            rep->corners += v.points.size();
+            set.views.push_back(std::move(v));
+        }
         // After the first failure no more pictures: the command fails, none is kept.
         if (!opt.draw_dir.empty() && opt.drawings != nullptr && rep->draw_failed.empty()) {
             std::string err;
-            if (!draw(color, pattern, c, names[i], opt, &err)) rep->draw_failed.push_back(err);
+            if (!draw(color, pattern, c, names[i], why, opt, &err)) rep->draw_failed.push_back(err);
         }
     }
     return set;

@@ -11,11 +11,18 @@ namespace zc {
 
 class OutputFiles;  // io.hpp
 
+// cornerSubPix window, auto mode: the half side for a corner is
+// kSubpixFraction of its smallest image distance to a grid neighbour (from the
+// detector's coarse corners), between 2 and DetectOptions::subpix_max.
+constexpr double kSubpixFraction = 0.3;
+
 struct DetectOptions {
     int cols = 9, rows = 6;     // inner corners per row, per column
     double square = 1.0;        // board units per square
     bool sector_based = false;  // cv::findChessboardCornersSB instead of the classic detector
-    int subpix_window = 11;     // classic: cornerSubPix winSize (half side: the window is 2w+1)
+    int subpix_window = 0;      // classic: cornerSubPix half side (window 2w+1) for every corner; 0: auto
+    int subpix_max = 11;        // auto: the largest half side (OpenCV's samples use 11 for all)
+    int width = 0, height = 0;  // expected image size; 0: the first readable image's
     std::string draw_dir;       // <name>.png with the corners drawn into this folder, when set,
     OutputFiles *drawings = nullptr;  // staged here (the caller commits them or not)
     bool quiet = false;         // no progress on stderr
@@ -23,15 +30,27 @@ struct DetectOptions {
 
 struct DetectReport {
     std::vector<std::string> skipped;      // images without a board
-    std::vector<std::string> unreadable;   // images OpenCV could not read or of another size
+    std::vector<std::string> unreadable;   // images OpenCV could not read
+    std::vector<std::string> other_size;   // images of another size than the reference
+    std::vector<std::string> refused;      // "<image>: <cause>: <detail>": a board found, its corners faulty
     std::vector<std::string> draw_failed;  // overlay pictures that could not be made or written, with why
+    std::size_t images = 0;                // images considered
+    std::size_t corners = 0;               // corners in the views kept
 };
 
 // Detect the board in each image. The view name is the image's file name
 // (the path when two images share a file name). Returns the views found;
-// image size is taken from the first readable image.
+// image size is the expected one, or that of the first readable image.
+// Images that cannot be read or are of another size are skipped, each named
+// in the report (and on stderr unless quiet); views whose corners fail
+// check_view() (viewcheck.hpp) are refused, with the cause.
 CornerSet detect_boards(const std::vector<std::string> &images, const DetectOptions &opt,
                         DetectReport *rep);
+
+// Board coordinate of grid index k: k * square rounded to 15 significant
+// digits, so that it prints in its shortest form (5 * 0.02423 is 0.12115,
+// not 0.12115000000000001).
+double board_coord(long k, double square);
 
 }  // namespace zc
 

@@ -227,6 +227,7 @@ int cmd_calibrate(Common &o, const CalibrateOutputs &w) {
     zc::RunInfo info{o.corners, &set, o.opt};
     zc::CalibResult r = zc::run_zcal(set, o.opt);
     if (o.json) zc::print_refused(std::cerr, r);  // the table lists them itself
+    if (o.json) zc::print_flags(std::cerr, r);
     if (o.json)
         std::cout << zc::result_json(r, info, false).dump(2) << "\n";
     else
@@ -307,40 +308,101 @@ bool corner_output(zc::OutputFiles &out, const std::string &path, const zc::Corn
     return out.add(path, os.str(), err);
 }
 
-int cmd_detect(const std::vector<std::string> &images, const std::string &pattern, const std::string &detector,
-               const std::string &draw_dir, const std::string &det_out, zc::DetectOptions dopt) {
-    if (!parse_pair(pattern, &dopt.cols, &dopt.rows, 2, 200)) {
-        std::cerr << "zcal-cli: --pattern must be CxR with 2..200 inner corners each, e.g. 9x6\n";
-        return kExitBadInput;
+// What detect left out, after the progress lines: each image named with why.
+void report_detect(const zc::DetectReport &rep, std::size_t kept) {
+    std::cerr << "detect: board found and kept in " << kept << " of " << rep.images << " images";
+    const std::size_t left_out = rep.unreadable.size() + rep.other_size.size();
+    if (left_out + rep.refused.size() > 0)
+        std::cerr << " (" << rep.skipped.size() << " without a board, " << rep.refused.size() << " refused, "
+                  << rep.unreadable.size() << " unreadable, " << rep.other_size.size() << " of another size)";
+    std::cerr << "\n";
+    for (const std::string &s : rep.skipped) std::cerr << "detect: no board in " << s << " (skipped)\n";
+    for (const std::string &s : rep.refused) std::cerr << "detect: warning: view refused: " << s << "\n";
+    for (const std::string &s : rep.unreadable) std::cerr << "detect: warning: cannot read " << s << " (skipped)\n";
+    for (const std::string &s : rep.other_size) std::cerr << "detect: warning: image of another size: " << s << " (skipped)\n";
+    for (const std::string &s : rep.draw_failed) std::cerr << "detect: " << s << "\n";
+}
+
+// "auto" (0) or a half side 2..50.
+bool parse_subpix(const std::string &s, int *w) {
+    if (s == "auto") {
+        *w = 0;
+        return true;
     }
-    const bool files = !draw_dir.empty() || !det_out.empty();
+    char *end = nullptr;
+    long v = std::strtol(s.c_str(), &end, 10);
+    if (s.empty() || *end != '\0' || v < 2 || v > 50) return false;
+    *w = static_cast<int>(v);
+    return true;
+}
+
+// The arguments of detect, as CLI11 fills them.
+struct DetectArgs {
+    std::string pattern = "9x6", draw_dir, out, detector = "classic", subpix = "auto", size;
+    bool strict = false;
+    std::vector<std::string> images;
+    zc::DetectOptions opt;
+};
+
+// The options of detect that need more than CLI11's checks; false (message printed) when bad.
+bool detect_options(DetectArgs &a) {
+    zc::DetectOptions &d = a.opt;
+    if (!parse_pair(a.pattern, &d.cols, &d.rows, 2, 200)) {
+        std::cerr << "zcal-cli: --pattern must be CxR with 2..200 inner corners each, e.g. 9x6\n";
+        return false;
+    }
+    if (!parse_subpix(a.subpix, &d.subpix_window)) {
+        std::cerr << "zcal-cli: --subpix-win must be auto or a half side 2..50, not '" << a.subpix << "'\n";
+        return false;
+    }
+    if (!a.size.empty() && !parse_pair(a.size, &d.width, &d.height, 1, 65535)) {
+        std::cerr << "zcal-cli: --size must be WxH with 1..65535 pixels each, e.g. 1280x720\n";
+        return false;
+    }
+    d.sector_based = a.detector == "sb";
+    return true;
+}
+
+int cmd_detect(DetectArgs &a) {
+    if (!detect_options(a)) return kExitBadInput;
+    const bool files = !a.draw_dir.empty() || !a.out.empty();
+    const std::string dest = a.out.empty() ? std::string("stdout") : a.out;
     zc::OutputFiles out;
     std::string err;
-    if (!draw_dir.empty() && !out.make_dir(draw_dir, &err)) return output_failed(out, err, files);
-    dopt.sector_based = detector == "sb";
-    dopt.draw_dir = draw_dir;
+    if (!a.draw_dir.empty() && !out.make_dir(a.draw_dir, &err)) return output_failed(out, err, files);
+    zc::DetectOptions &dopt = a.opt;
+    dopt.draw_dir = a.draw_dir;
     dopt.drawings = &out;
     zc::DetectReport rep;
-    zc::CornerSet set = zc::detect_boards(images, dopt, &rep);
-    std::cerr << "detect: board found in " << set.views.size() << " of " << images.size() << " images\n";
-    for (const std::string &s : rep.skipped) std::cerr << "detect: no board in " << s << " (skipped)\n";
-    for (const std::string &s : rep.unreadable) std::cerr << "detect: cannot use " << s << "\n";
-    for (const std::string &s : rep.draw_failed) std::cerr << "detect: " << s << "\n";
-    if (!rep.unreadable.empty() || !rep.draw_failed.empty()) return output_failed(out, "", files);
+    zc::CornerSet set = zc::detect_boards(a.images, dopt, &rep);
+    report_detect(rep, set.views.size());
+    if (!rep.draw_failed.empty()) return output_failed(out, "", files);
+    const std::size_t left_out = rep.unreadable.size() + rep.other_size.size();
+    if (a.strict && left_out > 0) {
+        std::cerr << "zcal-cli: detect: nothing written: --strict, and " << left_out
+                  << " image(s) could not be read or are of another size\n";
+        out.discard();
+        return kExitBadInput;
+    }
     if (set.views.empty()) {
-        std::cerr << "zcal-cli: no board found in any image\n";
+        std::cerr << "zcal-cli: detect: nothing written: no usable board in any of the " << rep.images << " images\n";
         out.discard();
         return kExitCalibFailed;
     }
+    std::string sub = dopt.subpix_window > 0 ? "cornerSubPix window " + std::to_string(dopt.subpix_window)
+                                             : "cornerSubPix window auto (" + zc::format_shortest(zc::kSubpixFraction) +
+                                                   " x neighbour distance, 2.." + std::to_string(dopt.subpix_max) + ")";
     std::vector<std::string> comments = {
-        std::string("zcal-cli detect: ") + (dopt.sector_based ? "findChessboardCornersSB" : "findChessboardCorners + cornerSubPix") +
-            ", pattern " + pattern + ", square " + zc::format_shortest(dopt.square),
+        std::string("zcal-cli detect: ") + (dopt.sector_based ? "findChessboardCornersSB" : "findChessboardCorners + " + sub) +
+            ", pattern " + a.pattern + ", square " + zc::format_shortest(dopt.square),
         "<view> <X> <Y> <u> <v>"};
     std::vector<std::string> announce;
-    if (!draw_dir.empty()) announce.push_back(std::to_string(set.views.size()) + " pictures into " + draw_dir);
-    if (!det_out.empty()) announce.push_back(det_out);
-    if (!corner_output(out, det_out, set, comments, 6, &err)) return output_failed(out, err, files);
-    return finish_outputs(out, "detect", announce);
+    if (!a.draw_dir.empty()) announce.push_back(std::to_string(rep.images - left_out - rep.skipped.size()) + " pictures into " + a.draw_dir);
+    announce.push_back(std::to_string(set.views.size()) + " views (" + std::to_string(rep.corners) + " corners) to " + dest);
+    if (!corner_output(out, a.out, set, comments, zc::kPixelsFloat, &err)) return output_failed(out, err, files);
+    int rc = finish_outputs(out, "detect", announce);
+    if (rc != kExitOk) std::cerr << "zcal-cli: detect: nothing written to " << dest << "\n";
+    return rc;
 }
 
 int cmd_synth(zc::SynthOptions sopt, const std::string &board, const std::string &size, const std::string &lens,
@@ -397,7 +459,7 @@ int cmd_synth(zc::SynthOptions sopt, const std::string &board, const std::string
         comments.push_back(p);
     }
     zc::OutputFiles out;
-    if (!corner_output(out, syn_out, set, comments, -1, &err)) return output_failed(out, err, true);
+    if (!corner_output(out, syn_out, set, comments, zc::kPixelsShortest, &err)) return output_failed(out, err, true);
     return finish_outputs(out, "synth", {});
 }
 
@@ -527,13 +589,6 @@ int cmd_pose(const PoseArgs &a) {
     return kExitOk;
 }
 
-// The arguments of detect, as CLI11 fills them.
-struct DetectArgs {
-    std::string pattern = "9x6", draw_dir, out, detector = "classic";
-    std::vector<std::string> images;
-    zc::DetectOptions opt;
-};
-
 // The arguments of synth, as CLI11 fills them.
 struct SynthArgs {
     zc::SynthOptions opt;
@@ -548,7 +603,13 @@ CLI::App *add_detect(CLI::App &app, DetectArgs *a) {
     detect->add_option("--detector", a->detector, "classic (findChessboardCorners + cornerSubPix) or sb (findChessboardCornersSB)")
         ->capture_default_str()
         ->check(CLI::IsMember({"classic", "sb"}));
-    detect->add_option("--subpix-win", a->opt.subpix_window, "classic: cornerSubPix winSize")->capture_default_str()->check(CLI::Range(2, 50));
+    detect->add_option("--subpix-win", a->subpix,
+                       "classic: cornerSubPix half side; auto: per corner, 0.3 x its distance to the nearest grid "
+                       "neighbour, 2..11 (a fixed N as in OpenCV's samples, 11, can merge corners of small squares)")
+        ->capture_default_str();
+    detect->add_option("--size", a->size, "expected image size WxH (default: the first readable image's); "
+                                          "images of another size are skipped");
+    detect->add_flag("--strict", a->strict, "write nothing (exit 2) if an image cannot be read or is of another size");
     detect->add_option("--draw", a->draw_dir, "write DIR/<image>.png with the corners drawn");
     detect->add_option("-o,--output", a->out, "corner file to write (default: stdout)");
     detect->add_flag("-q,--quiet", a->opt.quiet, "no progress on stderr");
@@ -694,7 +755,7 @@ int main(int argc, char **argv) {
     app.footer(format_and_rules);
 
     auto run = [&]() -> int {
-        if (*detect) return cmd_detect(det.images, det.pattern, det.detector, det.draw_dir, det.out, det.opt);
+        if (*detect) return cmd_detect(det);
         if (*calibrate) return cmd_calibrate(cal, cal_out);
         if (*compare) return cmd_compare(cmp, cv_iter);
         if (*synth) return cmd_synth(syn.opt, syn.board, syn.size, syn.lens, syn.camera, syn.dist, syn.out);

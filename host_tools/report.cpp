@@ -133,10 +133,18 @@ nlohmann::json result_json(const CalibResult &r, const RunInfo &info, bool openc
                 jv["points"] = v.points;
                 jv["outliers"] = v.outliers;
                 jv["rejected"] = v.rejected;
+                jv["rms_ratio"] = v.rms_ratio;
+                jv["spacing_ratio"] = v.spacing_ratio;
+                jv["flag"] = v.flagged ? json{{"cause", v.cause}, {"detail", v.cause_detail}} : json(nullptr);
             }
             views.push_back(jv);
         }
         j["views"] = views;
+        if (!opencv) {
+            j["median_view_rms"] = r.median_view_rms;
+            j["flagged_views"] = r.flagged_views;
+            j["flag_rule"] = fmt("view RMS > %g x median view RMS and > %g px", kFlagRatio, kFlagFloorPx);
+        }
         j["points_used"] = r.points_used;
         j["outliers"] = r.outliers;
     } else {
@@ -183,6 +191,14 @@ nlohmann::json result_json(const CalibResult &r, const RunInfo &info, bool openc
 void print_refused(std::ostream &os, const CalibResult &r) {
     for (const RefusedView &v : r.refused)
         os << "zcal-cli: view " << v.name << " refused: " << v.status_name << " (" << v.message << ")\n";
+}
+
+void print_flags(std::ostream &os, const CalibResult &r) {
+    for (const ViewResult &v : r.views)
+        if (v.flagged)
+            os << fmt("zcal-cli: warning: view %s flagged: RMS %.4f px is %.1fx the median view RMS (%.4f px): ",
+                      v.name.c_str(), v.rms, v.rms_ratio, r.median_view_rms)
+               << v.cause << ": " << v.cause_detail << "\n";
 }
 
 void print_calibration(std::ostream &os, const CalibResult &r, const RunInfo &info) {
@@ -239,7 +255,14 @@ void print_calibration(std::ostream &os, const CalibResult &r, const RunInfo &in
                   bar(v.rms, vmax, 30).c_str());
         if (v.rejected) os << "  (rejected by robust mode)";
         else if (v.outliers) os << fmt("  (%u outliers)", v.outliers);
+        if (v.flagged) os << fmt("  << FLAGGED %.1fx median: %s", v.rms_ratio, v.cause.c_str());
         os << "\n";
+    }
+    if (r.flagged_views > 0) {
+        os << fmt("  %u view(s) flagged: RMS above %g x the median view RMS (%.4f px):\n", r.flagged_views, kFlagRatio,
+                  r.median_view_rms);
+        for (const ViewResult &v : r.views)
+            if (v.flagged) os << "    " << v.name << ": " << v.cause << ": " << v.cause_detail << "\n";
     }
     os << fmt("  solve %.3f ms (median of %zu), workspace %zu bytes\n", r.solve_ms, r.times_ms.size(),
               r.workspace_bytes);

@@ -29,6 +29,9 @@ void print_calibration(std::ostream &os, const CalibResult &r, const RunInfo &in
 // Refused views, one line each, for stderr.
 void print_refused(std::ostream &os, const CalibResult &r);
 
+// Flagged views (ViewResult::flagged), one warning line each, for stderr.
+void print_flags(std::ostream &os, const CalibResult &r);
+
 // Tolerances of `compare`, per precision of zcal_real (acceptance criteria).
 struct Tolerances {
     double f_rel;   // |dfx|/fx, |dfy|/fy

@@ -609,9 +609,11 @@ D=$T/draw
 o=$T/det.corners
 if run 0 "$o" "$CLI" detect --pattern 9x6 --draw "$D" "$IMG/left01.jpg" "$IMG/left02.jpg" "$IMG/right03.jpg" &&
    [ "$(grep -c '^left01.jpg ' "$o")" = 54 ] && [ "$(grep -c '^right03.jpg ' "$o")" = 54 ] &&
-   has "$o" "left01.jpg 0 0 244.405273 94.136856" && has "$o.err" "[3/3]" &&
+   has "$o" "left01.jpg 0 0 244.41716 94.1302" && has "$o.err" "[3/3]" &&
+   has "$o" "cornerSubPix window auto (0.3 x neighbour distance, 2..11)" &&
+   has "$o.err" "detect: wrote 3 views (162 corners) to stdout" && [ "$(tail -n 1 "$o.err")" = "detect: wrote 3 views (162 corners) to stdout" ] &&
    png "$D/left01.png" && png "$D/right03.png"; then
-  ok "detect (classic): 54 corners per image, the example point of docs/DESIGN.md section 5, progress, overlays"
+  ok "detect (classic): 54 corners per image, the example point of docs/DESIGN.md section 5, progress, overlays, last line says what was written"
 else bad "detect classic" "$o.err"; fi
 o=$T/det_sb.corners
 if run 0 "$o" "$CLI" detect --detector sb "$IMG/left03.jpg" "$IMG/left06.jpg" "$IMG/left12.jpg" &&
@@ -628,12 +630,40 @@ if run 0 "$o" "$CLI" detect "$IMG/left04.jpg" "$G" && has "$o.err" "no board in 
 else bad "detect skip" "$o.err"; fi
 if run 3 "$T/det_none.corners" "$CLI" detect "$G"; then ok "detect: no board anywhere: exit 3"
 else bad "detect no board" "$T/det_none.corners.err"; fi
-if run 2 "$T/det_size.corners" "$CLI" detect "$IMG/left05.jpg" "$P/rms_per_view.png" &&
-   has "$T/det_size.corners.err" "not 640x480 like the first image"; then ok "detect: an image of another size: exit 2"
-else bad "detect size" "$T/det_size.corners.err"; fi
-if run 2 "$T/det_unreadable.corners" "$CLI" detect "$IMG/left05.jpg" "$H/bad/nan.corners" &&
-   has "$T/det_unreadable.corners.err" "cannot use $H/bad/nan.corners"; then ok "detect: an unreadable image: exit 2"
-else bad "detect unreadable" "$T/det_unreadable.corners.err"; fi
+# Images of another size or unreadable: skipped with a warning each, the rest written (exit 0);
+# --strict writes nothing (exit 2); nothing usable at all: exit 3, and the last line says so.
+o=$T/det_size.corners
+if run 0 "$o" "$CLI" detect -o "$o.out" "$IMG/left05.jpg" "$P/rms_per_view.png" "$H/bad/nan.corners" "$IMG/left06.jpg" &&
+   has "$o.err" "$P/rms_per_view.png: 900x1020, not 640x480 like the first image, skipped" &&
+   has "$o.err" "detect: warning: image of another size: $P/rms_per_view.png (900x1020) (skipped)" &&
+   has "$o.err" "$H/bad/nan.corners: cannot read the image (not an image OpenCV can decode), skipped" &&
+   has "$o.err" "detect: warning: cannot read $H/bad/nan.corners (skipped)" &&
+   has "$o.err" "board found and kept in 2 of 4 images (0 without a board, 0 refused, 1 unreadable, 1 of another size)" &&
+   [ "$(tail -n 1 "$o.err")" = "detect: wrote 2 views (108 corners) to $o.out" ] &&
+   [ "$(grep -c '^left0[56].jpg ' "$o.out")" = 108 ]; then
+  ok "detect: an image of another size and an unreadable one are skipped with a warning each, the rest written (exit 0)"
+else bad "detect size / unreadable" "$o.err"; fi
+o=$T/det_strict.corners
+if run 2 "$o" "$CLI" detect --strict -o "$o.out" "$IMG/left05.jpg" "$P/rms_per_view.png" && [ ! -e "$o.out" ] &&
+   [ "$(tail -n 1 "$o.err")" = "zcal-cli: detect: nothing written: --strict, and 1 image(s) could not be read or are of another size" ]; then
+  ok "detect --strict: an image of another size: exit 2, nothing written, said on the last line"
+else bad "detect --strict" "$o.err"; fi
+o=$T/det_sizeopt.corners
+if run 3 "$o" "$CLI" detect --size 900x1020 -o "$o.out" "$IMG/left05.jpg" && [ ! -e "$o.out" ] &&
+   has "$o.err" "640x480, not 900x1020 (--size), skipped" &&
+   [ "$(tail -n 1 "$o.err")" = "zcal-cli: detect: nothing written: no usable board in any of the 1 images" ] &&
+   run 2 "$o.bad" "$CLI" detect --size 640 "$IMG/left05.jpg" && has "$o.bad.err" "--size must be WxH"; then
+  ok "detect --size: images of another size skipped, nothing usable: exit 3 and the last line says nothing was written; --size 640: exit 2"
+else bad "detect --size" "$o.err"; fi
+if run 2 "$T/det_win" "$CLI" detect --subpix-win 1 "$IMG/left05.jpg" && has "$T/det_win.err" "--subpix-win must be auto or a half side 2..50, not '1'" &&
+   run 0 "$T/det_win11" "$CLI" detect --subpix-win 11 "$IMG/left05.jpg" && has "$T/det_win11" "cornerSubPix window 11,"; then
+  ok "detect --subpix-win: 1 refused (exit 2, named), 11 the fixed window of OpenCV's samples (named in the file)"
+else bad "detect --subpix-win" "$T/det_win.err"; fi
+o=$T/det_square.corners
+if run 0 "$o" "$CLI" detect --square 0.02423 "$IMG/left05.jpg" && has "$o" "left05.jpg 0.12115 0.07269 " &&
+   ! grep -q '0000000' "$o"; then
+  ok "detect --square 0.02423: board coordinates in shortest form (0.12115, not 0.12115000000000001)"
+else bad "detect board coordinates" "$o.err"; fi
 
 echo "host tools: command line"
 if run 2 "$T/cli1" "$CLI" calibrate --no-such-option "$B/data/left.corners"; then ok "unknown option: exit 2"
