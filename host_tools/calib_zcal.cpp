@@ -393,24 +393,30 @@ void explain_flag(const CornerSet &set, const CalibResult &r, std::size_t k, dou
     }
     std::vector<PointError> e = view_errors(set, r, k);
     std::sort(e.begin(), e.end(), [](const PointError &a, const PointError &b) { return a.e > b.e; });
-    const std::size_t drop = std::max<std::size_t>(1, e.size() / 10);
-    double ss = 0;
-    for (std::size_t j = drop; j < e.size(); ++j) ss += e[j].e * e[j].e;
-    const double rest = e.size() > drop ? std::sqrt(ss / static_cast<double>(e.size() - drop)) : 0;
-    char b[240];
-    if (e.size() > drop && rest <= bar && errors_at_edge(e, drop)) {
+    // The fewest worst points (at most a tenth) without which the view is under the bar.
+    const std::size_t most = std::max<std::size_t>(1, e.size() / 10);
+    std::size_t drop = 0;
+    double rest = 0;
+    for (std::size_t n = 1; n <= most && n < e.size() && drop == 0; ++n) {
+        double ss = 0;
+        for (std::size_t j = n; j < e.size(); ++j) ss += e[j].e * e[j].e;
+        rest = std::sqrt(ss / static_cast<double>(e.size() - n));
+        if (rest <= bar) drop = n;
+    }
+    char b[400];
+    if (drop > 0 && errors_at_edge(e, drop)) {
         v->cause = "lens edge";
-        std::snprintf(b, sizeof b, "its %zu points farthest from the principal point carry the error (largest %.3g px; "
-                                   "%.3g px RMS without them): the lens model falls short there (more distortion "
-                                   "terms, or views that cover the image edge)", drop, e[0].e, rest);
-    } else if (e.size() > drop && rest <= bar) {
+        std::snprintf(b, sizeof b, "%zu of its points, all among the farthest from the principal point, carry the "
+                                   "error (largest %.3g px; %.3g px RMS without them): the lens model falls short "
+                                   "there (more distortion terms, or views that cover the image edge)", drop, e[0].e, rest);
+    } else if (drop > 0) {
         v->cause = "outlier points";
         std::snprintf(b, sizeof b, "%zu of its %zu points carry the error (largest %.3g px; %.3g px RMS without them); "
                                    "--robust rejects such points", drop, e.size(), e[0].e, rest);
     } else {
         v->cause = "unknown";
         std::snprintf(b, sizeof b, "the whole view fits badly (%.3g px RMS without its worst %zu points): blur, motion, "
-                                   "a board that is not flat, or another board", rest, drop);
+                                   "a board that is not flat, or another board", rest, most);
     }
     v->cause_detail = b;
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -37,6 +38,7 @@ bool lattice_axis(const std::vector<double> &vals, std::vector<long> *idx) {
 
 struct Lattice {
     std::map<Cell, std::size_t> at;  // (i, j) -> point index
+    std::set<std::pair<Cell, Cell>> merged;  // neighbour pairs below kMergeFraction of their spacing
     const CornerView *v = nullptr;
     double dist(const Cell &a, const Cell &b) const {
         const CornerPoint &p = v->points[at.at(a)], &q = v->points[at.at(b)];
@@ -77,7 +79,7 @@ double local_spacing(const Lattice &L, const Cell &a, long di, long dj) {
     return len[len.size() / 2];
 }
 
-void check_merged(const Lattice &L, ViewCheck *r) {
+void check_merged(Lattice &L, ViewCheck *r) {
     double worst = -1;
     std::string detail;
     for (const auto &e : L.at) {
@@ -90,6 +92,7 @@ void check_merged(const Lattice &L, ViewCheck *r) {
             if (!(ref > 0)) continue;
             ++r->pairs;
             double d = L.dist(a, b), ratio = d / ref;
+            if (ratio < kMergeFraction) L.merged.insert(std::make_pair(a, b));
             if (worst < 0 || ratio < worst) {
                 worst = ratio;
                 char buf[160];
@@ -122,6 +125,10 @@ void check_order(const Lattice &L, ViewCheck *r) {
         const Cell &a = e.first;
         Cell k[4] = {a, Cell(a.first + 1, a.second), Cell(a.first + 1, a.second + 1), Cell(a.first, a.second + 1)};
         if (!L.has(k[1]) || !L.has(k[2]) || !L.has(k[3])) continue;
+        // A cell with a merged edge is degenerate, not misordered: check_merged reports it.
+        if (L.merged.count(std::make_pair(k[0], k[1])) || L.merged.count(std::make_pair(k[3], k[2])) ||
+            L.merged.count(std::make_pair(k[0], k[3])) || L.merged.count(std::make_pair(k[1], k[2])))
+            continue;
         const CornerPoint *p[4];
         for (int m = 0; m < 4; ++m) p[m] = &L.v->points[L.at.at(k[m])];
         Quad q{a, {}};
@@ -154,8 +161,19 @@ ViewCheck check_view(const CornerView &v) {
         r.detail = "board points not on a regular grid: not checked";
         return r;
     }
-    check_merged(L, &r);
-    if (r.kind == ViewCheck::Kind::Ok) check_order(L, &r);
+    // Both, order first: a misordered corner also makes edges look merged
+    // (a reversed row turns its neighbours' edges into long diagonals), while a
+    // merged pair's cells are left out of the order check.
+    ViewCheck merged;
+    check_merged(L, &merged);
+    check_order(L, &r);
+    r.pairs = merged.pairs;
+    r.min_ratio = merged.min_ratio;
+    if (r.kind == ViewCheck::Kind::Ok && merged.kind == ViewCheck::Kind::Merged) {
+        r.kind = merged.kind;
+        r.cause = merged.cause;
+        r.detail = merged.detail;
+    }
     return r;
 }
 

@@ -1,4 +1,4 @@
-// Geometry checks of one detected view (docs/DESIGN.md section 5.3): merged
+// Geometry checks of one detected view (docs/DESIGN.md section 5.6): merged
 // corners and a grid that is not consistently ordered. Standard library only
 // (no OpenCV, no zcal), so that it is unit-tested on its own.
 //
@@ -13,7 +13,10 @@
 //            squares pulls two corners onto one saddle; this catches it.
 //   order:   a grid cell (four neighbours around a square) that is not a convex
 //            quadrilateral turning the same way as most cells: corners swapped,
-//            a row reversed, or a corner on the wrong saddle.
+//            a row reversed, or a corner on the wrong saddle. Cells with a merged
+//            edge are left out of it (degenerate, not misordered), and a grid
+//            order fault is reported before merged pairs (a misordered corner
+//            also makes its neighbours' edges look short against long diagonals).
 #ifndef ZCAL_HOST_VIEWCHECK_HPP
 #define ZCAL_HOST_VIEWCHECK_HPP
 

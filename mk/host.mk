@@ -75,6 +75,9 @@ HOST_TEST_BIN := $(BUILD)/host/tests
 $(HOST_TEST_BIN)/test_corners: tests/host/test_corners.cpp host_tools/corners.cpp host_tools/corners.hpp
 	@mkdir -p $(@D)
 	$(CXX) -std=c++17 $(OPT) -Wall -Wextra -Werror -Ihost_tools tests/host/test_corners.cpp host_tools/corners.cpp -o $@
+$(HOST_TEST_BIN)/test_viewcheck: tests/host/test_viewcheck.cpp host_tools/viewcheck.cpp host_tools/viewcheck.hpp host_tools/corners.hpp
+	@mkdir -p $(@D)
+	$(CXX) -std=c++17 $(OPT) -Wall -Wextra -Werror -Wshadow -Ihost_tools tests/host/test_viewcheck.cpp host_tools/viewcheck.cpp -o $@
 $(HOST_TEST_BIN)/check_results: tests/host/check_results.cpp
 	@mkdir -p $(@D)
 	$(CXX) -std=c++17 $(OPT) -Wall -Wextra -Werror tests/host/check_results.cpp -o $@
@@ -89,7 +92,7 @@ $(HOST_TEST_BIN)/check_use_f32: tests/host/check_use.cpp $(LIB32)
 -include $(HOST_TEST_BIN)/check_use.d $(HOST_TEST_BIN)/check_use_f32.d
 
 TEST_SUITES += host-test
-host-test: $(ZCAL_CLI) $(ZCAL_CLI32) $(HOST_TEST_BIN)/test_corners $(HOST_TEST_BIN)/check_results \
+host-test: $(ZCAL_CLI) $(ZCAL_CLI32) $(HOST_TEST_BIN)/test_corners $(HOST_TEST_BIN)/test_viewcheck $(HOST_TEST_BIN)/check_results \
            $(HOST_TEST_BIN)/check_use $(HOST_TEST_BIN)/check_use_f32 \
            $(BUILD)/data/left.corners $(BUILD)/data/right.corners
 	@tests/host/run.sh $(BUILD)

@@ -2,14 +2,15 @@
 # Install what zcal needs, through apt, only when something is missing.
 # Usage: scripts/deps.sh GROUP...   groups: core host target all
 # core:   CMocka (unit tests), clang (second compiler, fuzzing), valgrind, cppcheck,
-#         cmake and pkgconf (consumer-test; pkgconf gives /usr/bin/pkg-config)
+#         cmake and pkgconf (consumer-test; pkgconf gives /usr/bin/pkg-config),
+#         python3 with PyYAML (the host tests read the ROS YAML and JSON with /usr/bin/python3)
 # host:   OpenCV 4.6 components, nlohmann-json, CLI11 (host tools)
 # target: arm-none-eabi GCC + newlib, QEMU (Cortex-M tests)
 set -eu
 pkgs=""
 for g in "$@"; do
   case "$g" in
-    core)   pkgs="$pkgs libcmocka-dev clang libclang-rt-14-dev valgrind cppcheck make gcc cmake pkgconf" ;;
+    core)   pkgs="$pkgs libcmocka-dev clang libclang-rt-14-dev valgrind cppcheck make gcc cmake pkgconf python3 python3-yaml" ;;
     host)   pkgs="$pkgs g++ libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-calib3d-dev nlohmann-json3-dev libcli11-dev" ;;
     target) pkgs="$pkgs gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm" ;;
     all)    exec "$0" core host target ;;

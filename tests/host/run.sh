@@ -24,6 +24,7 @@ H=tests/host
 T=$B/host/test-out
 IMG=$B/data/opencv
 L=$B/data/left.corners
+PY=/usr/bin/python3  # the system interpreter: its packages come from scripts/deps.sh
 TD=$T/data  # generated inputs that are not malformed-file fixtures ($T/*.corners are)
 rm -rf "$T"
 mkdir -p "$T" "$TD"
@@ -49,14 +50,16 @@ run() {
 has() { grep -F -q -- "$2" "$1"; }  # has FILE TEXT
 png() { [ -s "$1" ] && [ "$(head -c 4 "$1" | od -An -c | tr -d ' ')" = "211PNG" ]; }
 
-for f in "$CLI" "$CLI32" "$CHK" "$B/host/tests/test_corners" "$B/host/tests/check_use" "$B/host/tests/check_use_f32" \
+for f in "$CLI" "$CLI32" "$CHK" "$B/host/tests/test_corners" "$B/host/tests/test_viewcheck" "$B/host/tests/check_use" "$B/host/tests/check_use_f32" \
          "$B/data/left.corners" "$B/data/right.corners"; do
   [ -e "$f" ] || { echo "host-test: $f is missing (run make host-test)"; exit 1; }
 done
 
-echo "host tools: parser unit tests"
+echo "host tools: parser and view-check unit tests"
 if "$B/host/tests/test_corners" >"$T/test_corners.log" 2>&1; then ok "$(tail -n 1 "$T/test_corners.log")"
 else bad "test_corners" "$T/test_corners.log"; fi
+if "$B/host/tests/test_viewcheck" >"$T/test_viewcheck.log" 2>&1; then ok "$(tail -n 1 "$T/test_viewcheck.log"): merged corners, grid order, partial views"
+else bad "test_viewcheck" "$T/test_viewcheck.log"; fi
 
 echo "host tools: acceptance 1, zcal on OpenCV's minimum"
 for side in left right; do
@@ -347,7 +350,7 @@ if ZCAL_CLI_TEST_FAIL_RENAME=1 run 2 "$o" "$CLI" calibrate -o "$R/a.yml" --ros "
 else ls -lA "$R" >>"$o.err"; bad "rename roll-back" "$o.err"; fi
 o=$T/out_sigpipe.txt
 # stdout is a pipe whose reading end is closed before the program starts
-if python3 -c 'import os, subprocess, sys
+if "$PY" -c 'import os, subprocess, sys
 r, w = os.pipe(); os.close(r)
 sys.exit(subprocess.run(sys.argv[1:], stdout=w).returncode)' "$CLI" calibrate --json -o "$R/p.yml" "$L" \
    >"$o" 2>"$o.err"; then rc=0; else rc=$?; fi
@@ -400,8 +403,10 @@ else bad "undistort size check" "$o.err"; fi
 if run 2 "$T/undist_garbage.txt" "$CLI" undistort --camera "$H/bad/nan.corners" -o "$T/x.png" "$IMG/left01.jpg"; then
   ok "undistort refuses a camera file that is not a calibration"
 else bad "undistort with a non-YAML camera" "$T/undist_garbage.txt.err"; fi
-if command -v python3 >/dev/null 2>&1 && python3 -c 'import yaml' 2>/dev/null; then
-  if python3 - "$T/left_ros.yaml" "$fx" >"$T/ros.chk" 2>&1 <<'EOF'
+# The system interpreter (scripts/deps.sh core installs python3 and python3-yaml),
+# not whichever python3 comes first on PATH; missing, the check fails, it does not skip.
+if [ -x "$PY" ] && "$PY" -c 'import yaml' 2>"$T/ros.chk"; then
+  if "$PY" - "$T/left_ros.yaml" "$fx" >"$T/ros.chk" 2>&1 <<'EOF'
 import sys, yaml
 d = yaml.safe_load(open(sys.argv[1]))
 fx = float(sys.argv[2])
@@ -415,7 +420,8 @@ EOF
   then ok "ROS camera_info YAML parses with PyYAML, fields as ROS expects"
   else bad "ROS YAML" "$T/ros.chk"; fi
 else
-  printf '  SKIP  ROS YAML check (python3 with PyYAML not installed)\n'
+  echo "$PY with PyYAML is needed for this check (scripts/deps.sh core installs python3-yaml)" >>"$T/ros.chk"
+  bad "ROS YAML check: no $PY with PyYAML" "$T/ros.chk"
 fi
 
 echo "host tools: the lens's valid radius"
@@ -603,6 +609,51 @@ else bad "synth bad board" "$T/synth_bad.txt.err"; fi
 if run 2 "$T/synth_fold.txt" "$CLI" synth --lens wide --dist -0.32,0.11,0,0,-0.017 && has "$T/synth_fold.txt.err" "folds inside the image"; then
   ok "synth refuses a lens that folds inside the image"
 else bad "synth folding lens" "$T/synth_fold.txt.err"; fi
+
+echo "host tools: calibrate flags views far above the median view RMS, with the cause"
+# From left.corners: in left03.jpg the pixels of corners (3,2) and (4,2) swapped (grid order);
+# in left05.jpg corner (3,2) moved onto (4,2) (merged); in left07.jpg corner (3,2) moved 12 px
+# (one outlier).
+awk 'function pt(n, k) { return $1 == n && idx[n] == k }
+     /^left0[357].jpg / { idx[$1]++ }
+     pt("left03.jpg", 22) { sx = $2; sy = $3; su = $4; sv = $5; next }
+     pt("left03.jpg", 23) { print $1, sx, sy, $4, $5; print $1, $2, $3, su, sv; next }
+     pt("left05.jpg", 22) { getline nxt; split(nxt, q, " "); print $1, $2, $3, q[4] + 0.001, q[5]; print nxt; idx[$1]++; next }
+     pt("left07.jpg", 22) { print $1, $2, $3, $4 + 8.5, $5 + 8.5; next }
+     { print }' "$L" >"$TD/flags.corners"
+o=$T/cal_flags.txt
+if run 0 "$o" "$CLI" calibrate "$TD/flags.corners" && has "$o" "3 view(s) flagged: RMS above 3 x the median view RMS" &&
+   grep -q "left03.jpg .*<< FLAGGED .*x median: grid order" "$o" &&
+   grep -q "left05.jpg .*<< FLAGGED .*x median: merged corners" "$o" &&
+   grep -q "left07.jpg .*<< FLAGGED .*x median: outlier points" "$o" &&
+   has "$o" "left05.jpg: merged corners: (3,2)-(4,2) 0.00" &&
+   has "$o" "left03.jpg: grid order: the cell at (3,1) is folded or not convex" &&
+   has "$o" "left07.jpg: outlier points: 1 of its 54 points carry the error" &&
+   [ "$(grep -c '<< FLAGGED' "$o")" = 3 ]; then
+  ok "calibrate: a view with swapped, one with merged corners and one with an outlier flagged in the table, each with its cause"
+else bad "calibrate flags (table)" "$o.err"; fi
+o=$T/cal_flags.json
+if run 0 "$o" "$CLI" calibrate --json "$TD/flags.corners" &&
+   has "$o.err" "zcal-cli: warning: view left05.jpg flagged: RMS" && [ "$(grep -c 'warning: view' "$o.err")" = 3 ] &&
+   "$PY" - "$o" >"$o.chk" 2>&1 <<'EOF'
+import json, sys
+j = json.load(open(sys.argv[1]))
+v = {x["name"]: x for x in j["views"]}
+assert j["flagged_views"] == 3, j["flagged_views"]
+assert v["left03.jpg"]["flag"]["cause"] == "grid order", v["left03.jpg"]
+assert v["left05.jpg"]["flag"]["cause"] == "merged corners"
+assert v["left07.jpg"]["flag"]["cause"] == "outlier points"
+assert v["left05.jpg"]["spacing_ratio"] < 0.001 and v["left01.jpg"]["spacing_ratio"] > 0.8
+others = [x for n, x in v.items() if n not in ("left03.jpg", "left05.jpg", "left07.jpg")]
+assert all(x["flag"] is None and x["rms_ratio"] < 3 for x in others)
+assert all(x["rms"] > 3 * j["median_view_rms"] for n, x in v.items() if x["flag"])
+assert j["flag_rule"] == "view RMS > 3 x median view RMS and > 0.01 px"
+EOF
+then ok "calibrate --json: flag, cause, rms_ratio, spacing_ratio per view; the rule; a warning per flagged view on stderr"
+else cat "$o.chk" >>"$o.err"; bad "calibrate flags (JSON)" "$o.err"; fi
+if run 0 "$o.clean" "$CLI" calibrate "$L" && ! has "$o.clean" "FLAGGED" && ! has "$o.clean" "flagged"; then
+  ok "calibrate: OpenCV's left views, detected with the per-corner window: no view flagged"
+else bad "calibrate left: no flags" "$o.clean.err"; fi
 
 echo "host tools: detect"
 D=$T/draw
