@@ -147,17 +147,25 @@ bool read_image(const std::string &path, const std::string &prefix, const Detect
     return true;
 }
 
-// The chessboard's corners in gray, sub-pixel; false when none is found.
-bool find_chessboard(const cv::Mat &gray, const DetectOptions &opt, std::vector<cv::Point2f> *c) {
+// The chessboard's corners in gray, sub-pixel, row-major over *size corners;
+// false when none is found. *size is the pattern, or with opt.larger the
+// board found (at least the pattern; OpenCV's meta matrix gives its extent).
+bool find_chessboard(const cv::Mat &gray, const DetectOptions &opt, std::vector<cv::Point2f> *c, cv::Size *size) {
     const cv::Size pattern(opt.cols, opt.rows);
+    *size = pattern;
     bool found;
-    if (opt.sector_based) {
+    if (opt.sector_based && opt.larger) {
+        cv::Mat meta;
+        found = cv::findChessboardCornersSB(gray, pattern, *c,
+                                            cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY | cv::CALIB_CB_LARGER, meta);
+        if (found) *size = cv::Size(meta.cols, meta.rows);
+    } else if (opt.sector_based) {
         found = cv::findChessboardCornersSB(gray, pattern, *c, cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
     } else {
         found = cv::findChessboardCorners(gray, pattern, *c, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
         if (found) refine_corners(gray, c, opt);
     }
-    return found && c->size() == static_cast<std::size_t>(opt.cols * opt.rows);
+    return found && c->size() == static_cast<std::size_t>(size->width) * static_cast<std::size_t>(size->height);
 }
 
 }  // namespace
@@ -184,7 +192,8 @@ CornerSet detect_boards(const std::vector<std::string> &images, const DetectOpti
         if (!read_image(path, prefix, opt, &set, rep, &color)) continue;
         cv::cvtColor(color, gray, cv::COLOR_BGR2GRAY);
         std::vector<cv::Point2f> c;
-        if (!find_chessboard(gray, opt, &c)) {
+        cv::Size found;
+        if (!find_chessboard(gray, opt, &c, &found)) {
             if (!opt.quiet) std::cerr << prefix << "no " << opt.cols << "x" << opt.rows << " board found, skipped\n";
             rep->skipped.push_back(path);
             continue;
@@ -192,24 +201,28 @@ CornerSet detect_boards(const std::vector<std::string> &images, const DetectOpti
         CornerView v;
         v.name = names[i];
         for (std::size_t k = 0; k < c.size(); ++k) {
-            const long col = static_cast<long>(k % static_cast<std::size_t>(opt.cols));
-            const long row = static_cast<long>(k / static_cast<std::size_t>(opt.cols));
+            const long col = static_cast<long>(k % static_cast<std::size_t>(found.width));
+            const long row = static_cast<long>(k / static_cast<std::size_t>(found.width));
             v.points.push_back(CornerPoint{board_coord(col, opt.square), board_coord(row, opt.square), c[k].x, c[k].y});
         }
         const ViewCheck chk = check_view(v);
         const std::string why = view_faulty(chk) ? chk.cause + ": " + chk.detail : std::string();
-        if (!why.empty()) {
+        if (!why.empty() && opt.view_check) {
             if (!opt.quiet) std::cerr << prefix << "view refused: " << why << "\n";
             rep->refused.push_back(path + ": " + why);
         } else {
-            if (!opt.quiet) std::cerr << prefix << c.size() << " corners\n";
+            if (!opt.quiet)
+                std::cerr << prefix << c.size() << " corners"
+                          << (found != pattern ? " (a " + std::to_string(found.width) + "x" + std::to_string(found.height) + " board)" : "")
+                          << (why.empty() ? "" : "; kept (--no-view-check) although: " + why) << "\n";
             rep->corners += v.points.size();
             set.views.push_back(std::move(v));
         }
         // After the first failure no more pictures: the command fails, none is kept.
         if (!opt.draw_dir.empty() && opt.drawings != nullptr && rep->draw_failed.empty()) {
             std::string err;
-            if (!draw(color, pattern, c, names[i], why, opt, &err)) rep->draw_failed.push_back(err);
+            if (!draw(color, found, c, names[i], opt.view_check ? why : std::string(), opt, &err))
+                rep->draw_failed.push_back(err);
         }
     }
     return set;

@@ -20,6 +20,8 @@ struct DetectOptions {
     int cols = 9, rows = 6;     // inner corners per row, per column
     double square = 1.0;        // board units per square
     bool sector_based = false;  // cv::findChessboardCornersSB instead of the classic detector
+    bool larger = false;        // sb: CALIB_CB_LARGER: the board may be larger than cols x rows; all its corners kept
+    bool view_check = true;     // refuse views that fail check_view() (merged corners, grid order)
     int subpix_window = 0;      // classic: cornerSubPix half side (window 2w+1) for every corner; 0: auto
     int subpix_max = 11;        // auto: the largest half side (OpenCV's samples use 11 for all)
     int width = 0, height = 0;  // expected image size; 0: the first readable image's

@@ -360,6 +360,10 @@ bool detect_options(DetectArgs &a) {
         return false;
     }
     d.sector_based = a.detector == "sb";
+    if (d.larger && !d.sector_based) {
+        std::cerr << "zcal-cli: --larger needs --detector sb (findChessboardCornersSB's CALIB_CB_LARGER)\n";
+        return false;
+    }
     return true;
 }
 
@@ -393,7 +397,9 @@ int cmd_detect(DetectArgs &a) {
                                              : "cornerSubPix window auto (" + zc::format_shortest(zc::kSubpixFraction) +
                                                    " x neighbour distance, 2.." + std::to_string(dopt.subpix_max) + ")";
     std::vector<std::string> comments = {
-        std::string("zcal-cli detect: ") + (dopt.sector_based ? "findChessboardCornersSB" : "findChessboardCorners + " + sub) +
+        std::string("zcal-cli detect: ") +
+            (dopt.sector_based ? std::string(dopt.larger ? "findChessboardCornersSB, CALIB_CB_LARGER" : "findChessboardCornersSB")
+                               : "findChessboardCorners + " + sub) +
             ", pattern " + a.pattern + ", square " + zc::format_shortest(dopt.square),
         "<view> <X> <Y> <u> <v>"};
     std::vector<std::string> announce;
@@ -609,6 +615,11 @@ CLI::App *add_detect(CLI::App &app, DetectArgs *a) {
         ->capture_default_str();
     detect->add_option("--size", a->size, "expected image size WxH (default: the first readable image's); "
                                           "images of another size are skipped");
+    detect->add_flag("--larger", a->opt.larger,
+                     "sb: the board may be larger than --pattern (CALIB_CB_LARGER); every corner found is written, "
+                     "so with a --pattern smaller than the board, views that cut the board still count");
+    detect->add_flag("!--no-view-check", a->opt.view_check,
+                     "keep views whose corners are merged or out of order (refused by default)");
     detect->add_flag("--strict", a->strict, "write nothing (exit 2) if an image cannot be read or is of another size");
     detect->add_option("--draw", a->draw_dir, "write DIR/<image>.png with the corners drawn");
     detect->add_option("-o,--output", a->out, "corner file to write (default: stdout)");

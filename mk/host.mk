@@ -4,6 +4,8 @@
 #   make host        build/zcal-cli (zcal in double) and build/zcal-cli-f32 (float)
 #   make host-test   acceptance tests of the tools (part of make test)
 #   make demo        OpenCV's left*.jpg: detect, calibrate, compare, pictures in build/demo/
+#   make real-sets   detect + calibrate on real image sets (REAL_SETS=DIR), today's defaults
+#                    beside the previous ones: build/real-sets.md
 
 ifeq ($(origin CXX),default)
 CXX := g++
@@ -96,6 +98,15 @@ host-test: $(ZCAL_CLI) $(ZCAL_CLI32) $(HOST_TEST_BIN)/test_corners $(HOST_TEST_B
            $(HOST_TEST_BIN)/check_use $(HOST_TEST_BIN)/check_use_f32 \
            $(BUILD)/data/left.corners $(BUILD)/data/right.corners
 	@tests/host/run.sh $(BUILD)
+
+# ---- real image sets (optional; not part of make test) ----------------------
+# Detection and calibration on the two wide-angle sets in REAL_SETS and on
+# OpenCV's samples, today's detect defaults beside the previous ones:
+# build/real-sets.md (docs/CLI.md quotes it).
+REAL_SETS ?= ../shared/validation/real
+.PHONY: real-sets
+real-sets: $(ZCAL_CLI) $(SAMPLES_STAMP)
+	@scripts/real_sets.sh $(BUILD) $(REAL_SETS) $(BUILD)/real-sets.md
 
 # ---- demo --------------------------------------------------------------------
 # On a fresh machine: install what is missing, extract the sample images,

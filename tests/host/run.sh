@@ -74,6 +74,16 @@ for side in left right; do
     fi
   done
 done
+# Board coordinates rounded to float for zcal too (OpenCV takes cv::Point3f): with a
+# 0.02423 square (not a float) the two RMS agree to rounding, not to 1e-6.
+o=$T/cmp_square.json
+if run 0 "$o.corners" "$CLI" detect -q --square 0.02423 "$IMG"/left0[1-6].jpg &&
+   run 0 "$o" "$CLI" compare --json "$o.corners" &&
+   "$PY" -c 'import json, sys
+j = json.load(open(sys.argv[1])); d = abs(j["zcal"]["rms"] - j["opencv"]["rms"])
+print("%.2g" % d); sys.exit(0 if d < 1e-12 else 1)' "$o" >"$o.chk" 2>&1; then
+  ok "compare, square 0.02423: |dRMS| $(cat "$o.chk") px (bound 1e-12): both fed float32 board points and pixels"
+else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "compare square 0.02423" "$o.err"; fi
 o=$T/cmp_text.txt
 if run 0 "$o" "$CLI" compare --repeat 3 "$B/data/left.corners" && has "$o" "verdict: AGREE" &&
    has "$o" "cv::setNumThreads(1)" && has "$o" "median of 3"; then ok "compare table: AGREE, single-threaded OpenCV named"
