@@ -682,6 +682,13 @@ if run 0 "$o" "$CLI" detect --detector sb "$IMG/left03.jpg" "$IMG/left06.jpg" "$
    run 0 "$T/det_sb.parse" "$CLI" calibrate --dist k1k2 "$o"; then
   ok "detect --detector sb: 54 corners per image, file parses and calibrates"
 else bad "detect sb" "$o.err"; fi
+o=$T/det_larger.corners
+if run 0 "$o" "$CLI" detect --detector sb --larger --pattern 7x5 "$IMG/left01.jpg" "$IMG/left03.jpg" &&
+   has "$o.err" "left01.jpg: 54 corners (a 6x9 board)" && [ "$(grep -c '^left03.jpg ' "$o")" = 54 ] &&
+   has "$o" "findChessboardCornersSB, CALIB_CB_LARGER, pattern 7x5" && has "$o" "left01.jpg 5 8 " &&
+   run 2 "$o.bad" "$CLI" detect --larger "$IMG/left01.jpg" && has "$o.bad.err" "--larger needs --detector sb"; then
+  ok "detect --detector sb --larger --pattern 7x5: the whole 9x6 board (54 corners, its own size named); --larger alone: exit 2"
+else bad "detect --larger" "$o.err"; fi
 G=$T/grey.pgm  # 640x480 mid-grey: no board in it
 { printf 'P5\n640 480\n255\n'; head -c 307200 /dev/zero | tr '\0' '\200'; } >"$G"
 o=$T/det_skip.corners
