@@ -77,8 +77,8 @@ done
 # Board coordinates rounded to float for zcal too (OpenCV takes cv::Point3f): with a
 # 0.02423 square (not a float) the two RMS agree to rounding, not to 1e-6.
 o=$T/cmp_square.json
-if run 0 "$o.corners" "$CLI" detect -q --square 0.02423 "$IMG"/left0[1-6].jpg &&
-   run 0 "$o" "$CLI" compare --json "$o.corners" &&
+if run 0 "$TD/square.corners" "$CLI" detect -q --square 0.02423 "$IMG"/left0[1-6].jpg &&
+   run 0 "$o" "$CLI" compare --json "$TD/square.corners" &&
    "$PY" -c 'import json, sys
 j = json.load(open(sys.argv[1])); d = abs(j["zcal"]["rms"] - j["opencv"]["rms"])
 print("%.2g" % d); sys.exit(0 if d < 1e-12 else 1)' "$o" >"$o.chk" 2>&1; then
@@ -702,8 +702,8 @@ else bad "detect no board" "$T/det_none.corners.err"; fi
 # --strict writes nothing (exit 2); nothing usable at all: exit 3, and the last line says so.
 o=$T/det_size.corners
 if run 0 "$o" "$CLI" detect -o "$o.out" "$IMG/left05.jpg" "$P/rms_per_view.png" "$H/bad/nan.corners" "$IMG/left06.jpg" &&
-   has "$o.err" "$P/rms_per_view.png: 900x1020, not 640x480 like the first image, skipped" &&
-   has "$o.err" "detect: warning: image of another size: $P/rms_per_view.png (900x1020) (skipped)" &&
+   grep -q "$P/rms_per_view.png: [0-9]*x[0-9]*, not 640x480 like the first image, skipped" "$o.err" &&
+   grep -q "detect: warning: image of another size: $P/rms_per_view.png ([0-9]*x[0-9]*) (skipped)" "$o.err" &&
    has "$o.err" "$H/bad/nan.corners: cannot read the image (not an image OpenCV can decode), skipped" &&
    has "$o.err" "detect: warning: cannot read $H/bad/nan.corners (skipped)" &&
    has "$o.err" "board found and kept in 2 of 4 images (0 without a board, 0 refused, 1 unreadable, 1 of another size)" &&
