@@ -3,6 +3,7 @@
 // 0.001 px), the settings of OpenCV's own calibration samples. Sector-based:
 // cv::findChessboardCornersSB (exhaustive, accurate), which is sub-pixel by
 // itself. Board point k is ((k % cols) * square, (k / cols) * square).
+// ChArUco boards: charuco.cpp (detect_charuco), views with part of the board.
 #include "detect.hpp"
 
 #include <cctype>
@@ -13,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "charuco.hpp"
 #include "io.hpp"
 
 namespace zc {
@@ -55,11 +57,9 @@ std::string picture_name(const std::string &view) {
     return s + ".png";
 }
 
-// The overlay of one view, staged in opt.drawings; false with *err.
-bool draw(cv::Mat &color, const cv::Size &pattern, const std::vector<cv::Point2f> &c, const std::string &name,
-          const DetectOptions &opt, std::string *err) {
-    cv::drawChessboardCorners(color, pattern, c, true);
-    const std::string caption = name + (opt.sector_based ? "  (sector-based)" : "  (classic + cornerSubPix)");
+// The overlay picture of one view, captioned, staged in opt.drawings; false with *err.
+bool stage_overlay(cv::Mat &color, const std::string &caption, const std::string &name, const DetectOptions &opt,
+                   std::string *err) {
     cv::putText(color, caption, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
     cv::putText(color, caption, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1,
                 cv::LINE_AA);
@@ -75,6 +75,35 @@ bool draw(cv::Mat &color, const cv::Size &pattern, const std::vector<cv::Point2f
         return false;
     }
     return opt.drawings->add(out, png.data(), png.size(), err);
+}
+
+// The overlay of one chessboard view, staged in opt.drawings; false with *err.
+bool draw(cv::Mat &color, const cv::Size &pattern, const std::vector<cv::Point2f> &c, const std::string &name,
+          const DetectOptions &opt, std::string *err) {
+    cv::drawChessboardCorners(color, pattern, c, true);
+    return stage_overlay(color, name + (opt.sector_based ? "  (sector-based)" : "  (classic + cornerSubPix)"), name,
+                         opt, err);
+}
+
+// One ChArUco view: its corners into *set, or the reason it is skipped.
+void charuco_view(cv::Mat &color, const cv::Mat &gray, const std::string &path, const std::string &name,
+                  const std::string &prefix, const DetectOptions &opt, CornerSet *set, DetectReport *rep) {
+    CornerView v;
+    std::vector<int> ids;
+    CharucoMarkers markers;
+    std::string why;
+    if (!detect_charuco(gray, *opt.charuco, &v.points, &why, &ids, &markers)) {
+        if (!opt.quiet) std::cerr << prefix << why << ", skipped\n";
+        rep->skipped.push_back(path);
+        return;
+    }
+    if (!opt.quiet) std::cerr << prefix << v.points.size() << " ChArUco corners\n";
+    v.name = name;
+    if (!opt.draw_dir.empty() && opt.drawings != nullptr && rep->draw_failed.empty()) {
+        draw_charuco(color, markers, v.points, ids);
+        if (!stage_overlay(color, name + "  (ChArUco)", name, opt, &why)) rep->draw_failed.push_back(why);
+    }
+    set->views.push_back(std::move(v));
 }
 
 }  // namespace
@@ -106,6 +135,10 @@ CornerSet detect_boards(const std::vector<std::string> &images, const DetectOpti
         }
         cv::Mat gray;
         cv::cvtColor(color, gray, cv::COLOR_BGR2GRAY);
+        if (opt.charuco != nullptr) {
+            charuco_view(color, gray, path, names[i], prefix, opt, &set, rep);
+            continue;
+        }
         std::vector<cv::Point2f> c;
         bool found;
         if (opt.sector_based) {

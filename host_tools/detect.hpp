@@ -10,6 +10,7 @@
 namespace zc {
 
 class OutputFiles;  // io.hpp
+struct CharucoSpec;  // charuco.hpp
 
 struct DetectOptions {
     int cols = 9, rows = 6;     // inner corners per row, per column
@@ -19,6 +20,7 @@ struct DetectOptions {
     std::string draw_dir;       // <name>.png with the corners drawn into this folder, when set,
     OutputFiles *drawings = nullptr;  // staged here (the caller commits them or not)
     bool quiet = false;         // no progress on stderr
+    const CharucoSpec *charuco = nullptr;  // set: a ChArUco board (detect_charuco), cols/rows unused
 };
 
 struct DetectReport {

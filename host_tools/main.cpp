@@ -1,4 +1,5 @@
-// zcal-cli: detect, calibrate, compare, synth, undistort, pose (docs/DESIGN.md section 5).
+// zcal-cli: detect, calibrate, compare, synth, undistort, pose, board (docs/DESIGN.md section 5;
+// ChArUco boards and the board command: docs/CHARUCO.md).
 //
 // Exit status: 0 success, 1 compare, pose or undistort --check found zcal and
 // OpenCV apart, 2 bad input
@@ -18,7 +19,9 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/core/utility.hpp>
 
+#include "board.hpp"
 #include "calib.hpp"
+#include "charuco.hpp"
 #include "corners.hpp"
 #include "detect.hpp"
 #include "io.hpp"
@@ -309,13 +312,26 @@ bool corner_output(zc::OutputFiles &out, const std::string &path, const zc::Corn
 
 int cmd_detect(const std::vector<std::string> &images, const std::string &pattern, const std::string &detector,
                const std::string &draw_dir, const std::string &det_out, zc::DetectOptions dopt) {
-    if (!parse_pair(pattern, &dopt.cols, &dopt.rows, 2, 200)) {
-        std::cerr << "zcal-cli: --pattern must be CxR with 2..200 inner corners each, e.g. 9x6\n";
+    zc::CharucoSpec charuco;
+    std::string err;
+    if (zc::is_charuco_pattern(pattern)) {
+        if (!zc::parse_charuco(pattern, &charuco, &err)) {
+            std::cerr << "zcal-cli: --pattern " << err << "\n";
+            return kExitBadInput;
+        }
+        if (dopt.square != 1.0 || detector != "classic" || dopt.subpix_window != 11) {
+            std::cerr << "zcal-cli: --square, --detector and --subpix-win are for chessboards; a ChArUco pattern "
+                         "gives its own square side and the ChArUco detection sizes its own refinement windows\n";
+            return kExitBadInput;
+        }
+        dopt.charuco = &charuco;
+    } else if (!parse_pair(pattern, &dopt.cols, &dopt.rows, 2, 200)) {
+        std::cerr << "zcal-cli: --pattern must be CxR with 2..200 inner corners each, e.g. 9x6, or "
+                     "charuco:COLSxROWS:SQUARE:MARKER:DICT\n";
         return kExitBadInput;
     }
     const bool files = !draw_dir.empty() || !det_out.empty();
     zc::OutputFiles out;
-    std::string err;
     if (!draw_dir.empty() && !out.make_dir(draw_dir, &err)) return output_failed(out, err, files);
     dopt.sector_based = detector == "sb";
     dopt.draw_dir = draw_dir;
@@ -336,6 +352,11 @@ int cmd_detect(const std::vector<std::string> &images, const std::string &patter
         std::string("zcal-cli detect: ") + (dopt.sector_based ? "findChessboardCornersSB" : "findChessboardCorners + cornerSubPix") +
             ", pattern " + pattern + ", square " + zc::format_shortest(dopt.square),
         "<view> <X> <Y> <u> <v>"};
+    if (dopt.charuco != nullptr)
+        comments[0] = "zcal-cli detect: ChArUco (detectMarkers, refineDetectedMarkers, interpolateCornersCharuco), pattern " +
+                      zc::charuco_name(charuco) + ", corner k at ((k % " + std::to_string(charuco.squares_x - 1) +
+                      ") * " + zc::format_shortest(charuco.square) + ", (k / " + std::to_string(charuco.squares_x - 1) +
+                      ") * " + zc::format_shortest(charuco.square) + ")";
     std::vector<std::string> announce;
     if (!draw_dir.empty()) announce.push_back(std::to_string(set.views.size()) + " pictures into " + draw_dir);
     if (!det_out.empty()) announce.push_back(det_out);
@@ -527,6 +548,41 @@ int cmd_pose(const PoseArgs &a) {
     return kExitOk;
 }
 
+// The arguments of board, as CLI11 fills them.
+struct BoardArgs {
+    std::string pattern = "9x6", out;
+    zc::BoardSpec spec;
+};
+
+int cmd_board(BoardArgs &a) {
+    zc::BoardSpec &b = a.spec;
+    std::string err;
+    b.pattern = a.pattern;
+    b.is_charuco = zc::is_charuco_pattern(a.pattern);
+    if (b.is_charuco ? !zc::parse_charuco(a.pattern, &b.charuco, &err) : !parse_pair(a.pattern, &b.cols, &b.rows, 2, 200)) {
+        std::cerr << "zcal-cli: board: --pattern " << (b.is_charuco ? err : "must be CxR with 2..200 inner corners each, "
+                                                       "e.g. 9x6, or charuco:COLSxROWS:SQUARE:MARKER:DICT") << "\n";
+        return kExitBadInput;
+    }
+    zc::BoardImage im;
+    if (!zc::make_board_image(b, &im, &err)) {
+        std::cerr << "zcal-cli: board: " << err << "\n";
+        return kExitBadInput;
+    }
+    std::cerr << "board: " << zc::board_squares_x(b) << "x" << zc::board_squares_y(b) << " squares of " << im.square_px
+              << " px = " << zc::fmt("%.3f", im.square_printed_mm) << " mm at " << zc::format_shortest(b.dpi)
+              << " dpi, margin " << im.margin_px << " px" << (im.captioned ? "" : " (no room for the caption)") << "\n";
+    if (!b.is_charuco && im.margin_px < im.square_px)
+        std::cerr << "board: note: a margin of at least one square (" << zc::fmt("%.1f", im.square_printed_mm)
+                  << " mm) helps the chessboard detector, which needs a white border around the board\n";
+    zc::OutputFiles out;
+    if (!out.add(a.out, im.png.data(), im.png.size(), &err)) return output_failed(out, err, true);
+    const double mm = 25.4 / b.dpi;
+    return finish_outputs(out, "board",
+                          {a.out + zc::fmt(" (%d x %d px, %.1f x %.1f mm at %s dpi)", im.width, im.height,
+                                           im.width * mm, im.height * mm, zc::format_shortest(b.dpi).c_str())});
+}
+
 // The arguments of detect, as CLI11 fills them.
 struct DetectArgs {
     std::string pattern = "9x6", draw_dir, out, detector = "classic";
@@ -542,8 +598,12 @@ struct SynthArgs {
 
 // The detect subcommand and its options, filling *a.
 CLI::App *add_detect(CLI::App &app, DetectArgs *a) {
-    CLI::App *detect = app.add_subcommand("detect", "find chessboard corners in images, write a corner file");
-    detect->add_option("--pattern", a->pattern, "inner corners per row x per column, e.g. 9x6")->capture_default_str();
+    CLI::App *detect = app.add_subcommand("detect", "find chessboard or ChArUco corners in images, write a corner file");
+    detect->add_option("--pattern", a->pattern,
+                       "chessboard: inner corners per row x per column, e.g. 9x6; ChArUco board: "
+                       "charuco:COLSxROWS:SQUARE:MARKER:DICT (squares, side lengths in board units, OpenCV dictionary), "
+                       "e.g. charuco:11x8:0.03:0.022:DICT_5X5_100")
+        ->capture_default_str();
     detect->add_option("--square", a->opt.square, "square size, board units")->capture_default_str()->check(CLI::Range(1e-6, 1e5));
     detect->add_option("--detector", a->detector, "classic (findChessboardCorners + cornerSubPix) or sb (findChessboardCornersSB)")
         ->capture_default_str()
@@ -650,6 +710,29 @@ CLI::App *add_pose(CLI::App &app, PoseArgs *a, const std::string &footer) {
     return pose;
 }
 
+// The board subcommand and its options, filling *a.
+CLI::App *add_board(CLI::App &app, BoardArgs *a) {
+    CLI::App *board = app.add_subcommand("board", "write a printable board image (PNG with its dpi)");
+    board->add_option("--pattern", a->pattern,
+                      "chessboard: inner corners per row x per column, e.g. 9x6; or a ChArUco board, "
+                      "charuco:COLSxROWS:SQUARE:MARKER:DICT (as detect takes it)")
+        ->capture_default_str();
+    board->add_option("--square-mm", a->spec.square_mm, "printed square side, mm")->capture_default_str()->check(CLI::Range(1.0, 1000.0));
+    board->add_option("--dpi", a->spec.dpi, "printer resolution, dots per inch")->capture_default_str()->check(CLI::Range(50.0, 4800.0));
+    board->add_option("--margin-mm", a->spec.margin_mm,
+                      "white margin on every side, mm (for a chessboard, one square or more helps the detector)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1000.0));
+    board->add_option("-o,--output", a->out, "PNG file to write")->required();
+    board->footer(std::string(R"(Every square is a whole number of pixels, round(square-mm * dpi / 25.4), so the
+printed side (in the caption and on stderr) can differ from --square-mm by up to half
+a pixel. Print at 100 % (no fit to page). The pattern's SQUARE (ChArUco) is the corner
+file's unit, --square-mm the paper's. Refused (exit 2): a bad pattern, an image over
+20000 pixels a side, squares under 10 pixels, marker cells under 2 pixels.
+)") + kRulesHelp);
+    return board;
+}
+
 // Runs cmd; nothing in it should throw, but if something does (out of memory,
 // an OpenCV error), says so and returns an exit status instead of aborting.
 template <class Cmd>
@@ -672,7 +755,7 @@ int main(int argc, char **argv) {
     // reported, outputs discarded), not a signal that leaves temporary files.
     std::signal(SIGPIPE, SIG_IGN);
     zc::CheckedStdout checked_stdout;
-    CLI::App app{"zcal-cli: chessboard detection, zcal calibration, comparison with OpenCV.\n"
+    CLI::App app{"zcal-cli: chessboard and ChArUco detection, zcal calibration, comparison with OpenCV.\n"
                  "Library precision: " +
                  std::string(zc::zcal_precision())};
     app.require_subcommand(1);
@@ -685,12 +768,14 @@ int main(int argc, char **argv) {
     UndistortArgs und;
     CLI::Option *und_alpha = nullptr;
     PoseArgs pos;
+    BoardArgs brd;
     CLI::App *detect = add_detect(app, &det);
     CLI::App *calibrate = add_calibrate(app, &cal, &cal_out, format_and_rules);
     CLI::App *compare = add_compare(app, &cmp, &cv_iter, format_and_rules);
     CLI::App *synth = add_synth(app, &syn);
     CLI::App *undist = add_undistort(app, &und, &und_alpha);
     CLI::App *pose = add_pose(app, &pos, format_and_rules);
+    CLI::App *board = add_board(app, &brd);
     app.footer(format_and_rules);
 
     auto run = [&]() -> int {
@@ -700,6 +785,7 @@ int main(int argc, char **argv) {
         if (*synth) return cmd_synth(syn.opt, syn.board, syn.size, syn.lens, syn.camera, syn.dist, syn.out);
         if (*undist) return cmd_undistort(und, und_alpha->count() > 0);
         if (*pose) return cmd_pose(pos);
+        if (*board) return cmd_board(brd);
         return kExitBadInput;
     };
     int rc = kExitBadInput;

@@ -16,7 +16,7 @@ endif
 HOST_OPT ?= $(filter-out -g,$(OPT)) -g1
 HOST_CXXFLAGS := -std=c++17 $(HOST_OPT) -Wall -Wextra -Werror -Wshadow -MMD -MP \
                  -Iinclude -Ihost_tools -isystem /usr/include/opencv4 $(EXTRA_CXXFLAGS)
-HOST_LIBS     := -lopencv_calib3d -lopencv_imgproc -lopencv_imgcodecs -lopencv_core -lm
+HOST_LIBS     := -lopencv_aruco -lopencv_calib3d -lopencv_imgproc -lopencv_imgcodecs -lopencv_core -lm
 
 HOST_SRCS  := $(sort $(wildcard host_tools/*.cpp))
 # The sources that see zcal_real are compiled for each precision; the others
@@ -88,9 +88,16 @@ $(HOST_TEST_BIN)/check_use_f32: tests/host/check_use.cpp $(LIB32)
 	$(CXX) $(HOST_CXXFLAGS) -DZCAL_REAL_FLOAT $< $(LIB32) $(HOST_LIBS) -o $@
 -include $(HOST_TEST_BIN)/check_use.d $(HOST_TEST_BIN)/check_use_f32.d
 
+# Synthetic camera images of a ChArUco board and a chessboard, with their truth
+# (tests/host/charuco.sh): the tool's ChArUco and corner-file code, OpenCV's aruco.
+RENDER_BOARD_SRCS := tests/host/render_board.cpp host_tools/charuco.cpp host_tools/corners.cpp
+$(HOST_TEST_BIN)/render_board: $(RENDER_BOARD_SRCS) host_tools/charuco.hpp host_tools/corners.hpp
+	@mkdir -p $(@D)
+	$(CXX) $(filter-out -MMD -MP,$(HOST_CXXFLAGS)) $(RENDER_BOARD_SRCS) $(HOST_LIBS) -o $@
+
 TEST_SUITES += host-test
 host-test: $(ZCAL_CLI) $(ZCAL_CLI32) $(HOST_TEST_BIN)/test_corners $(HOST_TEST_BIN)/check_results \
-           $(HOST_TEST_BIN)/check_use $(HOST_TEST_BIN)/check_use_f32 \
+           $(HOST_TEST_BIN)/check_use $(HOST_TEST_BIN)/check_use_f32 $(HOST_TEST_BIN)/render_board \
            $(BUILD)/data/left.corners $(BUILD)/data/right.corners
 	@tests/host/run.sh $(BUILD)
 

@@ -3,14 +3,15 @@
 # Usage: scripts/deps.sh GROUP...   groups: core host target all
 # core:   CMocka (unit tests), clang (second compiler, fuzzing), valgrind, cppcheck,
 #         cmake and pkgconf (consumer-test; pkgconf gives /usr/bin/pkg-config)
-# host:   OpenCV 4.6 components, nlohmann-json, CLI11 (host tools)
+# host:   OpenCV 4.6 components, nlohmann-json, CLI11 (host tools); libopencv-contrib-dev:
+#         ChArUco through OpenCV's aruco module
 # target: arm-none-eabi GCC + newlib, QEMU (Cortex-M tests)
 set -eu
 pkgs=""
 for g in "$@"; do
   case "$g" in
     core)   pkgs="$pkgs libcmocka-dev clang libclang-rt-14-dev valgrind cppcheck make gcc cmake pkgconf" ;;
-    host)   pkgs="$pkgs g++ libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-calib3d-dev nlohmann-json3-dev libcli11-dev" ;;
+    host)   pkgs="$pkgs g++ libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-calib3d-dev libopencv-contrib-dev nlohmann-json3-dev libcli11-dev" ;;
     target) pkgs="$pkgs gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm" ;;
     all)    exec "$0" core host target ;;
     *) echo "deps.sh: unknown group '$g' (core host target all)" >&2; exit 2 ;;

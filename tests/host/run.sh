@@ -13,6 +13,7 @@
 #  back, ROS YAML, pictures, undistort; all or nothing, write errors), compare without
 #  a verdict, the lens's valid radius, undistort through the library (--check against
 #  OpenCV, --alpha, --step), pose against cv::solvePnP, synth, detect, CLI;
+#  ChArUco boards and the board command (tests/host/charuco.sh);
 #  and the library's calls that use a calibration (pose, undistorted points, map,
 #  remap) against OpenCV, in both precisions (check_use, check_use_f32).
 set -u
@@ -654,6 +655,14 @@ for prog in check_use check_use_f32; do
   else bad "$prog: $(tail -n 1 "$o")" "$o.err"; fi
   grep -v '^verdict' "$o" | sed 's/^/        /'
 done
+
+# ChArUco boards, the board command: its own script, its PASS / FAIL lines counted here.
+"$H/charuco.sh" "$B" >"$T/charuco.log" 2>&1
+crc=$?
+cat "$T/charuco.log"
+cpass=$(grep -c '^  PASS  ' "$T/charuco.log") cfail=$(grep -c '^  FAIL  ' "$T/charuco.log")
+pass=$((pass + cpass)) fail=$((fail + cfail))
+if [ "$crc" != 0 ] && [ "$cfail" = 0 ]; then bad "tests/host/charuco.sh exited $crc" "$T/charuco.log"; fi
 
 echo "host tools: $pass passed, $fail failed, $xfail expected failures (output in $T)"
 [ "$fail" = 0 ]
