@@ -4,8 +4,10 @@
 // never reaches the next saddle (OpenCV's samples use 11 for every corner;
 // --subpix-win N restores a fixed window). Sector-based:
 // cv::findChessboardCornersSB (exhaustive, accurate), which is sub-pixel by
-// itself. Board point k is ((k % cols) * square, (k / cols) * square). Every
-// view found is then checked for merged corners and grid order (viewcheck.hpp).
+// itself. Board point k is ((k % cols) * square, (k / cols) * square).
+// ChArUco boards: charuco.cpp (detect_charuco), views with part of the board.
+// Every view found is then checked for merged corners and grid order
+// (viewcheck.hpp).
 #include "detect.hpp"
 
 #include <algorithm>
@@ -20,6 +22,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "charuco.hpp"
 #include "io.hpp"
 #include "viewcheck.hpp"
 
@@ -63,14 +66,11 @@ std::string picture_name(const std::string &view) {
     return s + ".png";
 }
 
-// The overlay of one view, staged in opt.drawings; false with *err. A refused
-// view is drawn with its cause in red.
-bool draw(cv::Mat &color, const cv::Size &pattern, const std::vector<cv::Point2f> &c, const std::string &name,
-          const std::string &refused, const DetectOptions &opt, std::string *err) {
-    cv::drawChessboardCorners(color, pattern, c, true);
-    std::string caption = name + (opt.sector_based ? "  (sector-based)" : "  (classic + cornerSubPix)");
-    if (!refused.empty()) caption += "  REFUSED: " + refused;
-    const cv::Scalar fg = refused.empty() ? cv::Scalar(255, 255, 255) : cv::Scalar(60, 60, 255);
+// The overlay picture of one view, captioned (in red when refused), staged in
+// opt.drawings; false with *err.
+bool stage_overlay(cv::Mat &color, const std::string &caption, bool refused, const std::string &name,
+                   const DetectOptions &opt, std::string *err) {
+    const cv::Scalar fg = refused ? cv::Scalar(60, 60, 255) : cv::Scalar(255, 255, 255);
     cv::putText(color, caption, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
     cv::putText(color, caption, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, fg, 1, cv::LINE_AA);
     const std::string out = opt.draw_dir + "/" + picture_name(name);
@@ -168,6 +168,32 @@ bool find_chessboard(const cv::Mat &gray, const DetectOptions &opt, std::vector<
     return found && c->size() == static_cast<std::size_t>(size->width) * static_cast<std::size_t>(size->height);
 }
 
+// One view's corners: the ChArUco corners seen, or the whole chessboard (its
+// size in *found). False, with *why, when the image gives no usable board.
+bool find_view(cv::Mat &gray, const DetectOptions &opt, CornerView *v, std::vector<cv::Point2f> *c, cv::Size *found,
+               std::vector<int> *ids, CharucoMarkers *markers, std::string *why) {
+    if (opt.charuco != nullptr) return detect_charuco(gray, *opt.charuco, &v->points, why, ids, markers);
+    if (!find_chessboard(gray, opt, c, found)) {
+        *why = "no " + std::to_string(opt.cols) + "x" + std::to_string(opt.rows) + " board found";
+        return false;
+    }
+    for (std::size_t k = 0; k < c->size(); ++k) {
+        const long col = static_cast<long>(k % static_cast<std::size_t>(found->width));
+        const long row = static_cast<long>(k / static_cast<std::size_t>(found->width));
+        v->points.push_back(CornerPoint{board_coord(col, opt.square), board_coord(row, opt.square), (*c)[k].x, (*c)[k].y});
+    }
+    return true;
+}
+
+// The progress line of a view kept.
+std::string kept_line(const CornerView &v, const DetectOptions &opt, const cv::Size &found, const std::string &why) {
+    std::string s = std::to_string(v.points.size()) + (opt.charuco != nullptr ? " ChArUco corners" : " corners");
+    if (opt.charuco == nullptr && found != cv::Size(opt.cols, opt.rows))
+        s += " (a " + std::to_string(found.width) + "x" + std::to_string(found.height) + " board)";
+    if (!why.empty()) s += "; kept (--no-view-check) although: " + why;
+    return s;
+}
+
 }  // namespace
 
 double board_coord(long k, double square) {
@@ -182,7 +208,6 @@ CornerSet detect_boards(const std::vector<std::string> &images, const DetectOpti
     set.width = opt.width;
     set.height = opt.height;
     std::vector<std::string> names = view_names(images);
-    const cv::Size pattern(opt.cols, opt.rows);
     const std::size_t n = images.size();
     rep->images = n;
     for (std::size_t i = 0; i < n; ++i) {
@@ -191,38 +216,44 @@ CornerSet detect_boards(const std::vector<std::string> &images, const DetectOpti
         cv::Mat color, gray;
         if (!read_image(path, prefix, opt, &set, rep, &color)) continue;
         cv::cvtColor(color, gray, cv::COLOR_BGR2GRAY);
+        CornerView v;
+        v.name = names[i];
         std::vector<cv::Point2f> c;
         cv::Size found;
-        if (!find_chessboard(gray, opt, &c, &found)) {
-            if (!opt.quiet) std::cerr << prefix << "no " << opt.cols << "x" << opt.rows << " board found, skipped\n";
+        std::vector<int> ids;
+        CharucoMarkers markers;
+        std::string why;
+        if (!find_view(gray, opt, &v, &c, &found, &ids, &markers, &why)) {
+            if (!opt.quiet) std::cerr << prefix << why << ", skipped\n";
             rep->skipped.push_back(path);
             continue;
         }
-        CornerView v;
-        v.name = names[i];
-        for (std::size_t k = 0; k < c.size(); ++k) {
-            const long col = static_cast<long>(k % static_cast<std::size_t>(found.width));
-            const long row = static_cast<long>(k / static_cast<std::size_t>(found.width));
-            v.points.push_back(CornerPoint{board_coord(col, opt.square), board_coord(row, opt.square), c[k].x, c[k].y});
-        }
         const ViewCheck chk = check_view(v);
-        const std::string why = view_faulty(chk) ? chk.cause + ": " + chk.detail : std::string();
-        if (!why.empty() && opt.view_check) {
+        why = view_faulty(chk) ? chk.cause + ": " + chk.detail : std::string();
+        const bool refused = !why.empty() && opt.view_check;
+        if (refused) {
             if (!opt.quiet) std::cerr << prefix << "view refused: " << why << "\n";
             rep->refused.push_back(path + ": " + why);
-        } else {
-            if (!opt.quiet)
-                std::cerr << prefix << c.size() << " corners"
-                          << (found != pattern ? " (a " + std::to_string(found.width) + "x" + std::to_string(found.height) + " board)" : "")
-                          << (why.empty() ? "" : "; kept (--no-view-check) although: " + why) << "\n";
-            rep->corners += v.points.size();
-            set.views.push_back(std::move(v));
+        } else if (!opt.quiet) {
+            std::cerr << prefix << kept_line(v, opt, found, why) << "\n";
         }
         // After the first failure no more pictures: the command fails, none is kept.
         if (!opt.draw_dir.empty() && opt.drawings != nullptr && rep->draw_failed.empty()) {
+            std::string caption = names[i];
+            if (opt.charuco != nullptr) {
+                draw_charuco(color, markers, v.points, ids);
+                caption += "  (ChArUco)";
+            } else {
+                cv::drawChessboardCorners(color, found, c, true);
+                caption += opt.sector_based ? "  (sector-based)" : "  (classic + cornerSubPix)";
+            }
+            if (refused) caption += "  REFUSED: " + why;
             std::string err;
-            if (!draw(color, found, c, names[i], opt.view_check ? why : std::string(), opt, &err))
-                rep->draw_failed.push_back(err);
+            if (!stage_overlay(color, caption, refused, names[i], opt, &err)) rep->draw_failed.push_back(err);
+        }
+        if (!refused) {
+            rep->corners += v.points.size();
+            set.views.push_back(std::move(v));
         }
     }
     return set;

@@ -10,6 +10,7 @@
 namespace zc {
 
 class OutputFiles;  // io.hpp
+struct CharucoSpec;  // charuco.hpp
 
 // cornerSubPix window, auto mode: the half side for a corner is
 // kSubpixFraction of its smallest image distance to a grid neighbour (from the
@@ -28,6 +29,7 @@ struct DetectOptions {
     std::string draw_dir;       // <name>.png with the corners drawn into this folder, when set,
     OutputFiles *drawings = nullptr;  // staged here (the caller commits them or not)
     bool quiet = false;         // no progress on stderr
+    const CharucoSpec *charuco = nullptr;  // set: a ChArUco board (detect_charuco), cols/rows unused
 };
 
 struct DetectReport {
