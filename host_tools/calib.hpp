@@ -48,7 +48,8 @@ struct ViewResult {
     bool rejected = false;  // robust mode dropped the whole view
     std::vector<char> outlier;  // robust mode: 1 for each point it rejected (empty otherwise)
     // zcal only: flag_views(). A view is flagged when its RMS exceeds
-    // kFlagRatio x the median view RMS (at least 3 views kept).
+    // kFlagRatio x the median view RMS (at least 3 views kept), or when its
+    // corners fail check_view() (merged, out of order) whatever its RMS.
     double rms_ratio = 0;       // rms / median view RMS (0: fewer than 3 views)
     bool flagged = false;
     std::string cause;          // flagged: "merged corners", "grid order", "lens edge", "outlier points", "unknown"

@@ -431,16 +431,20 @@ void flag_views(const CornerSet &set, CalibResult *r) {
         r->views[k].spacing_ratio = chk[k].kind == ViewCheck::Kind::NotLattice ? 0 : chk[k].min_ratio;
         if (!r->views[k].rejected) rms.push_back(r->views[k].rms);
     }
-    if (rms.size() < 3) return;
-    std::sort(rms.begin(), rms.end());
-    const std::size_t n = rms.size();
-    r->median_view_rms = n % 2 ? rms[n / 2] : 0.5 * (rms[n / 2 - 1] + rms[n / 2]);
-    const double bar = std::max(kFlagRatio * r->median_view_rms, kFlagFloorPx);
+    double bar = -1;  // no RMS rule with fewer than 3 views
+    if (rms.size() >= 3) {
+        std::sort(rms.begin(), rms.end());
+        const std::size_t n = rms.size();
+        r->median_view_rms = n % 2 ? rms[n / 2] : 0.5 * (rms[n / 2 - 1] + rms[n / 2]);
+        bar = std::max(kFlagRatio * r->median_view_rms, kFlagFloorPx);
+    }
     for (std::size_t k = 0; k < r->views.size(); ++k) {
         ViewResult &v = r->views[k];
         if (v.rejected) continue;
         v.rms_ratio = r->median_view_rms > 0 ? v.rms / r->median_view_rms : 0;
-        if (!(v.rms > bar)) continue;
+        // Far above the rest, or corners that are merged or out of order whatever the RMS
+        // (when most views are spoilt, the median is too).
+        if (!(bar >= 0 && v.rms > bar) && !view_faulty(chk[k])) continue;
         v.flagged = true;
         ++r->flagged_views;
         explain_flag(set, *r, k, bar, chk[k], &v);

@@ -143,7 +143,8 @@ nlohmann::json result_json(const CalibResult &r, const RunInfo &info, bool openc
         if (!opencv) {
             j["median_view_rms"] = r.median_view_rms;
             j["flagged_views"] = r.flagged_views;
-            j["flag_rule"] = fmt("view RMS > %g x median view RMS and > %g px", kFlagRatio, kFlagFloorPx);
+            j["flag_rule"] = fmt("view RMS > %g x median view RMS and > %g px, or corners merged or out of order",
+                                 kFlagRatio, kFlagFloorPx);
         }
         j["points_used"] = r.points_used;
         j["outliers"] = r.outliers;
@@ -259,8 +260,8 @@ void print_calibration(std::ostream &os, const CalibResult &r, const RunInfo &in
         os << "\n";
     }
     if (r.flagged_views > 0) {
-        os << fmt("  %u view(s) flagged: RMS above %g x the median view RMS (%.4f px):\n", r.flagged_views, kFlagRatio,
-                  r.median_view_rms);
+        os << fmt("  %u view(s) flagged: RMS above %g x the median view RMS (%.4f px), or corners merged or out of "
+                  "order:\n", r.flagged_views, kFlagRatio, r.median_view_rms);
         for (const ViewResult &v : r.views)
             if (v.flagged) os << "    " << v.name << ": " << v.cause << ": " << v.cause_detail << "\n";
     }

@@ -7,6 +7,7 @@
 //   render_board compare TRUTH DETECTED [--flip]  detected corners against the truth
 //   render_board mask IN OUT X0 Y0 X1 Y1      keep only that rectangle of IN, the rest white
 //   render_board range IN X0 Y0 X1 Y1         least and largest grey level in that rectangle
+//   render_board scale IN OUT FACTOR          IN resized by FACTOR (area averaging)
 //
 // The camera (below) is pinhole + Brown-Conrady k1 k2 p1 p2 k3 on 1280x960.
 // Each output pixel is the mean of 4x4 sub-pixel samples; each sample is
@@ -504,13 +505,29 @@ int cmd_range(const std::string &in, int x0, int y0, int x1, int y1) {
     return 0;
 }
 
+// IN resized by FACTOR (area averaging): small squares from a real image.
+int cmd_scale(const std::string &in, const std::string &out, double factor) {
+    cv::Mat img = cv::imread(in, cv::IMREAD_COLOR), small;
+    if (img.empty() || !(factor > 0 && factor <= 1)) {
+        std::cerr << "render_board: cannot read " << in << " or the factor is not in (0, 1]\n";
+        return 2;
+    }
+    cv::resize(img, small, cv::Size(), factor, factor, cv::INTER_AREA);
+    if (!cv::imwrite(out, small)) {
+        std::cerr << "render_board: cannot write " << out << "\n";
+        return 1;
+    }
+    return 0;
+}
+
 int usage() {
     std::cerr << "usage: render_board charuco PATTERN DIR [SEED]\n"
                  "       render_board chess CxR SQUARE DIR [SEED]\n"
                  "       render_board perturb IN OUT SIGMA SEED\n"
                  "       render_board compare TRUTH DETECTED [--flip]\n"
                  "       render_board mask IN OUT X0 Y0 X1 Y1\n"
-                 "       render_board range IN X0 Y0 X1 Y1\n";
+                 "       render_board range IN X0 Y0 X1 Y1\n"
+                 "       render_board scale IN OUT FACTOR\n";
     return 2;
 }
 
@@ -531,6 +548,7 @@ int main(int argc, char **argv) {
             return cmd_compare(argv[2], argv[3], argc == 5);
         if (mode == "range" && argc == 7)
             return cmd_range(argv[2], std::atoi(argv[3]), std::atoi(argv[4]), std::atoi(argv[5]), std::atoi(argv[6]));
+        if (mode == "scale" && argc == 5) return cmd_scale(argv[2], argv[3], std::strtod(argv[4], nullptr));
         if (mode == "mask" && argc == 8)
             return cmd_mask(argv[2], argv[3], std::atoi(argv[4]), std::atoi(argv[5]), std::atoi(argv[6]),
                             std::atoi(argv[7]));

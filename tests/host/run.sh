@@ -658,7 +658,7 @@ assert v["left05.jpg"]["spacing_ratio"] < 0.001 and v["left01.jpg"]["spacing_rat
 others = [x for n, x in v.items() if n not in ("left03.jpg", "left05.jpg", "left07.jpg")]
 assert all(x["flag"] is None and x["rms_ratio"] < 3 for x in others)
 assert all(x["rms"] > 3 * j["median_view_rms"] for n, x in v.items() if x["flag"])
-assert j["flag_rule"] == "view RMS > 3 x median view RMS and > 0.01 px"
+assert j["flag_rule"] == "view RMS > 3 x median view RMS and > 0.01 px, or corners merged or out of order"
 EOF
 then ok "calibrate --json: flag, cause, rms_ratio, spacing_ratio per view; the rule; a warning per flagged view on stderr"
 else cat "$o.chk" >>"$o.err"; bad "calibrate flags (JSON)" "$o.err"; fi
@@ -690,6 +690,32 @@ if run 0 "$o" "$CLI" detect --detector sb --larger --pattern 7x5 "$IMG/left01.jp
    run 2 "$o.bad" "$CLI" detect --larger "$IMG/left01.jpg" && has "$o.bad.err" "--larger needs --detector sb"; then
   ok "detect --detector sb --larger --pattern 7x5: the whole 9x6 board (54 corners, its own size named); --larger alone: exit 2"
 else bad "detect --larger" "$o.err"; fi
+# OpenCV's left views scaled to 0.35 (squares of about 12 px): a fixed 11 window (23 px,
+# OpenCV's samples) pulls corners onto their neighbours' saddles; the per-corner window does not.
+SC=$TD/scaled
+mkdir -p "$SC"
+for f in "$IMG"/left0[1-9].jpg "$IMG"/left1[1-4].jpg; do
+  "$B/host/tests/render_board" scale "$f" "$SC/$(basename "$f" .jpg)s.png" 0.35 || bad "render_board scale $f"
+done
+o=$T/det_merge11.corners
+if run 0 "$o" "$CLI" detect --subpix-win 11 --draw "$T/det_merge11.draw" -o "$o.out" "$SC"/*.png &&
+   nref=$(grep -c "warning: view refused" "$o.err") && [ "$nref" -ge 4 ] &&
+   grep -q "detect: warning: view refused: .*: merged corners: ([0-9],[0-9])-([0-9],[0-9]) .* px apart, local spacing .* px (less than 0.5 of it)" "$o.err" &&
+   grep -q "view refused: .*: grid order: the cell at ([0-9],[0-9]) is folded or not convex" "$o.err" &&
+   has "$o.err" "$nref refused" && png "$T/det_merge11.draw/left01s.png" &&
+   run 0 "$o.auto" "$CLI" detect -o "$o.auto.out" "$SC"/*.png && ! has "$o.auto.err" "refused:" &&
+   run 0 "$o.json" "$CLI" calibrate --json "$o.auto.out" &&
+   "$PY" -c 'import json, sys
+v = json.load(open(sys.argv[1]))["views"]
+m = min(x["spacing_ratio"] for x in v); print("%d views, smallest spacing ratio %.3f" % (len(v), m)); sys.exit(0 if m >= 0.25 and len(v) >= 8 else 1)' "$o.json" >"$o.chk"; then
+  ok "detect on views with 12-px squares: --subpix-win 11 merges or misorders corners, $nref views refused, each named with the pair or cell (overlays drawn); the per-corner window: none refused, $(cat "$o.chk")"
+else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "detect merged corners" "$o.err"; fi
+o=$T/det_merge_keep.corners
+if run 0 "$o" "$CLI" detect --subpix-win 11 --no-view-check -o "$o.out" "$SC"/*.png &&
+   has "$o.err" "; kept (--no-view-check) although: merged corners:" && ! has "$o.err" "warning: view refused" &&
+   run 0 "$o.cal" "$CLI" calibrate --dist k1k2 "$o.out" && has "$o.cal" "x median: merged corners"; then
+  ok "detect --no-view-check keeps them (said per view); calibrate then flags them with the cause merged corners"
+else bad "detect --no-view-check" "$o.err"; fi
 G=$T/grey.pgm  # 640x480 mid-grey: no board in it
 { printf 'P5\n640 480\n255\n'; head -c 307200 /dev/zero | tr '\0' '\200'; } >"$G"
 o=$T/det_skip.corners
