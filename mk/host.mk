@@ -4,7 +4,7 @@
 #   make host        build/zcal-cli (zcal in double) and build/zcal-cli-f32 (float)
 #   make host-test   acceptance tests of the tools (part of make test)
 #   make demo        OpenCV's left*.jpg: detect, calibrate, compare, pictures in build/demo/
-#   make real-sets   detect + calibrate on real image sets (REAL_SETS=DIR), today's defaults
+#   make real-sets REAL_SETS=DIR   detect + calibrate on real image sets, today's defaults
 #                    beside the previous ones: build/real-sets.md
 
 ifeq ($(origin CXX),default)
@@ -107,12 +107,15 @@ host-test: $(ZCAL_CLI) $(ZCAL_CLI32) $(HOST_TEST_BIN)/test_corners $(HOST_TEST_B
 	@tests/host/run.sh $(BUILD)
 
 # ---- real image sets (optional; not part of make test) ----------------------
-# Detection and calibration on the two wide-angle sets in REAL_SETS and on
-# OpenCV's samples, today's detect defaults beside the previous ones:
-# build/real-sets.md (docs/CLI.md quotes it).
-REAL_SETS ?= ../shared/validation/real
+# Detection and calibration on two public wide-angle sets and on OpenCV's
+# samples, today's detect defaults beside the previous ones:
+# build/real-sets.md (docs/CLI.md quotes it). REAL_SETS=DIR holds
+# udacity_lane/images/*.jpg (Udacity CarND-Advanced-Lane-Lines, camera_cal/)
+# and udacity_gopro/images/*.jpg (Udacity CarND-Camera-Calibration,
+# calibration_wide/), both MIT-licensed on GitHub.
 .PHONY: real-sets
 real-sets: $(ZCAL_CLI) $(SAMPLES_STAMP)
+	@[ -n "$(REAL_SETS)" ] || { echo "make real-sets REAL_SETS=DIR (DIR/udacity_lane/images, DIR/udacity_gopro/images)" >&2; exit 2; }
 	@scripts/real_sets.sh $(BUILD) $(REAL_SETS) $(BUILD)/real-sets.md
 
 # ---- demo --------------------------------------------------------------------

@@ -3,9 +3,12 @@
 # the previous ones (a fixed 11 cornerSubPix window for every corner, no view
 # checks). Writes a Markdown table to OUT (default BUILD/real-sets.md) and
 # prints it. Usage: scripts/real_sets.sh BUILD REAL_DIR [OUT]
-#   REAL_DIR holds udacity_lane/images/*.jpg (9x6 inner corners) and
-#   udacity_gopro/images/*.jpg (8x6); OpenCV's left/right samples come from
-#   BUILD/data/opencv (scripts/fetch_samples.sh). `make real-sets` runs it.
+#   REAL_DIR holds udacity_lane/images/*.jpg (9x6 inner corners; Udacity's
+#   CarND-Advanced-Lane-Lines camera_cal/, 1280x720, two of 1281x721) and
+#   udacity_gopro/images/*.jpg (8x6; Udacity's CarND-Camera-Calibration
+#   calibration_wide/, a GoPro at 1280x960); OpenCV's left/right samples come
+#   from BUILD/data/opencv (scripts/fetch_samples.sh).
+#   `make real-sets REAL_SETS=REAL_DIR` runs it.
 set -eu
 B=${1:?usage: real_sets.sh BUILD REAL_DIR [OUT]}
 R=${2:?usage: real_sets.sh BUILD REAL_DIR [OUT]}
@@ -32,8 +35,10 @@ row() {
   "$CLI" detect -q --pattern "$pat" $opts -o "$f.corners" "$@" 2>"$f.detect.txt" || true
   if [ -s "$f.corners" ]; then
     "$CLI" calibrate --dist "$dist" --json "$f.corners" >"$f.json" 2>"$f.calibrate.txt" || true
+    "$CLI" compare --dist "$dist" --json "$f.corners" >"$f.compare.json" 2>"$f.compare.txt" || true
   else
     : >"$f.json"
+    : >"$f.compare.json"
   fi
   "$PY" - "$set_name" "$label" "$opts" "$dist" "$f" "$#" >>"$W/rows.md" <<'EOF'
 import json, re, sys
@@ -48,8 +53,14 @@ try:
 except ValueError:
     j = {"status": "no corner file"}
 if j.get("status") != "ok":
-    print(f"| {name} | {label} | {total} | {kept} | {refused} | {other} | — | — | — | — | — | {j.get('status')} |")
+    print(f"| {name} | {label} | {total} | {kept} | {refused} | {other} | — | — | — | — | — | {j.get('status')} | | |")
     sys.exit(0)
+try:
+    c = json.load(open(f + ".compare.json"))
+    cmp = "%s, \\|Δfx\\|/fx %.1e" % ("AGREE" if c["agree"] else "DISAGREE",
+                                   abs(c["zcal"]["camera"]["fx"] - c["opencv"]["camera"]["fx"]) / c["opencv"]["camera"]["fx"])
+except (ValueError, KeyError, TypeError):
+    cmp = "not compared"
 v = j["views"]
 r = sorted(x["rms"] for x in v)
 med = j["median_view_rms"]
@@ -58,7 +69,7 @@ flagged = [x["name"] + " (" + x["flag"]["cause"] + ")" for x in v if x["flag"]]
 sp = [x["spacing_ratio"] for x in v if x["spacing_ratio"] > 0]
 print(f"| {name} | {label} | {total} | {kept} | {refused} | {other} | {min(sp) if sp else 0:.3f} | "
       f"{max(x['rms'] for x in v) / med:.2f} | {over} | {len(flagged)} | {j['rms']:.4f} | "
-      f"fx {j['camera']['fx']:.2f} ({dist}){'; flagged: ' + ', '.join(flagged) if flagged else ''} |")
+      f"fx {j['camera']['fx']:.2f} ({dist}) | {cmp} |{' flagged: ' + ', '.join(flagged) if flagged else ''} |")
 EOF
 }
 
@@ -77,8 +88,8 @@ done
 # shellcheck disable=SC2086
 row udacity_lane sb-larger 9x6 k1k2p1p2k3 $lane
 {
-  echo "| set | detect | images | views kept | refused at detect | unreadable or other size | min neighbour distance / spacing | max view RMS / median | views > 3x median | flagged | RMS px | result |"
-  echo "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"
+  echo "| set | detect | images | views kept | refused at detect | unreadable or other size | min neighbour distance / spacing | max view RMS / median | views > 3x median | flagged | RMS px | zcal | against cv::calibrateCamera | flagged views |"
+  echo "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---|"
   sort -s -t'|' -k2,2 "$W/rows.md"
   echo
   echo "detect: default = per-corner cornerSubPix window and view checks; previous = \`--subpix-win 11 --no-view-check\`"
