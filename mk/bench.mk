@@ -15,7 +15,7 @@ BENCH_DIR   := $(BUILD)/bench
 BENCH_FULL  ?= 0
 BENCH_SRCS  := $(sort $(wildcard bench/*.cpp))
 # host_tools' own wrappers and synthesizer, compiled in (not rewritten).
-BENCH_HOST  := calib_zcal calib_opencv synth corners
+BENCH_HOST  := calib_zcal calib_opencv synth corners viewcheck
 BENCH_HDRS  := $(wildcard bench/*.hpp) $(wildcard host_tools/*.hpp) $(LIB_HDRS)
 BENCH_CXXFLAGS := -std=c++17 $(OPT) -Wall -Wextra -Werror -Wshadow -Iinclude -Ihost_tools -Ibench \
                   -isystem /usr/include/opencv4 $(EXTRA_CXXFLAGS)

@@ -18,7 +18,7 @@ STRESS_SEED    ?= 1
 STRESS_SMOKE_SEED ?= 7
 STRESS_CXXFLAGS := -std=c++17 $(OPT) -Wall -Wextra -Werror -Wshadow -Iinclude -Ihost_tools -Itests/stress \
                    -isystem /usr/include/opencv4 $(EXTRA_CXXFLAGS)
-STRESS_HOST    := host_tools/synth.cpp host_tools/corners.cpp host_tools/calib_zcal.cpp
+STRESS_HOST    := host_tools/synth.cpp host_tools/corners.cpp host_tools/calib_zcal.cpp host_tools/viewcheck.cpp
 STRESS_SRCS    := tests/stress/stress.cpp tests/stress/gen.cpp $(STRESS_HOST)
 STRESS_DEPS    := $(STRESS_SRCS) $(wildcard tests/stress/*.hpp) $(wildcard host_tools/*.hpp) $(LIB_HDRS)
 
