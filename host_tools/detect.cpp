@@ -12,6 +12,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -128,10 +130,18 @@ void refine_corners(const cv::Mat &gray, std::vector<cv::Point2f> *c, const Dete
 // be read or is not of the reference size, which the first usable image sets.
 bool read_image(const std::string &path, const std::string &prefix, const DetectOptions &opt, CornerSet *set,
                 DetectReport *rep, cv::Mat *color) {
+    std::FILE *f = std::fopen(path.c_str(), "rb");
+    if (f == nullptr) {
+        const std::string why = std::strerror(errno);
+        if (!opt.quiet) std::cerr << prefix << "cannot open: " << why << ", skipped\n";
+        rep->unreadable.push_back(path + " (" + why + ")");
+        return false;
+    }
+    std::fclose(f);
     *color = cv::imread(path, cv::IMREAD_COLOR);
     if (color->empty()) {
         if (!opt.quiet) std::cerr << prefix << "cannot read the image (not an image OpenCV can decode), skipped\n";
-        rep->unreadable.push_back(path);
+        rep->unreadable.push_back(path + " (not an image OpenCV can decode)");
         return false;
     }
     if (set->width == 0) {

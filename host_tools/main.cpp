@@ -18,6 +18,7 @@
 
 #include <CLI/CLI.hpp>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/core/utils/logger.hpp>
 
 #include "board.hpp"
 #include "calib.hpp"
@@ -828,6 +829,9 @@ int main(int argc, char **argv) {
     // A closed pipe on stdout is a write error like any other (checked,
     // reported, outputs discarded), not a signal that leaves temporary files.
     std::signal(SIGPIPE, SIG_IGN);
+    // The tools name every image they cannot use themselves; OpenCV's own
+    // warnings (imread's "can't open/read file") would only repeat it.
+    cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
     zc::CheckedStdout checked_stdout;
     CLI::App app{"zcal-cli: chessboard and ChArUco detection, zcal calibration, comparison with OpenCV.\n"
                  "Library precision: " +

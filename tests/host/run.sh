@@ -732,7 +732,11 @@ if run 0 "$o" "$CLI" detect -o "$o.out" "$IMG/left05.jpg" "$P/rms_per_view.png" 
    grep -q "$P/rms_per_view.png: [0-9]*x[0-9]*, not 640x480 like the first image, skipped" "$o.err" &&
    grep -q "detect: warning: image of another size: $P/rms_per_view.png ([0-9]*x[0-9]*) (skipped)" "$o.err" &&
    has "$o.err" "$H/bad/nan.corners: cannot read the image (not an image OpenCV can decode), skipped" &&
-   has "$o.err" "detect: warning: cannot read $H/bad/nan.corners (skipped)" &&
+   has "$o.err" "detect: warning: cannot read $H/bad/nan.corners (not an image OpenCV can decode) (skipped)" &&
+   run 0 "$o.nf" "$CLI" detect "$IMG/left05.jpg" "$T/no-such-image.png" &&
+   has "$o.nf.err" "$T/no-such-image.png: cannot open: No such file or directory, skipped" &&
+   has "$o.nf.err" "detect: warning: cannot read $T/no-such-image.png (No such file or directory) (skipped)" &&
+   ! has "$o.nf.err" "WARN" &&
    has "$o.err" "board found and kept in 2 of 4 images (0 without a board, 0 refused, 1 unreadable, 1 of another size)" &&
    [ "$(tail -n 1 "$o.err")" = "detect: wrote 2 views (108 corners) to $o.out" ] &&
    [ "$(grep -c '^left0[56].jpg ' "$o.out")" = 108 ]; then

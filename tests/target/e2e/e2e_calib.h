@@ -53,6 +53,20 @@ static void e2e_config(zcal_calib_config *cfg)
 
 /* The library calls themselves, as expressions (no wrapper function, so
    that a stack measurement around them sees the library's frames only). */
+/* Options that run LM to the minimum (no cost or gradient stop, a step stop
+ * at rounding level): two configurations compared at their default stops
+ * differ by where each stopped (about 1e-8 relative on OpenCV's samples);
+ * run to the minimum they must agree to rounding. A macro: not every
+ * program that includes this header uses it. */
+#define E2E_TIGHT_OPTIONS(opt)                  \
+    do {                                        \
+        zcal_options_default(opt);              \
+        (opt)->ftol = 0;                        \
+        (opt)->gtol = 0;                        \
+        (opt)->xtol = (zcal_real)1e-15;         \
+        (opt)->max_iterations = 100u;           \
+    } while (0)
+
 #define E2E_INIT(s, cfg) zcal_calib_init((s), (cfg), e2e_ws.bytes, sizeof e2e_ws.bytes)
 /** Add view v; the status says whether the session kept it. */
 #define E2E_ADD(s, v)                                                                        \

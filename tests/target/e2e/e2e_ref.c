@@ -13,7 +13,7 @@ int main(void)
     zcal_calib s;
     zcal_calib_config cfg;
     zcal_options opt;
-    zcal_result res;
+    zcal_result res, tight;
     zcal_status st;
     uint32_t v, added = 0;
     int i;
@@ -52,6 +52,16 @@ int main(void)
     printf("#define E2E_REF_POINTS %uu\n", (unsigned)res.points_used);
     printf("#define E2E_REF_ITERATIONS %uu\n", (unsigned)res.iterations);
     printf("#define E2E_REF_STOP %d\n", (int)res.stop);
+    /* The same data run to the minimum (E2E_TIGHT_OPTIONS): what another
+     * configuration must land on (tests/target/footprint/fp_host.c). */
+    E2E_TIGHT_OPTIONS(&opt);
+    st = zcal_calib_solve(&s, &opt, &tight);
+    if (st != ZCAL_OK) {
+        fprintf(stderr, "e2e_ref: zcal_calib_solve to the minimum: %s\n", zcal_status_str(st));
+        return 1;
+    }
+    printf("#define E2E_MIN_FX %a\n#define E2E_MIN_FY %a\n#define E2E_MIN_CX %a\n#define E2E_MIN_CY %a\n"
+           "#define E2E_MIN_RMS %a\n", tight.camera.fx, tight.camera.fy, tight.camera.cx, tight.camera.cy, tight.rms);
     /* For the log: the same in decimal. */
     printf("/* fx %.12g fy %.12g cx %.12g cy %.12g rms %.12g, %u iterations (%s), %u points */\n",
            res.camera.fx, res.camera.fy, res.camera.cx, res.camera.cy, res.rms,
