@@ -157,7 +157,8 @@ bool make_board_image(const BoardSpec &b, BoardImage *out, std::string *err) {
     const double px_per_mm = b.dpi / 25.4;
     const double sq = b.square_mm * px_per_mm, mg = b.margin_mm * px_per_mm;
     const int sx = board_squares_x(b), sy = board_squares_y(b);
-    const double w = sx * sq + 2 * mg, h = sy * sq + 2 * mg;
+    // The size as drawn: whole pixels per square and margin.
+    const double w = sx * std::round(sq) + 2 * std::round(mg), h = sy * std::round(sq) + 2 * std::round(mg);
     if (!(w <= kMaxBoardImageSide && h <= kMaxBoardImageSide)) {
         *err = fmt("the image would be %.0f x %.0f pixels (%.0f x %.0f mm at %g dpi); at most %d a side: "
                    "a smaller --square-mm, --margin-mm or --dpi",

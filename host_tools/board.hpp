@@ -20,7 +20,7 @@ struct BoardSpec {
     CharucoSpec charuco;       // ChArUco: squares, marker, dictionary
     double square_mm = 25;     // printed square side
     double dpi = 300;
-    double margin_mm = 10;     // white border on every side
+    double margin_mm = -1;     // white border on every side; < 0: one square (chessboard), 10 mm (ChArUco)
 };
 
 struct BoardImage {

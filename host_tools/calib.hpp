@@ -54,7 +54,8 @@ struct ViewResult {
     bool flagged = false;
     std::string cause;          // flagged: "merged corners", "grid order", "lens edge", "outlier points", "unknown"
     std::string cause_detail;   // what the cause is based on
-    double spacing_ratio = 0;   // the view's smallest neighbour distance / local spacing (0: not a lattice)
+    double spacing_ratio = -1;  // the view's smallest neighbour distance / local spacing (-1: not a lattice,
+                                // or no neighbour pair measured)
 };
 
 // A view whose RMS is more than kFlagRatio times the median view RMS, and

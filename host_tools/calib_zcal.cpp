@@ -372,12 +372,13 @@ std::vector<PointError> view_errors(const CornerSet &set, const CalibResult &r, 
 }
 
 // Whether the worst `drop` points of e (sorted worst first) all lie in the
-// outer quarter of the view's radii: the lens model, not the points, is short.
-bool errors_at_edge(const std::vector<PointError> &e, std::size_t drop) {
+// outer quarter of the view's radii, and beyond half the image's half
+// diagonal (half_diag): the lens model, not the points, is short.
+bool errors_at_edge(const std::vector<PointError> &e, std::size_t drop, double half_diag) {
     std::vector<double> radii;
     for (const PointError &p : e) radii.push_back(p.r);
     std::sort(radii.begin(), radii.end());
-    const double outer = radii[(radii.size() * 3) / 4];
+    const double outer = std::max(radii[(radii.size() * 3) / 4], 0.5 * half_diag);
     for (std::size_t j = 0; j < drop; ++j)
         if (e[j].r < outer) return false;
     return true;
@@ -404,7 +405,7 @@ void explain_flag(const CornerSet &set, const CalibResult &r, std::size_t k, dou
         if (rest <= bar) drop = n;
     }
     char b[400];
-    if (drop > 0 && errors_at_edge(e, drop)) {
+    if (drop > 0 && errors_at_edge(e, drop, 0.5 * std::hypot(set.width, set.height))) {
         v->cause = "lens edge";
         std::snprintf(b, sizeof b, "%zu of its points, all among the farthest from the principal point, carry the "
                                    "error (largest %.3g px; %.3g px RMS without them): the lens model falls short "
@@ -413,10 +414,13 @@ void explain_flag(const CornerSet &set, const CalibResult &r, std::size_t k, dou
         v->cause = "outlier points";
         std::snprintf(b, sizeof b, "%zu of its %zu points carry the error (largest %.3g px; %.3g px RMS without them); "
                                    "--robust rejects such points", drop, e.size(), e[0].e, rest);
-    } else {
+    } else if (e.size() > most) {
         v->cause = "unknown";
         std::snprintf(b, sizeof b, "the whole view fits badly (%.3g px RMS without its worst %zu points): blur, motion, "
                                    "a board that is not flat, or another board", rest, most);
+    } else {
+        v->cause = "unknown";
+        std::snprintf(b, sizeof b, "%zu of its points project: too few to say why", e.size());
     }
     v->cause_detail = b;
 }
@@ -428,7 +432,8 @@ void flag_views(const CornerSet &set, CalibResult *r) {
     std::vector<ViewCheck> chk(r->views.size());
     for (std::size_t k = 0; k < r->views.size(); ++k) {
         chk[k] = check_view(set.views[r->used_index[k]]);
-        r->views[k].spacing_ratio = chk[k].kind == ViewCheck::Kind::NotLattice ? 0 : chk[k].min_ratio;
+        r->views[k].spacing_ratio =
+            chk[k].kind == ViewCheck::Kind::NotLattice || chk[k].pairs == 0 ? -1 : chk[k].min_ratio;
         if (!r->views[k].rejected) rms.push_back(r->views[k].rms);
     }
     double bar = -1;  // no RMS rule with fewer than 3 views

@@ -168,8 +168,16 @@ bool parse_charuco(const std::string &pattern, CharucoSpec *spec, std::string *e
         *err = "'" + pattern + "': square '" + f[2] + "': a decimal number in 1e-6..1e5 (board units)";
         return false;
     }
-    if (!parse_number(f[3], &s.marker) || !(s.marker > 0) || !(s.marker < s.square)) {
-        *err = "'" + pattern + "': marker '" + f[3] + "': a decimal number above 0 and below the square side " + f[2];
+    if ((s.squares_x - 1) * (s.squares_y - 1) < kCharucoMinCorners) {
+        *err = "'" + pattern + "': squares '" + f[1] + "': " + std::to_string((s.squares_x - 1) * (s.squares_y - 1)) +
+               " inner corners, fewer than the " + std::to_string(kCharucoMinCorners) +
+               " a view needs; take at least 4x3 squares";
+        return false;
+    }
+    // OpenCV lays the board out from float(marker / square); leave a white border of 5% of the square.
+    if (!parse_number(f[3], &s.marker) || !(s.marker > 0) || !(static_cast<float>(s.marker / s.square) <= 0.95f)) {
+        *err = "'" + pattern + "': marker '" + f[3] + "': a decimal number above 0 and at most 0.95 of the square side " +
+               f[2];
         return false;
     }
     if ((std::max(s.squares_x, s.squares_y) - 2) * s.square > kMaxBoardCoord) {

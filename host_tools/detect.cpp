@@ -127,9 +127,9 @@ void refine_corners(const cv::Mat &gray, std::vector<cv::Point2f> *c, const Dete
 }
 
 // Reads one image: false (with the image named in the report) when it cannot
-// be read or is not of the reference size, which the first usable image sets.
-bool read_image(const std::string &path, const std::string &prefix, const DetectOptions &opt, CornerSet *set,
-                DetectReport *rep, cv::Mat *color) {
+// be read, or is not of the set's size (opt.width x opt.height).
+bool read_image(const std::string &path, const std::string &prefix, const DetectOptions &opt, DetectReport *rep,
+                cv::Mat *color) {
     std::FILE *f = std::fopen(path.c_str(), "rb");
     if (f == nullptr) {
         const std::string why = std::strerror(errno);
@@ -138,23 +138,51 @@ bool read_image(const std::string &path, const std::string &prefix, const Detect
         return false;
     }
     std::fclose(f);
-    *color = cv::imread(path, cv::IMREAD_COLOR);
+    std::string why = "not an image OpenCV can decode";
+    try {
+        *color = cv::imread(path, cv::IMREAD_COLOR);
+    } catch (const cv::Exception &e) {  // a header claiming more pixels than OpenCV accepts, say
+        color->release();
+        why = "OpenCV refused it: " + std::string(e.what());
+    }
     if (color->empty()) {
-        if (!opt.quiet) std::cerr << prefix << "cannot read the image (not an image OpenCV can decode), skipped\n";
-        rep->unreadable.push_back(path + " (not an image OpenCV can decode)");
+        if (!opt.quiet) std::cerr << prefix << "cannot read the image (" << why << "), skipped\n";
+        rep->unreadable.push_back(path + " (" + why + ")");
         return false;
     }
-    if (set->width == 0) {
-        set->width = color->cols;
-        set->height = color->rows;
-    } else if (color->cols != set->width || color->rows != set->height) {
+    if (color->cols != opt.width || color->rows != opt.height) {
         if (!opt.quiet)
-            std::cerr << prefix << color->cols << "x" << color->rows << ", not " << set->width << "x" << set->height
-                      << (opt.width > 0 ? " (--size)" : " like the first image") << ", skipped\n";
+            std::cerr << prefix << color->cols << "x" << color->rows << ", not " << opt.width << "x" << opt.height
+                      << " (" << opt.size_note << "), skipped\n";
         rep->other_size.push_back(path + " (" + std::to_string(color->cols) + "x" + std::to_string(color->rows) + ")");
         return false;
     }
     return true;
+}
+
+// Without --size: the size most readable images have (the first of them on a
+// tie), whatever their order, so that one odd image first does not set it.
+// A first pass decodes each image for its size (a few percent of detection's
+// time); *note says how many share it. (0, 0) when none can be read.
+cv::Size common_size(const std::vector<std::string> &images, std::string *note) {
+    std::map<std::pair<int, int>, std::size_t> count;
+    std::size_t readable = 0;
+    cv::Size best(0, 0);
+    for (const std::string &path : images) {
+        cv::Mat m;
+        try {
+            m = cv::imread(path, cv::IMREAD_UNCHANGED);
+        } catch (const cv::Exception &) {
+            continue;  // the second pass names it
+        }
+        if (m.empty()) continue;
+        ++readable;
+        const std::size_t c = ++count[std::make_pair(m.cols, m.rows)];
+        if (c > count[std::make_pair(best.width, best.height)]) best = cv::Size(m.cols, m.rows);
+    }
+    *note = std::to_string(count[std::make_pair(best.width, best.height)]) + " of the " + std::to_string(readable) +
+            " readable images";
+    return best;
 }
 
 // The chessboard's corners in gray, sub-pixel, row-major over *size corners;
@@ -195,6 +223,19 @@ bool find_view(cv::Mat &gray, const DetectOptions &opt, CornerView *v, std::vect
     return true;
 }
 
+// Why a view cannot go into a corner file (a corner outside the image, a board
+// coordinate beyond the format's range: detect --larger, ChArUco refinement),
+// or "".
+std::string unwritable(const CornerView &v, const cv::Size &image) {
+    for (const CornerPoint &p : v.points) {
+        if (!(p.u >= -0.5 && p.u <= image.width - 0.5 && p.v >= -0.5 && p.v <= image.height - 0.5))
+            return "a corner at (" + fmt("%.2f", p.u) + ", " + fmt("%.2f", p.v) + ") outside the image";
+        if (!(std::fabs(p.X) <= kMaxBoardCoord && std::fabs(p.Y) <= kMaxBoardCoord))
+            return "board coordinates beyond the corner file's 1e6 units";
+    }
+    return std::string();
+}
+
 // The progress line of a view kept.
 std::string kept_line(const CornerView &v, const DetectOptions &opt, const cv::Size &found, const std::string &why) {
     std::string s = std::to_string(v.points.size()) + (opt.charuco != nullptr ? " ChArUco corners" : " corners");
@@ -212,8 +253,15 @@ double board_coord(long k, double square) {
     return std::strtod(b, nullptr);
 }
 
-CornerSet detect_boards(const std::vector<std::string> &images, const DetectOptions &opt,
+CornerSet detect_boards(const std::vector<std::string> &images, const DetectOptions &options,
                         DetectReport *rep) {
+    DetectOptions opt = options;
+    opt.size_note = "--size";
+    if (opt.width == 0) {
+        const cv::Size z = common_size(images, &opt.size_note);
+        opt.width = z.width;
+        opt.height = z.height;
+    }
     CornerSet set;
     set.width = opt.width;
     set.height = opt.height;
@@ -224,7 +272,7 @@ CornerSet detect_boards(const std::vector<std::string> &images, const DetectOpti
         const std::string &path = images[i];
         std::string prefix = "detect: [" + std::to_string(i + 1) + "/" + std::to_string(n) + "] " + path + ": ";
         cv::Mat color, gray;
-        if (!read_image(path, prefix, opt, &set, rep, &color)) continue;
+        if (!read_image(path, prefix, opt, rep, &color)) continue;
         cv::cvtColor(color, gray, cv::COLOR_BGR2GRAY);
         CornerView v;
         v.name = names[i];
@@ -233,9 +281,21 @@ CornerSet detect_boards(const std::vector<std::string> &images, const DetectOpti
         std::vector<int> ids;
         CharucoMarkers markers;
         std::string why;
-        if (!find_view(gray, opt, &v, &c, &found, &ids, &markers, &why)) {
+        bool got = false;
+        try {
+            got = find_view(gray, opt, &v, &c, &found, &ids, &markers, &why);
+        } catch (const cv::Exception &e) {  // an OpenCV assertion on an odd image: that image only
+            why = "OpenCV failed on it: " + std::string(e.what());
+        }
+        if (!got) {
             if (!opt.quiet) std::cerr << prefix << why << ", skipped\n";
-            rep->skipped.push_back(path);
+            rep->skipped.push_back(path + ": " + why);
+            continue;
+        }
+        why = unwritable(v, color.size());
+        if (!why.empty()) {
+            if (!opt.quiet) std::cerr << prefix << why << ", skipped\n";
+            rep->skipped.push_back(path + ": " + why);
             continue;
         }
         const ViewCheck chk = check_view(v);

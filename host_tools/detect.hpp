@@ -25,7 +25,8 @@ struct DetectOptions {
     bool view_check = true;     // refuse views that fail check_view() (merged corners, grid order)
     int subpix_window = 0;      // classic: cornerSubPix half side (window 2w+1) for every corner; 0: auto
     int subpix_max = 11;        // auto: the largest half side (OpenCV's samples use 11 for all)
-    int width = 0, height = 0;  // expected image size; 0: the first readable image's
+    int width = 0, height = 0;  // expected image size (--size); 0: the size most readable images have
+    std::string size_note;      // detect_boards(): where the size came from, for the messages
     std::string draw_dir;       // <name>.png with the corners drawn into this folder, when set,
     OutputFiles *drawings = nullptr;  // staged here (the caller commits them or not)
     bool quiet = false;         // no progress on stderr
@@ -33,7 +34,7 @@ struct DetectOptions {
 };
 
 struct DetectReport {
-    std::vector<std::string> skipped;      // images without a board
+    std::vector<std::string> skipped;      // "<image>: <why>": no board found, or (ChArUco) too few corners
     std::vector<std::string> unreadable;   // images OpenCV could not read
     std::vector<std::string> other_size;   // images of another size than the reference
     std::vector<std::string> refused;      // "<image>: <cause>: <detail>": a board found, its corners faulty
@@ -44,7 +45,7 @@ struct DetectReport {
 
 // Detect the board in each image. The view name is the image's file name
 // (the path when two images share a file name). Returns the views found;
-// image size is the expected one, or that of the first readable image.
+// image size is the expected one, or the one most readable images have.
 // Images that cannot be read or are of another size are skipped, each named
 // in the report (and on stderr unless quiet); views whose corners fail
 // check_view() (viewcheck.hpp) are refused, with the cause.

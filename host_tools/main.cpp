@@ -7,6 +7,7 @@
 // written, 3 a calibration failed (too few usable views, the solver gave up,
 // or compare could not run OpenCV, or pose solved no view: no verdict).
 // kRulesHelp says it for users.
+#include <algorithm>
 #include <csignal>
 #include <cmath>
 #include <cstdio>
@@ -70,6 +71,17 @@ Exit status:
     pixel of the image within the valid radius) or an output that cannot be written
   3 a calibration failed; compare: also when OpenCV was not run because the input is
     too large for its dense solver (no verdict); pose: no view could be solved)";
+
+const char *kDetectHelp = R"(detect: images that cannot be used are skipped, each named with the reason (no
+  board; a view refused for merged corners or grid order; unreadable; of another size
+  than most readable images, or than --size), and the corner file is written for the
+  rest. The last line on stderr says what was written where, or that nothing was.
+detect exit status:
+  0 a corner file was written, also when some images were skipped
+  2 bad arguments; with --strict, an image that cannot be read or is of another size
+    (nothing written); an output that cannot be written
+  3 no image gave a usable board (nothing written)
+)";
 
 bool g_stdout_failed = false;  // reported once
 
@@ -260,6 +272,7 @@ int cmd_compare(Common &o, int cv_iter) {
     c.default_threads = cv::getNumThreads();
     c.zcal = zc::run_zcal(set, o.opt);
     if (o.json) zc::print_refused(std::cerr, c.zcal);  // the table lists them itself
+    zc::print_flags(std::cerr, c.zcal);
     // OpenCV gets the views zcal accepted; after a robust solve, only the points
     // zcal kept (OpenCV has no outlier rejection of its own).
     zc::CornerSet cv_set;
@@ -320,7 +333,7 @@ void report_detect(const zc::DetectReport &rep, std::size_t kept) {
         std::cerr << " (" << rep.skipped.size() << " without a board, " << rep.refused.size() << " refused, "
                   << rep.unreadable.size() << " unreadable, " << rep.other_size.size() << " of another size)";
     std::cerr << "\n";
-    for (const std::string &s : rep.skipped) std::cerr << "detect: no board in " << s << " (skipped)\n";
+    for (const std::string &s : rep.skipped) std::cerr << "detect: skipped " << s << "\n";
     for (const std::string &s : rep.refused) std::cerr << "detect: warning: view refused: " << s << "\n";
     for (const std::string &s : rep.unreadable) std::cerr << "detect: warning: cannot read " << s << " (skipped)\n";
     for (const std::string &s : rep.other_size) std::cerr << "detect: warning: image of another size: " << s << " (skipped)\n";
@@ -365,9 +378,15 @@ bool detect_options(DetectArgs &a) {
             return false;
         }
         d.charuco = &a.charuco;
-    } else if (!parse_pair(a.pattern, &d.cols, &d.rows, 2, 200)) {
-        std::cerr << "zcal-cli: --pattern must be CxR with 2..200 inner corners each, e.g. 9x6, or "
+    } else if (!parse_pair(a.pattern, &d.cols, &d.rows, 3, 200)) {
+        std::cerr << "zcal-cli: --pattern must be CxR with 3..200 inner corners each (OpenCV's detectors need 3), "
+                     "e.g. 9x6, or "
                      "charuco:COLSxROWS:SQUARE:MARKER:DICT\n";
+        return false;
+    }
+    if (d.charuco == nullptr && (std::max(d.cols, d.rows) - 1) * d.square > zc::kMaxBoardCoord) {
+        std::cerr << "zcal-cli: --square " << zc::format_shortest(d.square) << " with --pattern " << a.pattern
+                  << " puts corners beyond the corner file's 1e6 board units; take a smaller unit\n";
         return false;
     }
     if (!parse_subpix(a.subpix, &d.subpix_window)) {
@@ -379,6 +398,11 @@ bool detect_options(DetectArgs &a) {
         return false;
     }
     d.sector_based = a.detector == "sb";
+    if (d.sector_based && a.subpix != "auto") {
+        std::cerr << "zcal-cli: --subpix-win is for the classic detector; findChessboardCornersSB (--detector sb) "
+                     "refines its corners itself\n";
+        return false;
+    }
     if (d.larger && !d.sector_based) {
         std::cerr << "zcal-cli: --larger needs --detector sb (findChessboardCornersSB's CALIB_CB_LARGER)\n";
         return false;
@@ -630,11 +654,12 @@ int cmd_board(BoardArgs &a) {
     std::string err;
     b.pattern = a.pattern;
     b.is_charuco = zc::is_charuco_pattern(a.pattern);
-    if (b.is_charuco ? !zc::parse_charuco(a.pattern, &b.charuco, &err) : !parse_pair(a.pattern, &b.cols, &b.rows, 2, 200)) {
-        std::cerr << "zcal-cli: board: --pattern " << (b.is_charuco ? err : "must be CxR with 2..200 inner corners each, "
+    if (b.is_charuco ? !zc::parse_charuco(a.pattern, &b.charuco, &err) : !parse_pair(a.pattern, &b.cols, &b.rows, 3, 200)) {
+        std::cerr << "zcal-cli: board: --pattern " << (b.is_charuco ? err : "must be CxR with 3..200 inner corners each, "
                                                        "e.g. 9x6, or charuco:COLSxROWS:SQUARE:MARKER:DICT") << "\n";
         return kExitBadInput;
     }
+    if (b.margin_mm < 0) b.margin_mm = b.is_charuco ? 10.0 : b.square_mm;
     zc::BoardImage im;
     if (!zc::make_board_image(b, &im, &err)) {
         std::cerr << "zcal-cli: board: " << err << "\n";
@@ -676,7 +701,7 @@ CLI::App *add_detect(CLI::App &app, DetectArgs *a) {
                        "classic: cornerSubPix half side; auto: per corner, 0.3 x its distance to the nearest grid "
                        "neighbour, 2..11 (a fixed N as in OpenCV's samples, 11, can merge corners of small squares)")
         ->capture_default_str();
-    detect->add_option("--size", a->size, "expected image size WxH (default: the first readable image's); "
+    detect->add_option("--size", a->size, "expected image size WxH (default: the size most readable images have); "
                                           "images of another size are skipped");
     detect->add_flag("--larger", a->opt.larger,
                      "sb: the board may be larger than --pattern (CALIB_CB_LARGER); every corner found is written, "
@@ -688,7 +713,7 @@ CLI::App *add_detect(CLI::App &app, DetectArgs *a) {
     detect->add_option("-o,--output", a->out, "corner file to write (default: stdout)");
     detect->add_flag("-q,--quiet", a->opt.quiet, "no progress on stderr");
     detect->add_option("IMAGES", a->images, "images")->required();
-    detect->footer(kRulesHelp);
+    detect->footer(std::string(kDetectHelp) + kRulesHelp);
     return detect;
 }
 
@@ -795,8 +820,8 @@ CLI::App *add_board(CLI::App &app, BoardArgs *a) {
     board->add_option("--square-mm", a->spec.square_mm, "printed square side, mm")->capture_default_str()->check(CLI::Range(1.0, 1000.0));
     board->add_option("--dpi", a->spec.dpi, "printer resolution, dots per inch")->capture_default_str()->check(CLI::Range(50.0, 4800.0));
     board->add_option("--margin-mm", a->spec.margin_mm,
-                      "white margin on every side, mm (for a chessboard, one square or more helps the detector)")
-        ->capture_default_str()
+                      "white margin on every side, mm (default: one square for a chessboard, whose detector needs "
+                      "a white border, 10 mm for a ChArUco board)")
         ->check(CLI::Range(0.0, 1000.0));
     board->add_option("-o,--output", a->out, "PNG file to write")->required();
     board->footer(std::string(R"(Every square is a whole number of pixels, round(square-mm * dpi / 25.4), so the

@@ -134,7 +134,7 @@ nlohmann::json result_json(const CalibResult &r, const RunInfo &info, bool openc
                 jv["outliers"] = v.outliers;
                 jv["rejected"] = v.rejected;
                 jv["rms_ratio"] = v.rms_ratio;
-                jv["spacing_ratio"] = v.spacing_ratio;
+                jv["spacing_ratio"] = v.spacing_ratio >= 0 ? json(v.spacing_ratio) : json(nullptr);
                 jv["flag"] = v.flagged ? json{{"cause", v.cause}, {"detail", v.cause_detail}} : json(nullptr);
             }
             views.push_back(jv);
@@ -194,12 +194,22 @@ void print_refused(std::ostream &os, const CalibResult &r) {
         os << "zcal-cli: view " << v.name << " refused: " << v.status_name << " (" << v.message << ")\n";
 }
 
+namespace {
+
+// Whether flagged view v is above the RMS bar (else only its corners are faulty).
+bool above_bar(const ViewResult &v) { return v.flagged && v.rms_ratio > kFlagRatio; }
+
+}  // namespace
+
 void print_flags(std::ostream &os, const CalibResult &r) {
-    for (const ViewResult &v : r.views)
-        if (v.flagged)
-            os << fmt("zcal-cli: warning: view %s flagged: RMS %.4f px is %.1fx the median view RMS (%.4f px): ",
-                      v.name.c_str(), v.rms, v.rms_ratio, r.median_view_rms)
-               << v.cause << ": " << v.cause_detail << "\n";
+    for (const ViewResult &v : r.views) {
+        if (!v.flagged) continue;
+        os << "zcal-cli: warning: view " << v.name << " flagged: "
+           << (above_bar(v) ? fmt("RMS %.4f px is %.1fx the median view RMS (%.4f px)", v.rms, v.rms_ratio,
+                                  r.median_view_rms)
+                            : fmt("RMS %.4f px", v.rms))
+           << ": " << v.cause << ": " << v.cause_detail << "\n";
+    }
 }
 
 void print_calibration(std::ostream &os, const CalibResult &r, const RunInfo &info) {
@@ -256,7 +266,8 @@ void print_calibration(std::ostream &os, const CalibResult &r, const RunInfo &in
                   bar(v.rms, vmax, 30).c_str());
         if (v.rejected) os << "  (rejected by robust mode)";
         else if (v.outliers) os << fmt("  (%u outliers)", v.outliers);
-        if (v.flagged) os << fmt("  << FLAGGED %.1fx median: %s", v.rms_ratio, v.cause.c_str());
+        if (above_bar(v)) os << fmt("  << FLAGGED %.1fx median: %s", v.rms_ratio, v.cause.c_str());
+        else if (v.flagged) os << "  << FLAGGED: " << v.cause;
         os << "\n";
     }
     if (r.flagged_views > 0) {

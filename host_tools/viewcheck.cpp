@@ -30,7 +30,9 @@ bool lattice_axis(const std::vector<double> &vals, std::vector<long> *idx) {
     for (double x : vals) {
         double q = (x - s.front()) / step;
         long i = std::lround(q);
-        if (std::fabs(q - static_cast<double>(i)) > 1e-6) return false;
+        // A thousandth of a step: board coordinates written with a few decimals
+        // (a square of 1/30 as 0.033333) still make a lattice.
+        if (std::fabs(q - static_cast<double>(i)) > 1e-3) return false;
         idx->push_back(i);
     }
     return true;

@@ -34,7 +34,7 @@ struct ViewCheck {
     Kind kind = Kind::Ok;
     std::string cause;      // "" for Ok; "merged corners", "grid order" or "not a lattice"
     std::string detail;     // names the corners: "(2,0)-(3,0) 0.001 px apart, spacing 14.2 px"
-    double min_ratio = 0;   // smallest neighbour distance / its local spacing (0 when none)
+    double min_ratio = 0;   // smallest neighbour distance / its local spacing (0 when no pair was measured)
     std::size_t pairs = 0;  // neighbour pairs checked
     std::size_t cells = 0;  // cells checked
 };

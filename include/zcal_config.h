@@ -75,12 +75,17 @@ typedef double zcal_real;
  *  the first look systematic: mean |e|^2 over half the mean |e_j - e_j+1|^2
  *  of successive corners is about 1 for white noise and grows when
  *  neighbouring corners err alike, as in a local minimum. Measured: 0.9-1.2
- *  at the true minimum of synthetic problems and on OpenCV's sample images,
- *  1.5-1.9 on real wide-angle sets, 1.65-2.5 in local minima of the stress
- *  test. Above this value, more starts are tried (costing time, not
- *  accuracy: the lowest cost wins). */
+ *  at the true minimum of synthetic problems; 1.48 on OpenCV's left sample
+ *  images detected with a window per corner (0.9-1.2 with a fixed 11-px
+ *  window, whose noise hides the smooth errors of the lens model and the
+ *  detector); 1.5-1.9 on real wide-angle sets; 1.65-2.5 in local minima of
+ *  the stress test. Above this value, more starts are tried (costing time,
+ *  not accuracy: the lowest cost wins; the radial start costs about 25
+ *  first solves on OpenCV's 13 views). At 1.6 the full stress run
+ *  (make stress) reaches the reference minimum on the same problems as at
+ *  1.4, with further starts on 36 problems instead of 45. */
 #ifndef ZCAL_RETRY_STRUCTURE
-#define ZCAL_RETRY_STRUCTURE 1.4
+#define ZCAL_RETRY_STRUCTURE 1.6
 #endif
 /** ... except below this RMS (pixels): no real corner data fit that well,
  *  so the data are noise-free and the residuals are rounding, whose

@@ -109,7 +109,7 @@ host-test: $(ZCAL_CLI) $(ZCAL_CLI32) $(HOST_TEST_BIN)/test_corners $(HOST_TEST_B
 # ---- real image sets (optional; not part of make test) ----------------------
 # Detection and calibration on two public wide-angle sets and on OpenCV's
 # samples, today's detect defaults beside the previous ones:
-# build/real-sets.md (docs/CLI.md quotes it). REAL_SETS=DIR holds
+# build/real-sets.md (docs/CLI.md shows it, abridged). REAL_SETS=DIR holds
 # udacity_lane/images/*.jpg (Udacity CarND-Advanced-Lane-Lines, camera_cal/)
 # and udacity_gopro/images/*.jpg (Udacity CarND-Camera-Calibration,
 # calibration_wide/), both MIT-licensed on GitHub.

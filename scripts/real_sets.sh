@@ -66,9 +66,9 @@ r = sorted(x["rms"] for x in v)
 med = j["median_view_rms"]
 over = sum(1 for x in v if x["rms"] > 3 * med)
 flagged = [x["name"] + " (" + x["flag"]["cause"] + ")" for x in v if x["flag"]]
-sp = [x["spacing_ratio"] for x in v if x["spacing_ratio"] > 0]
+sp = [x["spacing_ratio"] for x in v if x["spacing_ratio"] is not None]
 print(f"| {name} | {label} | {total} | {kept} | {refused} | {other} | {min(sp) if sp else 0:.3f} | "
-      f"{max(x['rms'] for x in v) / med:.2f} | {over} | {len(flagged)} | {j['rms']:.4f} | "
+      f"{max(x['rms'] for x in v) / med if med > 0 else 0:.2f} | {over} | {len(flagged)} | {j['rms']:.4f} | "
       f"fx {j['camera']['fx']:.2f} ({dist}) | {cmp} |{' flagged: ' + ', '.join(flagged) if flagged else ''} |")
 EOF
 }

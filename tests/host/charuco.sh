@@ -51,7 +51,7 @@ done
 echo "ChArUco: rendered views through a known camera"
 o=$T/render.txt
 if run 0 "$o" "$RB" charuco "$PAT" "$T/img" 7 && [ "$(grep -c '^view ' "$o")" = 15 ] &&
-   [ "$(grep -c 'cut by the frame' "$o")" -ge 4 ]; then
+   [ "$(grep -c 'cut by the frame' "$o")" -ge 5 ]; then
   ok "render_board: 15 views, $(grep -c 'cut by the frame' "$o") cut by the frame"
 else bad "render_board charuco" "$o.err"; fi
 TR=$T/img/charuco.truth
@@ -68,14 +68,16 @@ if run 0 "$o" "$RB" compare "$TR" "$D"; then
   s=$(tail -n 1 "$o")
   echo "$s" >"$o.sum"
   cut=$(val "$o.sum" cut_truth)
-  if [ "$(val "$o.sum" views)" = 15 ] && [ "$cut" -ge 4 ] && [ "$(val "$o.sum" cut_kept)" = "$cut" ] &&
+  if [ "$(val "$o.sum" views)" = 15 ] && [ "$cut" -ge 5 ] && [ "$(val "$o.sum" cut_kept)" = "$cut" ] &&
      [ "$(val "$o.sum" cut_fewer)" = "$cut" ]; then
     ok "cut views: $cut of $cut kept, each with fewer corners than the whole board's 70 ($(grep '(cut)' "$o" | sed 's/^view \([^:]*\): \([0-9]*\) corners.*/\2/' | paste -sd ' ' -))"
   else bad "cut views: $s" "$o"; fi
   # Bounds: OpenCV 4.6's own ChArUco corners are 0.5 px off in u and v (RMS 0.69 px here).
   rms=$(val "$o.sum" rms_px); mx=$(val "$o.sum" max_px)
-  if [ "$(val "$o.sum" unmatched)" = 0 ] && [ "$(val "$o.sum" far)" = 0 ] && within "$rms" 0 0.1 && within "$mx" 0 0.5; then
-    ok "corners against the truth: $(val "$o.sum" corners) of $(val "$o.sum" corners_truth) in the images found, none mislabelled; RMS $rms px (<= 0.1), max $mx px (<= 0.5)"
+  found=$(val "$o.sum" corners) inside=$(val "$o.sum" corners_truth)
+  if [ "$(val "$o.sum" unmatched)" = 0 ] && [ "$(val "$o.sum" far)" = 0 ] && within "$rms" 0 0.1 && within "$mx" 0 0.5 &&
+     [ "$((found * 10))" -ge "$((inside * 9))" ]; then
+    ok "corners against the truth: $found of $inside in the images found (>= 90%), none mislabelled; RMS $rms px (<= 0.1), max $mx px (<= 0.5)"
   else bad "corners against the truth: $s" "$o"; fi
 else bad "render_board compare" "$o.err"; fi
 
@@ -127,7 +129,7 @@ w, h = struct.unpack(">II", chunks[0][1][:8]); px, py, u = struct.unpack(">IIB",
 print(w, h, px, py, u)' "$1"
 }
 o=$T/board_cb.txt
-if run 0 "$o" "$CLI" board --pattern 9x6 --square-mm 25 --dpi 300 -o "$T/cb.png" && pnginfo "$T/cb.png" >"$o.info" 2>>"$o.err"; then
+if run 0 "$o" "$CLI" board --pattern 9x6 --square-mm 25 --dpi 300 --margin-mm 10 -o "$T/cb.png" && pnginfo "$T/cb.png" >"$o.info" 2>>"$o.err"; then
   set -- $(cat "$o.info")
   # 10x7 squares of round(25 * 300 / 25.4) = 295 px, margins of round(10 * 300 / 25.4) = 118 px
   ew=$(awk 'BEGIN { s = int(25 * 300 / 25.4 + 0.5); m = int(10 * 300 / 25.4 + 0.5); print 10 * s + 2 * m, 7 * s + 2 * m }')
@@ -146,7 +148,9 @@ if [ "$("$RB" range "$T/cb.png" 0 2183 3186 2213)" = "255 255" ] && [ "$("$RB" r
   ok "board: the caption is in the bottom margin and clear of the board (30 px of white between)"
 else bad "board caption placement"; fi
 o=$T/board_cb.corners
-if run 0 "$o" "$CLI" detect --pattern 9x6 "$T/cb.png" && [ "$(grep -c '^cb.png ' "$o")" = 54 ]; then
+if run 0 "$o" "$CLI" detect --pattern 9x6 "$T/cb.png" && [ "$(grep -c '^cb.png ' "$o")" = 54 ] &&
+   run 0 "$o.def" "$CLI" board --pattern 9x6 --square-mm 25 --dpi 300 -o "$T/cbdef.png" &&
+   has "$o.def.err" "margin 295 px" && ! has "$o.def.err" "note:"; then
   ok "findChessboardCorners finds the 54 corners of the chessboard image board wrote"
 else bad "detect on board 9x6" "$o.err"; fi
 o=$T/board_ch.txt
@@ -161,27 +165,31 @@ echo "ChArUco: refused views and patterns"
 m=$(awk 'BEGIN { print int(10 * 150 / 25.4 + 0.5) }')
 o=$T/refused.corners
 if run 0 "$T/mask.txt" "$RB" mask "$T/ch.png" "$T/row.png" 0 0 100000 $((m + 2 * 142 + 10)) &&
-   run 0 "$T/small.txt" "$CLI" board --pattern charuco:3x3:1:0.7:DICT_4X4_50 --square-mm 20 --dpi 150 -o "$T/small.png" &&
+   run 0 "$T/small.txt" "$RB" mask "$T/ch.png" "$T/small.png" 0 0 $((m + 3 * 142 + 10)) $((m + 3 * 142 + 10)) &&
    run 0 "$o" "$CLI" detect --pattern "$PAT" "$T/row.png" "$T/ch.png" &&
    has "$o.err" "row.png: 10 ChArUco corners, all on one line of the board (corners collinear), skipped" &&
-   has "$o.err" "no board in $T/row.png (skipped)" && [ "$(grep -c '^ch.png ' "$o")" = 70 ] && ! has "$o" "row.png" &&
-   run 3 "$o.small" "$CLI" detect --pattern charuco:3x3:1:0.7:DICT_4X4_50 "$T/small.png" &&
-   has "$o.small.err" "4 ChArUco corners (fewer than 6)"; then
+   has "$o.err" "detect: skipped $T/row.png: 10 ChArUco corners, all on one line" && [ "$(grep -c '^ch.png ' "$o")" = 70 ] &&
+   ! has "$o" "row.png" &&
+   run 3 "$o.small" "$CLI" detect --pattern "$PAT" "$T/small.png" &&
+   grep -q "small.png: [0-5] ChArUco corners (fewer than 6)" "$o.small.err" &&
+   run 2 "$o.tiny" "$CLI" board --pattern charuco:3x3:1:0.7:DICT_4X4_50 --square-mm 20 --dpi 150 -o "$T/tiny.png" &&
+   has "$o.tiny.err" "4 inner corners, fewer than the 6 a view needs" && [ ! -e "$T/tiny.png" ]; then
   ok "views of one line of corners or of fewer than 6 corners skipped, with the reason; the others kept"
 else bad "refused views" "$o.err"; cat "$o.small.err" 2>/dev/null | sed 's/^/        /'; fi
 n=0
-for c in "charuco:11x8:0.03:0.04:DICT_5X5_100|marker '0.04': a decimal number above 0 and below the square side" \
+for c in "charuco:11x8:0.03:0.04:DICT_5X5_100|marker '0.04': a decimal number above 0 and at most 0.95 of the square side" \
             "charuco:12x10:0.03:0.022:DICT_4X4_50|DICT_4X4_50 holds 50 markers, a 12x10 board needs 60" \
             "charuco:11x8:0.03:0.022:DICT_9X9_10|dictionary 'DICT_9X9_10' unknown; OpenCV's are DICT_4X4_50" \
             "charuco:2x8:0.03:0.022:DICT_5X5_100|squares '2x8': COLSxROWS with 3..100 squares each" \
             "charuco:11x8:0.03:0.022|a ChArUco pattern is charuco:COLSxROWS:SQUARE:MARKER:DICT" \
-            "charuco:11x8:inf:0.022:DICT_5X5_100|square 'inf': a decimal number in 1e-6..1e5"; do
+            "charuco:11x8:inf:0.022:DICT_5X5_100|square 'inf': a decimal number in 1e-6..1e5" \
+            "charuco:5x5:1:0.99999999:DICT_4X4_50|at most 0.95 of the square side"; do
   p=${c%%|*} msg=${c#*|}
   n=$((n + 1))
   o=$T/badpat$n.txt
   if ! run 2 "$o" "$CLI" detect --pattern "$p" "$T/ch.png" || ! has "$o.err" "$msg"; then bad "bad pattern $p" "$o.err"; n=-100; fi
 done
-[ "$n" -gt 0 ] && ok "6 bad ChArUco patterns refused, exit 2, each naming the field at fault and what is accepted"
+[ "$n" -gt 0 ] && ok "7 bad ChArUco patterns refused, exit 2, each naming the field at fault and what is accepted"
 if run 2 "$T/lc.txt" "$CLI" detect --pattern "$PAT" --square 2 "$T/ch.png" &&
    has "$T/lc.txt.err" "--square, --detector, --subpix-win and --larger are for chessboards"; then
   ok "detect: --square with a ChArUco pattern refused (the pattern gives the square), exit 2"

@@ -662,6 +662,12 @@ assert j["flag_rule"] == "view RMS > 3 x median view RMS and > 0.01 px, or corne
 EOF
 then ok "calibrate --json: flag, cause, rms_ratio, spacing_ratio per view; the rule; a warning per flagged view on stderr"
 else cat "$o.chk" >>"$o.err"; bad "calibrate flags (JSON)" "$o.err"; fi
+o=$T/cmp_flags.json
+if run 0 "$o" "$CLI" compare --json "$TD/flags.corners" && [ "$(grep -c 'warning: view .* flagged' "$o.err")" = 3 ] &&
+   "$PY" -c 'import json, sys
+z = json.load(open(sys.argv[1]))["zcal"]; sys.exit(0 if z["flagged_views"] == 3 else 1)' "$o"; then
+  ok "compare --json: the same three flags, on stderr and in zcal's side of the JSON"
+else bad "compare flags" "$o.err"; fi
 if run 0 "$o.clean" "$CLI" calibrate "$L" && ! has "$o.clean" "FLAGGED" && ! has "$o.clean" "flagged"; then
   ok "calibrate: OpenCV's left views, detected with the per-corner window: no view flagged"
 else bad "calibrate left: no flags" "$o.clean.err"; fi
@@ -699,7 +705,7 @@ for f in "$IMG"/left0[1-9].jpg "$IMG"/left1[1-4].jpg; do
 done
 o=$T/det_merge11.corners
 if run 0 "$o" "$CLI" detect --subpix-win 11 --draw "$T/det_merge11.draw" -o "$o.out" "$SC"/*.png &&
-   nref=$(grep -c "warning: view refused" "$o.err") && [ "$nref" -ge 4 ] &&
+   nref=$(grep -c "warning: view refused" "$o.err") && [ "$nref" -ge 8 ] &&
    grep -q "detect: warning: view refused: .*: merged corners: ([0-9],[0-9])-([0-9],[0-9]) .* px apart, local spacing .* px (less than 0.5 of it)" "$o.err" &&
    grep -q "view refused: .*: grid order: the cell at ([0-9],[0-9]) is folded or not convex" "$o.err" &&
    has "$o.err" "$nref refused" && png "$T/det_merge11.draw/left01s.png" &&
@@ -713,13 +719,14 @@ else cat "$o.chk" >>"$o.err" 2>/dev/null; bad "detect merged corners" "$o.err"; 
 o=$T/det_merge_keep.corners
 if run 0 "$o" "$CLI" detect --subpix-win 11 --no-view-check -o "$o.out" "$SC"/*.png &&
    has "$o.err" "; kept (--no-view-check) although: merged corners:" && ! has "$o.err" "warning: view refused" &&
-   run 0 "$o.cal" "$CLI" calibrate --dist k1k2 "$o.out" && has "$o.cal" "x median: merged corners"; then
+   run 0 "$o.cal" "$CLI" calibrate --dist k1k2 "$o.out" && grep -q "<< FLAGGED: merged corners" "$o.cal" &&
+   grep -q "<< FLAGGED: grid order" "$o.cal"; then
   ok "detect --no-view-check keeps them (said per view); calibrate then flags them with the cause merged corners"
 else bad "detect --no-view-check" "$o.err"; fi
 G=$T/grey.pgm  # 640x480 mid-grey: no board in it
 { printf 'P5\n640 480\n255\n'; head -c 307200 /dev/zero | tr '\0' '\200'; } >"$G"
 o=$T/det_skip.corners
-if run 0 "$o" "$CLI" detect "$IMG/left04.jpg" "$G" && has "$o.err" "no board in $G (skipped)" &&
+if run 0 "$o" "$CLI" detect "$IMG/left04.jpg" "$G" && has "$o.err" "detect: skipped $G: no 9x6 board found" &&
    [ "$(grep -c '^left04.jpg ' "$o")" = 54 ] && ! has "$o" "grey.pgm"; then
   ok "detect: an image without a board is reported and skipped"
 else bad "detect skip" "$o.err"; fi
@@ -729,7 +736,7 @@ else bad "detect no board" "$T/det_none.corners.err"; fi
 # --strict writes nothing (exit 2); nothing usable at all: exit 3, and the last line says so.
 o=$T/det_size.corners
 if run 0 "$o" "$CLI" detect -o "$o.out" "$IMG/left05.jpg" "$P/rms_per_view.png" "$H/bad/nan.corners" "$IMG/left06.jpg" &&
-   grep -q "$P/rms_per_view.png: [0-9]*x[0-9]*, not 640x480 like the first image, skipped" "$o.err" &&
+   grep -q "$P/rms_per_view.png: [0-9]*x[0-9]*, not 640x480 (2 of the 3 readable images), skipped" "$o.err" &&
    grep -q "detect: warning: image of another size: $P/rms_per_view.png ([0-9]*x[0-9]*) (skipped)" "$o.err" &&
    has "$o.err" "$H/bad/nan.corners: cannot read the image (not an image OpenCV can decode), skipped" &&
    has "$o.err" "detect: warning: cannot read $H/bad/nan.corners (not an image OpenCV can decode) (skipped)" &&
@@ -742,6 +749,30 @@ if run 0 "$o" "$CLI" detect -o "$o.out" "$IMG/left05.jpg" "$P/rms_per_view.png" 
    [ "$(grep -c '^left0[56].jpg ' "$o.out")" = 108 ]; then
   ok "detect: an image of another size and an unreadable one are skipped with a warning each, the rest written (exit 0)"
 else bad "detect size / unreadable" "$o.err"; fi
+o=$T/det_oddfirst.corners
+if run 0 "$o" "$CLI" detect "$P/rms_per_view.png" "$IMG/left05.jpg" "$IMG/left06.jpg" && has "$o" "image_size 640 480" &&
+   [ "$(grep -c '^left0[56].jpg ' "$o")" = 108 ] && grep -q "rms_per_view.png: [0-9]*x[0-9]*, not 640x480 (2 of the 3 readable images), skipped" "$o.err"; then
+  ok "detect: the odd-sized image first: the size most images have is kept, not the first image's"
+else bad "detect odd image first" "$o.err"; fi
+o=$T/det_args
+if run 2 "$o.1" "$CLI" detect --pattern 2x2 "$IMG/left05.jpg" && has "$o.1.err" "3..200 inner corners each (OpenCV's detectors need 3)" &&
+   run 2 "$o.2" "$CLI" detect --pattern 12x4 --square 1e5 "$IMG/left05.jpg" && has "$o.2.err" "beyond the corner file's 1e6 board units" &&
+   run 2 "$o.3" "$CLI" detect --detector sb --subpix-win 5 "$IMG/left05.jpg" && has "$o.3.err" "--subpix-win is for the classic detector" &&
+   run 2 "$o.4" "$CLI" board --pattern 2x2 -o "$T/b22.png" && has "$o.4.err" "3..200 inner corners each" && [ ! -e "$T/b22.png" ] &&
+   run 0 "$o.5" "$CLI" detect --help && has "$o.5" "detect exit status:" &&
+   has "$o.5" "0 a corner file was written, also when some images were skipped"; then
+  ok "detect: --pattern 2x2, corners beyond 1e6 board units, --subpix-win with sb refused (exit 2, named); board 2x2 too; --help gives detect's exit statuses"
+else bad "detect argument checks" "$o.1.err"; fi
+# A PNG whose header claims 40000 x 40000 pixels: OpenCV refuses to decode it (it throws); that image only is skipped.
+"$PY" -c 'import struct, sys, zlib
+ihdr = struct.pack(">IIBBBBB", 40000, 40000, 8, 0, 0, 0, 0)
+chunk = lambda t, d: struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xffffffff)
+sys.stdout.buffer.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IEND", b""))' >"$TD/huge.png"
+o=$T/det_huge.corners
+if run 0 "$o" "$CLI" detect "$IMG/left05.jpg" "$TD/huge.png" && [ "$(grep -c '^left05.jpg ' "$o")" = 54 ] &&
+   grep -q "detect: warning: cannot read $TD/huge.png (.*) (skipped)" "$o.err"; then
+  ok "detect: an image OpenCV refuses to decode (a 40000x40000 PNG header) is skipped with the reason, the rest written"
+else bad "detect huge image" "$o.err"; fi
 o=$T/det_strict.corners
 if run 2 "$o" "$CLI" detect --strict -o "$o.out" "$IMG/left05.jpg" "$P/rms_per_view.png" && [ ! -e "$o.out" ] &&
    [ "$(tail -n 1 "$o.err")" = "zcal-cli: detect: nothing written: --strict, and 1 image(s) could not be read or are of another size" ]; then

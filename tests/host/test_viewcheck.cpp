@@ -156,18 +156,37 @@ void test_order() {
 void test_partial_and_lattice() {
     std::mt19937 rng(17);
     std::uniform_real_distribution<double> u(0, 1);
-    int bad = 0;
+    int bad = 0, checked = 0, caught = 0;
     for (int rep = 0; rep < 200; ++rep) {
         Homography H = random_pose(rng, 50, 0.04, 11, 8);
         zc::CornerView full = grid_view(H, 11, 8, 0.04, -0.25), part;
         for (const zc::CornerPoint &p : full.points)
             if (u(rng) < 0.6) part.points.push_back(p);
         zc::ViewCheck c = zc::check_view(part);
-        if (part.points.size() >= 4 && c.kind != zc::ViewCheck::Kind::Ok && c.kind != zc::ViewCheck::Kind::NotLattice)
-            ++bad;
+        bad += c.kind != zc::ViewCheck::Kind::Ok;
+        checked += c.kind == zc::ViewCheck::Kind::Ok && c.pairs > 0 && c.cells > 0;
+        // The same partial view with one corner pulled onto a neighbour it has in the subset.
+        for (std::size_t k = 0; k < part.points.size(); ++k) {
+            const zc::CornerPoint &a = part.points[k];
+            std::size_t m = 0;
+            while (m < part.points.size() &&
+                   !(std::fabs(part.points[m].X - a.X - 0.04) < 1e-9 && std::fabs(part.points[m].Y - a.Y) < 1e-9))
+                ++m;
+            if (m == part.points.size()) continue;
+            zc::CornerView merged = part;
+            merged.points[k].u = part.points[m].u + 0.002;
+            merged.points[k].v = part.points[m].v;
+            caught += zc::check_view(merged).kind == zc::ViewCheck::Kind::Merged;
+            break;
+        }
     }
-    expect(bad == 0, "200 random 60% subsets of an 11x8 grid (ChArUco-like partial views): no fault (" +
-                         std::to_string(bad) + ")");
+    expect(bad == 0, "200 random 60% subsets of an 11x8 grid (ChArUco-like partial views): all a lattice, no fault (" +
+                         std::to_string(bad) + " not)");
+    // A sparse subset can lack a whole cell, or the parallel edges a pair's spacing is taken
+    // from (then that pair is not judged): 199 of the 200 (seed 17) have both.
+    expect(checked >= 195, "... with neighbour pairs and cells checked in " + std::to_string(checked) + " (>= 195)");
+    expect(caught >= 195, "... and with one corner pulled onto its neighbour, caught as merged in " +
+                              std::to_string(caught) + " (>= 195)");
     // Rectangular spacing.
     zc::CornerView r;
     for (int j = 0; j < 5; ++j)

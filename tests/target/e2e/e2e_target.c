@@ -276,12 +276,20 @@ static void pass_b(void)
     zt_mark(6);
     stack_record("zcal_calib_refine", sp, zt_stack_low());
     check_status("zcal_calib_refine", st);
-    if (memcmp(&res_b.camera, &res_a.camera, sizeof res_a.camera) != 0 ||
-        memcmp(&res_b.rms, &res_a.rms, sizeof res_a.rms) != 0) {
-        /* solve is documented as initialize then refine. */
+    if (res_a.starts == 1u && (memcmp(&res_b.camera, &res_a.camera, sizeof res_a.camera) != 0 ||
+                               memcmp(&res_b.rms, &res_a.rms, sizeof res_a.rms) != 0)) {
+        /* solve is documented as initialize then refine when its first start is good enough. */
         printf("e2e: initialize + refine differs from solve: fx %s vs %s: FAIL\n",
                fmt((double)res_b.camera.fx).s, fmt((double)res_a.camera.fx).s);
         ++failures;
+    } else if (res_a.starts > 1u && res_a.rms > res_b.rms) {
+        /* ... and otherwise keeps the lowest RMS of its starts, the first among them. */
+        printf("e2e: solve (%u starts) kept RMS %s, above initialize + refine's %s: FAIL\n", (unsigned)res_a.starts,
+               fmt((double)res_a.rms).s, fmt((double)res_b.rms).s);
+        ++failures;
+    } else if (res_a.starts > 1u) {
+        printf("e2e: solve tried %u starts: RMS %s, initialize + refine %s\n", (unsigned)res_a.starts,
+               fmt((double)res_a.rms).s, fmt((double)res_b.rms).s);
     }
     /* zcal_calib_solve on its own (pass A measured the whole calibration). */
     STACK_OF("zcal_calib_solve", st = zcal_calib_solve(&ses, &opt, &res_init));

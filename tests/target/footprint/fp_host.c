@@ -61,10 +61,10 @@ int main(void)
     worst = fmax(fmax(rel(res.camera.fx, E2E_MIN_FX), rel(res.camera.fy, E2E_MIN_FY)),
                  fmax(fmax(rel(res.camera.cx, E2E_MIN_CX), rel(res.camera.cy, E2E_MIN_CY)),
                       rel(res.rms, E2E_MIN_RMS)));
-    printf("; to the minimum: %s rel fx %.3g fy %.3g cx %.3g cy %.3g rms %.3g; homography rms mean %.6f px, "
+    printf("; to the minimum (%s): %s rel fx %.3g fy %.3g cx %.3g cy %.3g rms %.3g; homography rms mean %.6f px, "
            "ML iterations %lu\n",
-           worst <= 1e-9 ? "PASS" : "FAIL", rel(res.camera.fx, E2E_MIN_FX), rel(res.camera.fy, E2E_MIN_FY),
-           rel(res.camera.cx, E2E_MIN_CX), rel(res.camera.cy, E2E_MIN_CY), rel(res.rms, E2E_MIN_RMS),
-           hsum / E2E_VIEWS, ml);
+           zcal_stop_str(res.stop), worst <= 1e-9 ? "PASS" : "FAIL", rel(res.camera.fx, E2E_MIN_FX),
+           rel(res.camera.fy, E2E_MIN_FY), rel(res.camera.cx, E2E_MIN_CX), rel(res.camera.cy, E2E_MIN_CY),
+           rel(res.rms, E2E_MIN_RMS), hsum / E2E_VIEWS, ml);
     return worst <= 1e-9 ? 0 : 1;
 }
