@@ -67,17 +67,20 @@ SAMPLES_STAMP := $(BUILD)/data/.samples-extracted
 $(SAMPLES_STAMP):
 	@scripts/fetch_samples.sh $(SAMPLES)
 	@touch $@
-$(BUILD)/data/%.corners: | $(ZCAL_CLI) $(SAMPLES_STAMP)
+# Made again when detection changes (its sources, not every rebuild of the tool).
+DETECT_SRCS := host_tools/detect.cpp host_tools/detect.hpp host_tools/viewcheck.cpp host_tools/viewcheck.hpp \
+               host_tools/corners.cpp
+$(BUILD)/data/%.corners: $(DETECT_SRCS) | $(ZCAL_CLI) $(SAMPLES_STAMP)
 	$(ZCAL_CLI) detect --pattern 9x6 --quiet -o $@.tmp $(SAMPLES)/$*[0-9]*.jpg
 	@mv $@.tmp $@
 .PRECIOUS: $(BUILD)/data/%.corners
 
 # ---- tests -------------------------------------------------------------------
 HOST_TEST_BIN := $(BUILD)/host/tests
-$(HOST_TEST_BIN)/test_corners: tests/host/test_corners.cpp host_tools/corners.cpp host_tools/corners.hpp
+$(HOST_TEST_BIN)/test_corners: tests/host/test_corners.cpp tests/host/expect.hpp host_tools/corners.cpp host_tools/corners.hpp
 	@mkdir -p $(@D)
 	$(CXX) -std=c++17 $(OPT) -Wall -Wextra -Werror -Ihost_tools tests/host/test_corners.cpp host_tools/corners.cpp -o $@
-$(HOST_TEST_BIN)/test_viewcheck: tests/host/test_viewcheck.cpp host_tools/viewcheck.cpp host_tools/viewcheck.hpp host_tools/corners.hpp
+$(HOST_TEST_BIN)/test_viewcheck: tests/host/test_viewcheck.cpp tests/host/expect.hpp host_tools/viewcheck.cpp host_tools/viewcheck.hpp host_tools/corners.hpp
 	@mkdir -p $(@D)
 	$(CXX) -std=c++17 $(OPT) -Wall -Wextra -Werror -Wshadow -Ihost_tools tests/host/test_viewcheck.cpp host_tools/viewcheck.cpp -o $@
 $(HOST_TEST_BIN)/check_results: tests/host/check_results.cpp

@@ -20,25 +20,7 @@ T=$B/host/test-out/charuco
 PAT=charuco:11x8:0.02423:0.0175:DICT_5X5_100
 rm -rf "$T"
 mkdir -p "$T/img" "$T/chess"
-pass=0
-fail=0
-
-ok() { pass=$((pass + 1)); printf '  PASS  %s\n' "$1"; }
-bad() {
-  fail=$((fail + 1))
-  printf '  FAIL  %s\n' "$1"
-  if [ -n "${2:-}" ] && [ -f "$2" ]; then sed 's/^/        /' "$2" | head -40; fi
-}
-# run WANT_RC OUT CMD...: stdout to OUT, stderr to OUT.err; true when the exit status is WANT_RC.
-run() {
-  want=$1; out=$2; shift 2
-  "$@" >"$out" 2>"$out.err"
-  rc=$?
-  [ "$rc" = "$want" ] && return 0
-  echo "exit status $rc, expected $want; command: $*" >>"$out.err"
-  return 1
-}
-has() { grep -F -q -- "$2" "$1"; }  # has FILE TEXT
+. "$(dirname "$0")/lib.sh"  # pass, fail, ok, bad, run, has, png
 # val FILE KEY: the value of KEY=... in the summary line of render_board compare
 val() { tr ' ' '\n' <"$1" | sed -n "s/^$2=//p"; }
 # within A B BOUND: |A - B| <= BOUND

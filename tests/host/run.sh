@@ -29,27 +29,8 @@ PY=/usr/bin/python3  # the system interpreter: its packages come from scripts/de
 TD=$T/data  # generated inputs that are not malformed-file fixtures ($T/*.corners are)
 rm -rf "$T"
 mkdir -p "$T" "$TD"
-pass=0
-fail=0
+. "$H/lib.sh"  # pass, fail, ok, bad, run, has, png
 xfail=0
-
-ok() { pass=$((pass + 1)); printf '  PASS  %s\n' "$1"; }
-bad() {
-  fail=$((fail + 1))
-  printf '  FAIL  %s\n' "$1"
-  if [ -n "${2:-}" ] && [ -f "$2" ]; then sed 's/^/        /' "$2" | head -40; fi
-}
-# run WANT_RC OUT CMD...: stdout to OUT, stderr to OUT.err; true when the exit status is WANT_RC.
-run() {
-  want=$1; out=$2; shift 2
-  "$@" >"$out" 2>"$out.err"
-  rc=$?
-  [ "$rc" = "$want" ] && return 0
-  echo "exit status $rc, expected $want; command: $*" >>"$out.err"
-  return 1
-}
-has() { grep -F -q -- "$2" "$1"; }  # has FILE TEXT
-png() { [ -s "$1" ] && [ "$(head -c 4 "$1" | od -An -c | tr -d ' ')" = "211PNG" ]; }
 
 for f in "$CLI" "$CLI32" "$CHK" "$B/host/tests/test_corners" "$B/host/tests/test_viewcheck" "$B/host/tests/check_use" "$B/host/tests/check_use_f32" \
          "$B/data/left.corners" "$B/data/right.corners"; do

@@ -15,18 +15,9 @@
 #include <vector>
 
 #include "corners.hpp"
+#include "expect.hpp"
 
 namespace {
-
-int failures = 0, checks = 0;
-
-void expect(bool cond, const std::string &what) {
-    ++checks;
-    if (!cond) {
-        ++failures;
-        std::printf("FAIL: %s\n", what.c_str());
-    }
-}
 
 const std::string kHead = "image_size 640 480\n";
 

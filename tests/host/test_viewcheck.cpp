@@ -9,18 +9,9 @@
 #include <vector>
 
 #include "viewcheck.hpp"
+#include "expect.hpp"
 
 namespace {
-
-int failures = 0, checks = 0;
-
-void expect(bool cond, const std::string &what) {
-    ++checks;
-    if (!cond) {
-        ++failures;
-        std::printf("FAIL: %s\n", what.c_str());
-    }
-}
 
 struct Homography {
     double h[9];
