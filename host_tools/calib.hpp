@@ -115,7 +115,9 @@ CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt);
 // each flag: the view's corners fail check_view() (viewcheck.hpp); or a few
 // points carry its error (dropping the worst tenth brings it under the bar):
 // "lens edge" when they are all in the outer quarter of the view's radii from
-// the principal point, else "outlier points"; else "unknown". run_zcal() calls it; r.flagged_views counts the flags.
+// the principal point, else "outlier points"; else "unknown". calibrate and
+// compare call it after run_zcal() (which benchmarks time without it);
+// r.flagged_views counts the flags.
 void flag_views(const CornerSet &set, CalibResult *r);
 
 // CalibResult::status of run_opencv() when it did not run OpenCV at all: its

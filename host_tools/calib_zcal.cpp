@@ -341,7 +341,6 @@ CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt) {
         r.views.push_back(v);
     }
     check_finite(&r);
-    if (r.ok) flag_views(set, &r);
     return r;
 }
 

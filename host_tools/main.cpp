@@ -242,6 +242,7 @@ int cmd_calibrate(Common &o, const CalibrateOutputs &w) {
     if (!load_corners(o.corners, &set)) return kExitBadInput;
     zc::RunInfo info{o.corners, &set, o.opt};
     zc::CalibResult r = zc::run_zcal(set, o.opt);
+    if (r.ok) zc::flag_views(set, &r);
     if (o.json) zc::print_refused(std::cerr, r);  // the table lists them itself
     if (o.json) zc::print_flags(std::cerr, r);
     if (o.json)
@@ -271,6 +272,7 @@ int cmd_compare(Common &o, int cv_iter) {
     c.tol = zc::tolerances_for_build();
     c.default_threads = cv::getNumThreads();
     c.zcal = zc::run_zcal(set, o.opt);
+    if (c.zcal.ok) zc::flag_views(set, &c.zcal);
     if (o.json) zc::print_refused(std::cerr, c.zcal);  // the table lists them itself
     zc::print_flags(std::cerr, c.zcal);
     // OpenCV gets the views zcal accepted; after a robust solve, only the points

@@ -341,7 +341,7 @@ void print_comparison_head(std::ostream &os, const Comparison &c, const RunInfo 
     os << "zcal vs OpenCV on " << info.input
        << fmt(": %zu views, %zu points, image %dx%d\n", z.used_index.size(), s.total_points(), s.width, s.height);
     os << "  " << model_text(info.opt) << "\n";
-    os << "  same data for both: pixels rounded to float32 (cv::calibrateCamera does so internally);\n"
+    os << "  same data for both: board points and pixels rounded to float32 (what cv::calibrateCamera takes);\n"
        << "  views zcal refused are left out of both\n";
     if (info.opt.robust && z.ok)
         os << fmt("  --robust: OpenCV (no outlier rejection of its own) gets the %u points zcal kept;", z.points_used)
