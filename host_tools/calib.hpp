@@ -111,6 +111,17 @@ struct CalibResult {
 // result.refused and left out. Never throws.
 CalibResult run_zcal(const CornerSet &set, const SolveOptions &opt);
 
+// One residual: the detected point (u, v), detection minus reprojection (eu, ev),
+// its index in r.views.
+struct Residual {
+    double u, v, eu, ev;
+    std::size_t view;
+};
+
+// The residual of every point of the solution's views that projects
+// (zcal_camera_project with r's camera and poses).
+std::vector<Residual> residuals(const CornerSet &set, const CalibResult &r);
+
 // Fills the flag fields of r's views (kFlagRatio), with the likely cause of
 // each flag: the view's corners fail check_view() (viewcheck.hpp); or a few
 // points carry its error (dropping the worst tenth brings it under the bar):

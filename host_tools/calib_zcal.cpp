@@ -351,22 +351,11 @@ struct PointError {
     double r;  // distance of the detection from the principal point, px
 };
 
-// The error of each point of solution view k that projects.
-std::vector<PointError> view_errors(const CornerSet &set, const CalibResult &r, std::size_t k) {
-    const zcal_camera cam = to_zcal(r.camera);
-    zcal_pose pose;
-    for (int j = 0; j < 3; ++j) {
-        pose.rvec[j] = static_cast<zcal_real>(r.views[k].rvec[j]);
-        pose.tvec[j] = static_cast<zcal_real>(r.views[k].tvec[j]);
-    }
+// The error of each point of solution view k, from all the solution's residuals.
+std::vector<PointError> view_errors(const std::vector<Residual> &all, const Camera &cam, std::size_t k) {
     std::vector<PointError> e;
-    for (const CornerPoint &p : set.views[r.used_index[k]].points) {
-        zcal_real X[3] = {static_cast<zcal_real>(p.X), static_cast<zcal_real>(p.Y), 0};
-        zcal_real uv[2];
-        if (zcal_camera_project(&cam, &pose, X, uv, nullptr) != ZCAL_OK) continue;
-        e.push_back(PointError{std::hypot(p.u - static_cast<double>(uv[0]), p.v - static_cast<double>(uv[1])),
-                               std::hypot(p.u - r.camera.cx, p.v - r.camera.cy)});
-    }
+    for (const Residual &q : all)
+        if (q.view == k) e.push_back(PointError{std::hypot(q.eu, q.ev), std::hypot(q.u - cam.cx, q.v - cam.cy)});
     return e;
 }
 
@@ -384,14 +373,14 @@ bool errors_at_edge(const std::vector<PointError> &e, std::size_t drop, double h
 }
 
 // The likely cause of flagged view k (bar: the RMS above which it is flagged).
-void explain_flag(const CornerSet &set, const CalibResult &r, std::size_t k, double bar, const ViewCheck &chk,
-                  ViewResult *v) {
+void explain_flag(const CornerSet &set, const CalibResult &r, const std::vector<Residual> &all, std::size_t k,
+                  double bar, const ViewCheck &chk, ViewResult *v) {
     if (view_faulty(chk)) {
         v->cause = chk.cause;
         v->cause_detail = chk.detail;
         return;
     }
-    std::vector<PointError> e = view_errors(set, r, k);
+    std::vector<PointError> e = view_errors(all, r.camera, k);
     std::sort(e.begin(), e.end(), [](const PointError &a, const PointError &b) { return a.e > b.e; });
     // The fewest worst points (at most a tenth) without which the view is under the bar.
     const std::size_t most = std::max<std::size_t>(1, e.size() / 10);
@@ -426,6 +415,25 @@ void explain_flag(const CornerSet &set, const CalibResult &r, std::size_t k, dou
 
 }  // namespace
 
+std::vector<Residual> residuals(const CornerSet &set, const CalibResult &r) {
+    const zcal_camera cam = to_zcal(r.camera);
+    std::vector<Residual> res;
+    for (std::size_t k = 0; k < r.views.size(); ++k) {
+        zcal_pose pose;
+        for (int j = 0; j < 3; ++j) {
+            pose.rvec[j] = static_cast<zcal_real>(r.views[k].rvec[j]);
+            pose.tvec[j] = static_cast<zcal_real>(r.views[k].tvec[j]);
+        }
+        for (const CornerPoint &p : set.views[r.used_index[k]].points) {
+            zcal_real X[3] = {static_cast<zcal_real>(p.X), static_cast<zcal_real>(p.Y), 0};
+            zcal_real uv[2];
+            if (zcal_camera_project(&cam, &pose, X, uv, nullptr) != ZCAL_OK) continue;
+            res.push_back(Residual{p.u, p.v, p.u - static_cast<double>(uv[0]), p.v - static_cast<double>(uv[1]), k});
+        }
+    }
+    return res;
+}
+
 void flag_views(const CornerSet &set, CalibResult *r) {
     std::vector<double> rms;
     std::vector<ViewCheck> chk(r->views.size());
@@ -442,6 +450,7 @@ void flag_views(const CornerSet &set, CalibResult *r) {
         r->median_view_rms = n % 2 ? rms[n / 2] : 0.5 * (rms[n / 2 - 1] + rms[n / 2]);
         bar = std::max(kFlagRatio * r->median_view_rms, kFlagFloorPx);
     }
+    std::vector<Residual> all;  // computed for the first flag only
     for (std::size_t k = 0; k < r->views.size(); ++k) {
         ViewResult &v = r->views[k];
         if (v.rejected) continue;
@@ -451,7 +460,8 @@ void flag_views(const CornerSet &set, CalibResult *r) {
         if (!(bar >= 0 && v.rms > bar) && !view_faulty(chk[k])) continue;
         v.flagged = true;
         ++r->flagged_views;
-        explain_flag(set, *r, k, bar, chk[k], &v);
+        if (all.empty() && !view_faulty(chk[k])) all = residuals(set, *r);
+        explain_flag(set, *r, all, k, bar, chk[k], &v);
     }
 }
 

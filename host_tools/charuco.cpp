@@ -97,12 +97,6 @@ std::vector<std::string> split(const std::string &s, char sep) {
     return out;
 }
 
-// 15 significant digits: what i * square means, without the binary product's tail.
-double round15(double d) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.15g", d);
-    return std::strtod(b, nullptr);
-}
 
 cv::Ptr<cv::aruco::CharucoBoard> make_board(const CharucoSpec &spec) {
     cv::Ptr<cv::aruco::Dictionary> dict =
@@ -209,8 +203,8 @@ std::string charuco_name(const CharucoSpec &spec) {
 
 void charuco_corner_xy(const CharucoSpec &spec, int id, double *X, double *Y) {
     const int per_row = spec.squares_x - 1;
-    *X = round15(static_cast<double>(id % per_row) * spec.square);
-    *Y = round15(static_cast<double>(id / per_row) * spec.square);
+    *X = board_coord(id % per_row, spec.square);
+    *Y = board_coord(id / per_row, spec.square);
 }
 
 bool detect_charuco(const cv::Mat &gray, const CharucoSpec &spec, std::vector<CornerPoint> *pts, std::string *why,

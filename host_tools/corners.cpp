@@ -289,6 +289,12 @@ bool parse_corners(const char *buf, std::size_t len, CornerSet *out, ParseError 
     return false;
 }
 
+double board_coord(long k, double square) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.15g", static_cast<double>(k) * square);
+    return std::strtod(b, nullptr);
+}
+
 std::string format_shortest(double d) {
     char b[64];
     auto r = std::to_chars(b, b + sizeof b, d);

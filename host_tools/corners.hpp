@@ -91,6 +91,11 @@ constexpr int kPixelsShortest = -1, kPixelsFloat = -2;
 void write_corners(std::ostream &os, const CornerSet &set,
                    const std::vector<std::string> &comments, int pixel_decimals = 6);
 
+// Board coordinate of grid index k (chessboard or ChArUco corner): k * square
+// rounded to 15 significant digits, so that it prints in its shortest form
+// (5 * 0.02423 is 0.12115, not 0.12115000000000001).
+double board_coord(long k, double square);
+
 // Shortest decimal text that reads back as exactly d.
 std::string format_shortest(double d);
 

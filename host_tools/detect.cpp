@@ -247,12 +247,6 @@ std::string kept_line(const CornerView &v, const DetectOptions &opt, const cv::S
 
 }  // namespace
 
-double board_coord(long k, double square) {
-    char b[40];
-    std::snprintf(b, sizeof b, "%.15g", static_cast<double>(k) * square);
-    return std::strtod(b, nullptr);
-}
-
 CornerSet detect_boards(const std::vector<std::string> &images, const DetectOptions &options,
                         DetectReport *rep) {
     DetectOptions opt = options;

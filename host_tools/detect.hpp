@@ -52,11 +52,6 @@ struct DetectReport {
 CornerSet detect_boards(const std::vector<std::string> &images, const DetectOptions &opt,
                         DetectReport *rep);
 
-// Board coordinate of grid index k: k * square rounded to 15 significant
-// digits, so that it prints in its shortest form (5 * 0.02423 is 0.12115,
-// not 0.12115000000000001).
-double board_coord(long k, double square);
-
 }  // namespace zc
 
 #endif

@@ -111,33 +111,6 @@ bool plot_view_rms(const CalibResult &r, const std::string &title, ImageBytes *p
 
 namespace {
 
-// One residual: the detected point (u, v), detection minus reprojection (eu, ev), its view.
-struct Residual {
-    double u, v, eu, ev;
-    std::size_t view;
-};
-
-// The residual of every point of the solution's views that projects.
-std::vector<Residual> collect_residuals(const CornerSet &set, const CalibResult &r) {
-    zcal_camera cam = to_zcal(r.camera);
-    std::vector<Residual> res;
-    for (std::size_t k = 0; k < r.views.size(); ++k) {
-        const CornerView &cv_ = set.views[r.used_index[k]];
-        zcal_pose pose;
-        for (int j = 0; j < 3; ++j) {
-            pose.rvec[j] = static_cast<zcal_real>(r.views[k].rvec[j]);
-            pose.tvec[j] = static_cast<zcal_real>(r.views[k].tvec[j]);
-        }
-        for (const CornerPoint &p : cv_.points) {
-            zcal_real X[3] = {static_cast<zcal_real>(p.X), static_cast<zcal_real>(p.Y), 0};
-            zcal_real uv[2];
-            if (zcal_camera_project(&cam, &pose, X, uv, nullptr) != ZCAL_OK) continue;
-            res.push_back(Residual{p.u, p.v, p.u - uv[0], p.v - uv[1], k});
-        }
-    }
-    return res;
-}
-
 // A W x H canvas: the first view's image, faded, when image_dir has it at the
 // set's size (*bg then names it), else plain light grey.
 cv::Mat residual_canvas(const CornerSet &set, const CalibResult &r, const std::string &image_dir, int W, int H,
@@ -241,7 +214,7 @@ bool plot_residuals(const CornerSet &set, const CalibResult &r, const std::strin
                     std::string *err) {
     const double scale = set.width < 1000 ? 2.0 : 1.0;  // canvas pixels per image pixel
     const int W = static_cast<int>(std::lround(set.width * scale)), H = static_cast<int>(std::lround(set.height * scale));
-    std::vector<Residual> res = collect_residuals(set, r);
+    std::vector<Residual> res = residuals(set, r);
     if (res.empty()) {
         *err = "no residuals to draw";
         return false;

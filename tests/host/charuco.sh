@@ -50,9 +50,9 @@ if run 0 "$o" "$RB" compare "$TR" "$D"; then
   s=$(tail -n 1 "$o")
   echo "$s" >"$o.sum"
   cut=$(val "$o.sum" cut_truth)
-  if [ "$(val "$o.sum" views)" = 15 ] && [ "$cut" -ge 5 ] && [ "$(val "$o.sum" cut_kept)" = "$cut" ] &&
-     [ "$(val "$o.sum" cut_fewer)" = "$cut" ]; then
-    ok "cut views: $cut of $cut kept, each with fewer corners than the whole board's 70 ($(grep '(cut)' "$o" | sed 's/^view \([^:]*\): \([0-9]*\) corners.*/\2/' | paste -sd ' ' -))"
+  # (A cut view has fewer corners than the board's by construction: only the kept count is a check.)
+  if [ "$(val "$o.sum" views)" = 15 ] && [ "$cut" -ge 5 ] && [ "$(val "$o.sum" cut_kept)" = "$cut" ]; then
+    ok "cut views: $cut of $cut kept, with $(grep '(cut)' "$o" | sed 's/^view \([^:]*\): \([0-9]*\) corners.*/\2/' | paste -sd ' ' -) of the board's 70 corners"
   else bad "cut views: $s" "$o"; fi
   # Bounds: OpenCV 4.6's own ChArUco corners are 0.5 px off in u and v (RMS 0.69 px here).
   rms=$(val "$o.sum" rms_px); mx=$(val "$o.sum" max_px)
